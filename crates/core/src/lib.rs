@@ -1,0 +1,11 @@
+//! Foundations shared by every generator and stage: portable seed derivation, the one RNG,
+//! typed preset loading with field-path errors, content digests and progress reporting.
+
+pub mod digest;
+pub mod preset;
+pub mod progress;
+pub mod seed;
+
+pub use digest::Digest;
+pub use preset::{PresetError, Validate, Violations};
+pub use seed::{Rng, Seed};

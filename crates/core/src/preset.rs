@@ -1,0 +1,240 @@
+//! Typed presets: TOML read with serde, unknown fields rejected, every named parameter
+//! checked against its allowed range; errors name the field's full path.
+//!
+//! Each parameter block implements [`Params`] once; that single description serves both
+//! validation and the `strata params` listing, so a range can never be documented in one
+//! place and enforced differently in another.
+
+use std::fmt;
+use std::ops::RangeInclusive;
+
+use serde::de::DeserializeOwned;
+
+/// A block of named parameters (one generator's, or one preset section's).
+pub trait Params {
+    fn visit(&self, v: &mut dyn Visitor);
+}
+
+/// What a parameter block shows of itself. Implemented by the validator and the lister.
+pub trait Visitor {
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, doc: &str);
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str);
+    fn section(&mut self, name: &str, params: &dyn Params);
+}
+
+/// One parameter as `strata params` lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamInfo {
+    pub path: String,
+    pub value: String,
+    pub range: String,
+    pub doc: String,
+}
+
+/// Lists every parameter of a block with its dotted path, current value, range and meaning.
+pub fn describe(params: &dyn Params) -> Vec<ParamInfo> {
+    let mut lister = Lister::default();
+    params.visit(&mut lister);
+    lister.out
+}
+
+#[derive(Default)]
+struct Lister {
+    prefix: Vec<String>,
+    out: Vec<ParamInfo>,
+}
+
+impl Lister {
+    fn path(&self, name: &str) -> String {
+        dotted(&self.prefix, name)
+    }
+}
+
+impl Visitor for Lister {
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, doc: &str) {
+        self.out.push(ParamInfo {
+            path: self.path(name),
+            value: value.to_string(),
+            range: format!("{} ..= {}", range.start(), range.end()),
+            doc: doc.to_owned(),
+        });
+    }
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str) {
+        self.out.push(ParamInfo {
+            path: self.path(name),
+            value: value.to_string(),
+            range: format!("{} ..= {}", range.start(), range.end()),
+            doc: doc.to_owned(),
+        });
+    }
+    fn section(&mut self, name: &str, params: &dyn Params) {
+        self.prefix.push(name.to_owned());
+        params.visit(self);
+        self.prefix.pop();
+    }
+}
+
+/// Every out-of-range value of a block, each with its dotted path.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Violations(pub Vec<(String, String)>);
+
+pub fn violations(params: &dyn Params) -> Violations {
+    let mut checker = Checker::default();
+    params.visit(&mut checker);
+    Violations(checker.out)
+}
+
+#[derive(Default)]
+struct Checker {
+    prefix: Vec<String>,
+    out: Vec<(String, String)>,
+}
+
+impl Visitor for Checker {
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, _doc: &str) {
+        if !value.is_finite() || !range.contains(&value) {
+            self.out.push((
+                dotted(&self.prefix, name),
+                format!("{value} is outside {} ..= {}", range.start(), range.end()),
+            ));
+        }
+    }
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, _doc: &str) {
+        if !range.contains(&value) {
+            self.out.push((
+                dotted(&self.prefix, name),
+                format!("{value} is outside {} ..= {}", range.start(), range.end()),
+            ));
+        }
+    }
+    fn section(&mut self, name: &str, params: &dyn Params) {
+        self.prefix.push(name.to_owned());
+        params.visit(self);
+        self.prefix.pop();
+    }
+}
+
+fn dotted(prefix: &[String], name: &str) -> String {
+    let mut parts = prefix.to_vec();
+    parts.push(name.to_owned());
+    parts.join(".")
+}
+
+/// Blanket validation for every parameter block.
+pub trait Validate {
+    fn validate(&self) -> Result<(), Violations>;
+}
+
+impl<T: Params> Validate for T {
+    fn validate(&self) -> Result<(), Violations> {
+        let found = violations(self);
+        if found.0.is_empty() { Ok(()) } else { Err(found) }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub struct PresetError {
+    /// Where the preset came from: a file path or `biome <name>`.
+    pub source_name: String,
+    /// Dotted path of the offending field, empty when the text itself is malformed.
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for PresetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "preset {}: {}", self.source_name, self.message)
+        } else {
+            write!(f, "preset {}: field `{}`: {}", self.source_name, self.field, self.message)
+        }
+    }
+}
+
+/// Parses a preset from TOML text, rejecting unknown fields and out-of-range values.
+pub fn from_toml<T: DeserializeOwned + Params>(text: &str, source_name: &str) -> Result<T, PresetError> {
+    let error = |field: String, message: String| PresetError {
+        source_name: source_name.to_owned(),
+        field,
+        message: one_line(&message),
+    };
+    let deserializer = toml::Deserializer::parse(text).map_err(|e| error(String::new(), e.message().to_owned()))?;
+    let value: T = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        error(field, e.into_inner().message().to_owned())
+    })?;
+    if let Err(found) = value.validate() {
+        let (field, message) = found.0.into_iter().next().expect("violations are non-empty");
+        return Err(error(field, message));
+    }
+    Ok(value)
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Inner {
+        size: f64,
+        count: i64,
+    }
+    impl Params for Inner {
+        fn visit(&self, v: &mut dyn Visitor) {
+            v.number("size", self.size, 0.0..=10.0, "a size");
+            v.integer("count", self.count, 1..=5, "a count");
+        }
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Outer {
+        inner: Inner,
+    }
+    impl Params for Outer {
+        fn visit(&self, v: &mut dyn Visitor) {
+            v.section("inner", &self.inner);
+        }
+    }
+
+    #[test]
+    fn accepts_valid() {
+        let p: Outer = from_toml("[inner]\nsize = 2.5\ncount = 3\n", "t").unwrap();
+        assert_eq!(p.inner.count, 3);
+        let listed = describe(&p);
+        assert_eq!(listed[0].path, "inner.size");
+        assert_eq!(listed[1].range, "1 ..= 5");
+    }
+
+    #[test]
+    fn names_unknown_field() {
+        let e = from_toml::<Outer>("[inner]\nsize = 2.5\ncount = 3\ncolour = 1\n", "t").err().unwrap();
+        assert_eq!(e.field, "inner.colour");
+        assert!(e.to_string().contains("unknown field `colour`"), "{e}");
+    }
+
+    #[test]
+    fn names_out_of_range_field() {
+        let e = from_toml::<Outer>("[inner]\nsize = 12.0\ncount = 3\n", "t").err().unwrap();
+        assert_eq!(e.field, "inner.size");
+        assert_eq!(e.to_string(), "preset t: field `inner.size`: 12 is outside 0 ..= 10");
+    }
+
+    #[test]
+    fn names_mistyped_field() {
+        let e = from_toml::<Outer>("[inner]\nsize = \"big\"\ncount = 3\n", "t").err().unwrap();
+        assert_eq!(e.field, "inner.size");
+    }
+
+    #[test]
+    fn malformed_text_is_one_line() {
+        let e = from_toml::<Outer>("[inner\nsize = 1", "t").err().unwrap();
+        assert!(!e.to_string().contains('\n'), "{e}");
+    }
+}

@@ -1,0 +1,41 @@
+//! Progress bars that appear only for work that lasts: a bar is drawn once its task has run
+//! for a second, so quick stages stay silent and long ones show where they are.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+const SHOW_AFTER: Duration = Duration::from_secs(1);
+
+#[derive(Clone)]
+pub struct Progress {
+    bar: ProgressBar,
+    started: Instant,
+    shown: Arc<AtomicBool>,
+}
+
+impl Progress {
+    pub fn new(label: &str, total: u64) -> Progress {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {elapsed}")
+                .expect("static template is valid")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(label.to_owned());
+        Progress { bar, started: Instant::now(), shown: Arc::new(AtomicBool::new(false)) }
+    }
+
+    pub fn inc(&self, n: u64) {
+        self.bar.inc(n);
+        if self.started.elapsed() > SHOW_AFTER && !self.shown.swap(true, Ordering::Relaxed) {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,0 +1,135 @@
+//! Plain triangle meshes: the data every geometry generator returns and `strata-usd` writes.
+//! Nothing here knows about USD or Python.
+
+use glam::Vec3;
+
+/// A triangle mesh with optional per-vertex data. Every per-vertex array is either empty or
+/// exactly as long as `positions`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriMesh {
+    pub positions: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+    /// Per-vertex unit normals; empty when the consumer should compute them.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex linear RGB in 0..1.
+    pub colors: Vec<Vec3>,
+    /// Named per-vertex float attributes (masks, altitude, ...), in authoring order.
+    pub attributes: Vec<(String, Vec<f32>)>,
+}
+
+impl TriMesh {
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Area-weighted per-vertex normals from the triangles (counter-clockwise is the front).
+    pub fn compute_normals(&mut self) {
+        let mut normals = vec![Vec3::ZERO; self.positions.len()];
+        for &[a, b, c] in &self.triangles {
+            let (pa, pb, pc) = (self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]);
+            let n = (pb - pa).cross(pc - pa);
+            for i in [a, b, c] {
+                normals[i as usize] += n;
+            }
+        }
+        self.normals = normals.into_iter().map(|n| n.try_normalize().unwrap_or(Vec3::Z)).collect();
+    }
+
+    /// Axis-aligned bounds, or `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        let first = *self.positions.first()?;
+        Some(self.positions.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+    }
+
+    /// Checks the invariants every writer relies on; returns what is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.positions.len();
+        if let Some(t) = self.triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)) {
+            return Err(format!("triangle {t:?} indexes past {n} vertices"));
+        }
+        if self.positions.iter().any(|p| !p.is_finite()) {
+            return Err("a vertex position is not finite".into());
+        }
+        for (what, len) in [("normals", self.normals.len()), ("colors", self.colors.len())] {
+            if len != 0 && len != n {
+                return Err(format!("{what} has {len} entries for {n} vertices"));
+            }
+        }
+        if let Some((name, values)) = self.attributes.iter().find(|(_, v)| v.len() != n) {
+            return Err(format!("attribute {name} has {} entries for {n} vertices", values.len()));
+        }
+        Ok(())
+    }
+
+    /// Number of edges used by exactly one triangle (zero for a closed surface).
+    pub fn open_edge_count(&self) -> usize {
+        use std::collections::HashMap;
+        let mut uses: HashMap<(u32, u32), u32> = HashMap::new();
+        for &[a, b, c] in &self.triangles {
+            for (u, v) in [(a, b), (b, c), (c, a)] {
+                *uses.entry((u.min(v), u.max(v))).or_default() += 1;
+            }
+        }
+        uses.values().filter(|&&k| k == 1).count()
+    }
+}
+
+/// A regular grid of `nx` by `ny` cells over `[x0, x0 + width] x [y0, y0 + depth]`, each cell
+/// split into two triangles, with heights from `height(x, y)`. Rows are y-major so the
+/// vertex order is fixed by the arguments alone.
+pub fn height_grid(
+    origin: (f32, f32),
+    size: (f32, f32),
+    cells: (u32, u32),
+    height: impl Fn(f32, f32) -> f32 + Sync,
+) -> TriMesh {
+    let (nx, ny) = cells;
+    let (dx, dy) = (size.0 / nx as f32, size.1 / ny as f32);
+    let mut positions = Vec::with_capacity(((nx + 1) * (ny + 1)) as usize);
+    for j in 0..=ny {
+        let y = origin.1 + j as f32 * dy;
+        for i in 0..=nx {
+            let x = origin.0 + i as f32 * dx;
+            positions.push(Vec3::new(x, y, height(x, y)));
+        }
+    }
+    let row = nx + 1;
+    let mut triangles = Vec::with_capacity((2 * nx * ny) as usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let v00 = j * row + i;
+            let (v10, v01, v11) = (v00 + 1, v00 + row, v00 + row + 1);
+            triangles.push([v00, v10, v11]);
+            triangles.push([v00, v11, v01]);
+        }
+    }
+    TriMesh { positions, triangles, ..TriMesh::default() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_counts_and_boundary() {
+        let m = height_grid((0.0, 0.0), (4.0, 2.0), (4, 2), |x, y| x + y);
+        assert_eq!(m.positions.len(), 15);
+        assert_eq!(m.triangle_count(), 16);
+        assert_eq!(m.open_edge_count(), 12);
+        assert!(m.check().is_ok());
+        assert_eq!(m.bounds(), Some((Vec3::ZERO, Vec3::new(4.0, 2.0, 6.0))));
+    }
+
+    #[test]
+    fn flat_grid_faces_up() {
+        let mut m = height_grid((0.0, 0.0), (1.0, 1.0), (3, 3), |_, _| 0.0);
+        m.compute_normals();
+        assert!(m.normals.iter().all(|n| (*n - Vec3::Z).length() < 1e-6));
+    }
+
+    #[test]
+    fn check_catches_bad_index() {
+        let m = TriMesh { positions: vec![Vec3::ZERO; 2], triangles: vec![[0, 1, 2]], ..TriMesh::default() };
+        assert!(m.check().is_err());
+    }
+}
