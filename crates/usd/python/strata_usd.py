@@ -1,0 +1,395 @@
+"""usd-core side of strata-usd: authoring and reading layers for the Rust crate.
+
+Rust calls these functions through pyo3 and passes geometry as numpy arrays, so that every
+array crosses the language boundary in one copy, never element by element. Nothing here
+decides what a scene contains; it only turns plain data into USD and back.
+"""
+
+import difflib
+import os
+
+import numpy as np
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdRender, UsdSemantics, UsdShade, Vt
+
+# Stage metadata every Strata layer carries (DESIGN.md, USD conventions).
+UP_AXIS = UsdGeom.Tokens.z
+METERS_PER_UNIT = 1.0
+DEFAULT_PRIM = "World"
+
+# USD camera lengths are in tenths of a scene unit: millimetres / 100 in a metres stage.
+MM_PER_CAMERA_UNIT = 100.0
+
+
+# --------------------------------------------------------------------------- writing
+
+
+class LayerWriter:
+    """Authors one layer in memory; `save` exports it atomically to its final path."""
+
+    def __init__(self, path, fps):
+        self.path = path
+        ext = os.path.splitext(path)[1]
+        self.layer = Sdf.Layer.CreateAnonymous("strata" + ext)
+        self.stage = Usd.Stage.Open(self.layer)
+        UsdGeom.SetStageUpAxis(self.stage, UP_AXIS)
+        UsdGeom.SetStageMetersPerUnit(self.stage, METERS_PER_UNIT)
+        self.stage.SetFramesPerSecond(fps)
+        self.stage.SetTimeCodesPerSecond(fps)
+        self.layer.defaultPrim = DEFAULT_PRIM
+
+    def prim(self, path):
+        prim = self.stage.GetPrimAtPath(path)
+        if not prim:
+            raise ValueError(f"no prim at {path}")
+        return prim
+
+    def define(self, path, type_name, kind):
+        prim = self.stage.DefinePrim(path, type_name)
+        if kind:
+            Usd.ModelAPI(prim).SetKind(kind)
+
+    def over(self, path):
+        self.stage.OverridePrim(path)
+
+    def xform_ops(self, path, translate, rotate_xyz, scale):
+        xf = UsdGeom.Xformable(self.prim(path))
+        xf.ClearXformOpOrder()
+        xf.AddTranslateOp().Set(Gf.Vec3d(*translate))
+        xf.AddRotateXYZOp().Set(Gf.Vec3f(*rotate_xyz))
+        if scale is not None:
+            xf.AddScaleOp().Set(Gf.Vec3f(*scale))
+
+    def reference(self, path, asset_path, instanceable):
+        prim = self.prim(path)
+        prim.GetReferences().AddReference(asset_path)
+        if instanceable:
+            prim.SetInstanceable(True)
+
+    def mesh(self, path, points, triangles, normals, colors, attr_names, attr_values):
+        mesh = UsdGeom.Mesh.Define(self.stage, path)
+        pts = Vt.Vec3fArray.FromNumpy(points)
+        mesh.CreatePointsAttr(pts)
+        mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(triangles), 3, dtype=np.int32)))
+        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(triangles.reshape(-1)))
+        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+        mesh.CreateExtentAttr(UsdGeom.PointBased.ComputeExtent(pts))
+        if normals is not None:
+            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(normals))
+            mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        primvars = UsdGeom.PrimvarsAPI(mesh)
+        if colors is not None:
+            pv = primvars.CreatePrimvar("displayColor", Sdf.ValueTypeNames.Color3fArray, UsdGeom.Tokens.vertex)
+            pv.Set(Vt.Vec3fArray.FromNumpy(colors))
+        for name, values in zip(attr_names, attr_values):
+            pv = primvars.CreatePrimvar(name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex)
+            pv.Set(Vt.FloatArray.FromNumpy(values))
+
+    def point_instancer(self, path, prototypes, proto_indices, positions, orientations, scales, ids, invisible_ids):
+        pi = UsdGeom.PointInstancer.Define(self.stage, path)
+        pi.CreatePrototypesRel().SetTargets([Sdf.Path(p) for p in prototypes])
+        pi.CreateProtoIndicesAttr(Vt.IntArray.FromNumpy(proto_indices))
+        pi.CreatePositionsAttr(Vt.Vec3fArray.FromNumpy(positions))
+        pi.CreateOrientationsAttr(Vt.QuathArray.FromNumpy(orientations.astype(np.float16)))
+        pi.CreateScalesAttr(Vt.Vec3fArray.FromNumpy(scales))
+        pi.CreateIdsAttr(Vt.Int64Array.FromNumpy(ids))
+        if len(invisible_ids):
+            pi.CreateInvisibleIdsAttr(Vt.Int64Array.FromNumpy(invisible_ids))
+
+    def camera(self, path, focal_length_mm, h_aperture_mm, v_aperture_mm, near, far, focus_distance):
+        cam = UsdGeom.Camera.Define(self.stage, path)
+        cam.CreateProjectionAttr(UsdGeom.Tokens.perspective)
+        cam.CreateFocalLengthAttr(focal_length_mm / MM_PER_CAMERA_UNIT)
+        cam.CreateHorizontalApertureAttr(h_aperture_mm / MM_PER_CAMERA_UNIT)
+        cam.CreateVerticalApertureAttr(v_aperture_mm / MM_PER_CAMERA_UNIT)
+        cam.CreateClippingRangeAttr(Gf.Vec2f(near, far))
+        if focus_distance > 0:
+            cam.CreateFocusDistanceAttr(focus_distance)
+
+    def render_settings(self, path, camera_path, width, height):
+        settings = UsdRender.Settings.Define(self.stage, path)
+        settings.CreateCameraRel().SetTargets([Sdf.Path(camera_path)])
+        settings.CreateResolutionAttr(Gf.Vec2i(width, height))
+        settings.CreatePixelAspectRatioAttr(1.0)
+        self.layer.GetPrimAtPath("/").SetInfo("renderSettingsPrimPath", path)
+
+    def distant_light(self, path, intensity, angle_deg, color):
+        light = UsdLux.DistantLight.Define(self.stage, path)
+        light.CreateIntensityAttr(intensity)
+        light.CreateAngleAttr(angle_deg)
+        light.CreateColorAttr(Gf.Vec3f(*color))
+
+    def dome_light(self, path, intensity, color):
+        light = UsdLux.DomeLight.Define(self.stage, path)
+        light.CreateIntensityAttr(intensity)
+        light.CreateColorAttr(Gf.Vec3f(*color))
+
+    def apply_api(self, path, schema, attrs, rels):
+        """Applies a (codeless) API schema and sets its attributes by name."""
+        prim = self.prim(path)
+        if not prim.ApplyAPI(schema):
+            raise ValueError(f"cannot apply {schema} to {path}: is the schema registered?")
+        for name, type_name, value in attrs:
+            set_attr(prim, name, type_name, value)
+        for name, target in rels:
+            prim.CreateRelationship(name, custom=False).SetTargets([Sdf.Path(target)])
+
+    def set_attrs(self, path, attrs):
+        prim = self.prim(path)
+        for name, type_name, value in attrs:
+            set_attr(prim, name, type_name, value)
+
+    def semantic_label(self, path, label):
+        labels = UsdSemantics.LabelsAPI.Apply(self.prim(path), "class")
+        labels.CreateLabelsAttr([label])
+
+    def preview_material(self, path, diffuse, roughness, metallic, color_primvar):
+        material = UsdShade.Material.Define(self.stage, path)
+        surface = UsdShade.Shader.Define(self.stage, path + "/PreviewSurface")
+        surface.CreateIdAttr("UsdPreviewSurface")
+        surface.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(roughness)
+        surface.CreateInput("metallic", Sdf.ValueTypeNames.Float).Set(metallic)
+        diffuse_input = surface.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f)
+        if color_primvar:
+            reader = UsdShade.Shader.Define(self.stage, path + "/ColorReader")
+            reader.CreateIdAttr("UsdPrimvarReader_float3")
+            reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set(color_primvar)
+            reader.CreateInput("fallback", Sdf.ValueTypeNames.Float3).Set(Gf.Vec3f(*diffuse))
+            diffuse_input.ConnectToSource(reader.ConnectableAPI(), "result", UsdShade.AttributeType.Output,
+                                          Sdf.ValueTypeNames.Float3)
+        else:
+            diffuse_input.Set(Gf.Vec3f(*diffuse))
+        material.CreateSurfaceOutput().ConnectToSource(surface.ConnectableAPI(), "surface")
+
+    def bind_material(self, path, material_path):
+        prim = self.prim(path)
+        UsdShade.MaterialBindingAPI.Apply(prim).Bind(UsdShade.Material(self.prim(material_path)))
+
+    def save(self, tmp_path):
+        """Exports to `tmp_path`; the Rust side renames it over the final path."""
+        if not self.layer.Export(tmp_path):
+            raise IOError(f"cannot write {tmp_path}")
+
+
+_VALUE_TYPES = {
+    "token": Sdf.ValueTypeNames.Token,
+    "string": Sdf.ValueTypeNames.String,
+    "int": Sdf.ValueTypeNames.Int,
+    "uint64": Sdf.ValueTypeNames.UInt64,
+    "float": Sdf.ValueTypeNames.Float,
+    "double": Sdf.ValueTypeNames.Double,
+    "bool": Sdf.ValueTypeNames.Bool,
+}
+
+
+def set_attr(prim, name, type_name, value):
+    attr = prim.GetAttribute(name)
+    if not attr:
+        attr = prim.CreateAttribute(name, _VALUE_TYPES[type_name], custom=False, variability=Sdf.VariabilityUniform)
+    attr.Set(value)
+
+
+def write_root(path, tmp_path, sublayers, fps, start, end, render_settings):
+    """The scene's root layer: metadata and the sub-layer stack only."""
+    layer = Sdf.Layer.CreateAnonymous("scene.usda")
+    layer.subLayerPaths = sublayers
+    layer.defaultPrim = DEFAULT_PRIM
+    if render_settings:
+        # Renderers read this from the root layer only.
+        layer.GetPrimAtPath("/").SetInfo("renderSettingsPrimPath", render_settings)
+    stage = Usd.Stage.Open(layer)
+    UsdGeom.SetStageUpAxis(stage, UP_AXIS)
+    UsdGeom.SetStageMetersPerUnit(stage, METERS_PER_UNIT)
+    stage.SetFramesPerSecond(fps)
+    stage.SetTimeCodesPerSecond(fps)
+    stage.SetStartTimeCode(start)
+    stage.SetEndTimeCode(end)
+    if not layer.Export(tmp_path):
+        raise IOError(f"cannot write {tmp_path}")
+
+
+def write_empty_overrides(tmp_path):
+    layer = Sdf.Layer.CreateAnonymous("overrides.usda")
+    layer.documentation = "Your overrides: the strongest layer; Strata never rewrites it."
+    if not layer.Export(tmp_path):
+        raise IOError(f"cannot write {tmp_path}")
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def open_stage(path):
+    # A layer regenerated on disk since it was last opened must be read afresh.
+    for layer in Sdf.Layer.GetLoadedLayers():
+        if not layer.anonymous:
+            layer.Reload()
+    stage = Usd.Stage.Open(path)
+    if stage is None:
+        raise IOError(f"cannot open {path}")
+    return stage
+
+
+def open_stack(sublayers):
+    """A composed stage of the given layer files (strongest first) without a root file."""
+    for p in sublayers:
+        if not os.path.exists(p):
+            raise IOError(f"missing layer {p}")
+    for layer in Sdf.Layer.GetLoadedLayers():
+        if not layer.anonymous:
+            layer.Reload()
+    root = Sdf.Layer.CreateAnonymous("stack.usda")
+    root.subLayerPaths = list(sublayers)
+    return Usd.Stage.Open(root)
+
+
+def _is_rendered(prim):
+    img = UsdGeom.Imageable(prim)
+    return img.ComputeVisibility() != UsdGeom.Tokens.invisible and img.ComputePurpose() in (
+        UsdGeom.Tokens.default_, UsdGeom.Tokens.render)
+
+
+def cameras(stage):
+    """(path, world matrix row-major 16, focal mm, h aperture mm, v aperture mm, near, far)."""
+    out = []
+    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    for prim in stage.Traverse():
+        if not prim.IsA(UsdGeom.Camera):
+            continue
+        cam = UsdGeom.Camera(prim)
+        m = cache.GetLocalToWorldTransform(prim)
+        near, far = cam.GetClippingRangeAttr().Get()
+        out.append((
+            str(prim.GetPath()),
+            [m[i][j] for i in range(4) for j in range(4)],
+            cam.GetFocalLengthAttr().Get() * MM_PER_CAMERA_UNIT,
+            cam.GetHorizontalApertureAttr().Get() * MM_PER_CAMERA_UNIT,
+            cam.GetVerticalApertureAttr().Get() * MM_PER_CAMERA_UNIT,
+            near,
+            far,
+        ))
+    return out
+
+
+def render_resolution(stage):
+    """(camera path, width, height) from the stage's render settings, or None."""
+    path = stage.GetMetadata("renderSettingsPrimPath")
+    settings = UsdRender.Settings(stage.GetPrimAtPath(path)) if path else None
+    if not settings:
+        found = [p for p in stage.Traverse() if p.IsA(UsdRender.Settings)]
+        if not found:
+            return None
+        settings = UsdRender.Settings(found[0])
+    targets = settings.GetCameraRel().GetTargets()
+    w, h = settings.GetResolutionAttr().Get()
+    return (str(targets[0]) if targets else "", int(w), int(h))
+
+
+def _triangulate(counts, indices):
+    """Fan-triangulates polygons; returns an (n, 3) int32 array."""
+    counts = np.asarray(counts, dtype=np.int64)
+    indices = np.asarray(indices, dtype=np.int64)
+    if len(counts) and np.all(counts == 3):
+        return indices.reshape(-1, 3).astype(np.int32)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    tris = []
+    for k in range(1, int(counts.max(initial=0)) - 1):
+        sel = counts > k + 1
+        s = starts[sel]
+        tris.append(np.stack([indices[s], indices[s + k], indices[s + k + 1]], axis=1))
+    if not tris:
+        return np.zeros((0, 3), dtype=np.int32)
+    return np.concatenate(tris).astype(np.int32)
+
+
+def _mesh_arrays(mesh):
+    points = np.asarray(mesh.GetPointsAttr().Get() or [], dtype=np.float32).reshape(-1, 3)
+    tris = _triangulate(mesh.GetFaceVertexCountsAttr().Get() or [], mesh.GetFaceVertexIndicesAttr().Get() or [])
+    return points, tris
+
+
+def meshes(stage, root):
+    """World-space meshes at render purpose under `root`, outside instancer prototypes.
+
+    Returns (path, points (n,3) float32 world space, triangles (m,3) int32).
+    """
+    out = []
+    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    start = stage.GetPrimAtPath(root)
+    if not start:
+        return out
+    it = iter(Usd.PrimRange(start, Usd.TraverseInstanceProxies()))
+    for prim in it:
+        if prim.IsA(UsdGeom.PointInstancer):
+            it.PruneChildren()
+            continue
+        if not prim.IsA(UsdGeom.Mesh) or not _is_rendered(prim):
+            continue
+        points, tris = _mesh_arrays(UsdGeom.Mesh(prim))
+        m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
+        world = (np.c_[points.astype(np.float64), np.ones(len(points))] @ m)[:, :3].astype(np.float32)
+        out.append((str(prim.GetPath()), world, tris))
+    return out
+
+
+def instancers(stage, root):
+    """PointInstancers under `root`: prototype meshes in prototype space plus instance
+    transforms (world, row-major, row-vector convention like USD), ids and proto indices;
+    instances hidden through invisibleIds are left out."""
+    out = []
+    start = stage.GetPrimAtPath(root)
+    if not start:
+        return out
+    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    for prim in Usd.PrimRange(start):
+        if not prim.IsA(UsdGeom.PointInstancer) or not _is_rendered(prim):
+            continue
+        pi = UsdGeom.PointInstancer(prim)
+        protos = []
+        for target in pi.GetPrototypesRel().GetForwardedTargets():
+            proto = stage.GetPrimAtPath(target)
+            parts = []
+            for sub in Usd.PrimRange(proto, Usd.TraverseInstanceProxies()):
+                if sub.IsA(UsdGeom.Mesh) and _is_rendered(sub):
+                    points, tris = _mesh_arrays(UsdGeom.Mesh(sub))
+                    rel = np.array(cache.ComputeRelativeTransform(sub, proto)[0], dtype=np.float64)
+                    local = (np.c_[points.astype(np.float64), np.ones(len(points))] @ rel)[:, :3]
+                    parts.append((local.astype(np.float32), tris))
+            protos.append((str(target), parts))
+        time = Usd.TimeCode.Default()
+        indices = np.asarray(pi.GetProtoIndicesAttr().Get() or [], dtype=np.int32)
+        ids = np.asarray(pi.GetIdsAttr().Get() or range(len(indices)), dtype=np.int64)
+        mask = np.asarray(pi.ComputeMaskAtTime(time) or [True] * len(indices), dtype=bool)
+        # The transforms already leave out the instances the mask hides.
+        xforms = pi.ComputeInstanceTransformsAtTime(time, time)
+        world = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
+        mats = np.array(xforms, dtype=np.float64).reshape(-1, 4, 4) @ world
+        out.append((str(prim.GetPath()), protos, indices[mask], mats.reshape(-1, 16), ids[mask]))
+    return out
+
+
+# --------------------------------------------------------------------------- inspection
+
+
+def validate(path):
+    """Runs every registered UsdValidation validator; returns (severity, message) pairs."""
+    from pxr import UsdValidation
+
+    stage = Usd.Stage.Open(path)
+    if stage is None:
+        raise IOError(f"cannot open {path}")
+    registry = UsdValidation.ValidationRegistry()
+    context = UsdValidation.ValidationContext(registry.GetOrLoadAllValidators())
+    return [(str(e.GetType()).rsplit(".", 1)[-1], e.GetErrorAsString()) for e in context.Validate(stage)]
+
+
+def cat(path):
+    layer = Sdf.Layer.FindOrOpen(path)
+    if layer is None:
+        raise IOError(f"cannot read layer {path}")
+    layer.Reload()
+    return layer.ExportToString()
+
+
+def diff(label_a, text_a, label_b, text_b):
+    lines = difflib.unified_diff(text_a.splitlines(True), text_b.splitlines(True), label_a, label_b, n=2)
+    return "".join(lines)

@@ -1,0 +1,94 @@
+//! Finding and starting the embedded interpreter, and turning Python errors into one line.
+
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use pyo3::prelude::*;
+use pyo3::types::PyModule;
+
+const MODULE_SOURCE: &str = include_str!("../python/strata_usd.py");
+
+#[derive(Debug, thiserror::Error)]
+pub enum UsdError {
+    #[error("{0}")]
+    Environment(String),
+    #[error("usd: {0}")]
+    Python(String),
+    #[error("{path}: {message}")]
+    Io { path: PathBuf, message: String },
+}
+
+impl UsdError {
+    pub(crate) fn io(path: &Path, err: impl std::fmt::Display) -> UsdError {
+        UsdError::Io { path: path.to_owned(), message: err.to_string() }
+    }
+}
+
+impl From<PyErr> for UsdError {
+    fn from(err: PyErr) -> UsdError {
+        Python::attach(|py| {
+            let text = err.value(py).to_string();
+            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_owned();
+            let kind = err.get_type(py).name().map(|n| n.to_string()).unwrap_or_default();
+            UsdError::Python(format!("{kind}: {first}"))
+        })
+    }
+}
+
+/// Where the Python side lives: the `.venv` and the schema plugin folder.
+#[derive(Clone, Debug)]
+pub struct Environment {
+    pub venv: PathBuf,
+    pub schemas: PathBuf,
+}
+
+/// The environment this process uses: `STRATA_VENV` and `STRATA_SCHEMAS` when set, else the
+/// source tree's `.venv` and `schemas/`.
+pub fn environment() -> Environment {
+    let root = Path::new(env!("STRATA_SOURCE_ROOT"));
+    let pick = |var: &str, default: PathBuf| std::env::var_os(var).map(PathBuf::from).unwrap_or(default);
+    Environment { venv: pick("STRATA_VENV", root.join(".venv")), schemas: pick("STRATA_SCHEMAS", root.join("schemas")) }
+}
+
+static MODULE: OnceLock<Result<Py<PyModule>, String>> = OnceLock::new();
+
+/// Runs `f` with the GIL and the `strata_usd` module, starting Python on first use.
+pub(crate) fn with_module<R>(f: impl FnOnce(Python<'_>, &Bound<'_, PyModule>) -> Result<R, UsdError>) -> Result<R, UsdError> {
+    let module = MODULE.get_or_init(|| start(&environment()));
+    let module = module.as_ref().map_err(|e| UsdError::Environment(e.clone()))?;
+    Python::attach(|py| f(py, module.bind(py)))
+}
+
+fn start(env: &Environment) -> Result<Py<PyModule>, String> {
+    let version = Python::attach(|py| {
+        let v = py.version_info();
+        format!("{}.{}", v.major, v.minor)
+    });
+    let site = env.venv.join(format!("lib/python{version}/site-packages"));
+    if !site.join("pxr").is_dir() {
+        return Err(format!(
+            "Python environment {} is missing or lacks usd-core for Python {version}: run scripts/bootstrap",
+            env.venv.display()
+        ));
+    }
+    if !env.schemas.join("plugInfo.json").is_file() {
+        return Err(format!("schema plugin folder {} has no plugInfo.json", env.schemas.display()));
+    }
+    Python::attach(|py| -> PyResult<Py<PyModule>> {
+        let os = py.import("os")?;
+        let environ = os.getattr("environ")?;
+        // Plug reads PXR_PLUGINPATH_NAME once, when pxr is first imported.
+        let existing: Option<String> = environ.call_method1("get", ("PXR_PLUGINPATH_NAME",))?.extract()?;
+        let mut plugin_path = env.schemas.display().to_string();
+        if let Some(existing) = existing.filter(|e| !e.is_empty()) {
+            plugin_path = format!("{plugin_path}:{existing}");
+        }
+        environ.set_item("PXR_PLUGINPATH_NAME", plugin_path)?;
+        py.import("site")?.call_method1("addsitedir", (site.display().to_string(),))?;
+        let code = CString::new(MODULE_SOURCE).expect("module source has no NUL");
+        let module = PyModule::from_code(py, &code, c"strata_usd.py", c"strata_usd")?;
+        Ok(module.unbind())
+    })
+    .map_err(|e| UsdError::from(e).to_string())
+}

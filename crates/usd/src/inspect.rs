@@ -1,0 +1,48 @@
+//! Looking at layers as a pipeline engineer does: validation, text dumps and diffs.
+
+use std::path::Path;
+
+use pyo3::prelude::*;
+
+use crate::env::{UsdError, with_module};
+
+/// One UsdValidation result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finding {
+    /// `Error`, `Warn` or `Info`.
+    pub severity: String,
+    pub message: String,
+}
+
+impl Finding {
+    pub fn is_error(&self) -> bool {
+        self.severity == "Error"
+    }
+}
+
+/// Runs every registered UsdValidation validator over the composed stage at `path`.
+pub fn validate(path: &Path) -> Result<Vec<Finding>, UsdError> {
+    readable(path)?;
+    with_module(|_, m| {
+        let rows: Vec<(String, String)> = m.getattr("validate")?.call1((path.display().to_string(),))?.extract()?;
+        Ok(rows.into_iter().map(|(severity, message)| Finding { severity, message }).collect())
+    })
+}
+
+/// The text form of any layer, `.usda` or `.usdc`, as `usdcat` prints it.
+pub fn cat(path: &Path) -> Result<String, UsdError> {
+    readable(path)?;
+    with_module(|_, m| Ok(m.getattr("cat")?.call1((path.display().to_string(),))?.extract()?))
+}
+
+/// A unified diff of two texts (empty when they are equal).
+pub fn diff_text(label_a: &str, a: &str, label_b: &str, b: &str) -> Result<String, UsdError> {
+    if a == b {
+        return Ok(String::new());
+    }
+    with_module(|_, m| Ok(m.getattr("diff")?.call1((label_a, a, label_b, b))?.extract()?))
+}
+
+fn readable(path: &Path) -> Result<(), UsdError> {
+    std::fs::File::open(path).map(|_| ()).map_err(|e| UsdError::io(path, e))
+}

@@ -1,0 +1,195 @@
+//! Reading a composed stage: cameras, render settings and world-space geometry at render
+//! purpose. Instancers come back as prototypes plus instance transforms, never flattened.
+
+use std::path::{Path, PathBuf};
+
+use glam::{DMat4, Mat4, Vec3};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use strata_mesh::TriMesh;
+
+use crate::env::{UsdError, with_module};
+
+/// A camera as the composed stage says, lengths back in millimetres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageCamera {
+    pub path: String,
+    /// Camera-to-world (column-vector convention); the camera looks down its local -Z.
+    pub to_world: DMat4,
+    pub focal_length_mm: f64,
+    pub horizontal_aperture_mm: f64,
+    pub vertical_aperture_mm: f64,
+    pub near: f64,
+    pub far: f64,
+}
+
+impl StageCamera {
+    /// Horizontal field of view in radians.
+    pub fn horizontal_fov(&self) -> f64 {
+        2.0 * (0.5 * self.horizontal_aperture_mm / self.focal_length_mm).atan()
+    }
+
+    pub fn position(&self) -> glam::DVec3 {
+        self.to_world.w_axis.truncate()
+    }
+
+    /// Unit view direction in world space.
+    pub fn forward(&self) -> glam::DVec3 {
+        (-self.to_world.z_axis.truncate()).normalize()
+    }
+
+    /// Every number that defines the camera, in a fixed order (for input digests).
+    pub fn fingerprint(&self) -> Vec<f64> {
+        let mut v = self.to_world.to_cols_array().to_vec();
+        v.extend([
+            self.focal_length_mm,
+            self.horizontal_aperture_mm,
+            self.vertical_aperture_mm,
+            self.near,
+            self.far,
+        ]);
+        v
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderResolution {
+    pub camera: String,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A mesh with its points in world space.
+#[derive(Clone, Debug)]
+pub struct WorldMesh {
+    pub path: String,
+    pub mesh: TriMesh,
+}
+
+/// A PointInstancer: each prototype's meshes in prototype space, and the visible instances.
+#[derive(Clone, Debug)]
+pub struct InstancerGeometry {
+    pub path: String,
+    pub prototypes: Vec<(String, Vec<TriMesh>)>,
+    pub proto_indices: Vec<i32>,
+    /// Instance-to-world transforms (column-vector convention).
+    pub transforms: Vec<Mat4>,
+    pub ids: Vec<i64>,
+}
+
+pub struct ComposedStage {
+    obj: Py<PyAny>,
+    label: PathBuf,
+}
+
+impl ComposedStage {
+    /// Opens a scene's root layer with everything it composes.
+    pub fn open(path: &Path) -> Result<ComposedStage, UsdError> {
+        if !path.is_file() {
+            return Err(UsdError::io(path, "no such layer"));
+        }
+        with_module(|_, m| {
+            let obj = m.getattr("open_stage")?.call1((path.display().to_string(),))?;
+            Ok(ComposedStage { obj: obj.unbind(), label: path.to_owned() })
+        })
+    }
+
+    /// Composes the given layer files (strongest first) without writing a root layer: what a
+    /// stage sees of the stages that ran before it.
+    pub fn open_stack(layers: &[PathBuf]) -> Result<ComposedStage, UsdError> {
+        let paths: Vec<String> = layers.iter().map(|p| p.display().to_string()).collect();
+        with_module(|_, m| {
+            let obj = m.getattr("open_stack")?.call1((paths,))?;
+            Ok(ComposedStage { obj: obj.unbind(), label: PathBuf::from("<stack>") })
+        })
+    }
+
+    pub fn label(&self) -> &Path {
+        &self.label
+    }
+
+    pub fn cameras(&self) -> Result<Vec<StageCamera>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("cameras")?.call1((self.obj.bind(py),))?;
+            let rows: Vec<(String, Vec<f64>, f64, f64, f64, f64, f64)> = found.extract()?;
+            Ok(rows
+                .into_iter()
+                .map(|(path, m, focal, h, v, near, far)| StageCamera {
+                    path,
+                    // USD's row-major, row-vector matrix read as columns is the column-vector matrix.
+                    to_world: DMat4::from_cols_slice(&m),
+                    focal_length_mm: focal,
+                    horizontal_aperture_mm: h,
+                    vertical_aperture_mm: v,
+                    near,
+                    far,
+                })
+                .collect())
+        })
+    }
+
+    pub fn render_resolution(&self) -> Result<Option<RenderResolution>, UsdError> {
+        with_module(|py, m| {
+            let found: Option<(String, u32, u32)> = m.getattr("render_resolution")?.call1((self.obj.bind(py),))?.extract()?;
+            Ok(found.map(|(camera, width, height)| RenderResolution { camera, width, height }))
+        })
+    }
+
+    /// Meshes under `root` at render purpose, in world space (instancer prototypes excluded).
+    pub fn meshes(&self, root: &str) -> Result<Vec<WorldMesh>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("meshes")?.call1((self.obj.bind(py), root))?;
+            let mut out = Vec::new();
+            for item in found.try_iter()? {
+                let (path, points, tris): (String, Bound<'_, PyAny>, Bound<'_, PyAny>) = item?.extract()?;
+                out.push(WorldMesh { path, mesh: mesh_from_arrays(&points, &tris)? });
+            }
+            Ok(out)
+        })
+    }
+
+    pub fn instancers(&self, root: &str) -> Result<Vec<InstancerGeometry>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root))?;
+            let mut out = Vec::new();
+            for item in found.try_iter()? {
+                let (path, protos, indices, mats, ids): (
+                    String,
+                    Vec<(String, Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)>)>,
+                    PyReadonlyArray1<'_, i32>,
+                    PyReadonlyArray2<'_, f64>,
+                    PyReadonlyArray1<'_, i64>,
+                ) = item?.extract()?;
+                let prototypes = protos
+                    .into_iter()
+                    .map(|(p, parts)| {
+                        let meshes = parts.iter().map(|(pts, tris)| mesh_from_arrays(pts, tris)).collect::<PyResult<_>>()?;
+                        Ok((p, meshes))
+                    })
+                    .collect::<PyResult<Vec<_>>>()?;
+                let mats = mats.as_array();
+                let transforms = mats
+                    .rows()
+                    .into_iter()
+                    .map(|r| DMat4::from_cols_slice(r.as_slice().expect("contiguous")).as_mat4())
+                    .collect();
+                out.push(InstancerGeometry {
+                    path,
+                    prototypes,
+                    proto_indices: indices.as_array().to_vec(),
+                    transforms,
+                    ids: ids.as_array().to_vec(),
+                });
+            }
+            Ok(out)
+        })
+    }
+}
+
+fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
+    let points: PyReadonlyArray2<'_, f32> = points.extract()?;
+    let tris: PyReadonlyArray2<'_, i32> = tris.extract()?;
+    let positions = points.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
+    let triangles = tris.as_array().rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();
+    Ok(TriMesh { positions, triangles, ..TriMesh::default() })
+}

@@ -1,0 +1,332 @@
+//! Authoring layers. A [`LayerWriter`] builds one layer in memory and `save` writes it to a
+//! temporary file beside its destination and renames it, so an interrupted run never leaves
+//! half a layer behind.
+
+use std::path::{Path, PathBuf};
+
+use glam::{DVec3, Quat, Vec3};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
+use strata_mesh::TriMesh;
+
+use crate::env::{UsdError, with_module};
+
+/// A prim's local transform as `translate`, then `rotateXYZ` (degrees), then `scale` ops:
+/// the form DCC users edit by hand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Xform {
+    pub translate: DVec3,
+    pub rotate_xyz_deg: Vec3,
+    pub scale: Option<Vec3>,
+}
+
+/// A perspective camera, lengths in millimetres as on a real camera; the writer converts to
+/// USD's tenths of a scene unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    pub focal_length_mm: f64,
+    pub horizontal_aperture_mm: f64,
+    pub vertical_aperture_mm: f64,
+    pub near: f64,
+    pub far: f64,
+    /// Distance to the subject in scene units; zero leaves it unauthored.
+    pub focus_distance: f64,
+}
+
+/// Instances of a `UsdGeom.PointInstancer`; all per-instance arrays have the same length.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Instances {
+    /// Prototype prim paths (absolute), indexed by `proto_indices`.
+    pub prototypes: Vec<String>,
+    pub proto_indices: Vec<i32>,
+    pub positions: Vec<Vec3>,
+    pub orientations: Vec<Quat>,
+    pub scales: Vec<Vec3>,
+    /// Stable instance ids: the handle for ground truth and for hiding through `invisibleIds`.
+    pub ids: Vec<i64>,
+    pub invisible_ids: Vec<i64>,
+}
+
+/// The `UsdPreviewSurface` network every renderer understands.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreviewMaterial {
+    pub diffuse: Vec3,
+    pub roughness: f32,
+    pub metallic: f32,
+    /// Vertex-colour primvar that drives the diffuse colour (e.g. `displayColor`).
+    pub color_primvar: Option<String>,
+}
+
+/// A typed attribute value for API-schema and custom attributes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Token(String),
+    Str(String),
+    Int(i32),
+    UInt64(u64),
+    Float(f32),
+    Double(f64),
+    Bool(bool),
+}
+
+impl Value {
+    fn type_name(&self) -> &'static str {
+        match self {
+            Value::Token(_) => "token",
+            Value::Str(_) => "string",
+            Value::Int(_) => "int",
+            Value::UInt64(_) => "uint64",
+            Value::Float(_) => "float",
+            Value::Double(_) => "double",
+            Value::Bool(_) => "bool",
+        }
+    }
+
+    fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match self {
+            Value::Token(s) | Value::Str(s) => s.into_pyobject(py)?.into_any(),
+            Value::Int(v) => v.into_pyobject(py)?.into_any(),
+            Value::UInt64(v) => v.into_pyobject(py)?.into_any(),
+            Value::Float(v) => v.into_pyobject(py)?.into_any(),
+            Value::Double(v) => v.into_pyobject(py)?.into_any(),
+            Value::Bool(v) => v.into_pyobject(py)?.to_owned().into_any(),
+        })
+    }
+}
+
+pub struct LayerWriter {
+    obj: Py<PyAny>,
+    path: PathBuf,
+}
+
+impl LayerWriter {
+    /// A new empty layer destined for `path` (`.usda` or `.usdc`), with Strata's stage
+    /// metadata (Z up, metres, default prim `World`) and `fps` time codes per second.
+    pub fn new(path: &Path, fps: f64) -> Result<LayerWriter, UsdError> {
+        with_module(|_, m| {
+            let obj = m.getattr("LayerWriter")?.call1((path.display().to_string(), fps))?;
+            Ok(LayerWriter { obj: obj.unbind(), path: path.to_owned() })
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn call(&self, method: &str, args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>) -> Result<(), UsdError> {
+        with_module(|py, _| {
+            let args = args(py)?;
+            self.obj.bind(py).call_method1(method, args)?;
+            Ok(())
+        })
+    }
+
+    /// Defines a typed prim (`Xform`, `Scope`, ...) with an optional model kind.
+    pub fn define(&self, path: &str, type_name: &str, kind: Option<&str>) -> Result<(), UsdError> {
+        self.call("define", |py| (path, type_name, kind).into_pyobject(py))
+    }
+
+    /// An `over`: opinions on a prim defined in a weaker layer.
+    pub fn over(&self, path: &str) -> Result<(), UsdError> {
+        self.call("over", |py| (path,).into_pyobject(py))
+    }
+
+    pub fn xform(&self, path: &str, xform: &Xform) -> Result<(), UsdError> {
+        let t = xform.translate.to_array();
+        let r = xform.rotate_xyz_deg.to_array();
+        let s = xform.scale.map(|s| s.to_array());
+        self.call("xform_ops", |py| (path, t, r, s).into_pyobject(py))
+    }
+
+    /// References another layer's default prim (relative paths stay relative).
+    pub fn reference(&self, path: &str, asset_path: &str, instanceable: bool) -> Result<(), UsdError> {
+        self.call("reference", |py| (path, asset_path, instanceable).into_pyobject(py))
+    }
+
+    pub fn mesh(&self, path: &str, mesh: &TriMesh) -> Result<(), UsdError> {
+        mesh.check().map_err(|e| UsdError::Python(format!("mesh {path}: {e}")))?;
+        self.call("mesh", |py| {
+            let points = vec3_array(py, &mesh.positions)?;
+            let tris: Vec<i32> = mesh.triangles.iter().flatten().map(|&i| i as i32).collect();
+            let tris = PyArray1::from_vec(py, tris).reshape([mesh.triangles.len(), 3])?;
+            let normals = optional_vec3_array(py, &mesh.normals)?;
+            let colors = optional_vec3_array(py, &mesh.colors)?;
+            let names = PyList::new(py, mesh.attributes.iter().map(|(n, _)| n.as_str()))?;
+            let values = PyList::new(py, mesh.attributes.iter().map(|(_, v)| PyArray1::from_slice(py, v)))?;
+            (path, points, tris, normals, colors, names, values).into_pyobject(py)
+        })
+    }
+
+    pub fn point_instancer(&self, path: &str, instances: &Instances) -> Result<(), UsdError> {
+        let n = instances.positions.len();
+        let lengths = [
+            instances.proto_indices.len(),
+            instances.orientations.len(),
+            instances.scales.len(),
+            instances.ids.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(UsdError::Python(format!("instancer {path}: per-instance arrays differ in length")));
+        }
+        self.call("point_instancer", |py| {
+            let quats: Vec<f32> = instances.orientations.iter().flat_map(|q| q.to_array()).collect();
+            (
+                path,
+                instances.prototypes.clone(),
+                PyArray1::from_slice(py, &instances.proto_indices),
+                vec3_array(py, &instances.positions)?,
+                PyArray1::from_vec(py, quats).reshape([n, 4])?,
+                vec3_array(py, &instances.scales)?,
+                PyArray1::from_slice(py, &instances.ids),
+                PyArray1::from_slice(py, &instances.invisible_ids),
+            )
+                .into_pyobject(py)
+        })
+    }
+
+    pub fn camera(&self, path: &str, camera: &CameraSpec) -> Result<(), UsdError> {
+        let c = camera.clone();
+        self.call("camera", |py| {
+            (
+                path,
+                c.focal_length_mm,
+                c.horizontal_aperture_mm,
+                c.vertical_aperture_mm,
+                c.near,
+                c.far,
+                c.focus_distance,
+            )
+                .into_pyobject(py)
+        })
+    }
+
+    /// A `UsdRender.Settings` prim naming the camera and resolution, and the layer metadata
+    /// that points renderers at it.
+    pub fn render_settings(&self, path: &str, camera_path: &str, width: u32, height: u32) -> Result<(), UsdError> {
+        self.call("render_settings", |py| (path, camera_path, width, height).into_pyobject(py))
+    }
+
+    pub fn distant_light(&self, path: &str, intensity: f32, angle_deg: f32, color: Vec3) -> Result<(), UsdError> {
+        self.call("distant_light", |py| (path, intensity, angle_deg, color.to_array()).into_pyobject(py))
+    }
+
+    pub fn dome_light(&self, path: &str, intensity: f32, color: Vec3) -> Result<(), UsdError> {
+        self.call("dome_light", |py| (path, intensity, color.to_array()).into_pyobject(py))
+    }
+
+    /// Applies an API schema by name and sets attributes (`name`, value) and relationships
+    /// (`name`, target path) on the prim.
+    pub fn apply_api(
+        &self,
+        path: &str,
+        schema: &str,
+        attrs: &[(String, Value)],
+        rels: &[(&str, &str)],
+    ) -> Result<(), UsdError> {
+        self.call("apply_api", |py| {
+            let attrs = attribute_list(py, attrs)?;
+            (path, schema, attrs, rels.to_vec()).into_pyobject(py)
+        })
+    }
+
+    /// Sets attributes that are not part of any schema (declared as uniform custom data).
+    pub fn set_attrs(&self, path: &str, attrs: &[(String, Value)]) -> Result<(), UsdError> {
+        self.call("set_attrs", |py| (path, attribute_list(py, attrs)?).into_pyobject(py))
+    }
+
+    /// `UsdSemantics.LabelsAPI` with the `class` taxonomy.
+    pub fn semantic_label(&self, path: &str, label: &str) -> Result<(), UsdError> {
+        self.call("semantic_label", |py| (path, label).into_pyobject(py))
+    }
+
+    pub fn preview_material(&self, path: &str, material: &PreviewMaterial) -> Result<(), UsdError> {
+        let m = material.clone();
+        self.call("preview_material", |py| {
+            (path, m.diffuse.to_array(), m.roughness, m.metallic, m.color_primvar).into_pyobject(py)
+        })
+    }
+
+    pub fn bind_material(&self, path: &str, material_path: &str) -> Result<(), UsdError> {
+        self.call("bind_material", |py| (path, material_path).into_pyobject(py))
+    }
+
+    /// Writes the layer: to a temporary file beside the destination, then renamed over it.
+    pub fn save(self) -> Result<PathBuf, UsdError> {
+        let tmp = temporary_path(&self.path);
+        let result = self.call("save", |py| (tmp.display().to_string(),).into_pyobject(py));
+        finish_atomic(&tmp, &self.path, result)?;
+        Ok(self.path)
+    }
+}
+
+/// The scene's root layer: stage metadata and `subLayers` (strongest first), written
+/// atomically. `render_settings` names the `UsdRender.Settings` prim renderers should use.
+pub fn write_root(
+    path: &Path,
+    sublayers: &[String],
+    fps: f64,
+    frames: (f64, f64),
+    render_settings: Option<&str>,
+) -> Result<(), UsdError> {
+    let tmp = temporary_path(path);
+    let result = with_module(|_, m| {
+        m.getattr("write_root")?.call1((
+            path.display().to_string(),
+            tmp.display().to_string(),
+            sublayers.to_vec(),
+            fps,
+            frames.0,
+            frames.1,
+            render_settings,
+        ))?;
+        Ok(())
+    });
+    finish_atomic(&tmp, path, result)
+}
+
+/// An empty user layer; the caller makes sure it never overwrites an existing one.
+pub fn write_empty_overrides(path: &Path) -> Result<(), UsdError> {
+    let tmp = temporary_path(path);
+    let result = with_module(|_, m| {
+        m.getattr("write_empty_overrides")?.call1((tmp.display().to_string(),))?;
+        Ok(())
+    });
+    finish_atomic(&tmp, path, result)
+}
+
+/// `dir/.name.tmp.ext`: same folder (so the rename is atomic), same extension (so USD picks
+/// the same file format).
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp.{ext}"))
+}
+
+fn finish_atomic(tmp: &Path, path: &Path, written: Result<(), UsdError>) -> Result<(), UsdError> {
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(tmp);
+        return Err(e);
+    }
+    std::fs::rename(tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(tmp);
+        UsdError::io(path, e)
+    })
+}
+
+fn vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f32> = v.iter().flat_map(|p| p.to_array()).collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([v.len(), 3])?.into_any())
+}
+
+fn optional_vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Option<Bound<'py, PyAny>>> {
+    if v.is_empty() { Ok(None) } else { vec3_array(py, v).map(Some) }
+}
+
+fn attribute_list<'py>(py: Python<'py>, attrs: &[(String, Value)]) -> PyResult<Bound<'py, PyList>> {
+    let items = attrs
+        .iter()
+        .map(|(name, value)| (name.as_str(), value.type_name(), value.to_python(py)?).into_pyobject(py))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, items)
+}
