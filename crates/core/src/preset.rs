@@ -20,6 +20,8 @@ pub trait Visitor {
     fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, doc: &str);
     fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str);
     fn section(&mut self, name: &str, params: &dyn Params);
+    /// A requirement across fields (`radius_min <= radius_max`), reported against `name`.
+    fn rule(&mut self, _name: &str, _holds: bool, _requirement: &str) {}
 }
 
 /// One parameter as `strata params` lists it.
@@ -29,6 +31,8 @@ pub struct ParamInfo {
     pub value: String,
     pub range: String,
     pub doc: String,
+    /// Whether the value is an integer (a count, a level) rather than a real number.
+    pub integer: bool,
 }
 
 /// Lists every parameter of a block with its dotted path, current value, range and meaning.
@@ -57,6 +61,7 @@ impl Visitor for Lister {
             value: value.to_string(),
             range: format!("{} ..= {}", range.start(), range.end()),
             doc: doc.to_owned(),
+            integer: false,
         });
     }
     fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str) {
@@ -65,6 +70,7 @@ impl Visitor for Lister {
             value: value.to_string(),
             range: format!("{} ..= {}", range.start(), range.end()),
             doc: doc.to_owned(),
+            integer: true,
         });
     }
     fn section(&mut self, name: &str, params: &dyn Params) {
@@ -111,6 +117,11 @@ impl Visitor for Checker {
         self.prefix.push(name.to_owned());
         params.visit(self);
         self.prefix.pop();
+    }
+    fn rule(&mut self, name: &str, holds: bool, requirement: &str) {
+        if !holds {
+            self.out.push((dotted(&self.prefix, name), format!("must satisfy {requirement}")));
+        }
     }
 }
 
@@ -190,6 +201,7 @@ mod tests {
         fn visit(&self, v: &mut dyn Visitor) {
             v.number("size", self.size, 0.0..=10.0, "a size");
             v.integer("count", self.count, 1..=5, "a count");
+            v.rule("count", self.count as f64 <= self.size, "count <= size");
         }
     }
     #[derive(Deserialize)]
@@ -205,7 +217,7 @@ mod tests {
 
     #[test]
     fn accepts_valid() {
-        let p: Outer = from_toml("[inner]\nsize = 2.5\ncount = 3\n", "t").unwrap();
+        let p: Outer = from_toml("[inner]\nsize = 3.5\ncount = 3\n", "t").unwrap();
         assert_eq!(p.inner.count, 3);
         let listed = describe(&p);
         assert_eq!(listed[0].path, "inner.size");
@@ -224,6 +236,12 @@ mod tests {
         let e = from_toml::<Outer>("[inner]\nsize = 12.0\ncount = 3\n", "t").err().unwrap();
         assert_eq!(e.field, "inner.size");
         assert_eq!(e.to_string(), "preset t: field `inner.size`: 12 is outside 0 ..= 10");
+    }
+
+    #[test]
+    fn names_broken_rule() {
+        let e = from_toml::<Outer>("[inner]\nsize = 2.0\ncount = 3\n", "t").err().unwrap();
+        assert_eq!(e.to_string(), "preset t: field `inner.count`: must satisfy count <= size");
     }
 
     #[test]

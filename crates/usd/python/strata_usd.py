@@ -28,8 +28,7 @@ class LayerWriter:
 
     def __init__(self, path, fps):
         self.path = path
-        ext = os.path.splitext(path)[1]
-        self.layer = Sdf.Layer.CreateAnonymous("strata" + ext)
+        self.layer = _layer_at(path)
         self.stage = Usd.Stage.Open(self.layer)
         UsdGeom.SetStageUpAxis(self.stage, UP_AXIS)
         UsdGeom.SetStageMetersPerUnit(self.stage, METERS_PER_UNIT)
@@ -47,6 +46,9 @@ class LayerWriter:
         prim = self.stage.DefinePrim(path, type_name)
         if kind:
             Usd.ModelAPI(prim).SetKind(kind)
+
+    def set_default_prim(self, name):
+        self.layer.defaultPrim = name
 
     def over(self, path):
         self.stage.OverridePrim(path)
@@ -171,14 +173,28 @@ class LayerWriter:
             raise IOError(f"cannot write {tmp_path}")
 
 
+def _layer_at(path):
+    """An empty in-memory layer whose identifier is its destination, so that relative asset
+    paths resolve as they will once it is written. A layer of that name that this process
+    already holds is emptied and reused: it is about to be replaced anyway."""
+    layer = Sdf.Layer.Find(path)
+    if layer:
+        layer.Clear()
+        return layer
+    ext = os.path.splitext(path)[1].lstrip(".")
+    return Sdf.Layer.New(Sdf.FileFormat.FindByExtension(ext), path)
+
+
 _VALUE_TYPES = {
     "token": Sdf.ValueTypeNames.Token,
     "string": Sdf.ValueTypeNames.String,
     "int": Sdf.ValueTypeNames.Int,
+    "int64": Sdf.ValueTypeNames.Int64,
     "uint64": Sdf.ValueTypeNames.UInt64,
     "float": Sdf.ValueTypeNames.Float,
     "double": Sdf.ValueTypeNames.Double,
     "bool": Sdf.ValueTypeNames.Bool,
+    "color3f": Sdf.ValueTypeNames.Color3f,
 }
 
 
@@ -186,24 +202,26 @@ def set_attr(prim, name, type_name, value):
     attr = prim.GetAttribute(name)
     if not attr:
         attr = prim.CreateAttribute(name, _VALUE_TYPES[type_name], custom=False, variability=Sdf.VariabilityUniform)
-    attr.Set(value)
+    attr.Set(Gf.Vec3f(*value) if type_name == "color3f" else value)
 
 
 def write_root(path, tmp_path, sublayers, fps, start, end, render_settings):
     """The scene's root layer: metadata and the sub-layer stack only."""
+    # Authored at the Sdf level: no stage is composed, so nothing tries to open the
+    # sub-layers (some are written after the root).
     layer = Sdf.Layer.CreateAnonymous("scene.usda")
     layer.subLayerPaths = sublayers
     layer.defaultPrim = DEFAULT_PRIM
+    root = layer.pseudoRoot
+    root.SetInfo(UsdGeom.Tokens.upAxis, UP_AXIS)
+    root.SetInfo(UsdGeom.Tokens.metersPerUnit, METERS_PER_UNIT)
+    layer.framesPerSecond = fps
+    layer.timeCodesPerSecond = fps
+    layer.startTimeCode = start
+    layer.endTimeCode = end
     if render_settings:
         # Renderers read this from the root layer only.
-        layer.GetPrimAtPath("/").SetInfo("renderSettingsPrimPath", render_settings)
-    stage = Usd.Stage.Open(layer)
-    UsdGeom.SetStageUpAxis(stage, UP_AXIS)
-    UsdGeom.SetStageMetersPerUnit(stage, METERS_PER_UNIT)
-    stage.SetFramesPerSecond(fps)
-    stage.SetTimeCodesPerSecond(fps)
-    stage.SetStartTimeCode(start)
-    stage.SetEndTimeCode(end)
+        root.SetInfo("renderSettingsPrimPath", render_settings)
     if not layer.Export(tmp_path):
         raise IOError(f"cannot write {tmp_path}")
 

@@ -54,7 +54,9 @@ pub fn environment() -> Environment {
 static MODULE: OnceLock<Result<Py<PyModule>, String>> = OnceLock::new();
 
 /// Runs `f` with the GIL and the `strata_usd` module, starting Python on first use.
-pub(crate) fn with_module<R>(f: impl FnOnce(Python<'_>, &Bound<'_, PyModule>) -> Result<R, UsdError>) -> Result<R, UsdError> {
+pub(crate) fn with_module<R>(
+    f: impl FnOnce(Python<'_>, &Bound<'_, PyModule>) -> Result<R, UsdError>,
+) -> Result<R, UsdError> {
     let module = MODULE.get_or_init(|| start(&environment()));
     let module = module.as_ref().map_err(|e| UsdError::Environment(e.clone()))?;
     Python::attach(|py| f(py, module.bind(py)))
@@ -91,4 +93,10 @@ fn start(env: &Environment) -> Result<Py<PyModule>, String> {
         Ok(module.unbind())
     })
     .map_err(|e| UsdError::from(e).to_string())
+}
+
+/// Starts Python and imports usd-core now, so that a missing environment is reported before
+/// anything is written.
+pub fn environment_ready() -> Result<(), UsdError> {
+    with_module(|_, _| Ok(()))
 }

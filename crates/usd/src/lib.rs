@@ -7,9 +7,7 @@ mod inspect;
 mod read;
 mod write;
 
-pub use env::{UsdError, environment};
+pub use env::{UsdError, environment, environment_ready};
 pub use inspect::{Finding, cat, diff_text, validate};
 pub use read::{ComposedStage, InstancerGeometry, RenderResolution, StageCamera, WorldMesh};
-pub use write::{
-    CameraSpec, Instances, LayerWriter, PreviewMaterial, Value, Xform, write_empty_overrides, write_root,
-};
+pub use write::{CameraSpec, Instances, LayerWriter, PreviewMaterial, Value, Xform, write_empty_overrides, write_root};

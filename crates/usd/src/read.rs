@@ -41,13 +41,7 @@ impl StageCamera {
     /// Every number that defines the camera, in a fixed order (for input digests).
     pub fn fingerprint(&self) -> Vec<f64> {
         let mut v = self.to_world.to_cols_array().to_vec();
-        v.extend([
-            self.focal_length_mm,
-            self.horizontal_aperture_mm,
-            self.vertical_aperture_mm,
-            self.near,
-            self.far,
-        ]);
+        v.extend([self.focal_length_mm, self.horizontal_aperture_mm, self.vertical_aperture_mm, self.near, self.far]);
         v
     }
 }
@@ -111,7 +105,7 @@ impl ComposedStage {
     pub fn cameras(&self) -> Result<Vec<StageCamera>, UsdError> {
         with_module(|py, m| {
             let found = m.getattr("cameras")?.call1((self.obj.bind(py),))?;
-            let rows: Vec<(String, Vec<f64>, f64, f64, f64, f64, f64)> = found.extract()?;
+            let rows: Vec<CameraRow> = found.extract()?;
             Ok(rows
                 .into_iter()
                 .map(|(path, m, focal, h, v, near, far)| StageCamera {
@@ -130,7 +124,8 @@ impl ComposedStage {
 
     pub fn render_resolution(&self) -> Result<Option<RenderResolution>, UsdError> {
         with_module(|py, m| {
-            let found: Option<(String, u32, u32)> = m.getattr("render_resolution")?.call1((self.obj.bind(py),))?.extract()?;
+            let found: Option<(String, u32, u32)> =
+                m.getattr("render_resolution")?.call1((self.obj.bind(py),))?.extract()?;
             Ok(found.map(|(camera, width, height)| RenderResolution { camera, width, height }))
         })
     }
@@ -153,17 +148,12 @@ impl ComposedStage {
             let found = m.getattr("instancers")?.call1((self.obj.bind(py), root))?;
             let mut out = Vec::new();
             for item in found.try_iter()? {
-                let (path, protos, indices, mats, ids): (
-                    String,
-                    Vec<(String, Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)>)>,
-                    PyReadonlyArray1<'_, i32>,
-                    PyReadonlyArray2<'_, f64>,
-                    PyReadonlyArray1<'_, i64>,
-                ) = item?.extract()?;
+                let (path, protos, indices, mats, ids): InstancerRow<'_> = item?.extract()?;
                 let prototypes = protos
                     .into_iter()
                     .map(|(p, parts)| {
-                        let meshes = parts.iter().map(|(pts, tris)| mesh_from_arrays(pts, tris)).collect::<PyResult<_>>()?;
+                        let meshes =
+                            parts.iter().map(|(pts, tris)| mesh_from_arrays(pts, tris)).collect::<PyResult<_>>()?;
                         Ok((p, meshes))
                     })
                     .collect::<PyResult<Vec<_>>>()?;
@@ -186,10 +176,55 @@ impl ComposedStage {
     }
 }
 
+/// What `strata_usd.cameras` returns per camera: path, world matrix, focal length, apertures, clipping.
+type CameraRow = (String, Vec<f64>, f64, f64, f64, f64, f64);
+
+/// A mesh part as numpy arrays: points (n, 3) and triangles (m, 3).
+type MeshArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+/// What `strata_usd.instancers` returns per instancer.
+type InstancerRow<'py> = (
+    String,
+    Vec<(String, Vec<MeshArrays<'py>>)>,
+    PyReadonlyArray1<'py, i32>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray1<'py, i64>,
+);
+
 fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
     let points: PyReadonlyArray2<'_, f32> = points.extract()?;
     let tris: PyReadonlyArray2<'_, i32> = tris.extract()?;
     let positions = points.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
     let triangles = tris.as_array().rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();
     Ok(TriMesh { positions, triangles, ..TriMesh::default() })
+}
+
+impl StageCamera {
+    /// Vertical field of view in radians.
+    pub fn vertical_fov(&self) -> f64 {
+        2.0 * (0.5 * self.vertical_aperture_mm / self.focal_length_mm).atan()
+    }
+
+    /// World-space unit direction of the ray through image point (u, v), each in -1..1
+    /// (u to the right, v up).
+    pub fn ray(&self, u: f64, v: f64) -> glam::DVec3 {
+        let x = u * 0.5 * self.horizontal_aperture_mm / self.focal_length_mm;
+        let y = v * 0.5 * self.vertical_aperture_mm / self.focal_length_mm;
+        self.to_world.transform_vector3(glam::DVec3::new(x, y, -1.0)).normalize()
+    }
+
+    /// Whether a world point lies in the view frustum grown by `margin` metres on every side
+    /// (so that objects just outside the frame still cast their shadows into it).
+    pub fn sees(&self, point: glam::DVec3, margin: f64) -> bool {
+        let local = self.to_world.inverse().transform_point3(point);
+        let depth = -local.z;
+        if depth < -margin || depth > self.far + margin {
+            return false;
+        }
+        let half_w = 0.5 * self.horizontal_aperture_mm / self.focal_length_mm;
+        let half_h = 0.5 * self.vertical_aperture_mm / self.focal_length_mm;
+        // Distance outside each side plane, measured perpendicular to the plane.
+        let side = |coord: f64, half: f64| (coord.abs() - half * depth) / (1.0 + half * half).sqrt();
+        side(local.x, half_w) <= margin && side(local.y, half_h) <= margin
+    }
 }

@@ -64,10 +64,12 @@ pub enum Value {
     Token(String),
     Str(String),
     Int(i32),
+    Int64(i64),
     UInt64(u64),
     Float(f32),
     Double(f64),
     Bool(bool),
+    Color3(Vec3),
 }
 
 impl Value {
@@ -76,10 +78,12 @@ impl Value {
             Value::Token(_) => "token",
             Value::Str(_) => "string",
             Value::Int(_) => "int",
+            Value::Int64(_) => "int64",
             Value::UInt64(_) => "uint64",
             Value::Float(_) => "float",
             Value::Double(_) => "double",
             Value::Bool(_) => "bool",
+            Value::Color3(_) => "color3f",
         }
     }
 
@@ -87,10 +91,12 @@ impl Value {
         Ok(match self {
             Value::Token(s) | Value::Str(s) => s.into_pyobject(py)?.into_any(),
             Value::Int(v) => v.into_pyobject(py)?.into_any(),
+            Value::Int64(v) => v.into_pyobject(py)?.into_any(),
             Value::UInt64(v) => v.into_pyobject(py)?.into_any(),
             Value::Float(v) => v.into_pyobject(py)?.into_any(),
             Value::Double(v) => v.into_pyobject(py)?.into_any(),
             Value::Bool(v) => v.into_pyobject(py)?.to_owned().into_any(),
+            Value::Color3(c) => c.to_array().into_pyobject(py)?.into_any(),
         })
     }
 }
@@ -114,7 +120,11 @@ impl LayerWriter {
         &self.path
     }
 
-    fn call(&self, method: &str, args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>) -> Result<(), UsdError> {
+    fn call(
+        &self,
+        method: &str,
+        args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>,
+    ) -> Result<(), UsdError> {
         with_module(|py, _| {
             let args = args(py)?;
             self.obj.bind(py).call_method1(method, args)?;
@@ -125,6 +135,11 @@ impl LayerWriter {
     /// Defines a typed prim (`Xform`, `Scope`, ...) with an optional model kind.
     pub fn define(&self, path: &str, type_name: &str, kind: Option<&str>) -> Result<(), UsdError> {
         self.call("define", |py| (path, type_name, kind).into_pyobject(py))
+    }
+
+    /// The prim a reference to this layer lands on (asset layers name their own root).
+    pub fn set_default_prim(&self, name: &str) -> Result<(), UsdError> {
+        self.call("set_default_prim", |py| (name,).into_pyobject(py))
     }
 
     /// An `over`: opinions on a prim defined in a weaker layer.
@@ -160,12 +175,8 @@ impl LayerWriter {
 
     pub fn point_instancer(&self, path: &str, instances: &Instances) -> Result<(), UsdError> {
         let n = instances.positions.len();
-        let lengths = [
-            instances.proto_indices.len(),
-            instances.orientations.len(),
-            instances.scales.len(),
-            instances.ids.len(),
-        ];
+        let lengths =
+            [instances.proto_indices.len(), instances.orientations.len(), instances.scales.len(), instances.ids.len()];
         if lengths.iter().any(|&l| l != n) {
             return Err(UsdError::Python(format!("instancer {path}: per-instance arrays differ in length")));
         }
@@ -188,15 +199,7 @@ impl LayerWriter {
     pub fn camera(&self, path: &str, camera: &CameraSpec) -> Result<(), UsdError> {
         let c = camera.clone();
         self.call("camera", |py| {
-            (
-                path,
-                c.focal_length_mm,
-                c.horizontal_aperture_mm,
-                c.vertical_aperture_mm,
-                c.near,
-                c.far,
-                c.focus_distance,
-            )
+            (path, c.focal_length_mm, c.horizontal_aperture_mm, c.vertical_aperture_mm, c.near, c.far, c.focus_distance)
                 .into_pyobject(py)
         })
     }

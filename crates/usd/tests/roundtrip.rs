@@ -2,7 +2,9 @@
 
 use glam::{DVec3, Quat, Vec3};
 use strata_mesh::height_grid;
-use strata_usd::{CameraSpec, ComposedStage, Instances, LayerWriter, PreviewMaterial, Value, Xform, cat, validate, write_root};
+use strata_usd::{
+    CameraSpec, ComposedStage, Instances, LayerWriter, PreviewMaterial, Value, Xform, cat, validate, write_root,
+};
 
 fn write_scene(dir: &std::path::Path) -> std::path::PathBuf {
     let geo = dir.join("geo.usdc");
@@ -14,13 +16,26 @@ fn write_scene(dir: &std::path::Path) -> std::path::PathBuf {
     ground.colors = vec![Vec3::splat(0.3); ground.positions.len()];
     ground.attributes.push(("altitude".into(), ground.positions.iter().map(|p| p.z).collect()));
     w.mesh("/World/Terrain/Ground", &ground).unwrap();
-    w.xform("/World/Terrain", &Xform { translate: DVec3::new(10.0, 0.0, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None })
-        .unwrap();
+    w.xform(
+        "/World/Terrain",
+        &Xform { translate: DVec3::new(10.0, 0.0, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None },
+    )
+    .unwrap();
     w.define("/World/Looks", "Scope", None).unwrap();
-    let look = PreviewMaterial { diffuse: Vec3::splat(0.5), roughness: 0.9, metallic: 0.0, color_primvar: Some("displayColor".into()) };
+    let look = PreviewMaterial {
+        diffuse: Vec3::splat(0.5),
+        roughness: 0.9,
+        metallic: 0.0,
+        color_primvar: Some("displayColor".into()),
+    };
     w.preview_material("/World/Looks/Ground", &look).unwrap();
-    w.apply_api("/World/Looks/Ground", "StrataMaterialAPI", &[("strata:material:family".into(), Value::Token("terrainGround".into()))], &[])
-        .unwrap();
+    w.apply_api(
+        "/World/Looks/Ground",
+        "StrataMaterialAPI",
+        &[("strata:material:family".into(), Value::Token("terrainGround".into()))],
+        &[],
+    )
+    .unwrap();
     w.bind_material("/World/Terrain/Ground", "/World/Looks/Ground").unwrap();
     w.semantic_label("/World/Terrain", "terrain").unwrap();
 
@@ -56,8 +71,11 @@ fn write_scene(dir: &std::path::Path) -> std::path::PathBuf {
     };
     w.define("/World/Cameras/Main", "Camera", None).unwrap();
     w.camera("/World/Cameras/Main", &spec).unwrap();
-    w.xform("/World/Cameras/Main", &Xform { translate: DVec3::new(1.0, 2.0, 3.0), rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None })
-        .unwrap();
+    w.xform(
+        "/World/Cameras/Main",
+        &Xform { translate: DVec3::new(1.0, 2.0, 3.0), rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None },
+    )
+    .unwrap();
     w.render_settings("/Render/Settings", "/World/Cameras/Main", 160, 90).unwrap();
     w.save().unwrap();
 

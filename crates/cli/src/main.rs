@@ -1,0 +1,233 @@
+//! `strata`: seed in, OpenUSD layer stack out. See DESIGN.md, "CLI contract".
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use strata_biomes::Preset;
+use strata_core::Seed;
+use strata_core::preset::{Validate, describe};
+use strata_pipeline::{DynStage, RunOptions, SceneSpec, StageStatus, contract, generate};
+
+#[derive(Parser)]
+#[command(name = "strata", version, about = "Procedural natural worlds as OpenUSD layer stacks")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate a scene: layers, then render and ground truth.
+    Generate {
+        #[arg(long)]
+        seed: u64,
+        /// A built-in biome (see `strata biomes`) or the path of a .toml preset.
+        #[arg(long, default_value = "plain")]
+        biome: String,
+        /// Scene folder [default: out/<biome>-<seed>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Image size WxH, overriding the preset's camera.
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Cycles samples per pixel (for the render step).
+        #[arg(long)]
+        samples: Option<u32>,
+        /// Run only this stage, even if its inputs are unchanged.
+        #[arg(long, conflicts_with = "from")]
+        only: Option<String>,
+        /// Run this stage and all later ones, even if their inputs are unchanged.
+        #[arg(long)]
+        from: Option<String>,
+        #[arg(long)]
+        no_render: bool,
+        #[arg(long)]
+        no_gt: bool,
+        /// Worker threads (results never depend on it).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+        threads: Option<u16>,
+    },
+    /// Run UsdValidation over a scene's composed stage (or one layer); non-zero exit on errors.
+    Validate { path: PathBuf },
+    /// Print any layer (usda or usdc) as text.
+    Cat { layer: PathBuf },
+    /// Layer-by-layer text diff of two scene folders.
+    Diff { a: PathBuf, b: PathBuf },
+    /// List the built-in biomes.
+    Biomes,
+    /// List generators' named parameters with their values in a biome and allowed ranges.
+    Params {
+        generator: Option<String>,
+        #[arg(long, default_value = "plain")]
+        biome: String,
+    },
+}
+
+/// A failure to report: a one-line message and the exit code.
+struct Failure(String, u8);
+
+impl<E: std::fmt::Display> From<E> for Failure {
+    fn from(e: E) -> Failure {
+        Failure(e.to_string(), 1)
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let text = e.render().to_string();
+            let line = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("strata: error: {line}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli.command) {
+        Ok(code) => code,
+        Err(Failure(message, code)) => {
+            eprintln!("strata: error: {message}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn run(command: Command) -> Result<ExitCode, Failure> {
+    match command {
+        Command::Generate { seed, biome, out, resolution, samples, only, from, no_render, no_gt, threads } => {
+            let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
+            if let Some((w, h)) = resolution {
+                preset.camera.width = i64::from(w);
+                preset.camera.height = i64::from(h);
+                if let Err(v) = preset.validate() {
+                    let (field, message) = &v.0[0];
+                    return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
+                }
+            }
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new().num_threads(usize::from(n)).build_global()?;
+            }
+            let biome_name = Path::new(&biome).file_stem().map_or(biome.clone(), |s| s.to_string_lossy().into_owned());
+            let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/{biome_name}-{seed}")));
+            let mut options = RunOptions { only, from, ..RunOptions::default() };
+            let _ = samples; // consumed by the render step
+            options.skipped_steps.insert("render".into(), skip_reason(no_render, "--no-render", "rendering"));
+            options.skipped_steps.insert("gt".into(), skip_reason(no_gt, "--no-gt", "ground truth"));
+            generate_scene(&dir, Seed(seed), &biome_name, &preset, &options)?;
+            for (step, why) in &options.skipped_steps {
+                println!("{step:<9} skipped: {why}");
+            }
+            println!("scene     {}", dir.join(&contract().root).display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate { path } => {
+            let target = if path.is_dir() { path.join(&contract().root) } else { path };
+            let findings = strata_usd::validate(&target)?;
+            for f in &findings {
+                println!("{}: {}", f.severity, f.message);
+            }
+            let errors = findings.iter().filter(|f| f.is_error()).count();
+            if errors > 0 {
+                return Err(Failure(format!("{}: {errors} validation error(s)", target.display()), 1));
+            }
+            println!("{}: valid ({} finding(s), no errors)", target.display(), findings.len());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Cat { layer } => {
+            print!("{}", strata_usd::cat(&layer)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Diff { a, b } => {
+            print!("{}", diff_scenes(&a, &b)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Biomes => {
+            for (name, description) in strata_biomes::builtin() {
+                println!("{name:<12} {description}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Params { generator, biome } => {
+            let preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
+            let all = describe(&preset);
+            let chosen: Vec<_> = match &generator {
+                None => all.iter().collect(),
+                Some(g) => all.iter().filter(|p| p.path.split('.').any(|s| s == g)).collect(),
+            };
+            if chosen.is_empty() {
+                let mut known: Vec<&str> = all.iter().flat_map(|p| p.path.split('.').rev().skip(1)).collect();
+                known.sort_unstable();
+                known.dedup();
+                let g = generator.unwrap_or_default();
+                return Err(Failure(format!("unknown generator `{g}` (one of {})", known.join(", ")), 2));
+            }
+            for p in chosen {
+                println!("{:<40} {:>10}  [{}]  {}", p.path, p.value, p.range, p.doc);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn skip_reason(flag: bool, flag_name: &str, what: &str) -> String {
+    if flag { format!("{flag_name} given") } else { format!("{what} is not part of Strata yet") }
+}
+
+fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options: &RunOptions) -> Result<(), Failure> {
+    let camera =
+        strata_stage_camera::CameraStage { params: preset.camera.clone(), terrain: preset.terrain.shape.clone() };
+    let terrain = strata_stage_terrain::TerrainStage { params: preset.terrain.clone() };
+    let scatter = strata_stage_scatter::ScatterStage { params: preset.scatter.clone() };
+    let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
+    let stages: [&dyn DynStage; 4] = [&camera, &terrain, &scatter, &lights];
+    let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0 };
+    generate(&scene, &stages, options, |name, record| {
+        let status = match record.status {
+            StageStatus::Ran => "ran",
+            StageStatus::Skipped => "skipped",
+        };
+        let memory = record.peak_memory_bytes.map_or(String::new(), |b| format!(", peak {:.0} MB", b as f64 / 1e6));
+        println!("{name:<9} {status:<8} {:.2} s{memory}", record.wall_seconds);
+    })?;
+    Ok(())
+}
+
+/// Text diffs of every layer the two scenes hold, in a fixed order.
+fn diff_scenes(a: &Path, b: &Path) -> Result<String, Failure> {
+    let mut files = std::collections::BTreeSet::new();
+    for dir in [a, b] {
+        if !dir.join(&contract().root).is_file() {
+            return Err(Failure(format!("{}: not a scene folder (no {})", dir.display(), contract().root), 2));
+        }
+        files.insert(contract().root.clone());
+        for sub in [".", "layers", "assets"] {
+            let Ok(entries) = std::fs::read_dir(dir.join(sub)) else { continue };
+            for entry in entries.flatten() {
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if !name.starts_with('.') && (name.ends_with(".usda") || name.ends_with(".usdc")) {
+                    files.insert(if sub == "." { name } else { format!("{sub}/{name}") });
+                }
+            }
+        }
+    }
+    let mut out = String::new();
+    for file in files {
+        let text = |dir: &Path| -> Result<String, Failure> {
+            let path = dir.join(&file);
+            Ok(if path.exists() { strata_usd::cat(&path)? } else { String::new() })
+        };
+        let label = |dir: &Path| dir.join(&file).display().to_string();
+        out += &strata_usd::diff_text(&label(a), &text(a)?, &label(b), &text(b)?)?;
+    }
+    Ok(out)
+}
+
+fn parse_resolution(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text.split_once('x').ok_or_else(|| format!("`{text}` is not WxH (e.g. 1920x1080)"))?;
+    let parse = |s: &str| s.parse::<u32>().map_err(|_| format!("`{text}` is not WxH (e.g. 1920x1080)"));
+    Ok((parse(w)?, parse(h)?))
+}

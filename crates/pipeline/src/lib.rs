@@ -1,0 +1,15 @@
+//! The stage framework: each stage reads the composition of the layers below it, writes one
+//! layer, and is skipped when nothing it reads has changed since the last run.
+
+mod manifest;
+mod memory;
+mod provenance;
+mod run;
+mod stack;
+mod stage;
+
+pub use manifest::{Manifest, StageRecord, StageStatus};
+pub use provenance::provenance;
+pub use run::{GenerateError, RunOptions, SceneSpec, generate};
+pub use stack::{LayerContract, StackContract, contract};
+pub use stage::{DynStage, Prepared, Stage, StageContext, StageError, StageReport};

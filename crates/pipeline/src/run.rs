@@ -1,0 +1,180 @@
+//! Running the stages in order, skipping those whose inputs are unchanged.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use strata_core::{Digest, Seed};
+
+use crate::manifest::{Manifest, StageRecord, StageStatus};
+use crate::memory;
+use crate::stack::contract;
+use crate::stage::{DynStage, StageContext, StageError};
+
+pub struct SceneSpec {
+    pub dir: PathBuf,
+    pub seed: Seed,
+    pub biome: String,
+    pub fps: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Run just this stage, even if its inputs are unchanged.
+    pub only: Option<String>,
+    /// Run this stage and every later one, even if their inputs are unchanged.
+    pub from: Option<String>,
+    /// Steps outside the stage list that this run leaves out, with the reason.
+    pub skipped_steps: BTreeMap<String, String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GenerateError {
+    #[error("{0}")]
+    Setup(String),
+    #[error(transparent)]
+    Stage(#[from] StageError),
+}
+
+/// Runs `stages` (in the contract's run order) into `scene.dir`, reporting each stage's record
+/// as it finishes, and writes `scene.usda` and `manifest.json`.
+pub fn generate(
+    scene: &SceneSpec,
+    stages: &[&dyn DynStage],
+    options: &RunOptions,
+    mut on_stage: impl FnMut(&str, &StageRecord),
+) -> Result<Manifest, GenerateError> {
+    let contract = contract();
+    let order: Vec<&str> = contract.run_order().map(|l| l.name.as_str()).collect();
+    let names: Vec<&str> = stages.iter().map(|s| s.name()).collect();
+    assert_eq!(names, order, "stages must match layers/stack.toml");
+    let position = |flag: &str, name: &Option<String>| -> Result<Option<usize>, GenerateError> {
+        name.as_ref()
+            .map(|n| {
+                names.iter().position(|s| s == n).ok_or_else(|| {
+                    GenerateError::Setup(format!("--{flag} {n}: unknown stage (one of {})", names.join(", ")))
+                })
+            })
+            .transpose()
+    };
+    let only = position("only", &options.only)?;
+    let from = position("from", &options.from)?;
+
+    // The Python side must be usable before anything is written.
+    strata_usd::environment_ready().map_err(|e| GenerateError::Setup(e.to_string()))?;
+    let dir = &scene.dir;
+    std::fs::create_dir_all(dir.join("layers"))
+        .map_err(|e| GenerateError::Setup(format!("cannot create output folder {}: {e}", dir.display())))?;
+    let probe = dir.join(".strata-write-test");
+    std::fs::write(&probe, b"")
+        .and_then(|_| std::fs::remove_file(&probe))
+        .map_err(|e| GenerateError::Setup(format!("cannot write to output folder {}: {e}", dir.display())))?;
+
+    let user_layer = dir.join(&contract.user_layer().file);
+    if !user_layer.exists() {
+        strata_usd::write_empty_overrides(&user_layer).map_err(|e| GenerateError::Setup(e.to_string()))?;
+    }
+
+    let manifest_path = dir.join("manifest.json");
+    let previous = Manifest::load_or_default(&manifest_path);
+    let mut manifest = Manifest {
+        seed: scene.seed.0,
+        biome: scene.biome.clone(),
+        stages: BTreeMap::new(),
+        skipped_steps: options.skipped_steps.clone(),
+    };
+    let mut below = vec![user_layer];
+    for (index, stage) in stages.iter().enumerate() {
+        let name = stage.name();
+        let layer = dir.join(&contract.layer(name).expect("checked above").file);
+        let selected = only.is_none_or(|o| o == index) && from.is_none_or(|f| index >= f);
+        let forced = only.is_some() || from.is_some();
+        let earlier = previous.stages.get(name).filter(|r| outputs_intact(dir, r));
+
+        let record = if !selected {
+            let record = earlier.cloned().ok_or_else(|| {
+                GenerateError::Setup(format!(
+                    "stage {name} has no intact output in {} yet: run generate without --only/--from first",
+                    dir.display()
+                ))
+            })?;
+            StageRecord { status: StageStatus::Skipped, ..record }
+        } else {
+            let mut ctx = StageContext {
+                stage: name,
+                scene_dir: dir.clone(),
+                scene_seed: scene.seed,
+                seed: scene.seed.child(name),
+                fps: scene.fps,
+                below: below.clone(),
+                layer: layer.clone(),
+                outputs: Vec::new(),
+            };
+            let (input_digest, run) = stage.prepare(&ctx)?;
+            match earlier.filter(|r| !forced && r.input_digest == input_digest.to_hex()) {
+                Some(unchanged) => StageRecord { status: StageStatus::Skipped, ..unchanged.clone() },
+                None => {
+                    memory::reset_peak();
+                    let started = Instant::now();
+                    let report = run(&mut ctx)?;
+                    let wall_seconds = started.elapsed().as_secs_f64();
+                    let outputs = digest_outputs(dir, &ctx.outputs).map_err(|e| ctx.error(e))?;
+                    if let Some(old) = previous.stages.get(name) {
+                        remove_stale(dir, old, &outputs);
+                    }
+                    let output_digest =
+                        Digest::of_parts(outputs.iter().map(|(f, d)| (f.as_str(), d.as_bytes()))).to_hex();
+                    StageRecord {
+                        status: StageStatus::Ran,
+                        input_digest: input_digest.to_hex(),
+                        output_digest,
+                        outputs,
+                        wall_seconds,
+                        peak_memory_bytes: memory::peak_bytes(),
+                        report: report.0,
+                    }
+                }
+            }
+        };
+        on_stage(name, &record);
+        manifest.stages.insert(name.to_owned(), record);
+        // Later stages see this layer as the strongest of those below them (after the user's).
+        below.insert(1, layer);
+    }
+
+    let sublayers: Vec<String> = contract.layers.iter().map(|l| l.file.clone()).collect();
+    strata_usd::write_root(
+        &dir.join(&contract.root),
+        &sublayers,
+        scene.fps,
+        (1.0, 1.0),
+        Some(&contract.render_settings),
+    )
+    .map_err(|e| GenerateError::Setup(e.to_string()))?;
+    manifest
+        .save(&manifest_path)
+        .map_err(|e| GenerateError::Setup(format!("cannot write {}: {e}", manifest_path.display())))?;
+    Ok(manifest)
+}
+
+/// Whether every file a record lists is still there with the digest it had.
+fn outputs_intact(dir: &Path, record: &StageRecord) -> bool {
+    record.outputs.iter().all(|(file, digest)| Digest::of_file(&dir.join(file)).is_ok_and(|d| d.to_hex() == *digest))
+}
+
+fn digest_outputs(dir: &Path, files: &[PathBuf]) -> std::io::Result<BTreeMap<String, String>> {
+    files
+        .iter()
+        .map(|f| {
+            let relative = f.strip_prefix(dir).unwrap_or(f).display().to_string();
+            Ok((relative, Digest::of_file(f)?.to_hex()))
+        })
+        .collect()
+}
+
+/// Files an earlier run of the stage wrote that this run did not (a prototype no longer used).
+fn remove_stale(dir: &Path, old: &StageRecord, current: &BTreeMap<String, String>) {
+    for file in old.outputs.keys().filter(|f| !current.contains_key(*f)) {
+        let _ = std::fs::remove_file(dir.join(file));
+    }
+}

@@ -1,0 +1,93 @@
+//! Scene-type presets. Each biome is one TOML file in this folder, compiled in; a user can
+//! also pass the path of their own preset file. Every field is typed and range-checked.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, PresetError, Visitor, from_toml};
+use strata_stage_camera::CameraParams;
+use strata_stage_lights::LightsParams;
+use strata_stage_scatter::ScatterParams;
+use strata_stage_terrain::TerrainParams;
+
+/// The built-in biomes, by name.
+const BUILTIN: &[(&str, &str)] = &[("plain", include_str!("../plain.toml"))];
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    pub description: String,
+    pub camera: CameraParams,
+    pub terrain: TerrainParams,
+    pub scatter: ScatterParams,
+    pub lights: LightsParams,
+}
+
+impl Params for Preset {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.section("camera", &self.camera);
+        v.section("terrain", &self.terrain);
+        v.section("scatter", &self.scatter);
+        v.section("lights", &self.lights);
+    }
+}
+
+/// Names and one-line descriptions of the built-in biomes.
+pub fn builtin() -> Vec<(&'static str, String)> {
+    BUILTIN
+        .iter()
+        .map(|(name, text)| (*name, from_toml::<Preset>(text, name).map(|p| p.description).unwrap_or_default()))
+        .collect()
+}
+
+/// A built-in biome by name, or a preset file when `name` is a path to a `.toml` file.
+pub fn load(name: &str) -> Result<Preset, PresetError> {
+    if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name) {
+        return from_toml(text, &format!("biome {name}"));
+    }
+    let path = Path::new(name);
+    if path.extension().is_some_and(|e| e == "toml") {
+        let text = std::fs::read_to_string(path).map_err(|e| PresetError {
+            source_name: name.to_owned(),
+            field: String::new(),
+            message: format!("cannot read: {e}"),
+        })?;
+        return from_toml(&text, name);
+    }
+    let known: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+    Err(PresetError {
+        source_name: name.to_owned(),
+        field: String::new(),
+        message: format!("unknown biome (built-in: {}; or give the path of a .toml preset)", known.join(", ")),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_biome_loads() {
+        for (name, _) in BUILTIN {
+            load(name).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
+    #[test]
+    fn unknown_biome_is_named() {
+        let e = load("tundra").unwrap_err().to_string();
+        assert_eq!(e, "preset tundra: unknown biome (built-in: plain; or give the path of a .toml preset)");
+    }
+
+    #[test]
+    fn preset_file_errors_name_the_field() {
+        let dir = std::env::temp_dir().join(format!("strata-biome-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("bad.toml");
+        let text = BUILTIN[0].1.replace("pitch_deg = -8.0", "pitch_deg = -95.0");
+        std::fs::write(&file, text).unwrap();
+        let e = load(file.to_str().unwrap()).unwrap_err();
+        assert_eq!(e.field, "camera.pitch_deg");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,117 @@
+//! The camera stage: stands the camera at a height above the ground, found by evaluating and
+//! sphere-tracing the terrain field directly (no mesh needed), and writes the camera with the
+//! render settings (resolution) into `layers/camera.usda`.
+
+use glam::{DVec3, Vec3};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor};
+use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
+use strata_sdf::{HeightField, TerrainShape};
+use strata_usd::{CameraSpec, Xform};
+
+pub const CAMERA_PATH: &str = "/World/Cameras/Main";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraParams {
+    pub height_above_ground: f64,
+    /// Degrees above the horizon (negative looks down).
+    pub pitch_deg: f64,
+    /// Heading in degrees, counter-clockwise about +Z from +X.
+    pub yaw_deg: f64,
+    /// Per-seed random change of heading, up to this many degrees either way.
+    pub yaw_jitter_deg: f64,
+    pub horizontal_fov_deg: f64,
+    pub sensor_width_mm: f64,
+    pub width: i64,
+    pub height: i64,
+    pub near: f64,
+    pub far: f64,
+}
+
+impl Params for CameraParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("height_above_ground", self.height_above_ground, 0.1..=1000.0, "camera height above the ground, m");
+        v.number("pitch_deg", self.pitch_deg, -89.0..=89.0, "degrees above the horizon (negative looks down)");
+        v.number("yaw_deg", self.yaw_deg, -360.0..=360.0, "heading, degrees counter-clockwise from +x");
+        v.number("yaw_jitter_deg", self.yaw_jitter_deg, 0.0..=180.0, "random heading change per seed, up to +-degrees");
+        v.number("horizontal_fov_deg", self.horizontal_fov_deg, 1.0..=170.0, "horizontal field of view, degrees");
+        v.number("sensor_width_mm", self.sensor_width_mm, 1.0..=100.0, "sensor (horizontal aperture) width, mm");
+        v.integer("width", self.width, 16..=16384, "image width, pixels");
+        v.integer("height", self.height, 16..=16384, "image height, pixels");
+        v.number("near", self.near, 0.001..=100.0, "near clipping distance, m");
+        v.number("far", self.far, 1.0..=1_000_000.0, "far clipping distance, m");
+        v.rule("far", self.near < self.far, "near < far");
+    }
+}
+
+pub struct CameraStage {
+    pub params: CameraParams,
+    pub terrain: TerrainShape,
+}
+
+#[derive(Serialize)]
+pub struct CameraInputs {
+    params: CameraParams,
+    terrain: TerrainShape,
+}
+
+impl Stage for CameraStage {
+    type Inputs = CameraInputs;
+
+    fn name(&self) -> &'static str {
+        "camera"
+    }
+
+    fn version(&self) -> u32 {
+        1
+    }
+
+    fn gather(&self, _ctx: &StageContext) -> Result<CameraInputs, StageError> {
+        Ok(CameraInputs { params: self.params.clone(), terrain: self.terrain.clone() })
+    }
+
+    fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
+        let p = &inputs.params;
+        let field = HeightField::for_scene(&inputs.terrain, ctx.scene_seed());
+        let mut rng = ctx.seed().child("heading").rng();
+        let yaw = p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0);
+        let ground = field.height(0.0, 0.0) as f64;
+        let position = DVec3::new(0.0, 0.0, ground + p.height_above_ground);
+
+        let (pitch, heading) = (p.pitch_deg.to_radians(), yaw.to_radians());
+        let view = DVec3::new(pitch.cos() * heading.cos(), pitch.cos() * heading.sin(), pitch.sin());
+        let focus = field
+            .trace(position.as_vec3(), view.as_vec3(), p.far as f32)
+            .map_err(|u| ctx.error(format!("camera is {} m under the ground", u.depth)))?
+            .map_or(0.0, f64::from);
+
+        let spec = CameraSpec {
+            focal_length_mm: p.sensor_width_mm / (2.0 * (0.5 * p.horizontal_fov_deg.to_radians()).tan()),
+            horizontal_aperture_mm: p.sensor_width_mm,
+            vertical_aperture_mm: p.sensor_width_mm * p.height as f64 / p.width as f64,
+            near: p.near,
+            far: p.far,
+            focus_distance: focus,
+        };
+        let w = ctx.layer_writer()?;
+        let usd = |e| ctx.error(e);
+        w.define("/World", "Xform", None).map_err(usd)?;
+        w.define("/World/Cameras", "Scope", None).map_err(usd)?;
+        w.define(CAMERA_PATH, "Camera", None).map_err(usd)?;
+        w.camera(CAMERA_PATH, &spec).map_err(usd)?;
+        // USD cameras look down -Z with +Y up: tilt +Z up to the horizon, then turn to the heading.
+        let rotate = Vec3::new((90.0 + p.pitch_deg) as f32, 0.0, (yaw - 90.0) as f32);
+        w.xform(CAMERA_PATH, &Xform { translate: position, rotate_xyz_deg: rotate, scale: None }).map_err(usd)?;
+        let settings = &contract().render_settings;
+        w.define("/Render", "Scope", None).map_err(usd)?;
+        w.render_settings(settings, CAMERA_PATH, p.width as u32, p.height as u32).map_err(usd)?;
+        w.save().map_err(usd)?;
+        Ok(StageReport::default()
+            .with("position", vec![position.x, position.y, position.z])
+            .with("yaw_deg", yaw)
+            .with("focus_distance", focus)
+            .with("resolution", vec![p.width, p.height]))
+    }
+}

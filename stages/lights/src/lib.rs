@@ -1,0 +1,124 @@
+//! The lights stage: a sun (DistantLight) and a sky (DomeLight carrying StrataSkyAPI) that
+//! agree on where the sun is. Writes `layers/lights.usda`.
+
+use glam::{DVec3, Vec3};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor};
+use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
+use strata_usd::{Value, Xform};
+
+pub const SUN_PATH: &str = "/World/Lights/Sun";
+pub const SKY_PATH: &str = "/World/Lights/Sky";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightsParams {
+    pub sun_elevation_deg: f64,
+    pub sun_elevation_jitter_deg: f64,
+    pub sun_azimuth_deg: f64,
+    pub sun_azimuth_jitter_deg: f64,
+    pub sun_intensity: f64,
+    pub sun_angle_deg: f64,
+    pub sky_intensity: f64,
+    pub altitude: f64,
+    pub air_density: f64,
+    pub dust_density: f64,
+    pub ozone_density: f64,
+}
+
+impl Params for LightsParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("sun_elevation_deg", self.sun_elevation_deg, 0.5..=90.0, "sun height above the horizon, degrees");
+        v.number(
+            "sun_elevation_jitter_deg",
+            self.sun_elevation_jitter_deg,
+            0.0..=45.0,
+            "random change of elevation per seed, +-degrees",
+        );
+        v.number(
+            "sun_azimuth_deg",
+            self.sun_azimuth_deg,
+            -360.0..=360.0,
+            "direction the sun shines from, degrees counter-clockwise from +x",
+        );
+        v.number(
+            "sun_azimuth_jitter_deg",
+            self.sun_azimuth_jitter_deg,
+            0.0..=180.0,
+            "random change of azimuth per seed, +-degrees",
+        );
+        v.number(
+            "sun_intensity",
+            self.sun_intensity,
+            0.0..=1000.0,
+            "DistantLight intensity (irradiance, W/m2 in Blender's terms)",
+        );
+        v.number("sun_angle_deg", self.sun_angle_deg, 0.01..=20.0, "angular diameter of the sun disc, degrees");
+        v.number("sky_intensity", self.sky_intensity, 0.0..=100.0, "sky (DomeLight) intensity multiplier");
+        v.number("altitude", self.altitude, 0.0..=60_000.0, "observer altitude for the sky model, m");
+        v.number("air_density", self.air_density, 0.0..=10.0, "air (Rayleigh) density relative to Earth's");
+        v.number("dust_density", self.dust_density, 0.0..=10.0, "dust (Mie) density relative to Earth's");
+        v.number("ozone_density", self.ozone_density, 0.0..=10.0, "ozone density relative to Earth's");
+    }
+}
+
+pub struct LightsStage {
+    pub params: LightsParams,
+}
+
+impl Stage for LightsStage {
+    type Inputs = LightsParams;
+
+    fn name(&self) -> &'static str {
+        "lights"
+    }
+
+    fn version(&self) -> u32 {
+        1
+    }
+
+    /// The sun's direction is absolute (from the preset and seed), so nothing is read from
+    /// the stage: moving the camera does not move the sun.
+    fn gather(&self, _ctx: &StageContext) -> Result<LightsParams, StageError> {
+        Ok(self.params.clone())
+    }
+
+    fn run(&self, p: LightsParams, ctx: &mut StageContext) -> Result<StageReport, StageError> {
+        let mut rng = ctx.seed().child("sun").rng();
+        let mut jitter = |amount: f64| amount * (2.0 * rng.random::<f64>() - 1.0);
+        let elevation = (p.sun_elevation_deg + jitter(p.sun_elevation_jitter_deg)).clamp(0.5, 90.0);
+        let azimuth = (p.sun_azimuth_deg + jitter(p.sun_azimuth_jitter_deg)).rem_euclid(360.0);
+
+        let w = ctx.layer_writer()?;
+        let usd = |e| ctx.error(e);
+        w.define("/World", "Xform", None).map_err(usd)?;
+        w.define("/World/Lights", "Xform", None).map_err(usd)?;
+        w.define(SUN_PATH, "DistantLight", None).map_err(usd)?;
+        w.distant_light(SUN_PATH, p.sun_intensity as f32, p.sun_angle_deg as f32, Vec3::ONE).map_err(usd)?;
+        // A DistantLight shines down its local -Z: tilt +Z from the zenith down to the
+        // elevation (towards -Y), then turn -Y to the azimuth.
+        let rotate = Vec3::new((90.0 - elevation) as f32, 0.0, (azimuth + 90.0) as f32);
+        w.xform(SUN_PATH, &Xform { translate: DVec3::ZERO, rotate_xyz_deg: rotate, scale: None }).map_err(usd)?;
+        provenance(&w, SUN_PATH, "sun", self.version(), ctx.seed(), &p).map_err(usd)?;
+
+        w.define(SKY_PATH, "DomeLight", None).map_err(usd)?;
+        w.dome_light(SKY_PATH, p.sky_intensity as f32, Vec3::ONE).map_err(usd)?;
+        let f = |v: f64| Value::Float(v as f32);
+        let sky = [
+            ("strata:sky:model".to_owned(), Value::Token("multipleScattering".into())),
+            ("strata:sky:sunElevation".to_owned(), f(elevation)),
+            ("strata:sky:sunAzimuth".to_owned(), f(azimuth)),
+            ("strata:sky:sunAngularDiameter".to_owned(), f(p.sun_angle_deg)),
+            ("strata:sky:sunIntensity".to_owned(), f(1.0)),
+            ("strata:sky:sunDisc".to_owned(), Value::Bool(true)),
+            ("strata:sky:altitude".to_owned(), f(p.altitude)),
+            ("strata:sky:airDensity".to_owned(), f(p.air_density)),
+            ("strata:sky:dustDensity".to_owned(), f(p.dust_density)),
+            ("strata:sky:ozoneDensity".to_owned(), f(p.ozone_density)),
+        ];
+        w.apply_api(SKY_PATH, "StrataSkyAPI", &sky, &[("strata:sky:sun", SUN_PATH)]).map_err(usd)?;
+        w.save().map_err(usd)?;
+        Ok(StageReport::default().with("sun_elevation_deg", elevation).with("sun_azimuth_deg", azimuth))
+    }
+}
