@@ -1,1 +1,263 @@
+//! End to end: the `strata` binary from seed to validated stage, as users drive it.
 
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const SMALL: &[&str] = &["--resolution", "320x180", "--no-render", "--no-gt"];
+
+fn strata(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("strata runs")
+}
+
+fn generate(out: &Path, seed: u64, extra: &[&str]) -> Output {
+    let seed = seed.to_string();
+    let mut args = vec!["generate", "--seed", &seed, "--out", out.to_str().unwrap()];
+    args.extend_from_slice(SMALL);
+    args.extend_from_slice(extra);
+    let output = strata(&args);
+    assert!(output.status.success(), "generate failed: {}", String::from_utf8_lossy(&output.stderr));
+    output
+}
+
+/// Every layer file of a scene (root, user layer, stage layers, assets) by relative path.
+fn layer_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    for sub in ["", "layers", "assets"] {
+        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else { continue };
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.ends_with(".usda") || name.ends_with(".usdc") {
+                let rel = if sub.is_empty() { name } else { format!("{sub}/{name}") };
+                files.insert(rel, std::fs::read(entry.path()).unwrap());
+            }
+        }
+    }
+    files
+}
+
+fn python() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python")
+}
+
+/// Runs a usd-core script with the project's schemas registered, as a DCC user's tool would.
+fn usd_script(script: &str, args: &[&str]) -> String {
+    let schemas = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../schemas");
+    let output = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .env("PXR_PLUGINPATH_NAME", schemas)
+        .output()
+        .expect("python runs");
+    assert!(output.status.success(), "script failed: {}", String::from_utf8_lossy(&output.stderr));
+    String::from_utf8(output.stdout).unwrap()
+}
+
+fn manifest_status(dir: &Path) -> BTreeMap<String, String> {
+    let text = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+    let mut out = BTreeMap::new();
+    // A tiny reader for the fields tested, so the tests do not trust the writer's own parser.
+    let stages = &text[text.find("\"stages\"").unwrap()..];
+    for stage in ["camera", "terrain", "scatter", "lights"] {
+        let at = stages.find(&format!("\"{stage}\": {{")).unwrap_or_else(|| panic!("{stage} in manifest"));
+        let rest = &stages[at..];
+        let status = rest.split("\"status\": \"").nth(1).unwrap().split('"').next().unwrap();
+        out.insert(stage.to_owned(), status.to_owned());
+    }
+    out
+}
+
+#[test]
+fn same_seed_gives_identical_layers_at_any_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c, d) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("c"), tmp.path().join("d"));
+    generate(&a, 1, &[]);
+    generate(&b, 1, &["--threads", "1"]);
+    generate(&c, 1, &["--threads", "2"]);
+    generate(&d, 2, &[]);
+    let (la, lb, lc, ld) = (layer_files(&a), layer_files(&b), layer_files(&c), layer_files(&d));
+    assert!(la.contains_key("layers/terrain.usdc") && la.keys().any(|k| k.starts_with("assets/")), "{:?}", la.keys());
+    assert_eq!(la, lb, "two folders, same seed");
+    assert_eq!(lb, lc, "--threads 1 and --threads 2");
+    assert_ne!(la["layers/terrain.usdc"], ld["layers/terrain.usdc"], "seed 2 changes the terrain");
+    assert_ne!(la["layers/scatter.usdc"], ld["layers/scatter.usdc"], "seed 2 changes the boulders");
+
+    // cat and diff, as a pipeline engineer compares seeds.
+    let cat = strata(&["cat", a.join("layers/scatter.usdc").to_str().unwrap()]);
+    let text = String::from_utf8(cat.stdout).unwrap();
+    assert!(cat.status.success() && text.starts_with("#usda 1.0"), "{}", &text[..text.len().min(200)]);
+    assert!(text.contains("def PointInstancer \"Boulders\""));
+    let same = strata(&["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert!(same.status.success());
+    assert!(same.stdout.is_empty(), "{}", String::from_utf8_lossy(&same.stdout));
+    let other = strata(&["diff", a.to_str().unwrap(), d.to_str().unwrap()]);
+    let diff = String::from_utf8(other.stdout).unwrap();
+    assert!(other.status.success());
+    assert!(diff.contains("--- ") && diff.contains("layers/terrain.usdc"), "{}", &diff[..diff.len().min(400)]);
+}
+
+#[test]
+fn generated_scene_validates_with_the_stage_metadata() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    let out = generate(&dir, 3, &[]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.contains("render    skipped: --no-render given"), "{stdout}");
+    let validate = strata(&["validate", dir.to_str().unwrap()]);
+    assert!(validate.status.success(), "{}", String::from_utf8_lossy(&validate.stderr));
+    let root = usd_script(
+        "import sys\nfrom pxr import Usd, UsdGeom\ns = Usd.Stage.Open(sys.argv[1])\n\
+         print(UsdGeom.GetStageUpAxis(s), UsdGeom.GetStageMetersPerUnit(s), s.GetDefaultPrim().GetPath())\n\
+         print(len(s.GetRootLayer().subLayerPaths), s.GetRootLayer().subLayerPaths[0])",
+        &[dir.join("scene.usda").to_str().unwrap()],
+    );
+    assert_eq!(root, "Z 1.0 /World\n5 overrides.usda\n");
+}
+
+#[test]
+fn overrides_made_in_usd_survive_and_rerun_only_what_reads_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    generate(&dir, 1, &[]);
+    assert!(manifest_status(&dir).values().all(|s| s == "ran"));
+
+    // A DCC user's edits, authored with usd-core into overrides.usda.
+    let edit = r#"
+import sys
+from pxr import Usd, UsdGeom, UsdLux, Gf
+stage = Usd.Stage.Open(sys.argv[1])
+stage.SetEditTarget(next(l for l in stage.GetLayerStack() if l.identifier.endswith("overrides.usda")))
+cam = stage.GetPrimAtPath("/World/Cameras/Main")
+op = UsdGeom.Xformable(cam).GetOrderedXformOps()[0]
+op.Set(op.Get() + Gf.Vec3d(4.0, 1.0, 0.5))
+pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/Boulders"))
+hidden = pi.GetIdsAttr().Get()[0]
+pi.GetInvisibleIdsAttr().Set([hidden])
+UsdLux.DistantLight(stage.GetPrimAtPath("/World/Lights/Sun")).GetIntensityAttr().Set(0.5)
+stage.GetEditTarget().GetLayer().Save()
+print(hidden)
+"#;
+    let hidden: i64 = usd_script(edit, &[dir.join("scene.usda").to_str().unwrap()]).trim().parse().unwrap();
+    let overrides_before = std::fs::read(dir.join("overrides.usda")).unwrap();
+    assert!(String::from_utf8_lossy(&overrides_before).contains("invisibleIds"));
+
+    generate(&dir, 1, &[]);
+    assert_eq!(std::fs::read(dir.join("overrides.usda")).unwrap(), overrides_before, "the user's layer is untouched");
+    let status = manifest_status(&dir);
+    assert_eq!(status["camera"], "skipped", "the camera stage reads no stage, only the field");
+    assert_eq!(status["terrain"], "ran", "terrain meshes for the moved camera");
+    assert_eq!(status["scatter"], "ran", "scatter culls for the moved camera");
+    assert_eq!(status["lights"], "skipped", "the sun does not depend on the camera");
+
+    let composed = usd_script(
+        r#"
+import sys
+from pxr import Usd, UsdGeom, UsdLux
+stage = Usd.Stage.Open(sys.argv[1])
+t = UsdGeom.Xformable(stage.GetPrimAtPath("/World/Cameras/Main")).GetOrderedXformOps()[0].Get()
+pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/Boulders"))
+sun = UsdLux.DistantLight(stage.GetPrimAtPath("/World/Lights/Sun")).GetIntensityAttr().Get()
+print(t[0], t[1], list(pi.GetInvisibleIdsAttr().Get()), sun)
+"#,
+        &[dir.join("scene.usda").to_str().unwrap()],
+    );
+    assert_eq!(composed, format!("4.0 1.0 [{hidden}] 0.5\n"));
+
+    // A second rerun with nothing changed skips everything.
+    generate(&dir, 1, &[]);
+    assert!(manifest_status(&dir).values().all(|s| s == "skipped"), "{:?}", manifest_status(&dir));
+}
+
+#[test]
+fn only_and_from_rerun_what_they_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    let fresh = strata(&["generate", "--seed", "4", "--out", dir.to_str().unwrap(), "--only", "scatter"]);
+    assert_eq!(fresh.status.code(), Some(1));
+    let err = String::from_utf8(fresh.stderr).unwrap();
+    assert!(err.contains("stage camera has no intact output"), "{err}");
+    generate(&dir, 4, &[]);
+    generate(&dir, 4, &["--only", "scatter"]);
+    let status = manifest_status(&dir);
+    assert_eq!(
+        (status["camera"].as_str(), status["terrain"].as_str(), status["scatter"].as_str(), status["lights"].as_str()),
+        ("skipped", "skipped", "ran", "skipped")
+    );
+    generate(&dir, 4, &["--from", "scatter"]);
+    let status = manifest_status(&dir);
+    assert_eq!((status["terrain"].as_str(), status["scatter"].as_str(), status["lights"].as_str()), ("skipped", "ran", "ran"));
+}
+
+/// A bad-input case: non-zero exit, one line on stderr that contains `expect`, no layer written.
+fn assert_rejected(args: &[&str], env: &[(&str, &str)], out: &Path, expect: &str) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_strata"));
+    cmd.args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let output = cmd.output().unwrap();
+    let stderr = String::from_utf8(output.stderr).unwrap();
+    assert!(!output.status.success(), "{args:?} succeeded");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line for {args:?}: {stderr}");
+    assert!(stderr.contains(expect), "{args:?}: `{stderr}` lacks `{expect}`");
+    assert!(layer_files(out).is_empty(), "{args:?} wrote layers");
+}
+
+#[test]
+fn bad_input_is_one_line_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s");
+    let o = out.to_str().unwrap();
+    assert_rejected(&["generate", "--seed", "1", "--out", o, "--biome", "tundra"], &[], &out, "unknown biome");
+
+    let plain = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../stages/biomes/plain.toml"))
+        .unwrap();
+    let unknown = tmp.path().join("unknown.toml");
+    std::fs::write(&unknown, plain.replace("[lights]\n", "[lights]\nsun_colour = 3.0\n")).unwrap();
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", o, "--biome", unknown.to_str().unwrap()],
+        &[],
+        &out,
+        "field `lights.sun_colour`: unknown field",
+    );
+    let range = tmp.path().join("range.toml");
+    std::fs::write(&range, plain.replace("keep_fraction = 0.5", "keep_fraction = 1.5")).unwrap();
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", o, "--biome", range.to_str().unwrap()],
+        &[],
+        &out,
+        "field `scatter.boulders.keep_fraction`: 1.5 is outside 0 ..= 1",
+    );
+    assert_rejected(&["generate", "--seed", "1", "--out", o, "--resolution", "8x8"], &[], &out, "camera.width");
+
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, b"").unwrap();
+    let under_file = file.join("scene");
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", under_file.to_str().unwrap()],
+        &[],
+        &under_file,
+        "cannot create output folder",
+    );
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", o],
+        &[("STRATA_VENV", "/nonexistent/.venv")],
+        &out,
+        "Python environment /nonexistent/.venv is missing",
+    );
+    assert!(!out.exists(), "no scene folder for rejected runs");
+    assert_rejected(&["cat", "/nonexistent/layer.usdc"], &[], &out, "/nonexistent/layer.usdc");
+    assert_rejected(&["params", "nonesuch"], &[], &out, "unknown generator `nonesuch`");
+}
+
+#[test]
+fn biomes_and_params_list_presets() {
+    let biomes = String::from_utf8(strata(&["biomes"]).stdout).unwrap();
+    assert!(biomes.starts_with("plain "), "{biomes}");
+    let params = strata(&["params", "boulders"]);
+    let text = String::from_utf8(params.stdout).unwrap();
+    assert!(params.status.success());
+    assert!(text.contains("scatter.boulders.min_distance") && text.contains("0.2 ..= 1000"), "{text}");
+    assert!(!text.contains("camera."), "only the boulder generator: {text}");
+}

@@ -34,7 +34,8 @@ fn locator_on_a_million_triangles_under_half_a_second() {
     assert!(mesh.triangle_count() > 1_000_000);
     let (locator, seconds) = best_of(3, || SurfaceLocator::new(&mesh));
     println!("SurfaceLocator::new on {} triangles: {:.1} ms", mesh.triangle_count(), seconds * 1e3);
-    let queries: Vec<Vec2> = (0..1_000_000).map(|i| Vec2::new((i % 1000) as f32 + 0.37, (i / 1000) as f32 + 0.61)).collect();
+    let queries: Vec<Vec2> =
+        (0..1_000_000).map(|i| Vec2::new((i % 1000) as f32 + 0.37, (i / 1000) as f32 + 0.61)).collect();
     let t = Instant::now();
     let hits = queries.iter().filter(|&&q| locator.locate(q).is_some()).count();
     println!("1M locate calls: {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
