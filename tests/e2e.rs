@@ -186,7 +186,10 @@ fn only_and_from_rerun_what_they_name() {
     );
     generate(&dir, 4, &["--from", "scatter"]);
     let status = manifest_status(&dir);
-    assert_eq!((status["terrain"].as_str(), status["scatter"].as_str(), status["lights"].as_str()), ("skipped", "ran", "ran"));
+    assert_eq!(
+        (status["terrain"].as_str(), status["scatter"].as_str(), status["lights"].as_str()),
+        ("skipped", "ran", "ran")
+    );
 }
 
 /// A bad-input case: non-zero exit, one line on stderr that contains `expect`, no layer written.
@@ -211,8 +214,8 @@ fn bad_input_is_one_line_and_writes_nothing() {
     let o = out.to_str().unwrap();
     assert_rejected(&["generate", "--seed", "1", "--out", o, "--biome", "tundra"], &[], &out, "unknown biome");
 
-    let plain = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../stages/biomes/plain.toml"))
-        .unwrap();
+    let plain =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../stages/biomes/plain.toml")).unwrap();
     let unknown = tmp.path().join("unknown.toml");
     std::fs::write(&unknown, plain.replace("[lights]\n", "[lights]\nsun_colour = 3.0\n")).unwrap();
     assert_rejected(

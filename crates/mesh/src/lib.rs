@@ -81,18 +81,37 @@ pub fn height_grid(
     origin: (f32, f32),
     size: (f32, f32),
     cells: (u32, u32),
-    height: impl Fn(f32, f32) -> f32 + Sync,
+    height: impl Fn(f32, f32) -> f32,
 ) -> TriMesh {
     let (nx, ny) = cells;
-    let (dx, dy) = (size.0 / nx as f32, size.1 / ny as f32);
-    let mut positions = Vec::with_capacity(((nx + 1) * (ny + 1)) as usize);
-    for j in 0..=ny {
-        let y = origin.1 + j as f32 * dy;
-        for i in 0..=nx {
-            let x = origin.0 + i as f32 * dx;
-            positions.push(Vec3::new(x, y, height(x, y)));
-        }
-    }
+    let heights: Vec<f32> = (0..=ny)
+        .flat_map(|j| (0..=nx).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let (x, y) = grid_point(origin, size, cells, i, j);
+            height(x, y)
+        })
+        .collect();
+    grid_from_heights(origin, size, cells, &heights)
+}
+
+/// The xy position of grid vertex (i, j), computed the one way every caller must use.
+pub fn grid_point(origin: (f32, f32), size: (f32, f32), cells: (u32, u32), i: u32, j: u32) -> (f32, f32) {
+    (origin.0 + i as f32 * (size.0 / cells.0 as f32), origin.1 + j as f32 * (size.1 / cells.1 as f32))
+}
+
+/// The grid mesh of [`height_grid`] from precomputed heights, row by row (y-major), so that
+/// callers may compute the heights in parallel.
+pub fn grid_from_heights(origin: (f32, f32), size: (f32, f32), cells: (u32, u32), heights: &[f32]) -> TriMesh {
+    let (nx, ny) = cells;
+    assert_eq!(heights.len(), ((nx + 1) * (ny + 1)) as usize, "one height per grid vertex");
+    let positions = heights
+        .iter()
+        .enumerate()
+        .map(|(k, &z)| {
+            let (x, y) = grid_point(origin, size, cells, k as u32 % (nx + 1), k as u32 / (nx + 1));
+            Vec3::new(x, y, z)
+        })
+        .collect();
     let row = nx + 1;
     let mut triangles = Vec::with_capacity((2 * nx * ny) as usize);
     for j in 0..ny {

@@ -26,7 +26,7 @@ pub struct StageCamera {
 impl StageCamera {
     /// Horizontal field of view in radians.
     pub fn horizontal_fov(&self) -> f64 {
-        2.0 * (0.5 * self.horizontal_aperture_mm / self.focal_length_mm).atan()
+        2.0 * libm::atan(0.5 * self.horizontal_aperture_mm / self.focal_length_mm)
     }
 
     pub fn position(&self) -> glam::DVec3 {
@@ -202,7 +202,7 @@ fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyRes
 impl StageCamera {
     /// Vertical field of view in radians.
     pub fn vertical_fov(&self) -> f64 {
-        2.0 * (0.5 * self.vertical_aperture_mm / self.focal_length_mm).atan()
+        2.0 * libm::atan(0.5 * self.vertical_aperture_mm / self.focal_length_mm)
     }
 
     /// World-space unit direction of the ray through image point (u, v), each in -1..1

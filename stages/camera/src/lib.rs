@@ -81,14 +81,15 @@ impl Stage for CameraStage {
         let position = DVec3::new(0.0, 0.0, ground + p.height_above_ground);
 
         let (pitch, heading) = (p.pitch_deg.to_radians(), yaw.to_radians());
-        let view = DVec3::new(pitch.cos() * heading.cos(), pitch.cos() * heading.sin(), pitch.sin());
+        let view =
+            DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch));
         let focus = field
             .trace(position.as_vec3(), view.as_vec3(), p.far as f32)
             .map_err(|u| ctx.error(format!("camera is {} m under the ground", u.depth)))?
             .map_or(0.0, f64::from);
 
         let spec = CameraSpec {
-            focal_length_mm: p.sensor_width_mm / (2.0 * (0.5 * p.horizontal_fov_deg.to_radians()).tan()),
+            focal_length_mm: p.sensor_width_mm / (2.0 * libm::tan(0.5 * p.horizontal_fov_deg.to_radians())),
             horizontal_aperture_mm: p.sensor_width_mm,
             vertical_aperture_mm: p.sensor_width_mm * p.height as f64 / p.width as f64,
             near: p.near,

@@ -121,8 +121,16 @@ impl Stage for ScatterStage {
 
         // Only the variants an instance still uses are generated.
         let used: Vec<u32> = placed.iter().map(|b| b.variant).collect::<BTreeSet<_>>().into_iter().collect();
-        let meshes: Vec<TriMesh> =
-            used.par_iter().map(|&v| boulder(&p.shape, seed.child("variant").index(u64::from(v)))).collect();
+        let progress = ctx.progress(used.len() as u64);
+        let meshes: Vec<TriMesh> = used
+            .par_iter()
+            .map(|&v| {
+                let mesh = boulder(&p.shape, seed.child("variant").index(u64::from(v)));
+                progress.inc(1);
+                mesh
+            })
+            .collect();
+        progress.finish();
         for (&variant, mesh) in used.iter().zip(&meshes) {
             let w = ctx.asset_writer(&asset_file(variant))?;
             write_boulder_asset(&w, mesh, p, seed.child("variant").index(u64::from(variant)))
@@ -187,7 +195,7 @@ fn place(p: &BoulderScatter, seed: Seed, ground: &[TriMesh], views: &[StageCamer
                 continue;
             }
             let Some(hit) = locator.locate(sample.position) else { continue };
-            let radius = (p.radius_min * (p.radius_max / p.radius_min).powf(rng.random::<f64>())) as f32;
+            let radius = (p.radius_min * libm::pow(p.radius_max / p.radius_min, rng.random::<f64>())) as f32;
             let visible = views.iter().any(|c| c.sees(hit.position.as_dvec3(), p.cull_margin + f64::from(radius)));
             if !visible {
                 continue;

@@ -8,7 +8,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
-use strata_mesh::{TriMesh, height_grid};
+use strata_mesh::{TriMesh, grid_from_heights, grid_point};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_sdf::{HeightField, TerrainShape};
 use strata_usd::{PreviewMaterial, StageCamera, Value};
@@ -111,7 +111,22 @@ impl Stage for TerrainStage {
         let p = &inputs.params;
         let field = HeightField::for_scene(&p.shape, ctx.scene_seed());
         let plan = plan_grid(&field, &inputs.views, inputs.resolution.0, &p.mesh);
-        let mut mesh = height_grid(plan.origin, plan.size, plan.cells, |x, y| field.height(x, y));
+        let progress = ctx.progress(u64::from(plan.cells.1) + 1);
+        // Rows in parallel, each computed whole, collected in order: any thread count gives
+        // the same heights.
+        let field = &field;
+        let heights: Vec<f32> = (0..=plan.cells.1)
+            .into_par_iter()
+            .flat_map_iter(|j| {
+                progress.inc(1);
+                (0..=plan.cells.0).map(move |i| {
+                    let (x, y) = grid_point(plan.origin, plan.size, plan.cells, i, j);
+                    field.height(x, y)
+                })
+            })
+            .collect();
+        progress.finish();
+        let mut mesh = grid_from_heights(plan.origin, plan.size, plan.cells, &heights);
         mesh.compute_normals();
         colour_by_slope(&mut mesh);
 
