@@ -113,6 +113,24 @@ fn generated_scene_validates_with_the_stage_metadata() {
         &[dir.join("scene.usda").to_str().unwrap()],
     );
     assert_eq!(root, "Z 1.0 /World\n5 overrides.usda\n");
+
+    // Layers are relocatable: no absolute path, host name or temp folder inside any of them.
+    let needle = dir.to_str().unwrap().as_bytes();
+    for (file, bytes) in layer_files(&dir) {
+        assert!(!bytes.windows(needle.len()).any(|w| w == needle), "{file} holds an absolute path");
+    }
+
+    // The sample override layer, dropped in as the user's layer, composes over the stage.
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../layers/samples/low-sun.usda");
+    std::fs::copy(sample, dir.join("overrides.usda")).unwrap();
+    let sun = usd_script(
+        "import sys\nfrom pxr import Usd\ns = Usd.Stage.Open(sys.argv[1])\n\
+         p = s.GetPrimAtPath('/World/Lights/Sun')\n\
+         print(p.GetAttribute('xformOp:rotateXYZ').Get(), p.GetAttribute('inputs:intensity').Get())",
+        &[dir.join("scene.usda").to_str().unwrap()],
+    );
+    assert_eq!(sun, "(82, 0, 270) 1.5\n");
+    assert!(strata(&["validate", dir.to_str().unwrap()]).status.success());
 }
 
 #[test]
