@@ -7,7 +7,8 @@ use clap::{Parser, Subcommand};
 use strata_biomes::Preset;
 use strata_core::Seed;
 use strata_core::preset::{Validate, describe};
-use strata_pipeline::{DynStage, RunOptions, SceneSpec, StageStatus, contract, generate};
+use strata_pipeline::{DynStage, Manifest, RunOptions, SceneSpec, StageStatus, contract, generate};
+use strata_render::{Device, RenderOptions};
 
 #[derive(Parser)]
 #[command(name = "strata", version, about = "Procedural natural worlds as OpenUSD layer stacks")]
@@ -47,6 +48,24 @@ enum Command {
         /// Worker threads (results never depend on it).
         #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
         threads: Option<u16>,
+        /// Render device.
+        #[arg(long, value_enum, default_value = "cpu")]
+        device: DeviceArg,
+    },
+    /// Render a generated scene with Blender Cycles into DIR/render/.
+    Render {
+        dir: PathBuf,
+        /// Cycles samples per pixel.
+        #[arg(long)]
+        samples: Option<u32>,
+        /// Image size WxH [default: the stage's render settings].
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        #[arg(long, value_enum, default_value = "cpu")]
+        device: DeviceArg,
+        /// Cycles' sampling seed.
+        #[arg(long, default_value_t = 0)]
+        render_seed: u64,
     },
     /// Run UsdValidation over a scene's composed stage (or one layer); non-zero exit on errors.
     Validate { path: PathBuf },
@@ -62,6 +81,23 @@ enum Command {
         #[arg(long, default_value = "plain")]
         biome: String,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum DeviceArg {
+    Cpu,
+    Cuda,
+    Optix,
+}
+
+impl From<DeviceArg> for Device {
+    fn from(d: DeviceArg) -> Device {
+        match d {
+            DeviceArg::Cpu => Device::Cpu,
+            DeviceArg::Cuda => Device::Cuda,
+            DeviceArg::Optix => Device::Optix,
+        }
+    }
 }
 
 /// A failure to report: a one-line message and the exit code.
@@ -98,7 +134,7 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<ExitCode, Failure> {
     match command {
-        Command::Generate { seed, biome, out, resolution, samples, only, from, no_render, no_gt, threads } => {
+        Command::Generate { seed, biome, out, resolution, samples, only, from, no_render, no_gt, threads, device } => {
             let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
             if let Some((w, h)) = resolution {
                 preset.camera.width = i64::from(w);
@@ -113,15 +149,22 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             }
             let biome_name = Path::new(&biome).file_stem().map_or(biome.clone(), |s| s.to_string_lossy().into_owned());
             let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/{biome_name}-{seed}")));
-            let mut options = RunOptions { only, from, ..RunOptions::default() };
-            let _ = samples; // consumed by the render step
-            options.skipped_steps.insert("render".into(), skip_reason(no_render, "--no-render", "rendering"));
-            options.skipped_steps.insert("gt".into(), skip_reason(no_gt, "--no-gt", "ground truth"));
+            let options = RunOptions { only, from };
             generate_scene(&dir, Seed(seed), &biome_name, &preset, &options)?;
-            for (step, why) in &options.skipped_steps {
-                println!("{step:<9} skipped: {why}");
-            }
             println!("scene     {}", dir.join(&contract().root).display());
+            if no_render {
+                skip_step(&dir, "render", "--no-render given")?;
+            } else {
+                // The stage's render settings already carry --resolution.
+                let render = RenderOptions { samples, resolution: None, device: device.into(), seed: 0 };
+                render_scene(&dir, &render)?;
+            }
+            let gt_reason = if no_gt { "--no-gt given" } else { "ground truth is not part of Strata yet" };
+            skip_step(&dir, "gt", gt_reason)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Render { dir, samples, resolution, device, render_seed } => {
+            render_scene(&dir, &RenderOptions { samples, resolution, device: device.into(), seed: render_seed })?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { path } => {
@@ -173,8 +216,28 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
     }
 }
 
-fn skip_reason(flag: bool, flag_name: &str, what: &str) -> String {
-    if flag { format!("{flag_name} given") } else { format!("{what} is not part of Strata yet") }
+fn skip_step(dir: &Path, step: &str, reason: &str) -> Result<(), Failure> {
+    println!("{step:<9} skipped: {reason}");
+    Manifest::record_step(dir, step, serde_json::json!({ "status": "skipped", "reason": reason }))?;
+    Ok(())
+}
+
+fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
+    let report = strata_render::render(dir, options)?;
+    let seconds = |key: &str| report.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+    let peak = report.get("peak_memory_bytes").and_then(|v| v.as_u64());
+    println!(
+        "render    ran      import {:.2} s, setup {:.2} s, render {:.2} s{}",
+        seconds("import_seconds"),
+        seconds("setup_seconds"),
+        seconds("render_seconds"),
+        megabytes(peak)
+    );
+    println!("image     {}", dir.join("render/preview.png").display());
+    let mut entry = serde_json::json!({ "status": "ran" });
+    entry["report"] = report;
+    Manifest::record_step(dir, "render", entry)?;
+    Ok(())
 }
 
 fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options: &RunOptions) -> Result<(), Failure> {
@@ -185,15 +248,19 @@ fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options:
     let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
     let stages: [&dyn DynStage; 4] = [&camera, &terrain, &scatter, &lights];
     let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0 };
-    generate(&scene, &stages, options, |name, record| {
+    let manifest = generate(&scene, &stages, options, |name, record| {
         let status = match record.status {
             StageStatus::Ran => "ran",
             StageStatus::Skipped => "skipped",
         };
-        let memory = record.peak_memory_bytes.map_or(String::new(), |b| format!(", peak {:.0} MB", b as f64 / 1e6));
-        println!("{name:<9} {status:<8} {:.2} s{memory}", record.wall_seconds);
+        println!("{name:<9} {status:<8} {:.2} s{}", record.wall_seconds, megabytes(record.peak_memory_bytes));
     })?;
+    println!("{:<9} {:<8} {:.2} s{}", "stages", "total", manifest.wall_seconds, megabytes(manifest.peak_memory_bytes));
     Ok(())
+}
+
+fn megabytes(bytes: Option<u64>) -> String {
+    bytes.map_or(String::new(), |b| format!(", peak {:.0} MB", b as f64 / 1e6))
 }
 
 /// Text diffs of every layer the two scenes hold, in a fixed order.

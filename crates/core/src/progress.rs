@@ -20,7 +20,7 @@ impl Progress {
     pub fn new(label: &str, total: u64) -> Progress {
         let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
         bar.set_style(
-            ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {elapsed}")
+            ProgressStyle::with_template("{prefix:>10} [{bar:30}] {percent:>3}% {elapsed} {msg}")
                 .expect("static template is valid")
                 .progress_chars("=> "),
         );
@@ -33,6 +33,15 @@ impl Progress {
         if self.started.elapsed() > SHOW_AFTER && !self.shown.swap(true, Ordering::Relaxed) {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
+    }
+
+    /// Sets the position as a fraction of the total, with a message (for work that reports
+    /// its own progress, such as Blender's render).
+    pub fn set(&self, fraction: f64, message: &str) {
+        let total = self.bar.length().unwrap_or(1) as f64;
+        self.bar.set_position((fraction.clamp(0.0, 1.0) * total) as u64);
+        self.bar.set_message(message.to_owned());
+        self.inc(0);
     }
 
     pub fn finish(&self) {

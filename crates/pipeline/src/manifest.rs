@@ -10,11 +10,17 @@ use serde::{Deserialize, Serialize};
 pub struct Manifest {
     pub seed: u64,
     pub biome: String,
+    /// This run: wall time of all stages, and the largest per-stage peak among those that ran.
+    #[serde(default)]
+    pub wall_seconds: f64,
+    #[serde(default)]
+    pub peak_memory_bytes: Option<u64>,
     /// Keyed by stage name; BTreeMap so the file's order never depends on hashing.
     pub stages: BTreeMap<String, StageRecord>,
-    /// Steps not run yet (render, ground truth) and why.
+    /// The steps after the stages (render, ground truth): what each reported, or why it was
+    /// skipped. Regenerating the stages clears them, since they described the old layers.
     #[serde(default)]
-    pub skipped_steps: BTreeMap<String, String>,
+    pub steps: BTreeMap<String, serde_json::Value>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -42,6 +48,14 @@ impl Manifest {
     /// (then every stage simply runs again).
     pub fn load_or_default(path: &Path) -> Manifest {
         std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default()
+    }
+
+    /// Records one step's report in the manifest of the scene at `dir`.
+    pub fn record_step(dir: &Path, step: &str, report: serde_json::Value) -> std::io::Result<()> {
+        let path = dir.join("manifest.json");
+        let mut manifest = Manifest::load_or_default(&path);
+        manifest.steps.insert(step.to_owned(), report);
+        manifest.save(&path)
     }
 
     pub fn save(&self, path: &Path) -> std::io::Result<()> {

@@ -24,8 +24,6 @@ pub struct RunOptions {
     pub only: Option<String>,
     /// Run this stage and every later one, even if their inputs are unchanged.
     pub from: Option<String>,
-    /// Steps outside the stage list that this run leaves out, with the reason.
-    pub skipped_steps: BTreeMap<String, String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -77,11 +75,14 @@ pub fn generate(
 
     let manifest_path = dir.join("manifest.json");
     let previous = Manifest::load_or_default(&manifest_path);
+    let started = Instant::now();
     let mut manifest = Manifest {
         seed: scene.seed.0,
         biome: scene.biome.clone(),
+        wall_seconds: 0.0,
+        peak_memory_bytes: None,
         stages: BTreeMap::new(),
-        skipped_steps: options.skipped_steps.clone(),
+        steps: BTreeMap::new(),
     };
     let mut below = vec![user_layer];
     for (index, stage) in stages.iter().enumerate() {
@@ -136,6 +137,9 @@ pub fn generate(
                 }
             }
         };
+        if record.status == StageStatus::Ran {
+            manifest.peak_memory_bytes = manifest.peak_memory_bytes.max(record.peak_memory_bytes);
+        }
         on_stage(name, &record);
         manifest.stages.insert(name.to_owned(), record);
         // Later stages see this layer as the strongest of those below them (after the user's).
@@ -151,6 +155,7 @@ pub fn generate(
         Some(&contract.render_settings),
     )
     .map_err(|e| GenerateError::Setup(e.to_string()))?;
+    manifest.wall_seconds = started.elapsed().as_secs_f64();
     manifest
         .save(&manifest_path)
         .map_err(|e| GenerateError::Setup(format!("cannot write {}: {e}", manifest_path.display())))?;

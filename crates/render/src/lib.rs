@@ -1,0 +1,150 @@
+//! The render step: Blender Cycles in its own process (`.venv-blender`, `render/`), never in
+//! this one, because Blender's USD and usd-core's cannot share a process. Progress lines
+//! from Blender (`progress <fraction> <message>`) are relayed to a progress bar.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use strata_core::progress::Progress;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Device {
+    Cpu,
+    Cuda,
+    Optix,
+}
+
+impl Device {
+    pub fn name(self) -> &'static str {
+        match self {
+            Device::Cpu => "cpu",
+            Device::Cuda => "cuda",
+            Device::Optix => "optix",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    /// Samples per pixel; `None` keeps the render program's default.
+    pub samples: Option<u32>,
+    /// Image size; `None` uses the stage's render settings.
+    pub resolution: Option<(u32, u32)>,
+    pub device: Device,
+    /// Cycles' sampling seed.
+    pub seed: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("{0}")]
+    Environment(String),
+    #[error("render: {0}")]
+    Failed(String),
+}
+
+/// Where the Blender side lives: `STRATA_VENV_BLENDER` or the source tree's `.venv-blender`,
+/// and the source tree's `render/`.
+fn locations() -> (PathBuf, PathBuf) {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let venv = std::env::var_os("STRATA_VENV_BLENDER").map(PathBuf::from).unwrap_or_else(|| root.join(".venv-blender"));
+    (venv, root.join("render/strata_render.py"))
+}
+
+/// Renders `scene_dir/scene.usda` into `scene_dir/render/` and returns Blender's report
+/// (`render/render.json`: settings, timings, peak memory, passes).
+pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::Value, RenderError> {
+    let (venv, program) = locations();
+    let python = venv.join("bin/python");
+    if !python.is_file() {
+        return Err(RenderError::Environment(format!(
+            "Python environment {} is missing: run scripts/bootstrap",
+            venv.display()
+        )));
+    }
+    let scene = scene_dir.join("scene.usda");
+    if !scene.is_file() {
+        return Err(RenderError::Failed(format!("{}: no such scene", scene.display())));
+    }
+    let out = scene_dir.join("render");
+    let mut cmd = Command::new(&python);
+    cmd.arg(&program).arg(&scene).arg("--out").arg(&out);
+    cmd.args(["--device", options.device.name(), "--seed", &options.seed.to_string()]);
+    if let Some(samples) = options.samples {
+        cmd.args(["--samples", &samples.to_string()]);
+    }
+    if let Some((w, h)) = options.resolution {
+        cmd.args(["--resolution", &format!("{w}x{h}")]);
+    }
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| RenderError::Failed(format!("cannot start {}: {e}", python.display())))?;
+
+    // Drain stderr on its own thread so a chatty Blender cannot block on a full pipe.
+    let mut stderr = child.stderr.take().expect("piped");
+    let errors = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = stderr.read_to_string(&mut text);
+        text
+    });
+    let progress = Progress::new("render", 1000);
+    for line in BufReader::new(child.stdout.take().expect("piped")).lines().map_while(Result::ok) {
+        match parse_progress(&line) {
+            Some((fraction, message)) => {
+                progress.set(fraction, message);
+            }
+            None => println!("{line}"),
+        }
+    }
+    progress.finish();
+    let status = child.wait().map_err(|e| RenderError::Failed(e.to_string()))?;
+    let errors = errors.join().unwrap_or_default();
+    if !status.success() {
+        return Err(RenderError::Failed(failure_line(&errors)));
+    }
+    let report = out.join("render.json");
+    let text =
+        std::fs::read_to_string(&report).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))?;
+    serde_json::from_str(&text).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))
+}
+
+/// `progress 0.25 rendering` -> (0.25, "rendering").
+fn parse_progress(line: &str) -> Option<(f64, &str)> {
+    let rest = line.strip_prefix("progress ")?;
+    let (fraction, message) = rest.split_once(' ').unwrap_or((rest, ""));
+    fraction.parse::<f64>().ok().filter(|f| (0.0..=1.0).contains(f)).map(|f| (f, message))
+}
+
+/// The one line that says what went wrong: Blender's own `render: error:` line if it wrote
+/// one, else the last line it printed.
+fn failure_line(stderr: &str) -> String {
+    let lines: Vec<&str> = stderr.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+    let chosen = lines.iter().rev().find(|l| l.starts_with("render: error:")).or(lines.last());
+    chosen.map_or("Blender exited with an error and said nothing".to_owned(), |l| {
+        l.trim_start_matches("render: error:").trim().to_owned()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_lines_parse() {
+        assert_eq!(parse_progress("progress 0.5 rendering sample 4/8"), Some((0.5, "rendering sample 4/8")));
+        assert_eq!(parse_progress("progress 1"), Some((1.0, "")));
+        assert_eq!(parse_progress("progress 1.5 no"), None);
+        assert_eq!(parse_progress("Fra:1 Mem:12M"), None);
+    }
+
+    #[test]
+    fn failure_prefers_blenders_own_error_line() {
+        let text = "Read blend\nrender: error: scene.usda: no camera\nwarning: something\n";
+        assert_eq!(failure_line(text), "scene.usda: no camera");
+        assert_eq!(failure_line("a\nlast words\n"), "last words");
+        assert!(failure_line("").contains("said nothing"));
+    }
+}
