@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 use strata_biomes::Preset;
 use strata_core::Seed;
 use strata_core::preset::{Validate, describe};
+use strata_gt::{FrameOptions, GtOptions};
 use strata_pipeline::{DynStage, Manifest, RunOptions, SceneSpec, StageStatus, contract, generate};
 use strata_render::{Device, RenderOptions};
 
@@ -66,6 +67,32 @@ enum Command {
         /// Cycles' sampling seed.
         #[arg(long, default_value_t = 0)]
         render_seed: u64,
+    },
+    /// Exact ground truth from a scene folder or any USD stage with a camera.
+    Gt {
+        /// A scene folder or a stage file.
+        target: PathBuf,
+        /// Output folder [default: gt/ beside the stage].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Image size when the stage has no UsdRenderSettings (or to override them).
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Camera prim when the stage's render settings name none.
+        #[arg(long)]
+        camera: Option<String>,
+        /// Samples per pixel side for occlusion boundaries.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=8))]
+        supersampling: u16,
+        /// Window side (pixels, odd) of the depth-fitted normals.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(3..=31))]
+        normal_window: u16,
+        /// Also a stereo partner this many metres to the right (camera_1); 0.075 is typical.
+        #[arg(long)]
+        stereo_baseline: Option<f64>,
+        /// Frames START:END [default: the stage's time range].
+        #[arg(long, value_parser = parse_frames)]
+        frames: Option<(i64, i64)>,
     },
     /// Run UsdValidation over a scene's composed stage (or one layer); non-zero exit on errors.
     Validate { path: PathBuf },
@@ -159,8 +186,32 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 let render = RenderOptions { samples, resolution: None, device: device.into(), seed: 0 };
                 render_scene(&dir, &render)?;
             }
-            let gt_reason = if no_gt { "--no-gt given" } else { "ground truth is not part of Strata yet" };
-            skip_step(&dir, "gt", gt_reason)?;
+            if no_gt {
+                skip_step(&dir, "gt", "--no-gt given")?;
+            } else {
+                ground_truth(&dir, &dir.join("gt"), &GtOptions::default())?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Gt { target, out, resolution, camera, supersampling, normal_window, stereo_baseline, frames } => {
+            if normal_window % 2 == 0 {
+                return Err(Failure(format!("--normal-window {normal_window}: must be odd"), 2));
+            }
+            if let Some(b) = stereo_baseline.filter(|b| !(b.is_finite() && *b > 0.0 && *b <= 100.0)) {
+                return Err(Failure(format!("--stereo-baseline {b}: must be in (0, 100] metres"), 2));
+            }
+            let options = GtOptions {
+                frame: FrameOptions {
+                    supersampling: usize::from(supersampling),
+                    normal_window: usize::from(normal_window),
+                },
+                camera,
+                resolution: resolution.map(|(w, h)| (w as usize, h as usize)),
+                stereo_baseline,
+                frames,
+            };
+            let out = out.unwrap_or_else(|| strata_gt::default_output(&target));
+            ground_truth(&target, &out, &options)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Render { dir, samples, resolution, device, render_seed } => {
@@ -220,6 +271,42 @@ fn skip_step(dir: &Path, step: &str, reason: &str) -> Result<(), Failure> {
     println!("{step:<9} skipped: {reason}");
     Manifest::record_step(dir, step, serde_json::json!({ "status": "skipped", "reason": reason }))?;
     Ok(())
+}
+
+/// Ground truth for a scene folder (recorded in its manifest) or a stage file.
+fn ground_truth(target: &Path, out: &Path, options: &GtOptions) -> Result<(), Failure> {
+    let is_scene = target.is_dir();
+    let stage = if is_scene { target.join(&contract().root) } else { target.to_owned() };
+    if !stage.is_file() {
+        return Err(Failure(format!("{}: no such stage", stage.display()), 2));
+    }
+    let report = strata_gt::run(&stage, out, options)?;
+    println!(
+        "gt        ran      load {:.2} s, compute {:.2} s, write {:.2} s ({} objects, {} triangles, {}x{})",
+        report.load_seconds,
+        report.compute_seconds,
+        report.write_seconds,
+        report.objects,
+        report.triangles,
+        report.resolution.0,
+        report.resolution.1
+    );
+    println!("gt        {}", out.display());
+    if is_scene {
+        let entry = serde_json::json!({ "status": "ran", "report": report });
+        Manifest::record_step(target, "gt", entry)?;
+    }
+    Ok(())
+}
+
+fn parse_frames(text: &str) -> Result<(i64, i64), String> {
+    let bad = || format!("`{text}` is not START:END (e.g. 1:24)");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (a, b) = (a.parse::<i64>().map_err(|_| bad())?, b.parse::<i64>().map_err(|_| bad())?);
+    if a > b {
+        return Err(format!("`{text}`: START is after END"));
+    }
+    Ok((a, b))
 }
 
 fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {

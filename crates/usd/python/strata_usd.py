@@ -260,28 +260,33 @@ def open_stack(sublayers):
     return Usd.Stage.Open(root)
 
 
-def _is_rendered(prim):
+def _is_rendered(prim, time=Usd.TimeCode.Default()):
     img = UsdGeom.Imageable(prim)
-    return img.ComputeVisibility() != UsdGeom.Tokens.invisible and img.ComputePurpose() in (
+    return img.ComputeVisibility(time) != UsdGeom.Tokens.invisible and img.ComputePurpose() in (
         UsdGeom.Tokens.default_, UsdGeom.Tokens.render)
 
 
-def cameras(stage):
+def _time(t):
+    return Usd.TimeCode.Default() if t is None else Usd.TimeCode(t)
+
+
+def cameras(stage, time=None):
     """(path, world matrix row-major 16, focal mm, h aperture mm, v aperture mm, near, far)."""
+    t = _time(time)
     out = []
-    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    cache = UsdGeom.XformCache(t)
     for prim in stage.Traverse():
         if not prim.IsA(UsdGeom.Camera):
             continue
         cam = UsdGeom.Camera(prim)
         m = cache.GetLocalToWorldTransform(prim)
-        near, far = cam.GetClippingRangeAttr().Get()
+        near, far = cam.GetClippingRangeAttr().Get(t)
         out.append((
             str(prim.GetPath()),
             [m[i][j] for i in range(4) for j in range(4)],
-            cam.GetFocalLengthAttr().Get() * MM_PER_CAMERA_UNIT,
-            cam.GetHorizontalApertureAttr().Get() * MM_PER_CAMERA_UNIT,
-            cam.GetVerticalApertureAttr().Get() * MM_PER_CAMERA_UNIT,
+            cam.GetFocalLengthAttr().Get(t) * MM_PER_CAMERA_UNIT,
+            cam.GetHorizontalApertureAttr().Get(t) * MM_PER_CAMERA_UNIT,
+            cam.GetVerticalApertureAttr().Get(t) * MM_PER_CAMERA_UNIT,
             near,
             far,
         ))
@@ -302,6 +307,13 @@ def render_resolution(stage):
     return (str(targets[0]) if targets else "", int(w), int(h))
 
 
+def time_range(stage):
+    """(start, end) time codes the stage declares, or (1, 1)."""
+    if stage.HasAuthoredTimeCodeRange():
+        return (stage.GetStartTimeCode(), stage.GetEndTimeCode())
+    return (1.0, 1.0)
+
+
 def _triangulate(counts, indices):
     """Fan-triangulates polygons; returns an (n, 3) int32 array."""
     counts = np.asarray(counts, dtype=np.int64)
@@ -319,19 +331,97 @@ def _triangulate(counts, indices):
     return np.concatenate(tris).astype(np.int32)
 
 
-def _mesh_arrays(mesh):
-    points = np.asarray(mesh.GetPointsAttr().Get() or [], dtype=np.float32).reshape(-1, 3)
-    tris = _triangulate(mesh.GetFaceVertexCountsAttr().Get() or [], mesh.GetFaceVertexIndicesAttr().Get() or [])
-    return points, tris
+# Segments around implicit round shapes: chord error r * (1 - cos(pi / n)) ~ 3e-5 r.
+_ROUND_SEGMENTS = 384
 
 
-def meshes(stage, root):
-    """World-space meshes at render purpose under `root`, outside instancer prototypes.
+def _lathe(profile, segments):
+    """A closed surface of revolution about +Z from (radius, z) profile points, listed from
+    the bottom pole to the top pole (radius 0 at both ends)."""
+    ring = [(r, z) for r, z in profile[1:-1]]
+    angles = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    points = [(0.0, 0.0, profile[0][1])]
+    for r, z in ring:
+        points.extend(zip(r * np.cos(angles), r * np.sin(angles), np.full(segments, z)))
+    points.append((0.0, 0.0, profile[-1][1]))
+    tris = []
+    top = len(points) - 1
+    for j in range(segments):
+        k = (j + 1) % segments
+        tris.append((0, 1 + k, 1 + j))
+        for ring_index in range(len(ring) - 1):
+            a, b = 1 + ring_index * segments, 1 + (ring_index + 1) * segments
+            tris.append((a + j, a + k, b + k))
+            tris.append((a + j, b + k, b + j))
+        last = 1 + (len(ring) - 1) * segments
+        tris.append((last + j, last + k, top))
+    return np.asarray(points, dtype=np.float64), np.asarray(tris, dtype=np.int32)
 
-    Returns (path, points (n,3) float32 world space, triangles (m,3) int32).
+
+def _axis_matrix(axis):
+    """Rotation taking +Z to the shape's axis token."""
+    if axis == "X":
+        return np.array([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], dtype=np.float64)
+    if axis == "Y":
+        return np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=np.float64)
+    return np.eye(3)
+
+
+def _implicit_mesh(prim, t):
+    """Points (object space) and triangles of an implicit shape, or None if not one."""
+    if prim.IsA(UsdGeom.Cube):
+        h = UsdGeom.Cube(prim).GetSizeAttr().Get(t) / 2.0
+        points = np.array([[x, y, z] for z in (-h, h) for y in (-h, h) for x in (-h, h)], dtype=np.float64)
+        quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+        tris = [(a, b, c) for a, b, c, d in quads] + [(a, c, d) for a, b, c, d in quads]
+        return points, np.asarray(tris, dtype=np.int32)
+    if prim.IsA(UsdGeom.Cylinder) or prim.IsA(UsdGeom.Cone):
+        shape = UsdGeom.Cylinder(prim) if prim.IsA(UsdGeom.Cylinder) else UsdGeom.Cone(prim)
+        r, h = shape.GetRadiusAttr().Get(t), shape.GetHeightAttr().Get(t)
+        top = r if prim.IsA(UsdGeom.Cylinder) else 1e-9
+        points, tris = _lathe([(0, -h / 2), (r, -h / 2), (top, h / 2), (0, h / 2)], _ROUND_SEGMENTS)
+        return points @ _axis_matrix(shape.GetAxisAttr().Get(t)).T, tris
+    return None
+
+
+def _labels(prim):
+    """(semantic class, generator name) from the prim or its nearest ancestor that has them."""
+    cls, gen = "", ""
+    p = prim
+    while p and not p.IsPseudoRoot() and not (cls and gen):
+        if not cls and p.HasAPI(UsdSemantics.LabelsAPI, "class"):
+            labels = UsdSemantics.LabelsAPI(p, "class").GetLabelsAttr().Get()
+            cls = str(labels[0]) if labels else ""
+        if not gen:
+            attr = p.GetAttribute("strata:generator:name")
+            gen = str(attr.Get()) if attr and attr.HasAuthoredValue() else ""
+        p = p.GetParent()
+    return cls, gen
+
+
+def _world(points, m):
+    return (np.c_[points.astype(np.float64), np.ones(len(points))] @ m)[:, :3]
+
+
+def _mesh_arrays(prim, t):
+    """Points (object space) and triangles of a Mesh or implicit shape at time t, or None."""
+    if prim.IsA(UsdGeom.Mesh):
+        mesh = UsdGeom.Mesh(prim)
+        points = np.asarray(mesh.GetPointsAttr().Get(t) or [], dtype=np.float64).reshape(-1, 3)
+        tris = _triangulate(mesh.GetFaceVertexCountsAttr().Get(t) or [], mesh.GetFaceVertexIndicesAttr().Get(t) or [])
+        return points, tris
+    return _implicit_mesh(prim, t)
+
+
+def meshes(stage, root, time=None):
+    """World-space surfaces at render purpose under `root`, outside instancer prototypes:
+    meshes, and implicit shapes tessellated. Spheres are left to `spheres` (exact).
+
+    Returns (path, points (n,3) float32 world space, triangles (m,3) int32, class, generator).
     """
+    t = _time(time)
     out = []
-    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    cache = UsdGeom.XformCache(t)
     start = stage.GetPrimAtPath(root)
     if not start:
         return out
@@ -340,26 +430,50 @@ def meshes(stage, root):
         if prim.IsA(UsdGeom.PointInstancer):
             it.PruneChildren()
             continue
-        if not prim.IsA(UsdGeom.Mesh) or not _is_rendered(prim):
+        if not prim.IsA(UsdGeom.Gprim) or not _is_rendered(prim, t):
             continue
-        points, tris = _mesh_arrays(UsdGeom.Mesh(prim))
+        arrays = _mesh_arrays(prim, t)
+        if arrays is None:
+            continue
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
-        world = (np.c_[points.astype(np.float64), np.ones(len(points))] @ m)[:, :3].astype(np.float32)
-        out.append((str(prim.GetPath()), world, tris))
+        out.append((str(prim.GetPath()), _world(arrays[0], m).astype(np.float32), arrays[1]) + _labels(prim))
     return out
 
 
-def instancers(stage, root):
+def spheres(stage, root, time=None):
+    """Implicit spheres under `root`, for exact intersection: (path, world matrix row-major
+    16, radius, class, generator)."""
+    t = _time(time)
+    out = []
+    cache = UsdGeom.XformCache(t)
+    start = stage.GetPrimAtPath(root)
+    if not start:
+        return out
+    it = iter(Usd.PrimRange(start, Usd.TraverseInstanceProxies()))
+    for prim in it:
+        if prim.IsA(UsdGeom.PointInstancer):
+            it.PruneChildren()
+            continue
+        if prim.IsA(UsdGeom.Sphere) and _is_rendered(prim, t):
+            m = cache.GetLocalToWorldTransform(prim)
+            radius = UsdGeom.Sphere(prim).GetRadiusAttr().Get(t)
+            out.append((str(prim.GetPath()), [m[i][j] for i in range(4) for j in range(4)], radius) + _labels(prim))
+    return out
+
+
+def instancers(stage, root, time=None):
     """PointInstancers under `root`: prototype meshes in prototype space plus instance
     transforms (world, row-major, row-vector convention like USD), ids and proto indices;
-    instances hidden through invisibleIds are left out."""
+    instances hidden through invisibleIds are left out. Also the instancer's class and
+    generator."""
+    t = _time(time)
     out = []
     start = stage.GetPrimAtPath(root)
     if not start:
         return out
-    cache = UsdGeom.XformCache(Usd.TimeCode.Default())
+    cache = UsdGeom.XformCache(t)
     for prim in Usd.PrimRange(start):
-        if not prim.IsA(UsdGeom.PointInstancer) or not _is_rendered(prim):
+        if not prim.IsA(UsdGeom.PointInstancer) or not _is_rendered(prim, t):
             continue
         pi = UsdGeom.PointInstancer(prim)
         protos = []
@@ -367,22 +481,86 @@ def instancers(stage, root):
             proto = stage.GetPrimAtPath(target)
             parts = []
             for sub in Usd.PrimRange(proto, Usd.TraverseInstanceProxies()):
-                if sub.IsA(UsdGeom.Mesh) and _is_rendered(sub):
-                    points, tris = _mesh_arrays(UsdGeom.Mesh(sub))
+                if sub.IsA(UsdGeom.Gprim) and _is_rendered(sub, t):
+                    arrays = _mesh_arrays(sub, t)
+                    if arrays is None:
+                        continue
                     rel = np.array(cache.ComputeRelativeTransform(sub, proto)[0], dtype=np.float64)
-                    local = (np.c_[points.astype(np.float64), np.ones(len(points))] @ rel)[:, :3]
-                    parts.append((local.astype(np.float32), tris))
+                    parts.append((_world(arrays[0], rel).astype(np.float32), arrays[1]))
             protos.append((str(target), parts))
-        time = Usd.TimeCode.Default()
-        indices = np.asarray(pi.GetProtoIndicesAttr().Get() or [], dtype=np.int32)
-        ids = np.asarray(pi.GetIdsAttr().Get() or range(len(indices)), dtype=np.int64)
-        mask = np.asarray(pi.ComputeMaskAtTime(time) or [True] * len(indices), dtype=bool)
+        indices = np.asarray(pi.GetProtoIndicesAttr().Get(t) or [], dtype=np.int32)
+        ids = np.asarray(pi.GetIdsAttr().Get(t) or range(len(indices)), dtype=np.int64)
+        mask = np.asarray(pi.ComputeMaskAtTime(t) or [True] * len(indices), dtype=bool)
         # The transforms already leave out the instances the mask hides.
-        xforms = pi.ComputeInstanceTransformsAtTime(time, time)
+        xforms = pi.ComputeInstanceTransformsAtTime(t, t)
         world = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
         mats = np.array(xforms, dtype=np.float64).reshape(-1, 4, 4) @ world
-        out.append((str(prim.GetPath()), protos, indices[mask], mats.reshape(-1, 16), ids[mask]))
+        out.append((str(prim.GetPath()), protos, indices[mask], mats.reshape(-1, 16), ids[mask]) + _labels(prim))
     return out
+
+
+# --------------------------------------------------------------------------- images and arrays
+
+
+def write_exr(path, tmp_path, pixels, channels, kind):
+    """An OpenEXR image (H, W, C) with the given channel names; kind 'float' or 'uint'."""
+    import OpenImageIO as oiio
+
+    fmt = oiio.UINT32 if kind == "uint" else oiio.FLOAT
+    h, w, c = pixels.shape
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    spec.channelnames = tuple(channels)
+    spec.attribute("compression", "zip")
+    out = oiio.ImageOutput.create(tmp_path)
+    if out is None or not out.open(tmp_path, spec):
+        raise IOError(f"cannot write {path}: {oiio.geterror()}")
+    ok = out.write_image(pixels)
+    out.close()
+    if not ok:
+        raise IOError(f"cannot write {path}: {oiio.geterror()}")
+
+
+def write_png(path, tmp_path, pixels):
+    """An 8-bit PNG from an (H, W, C) uint8 array."""
+    import OpenImageIO as oiio
+
+    h, w, c = pixels.shape
+    out = oiio.ImageOutput.create(tmp_path)
+    if out is None or not out.open(tmp_path, oiio.ImageSpec(w, h, c, oiio.UINT8)):
+        raise IOError(f"cannot write {path}: {oiio.geterror()}")
+    ok = out.write_image(pixels)
+    out.close()
+    if not ok:
+        raise IOError(f"cannot write {path}: {oiio.geterror()}")
+
+
+def write_npy(path, tmp_path, array):
+    with open(tmp_path, "wb") as f:
+        np.save(f, array)
+
+
+def write_npz(path, tmp_path, names, arrays):
+    with open(tmp_path, "wb") as f:
+        np.savez(f, **dict(zip(names, arrays)))
+
+
+def read_image(path):
+    """Every channel of an image (or of each EXR part) as float32: [(part name, channel names,
+    (H, W, C) array)]."""
+    import OpenImageIO as oiio
+
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise IOError(f"cannot read {path}: {oiio.geterror()}")
+    parts = []
+    index = 0
+    while inp.seek_subimage(index, 0):
+        spec = inp.spec()
+        pixels = inp.read_image(oiio.FLOAT)
+        parts.append((spec.getattribute("name") or "", list(spec.channelnames), np.ascontiguousarray(pixels, dtype=np.float32)))
+        index += 1
+    inp.close()
+    return parts
 
 
 # --------------------------------------------------------------------------- inspection

@@ -3,11 +3,13 @@
 //! Geometry crosses into Python as numpy buffers, never element by element.
 
 mod env;
+mod image;
 mod inspect;
 mod read;
 mod write;
 
 pub use env::{UsdError, environment, environment_ready};
+pub use image::{ImagePart, Pixels, read_image, write_exr, write_npy, write_npz, write_png};
 pub use inspect::{Finding, cat, diff_text, validate};
-pub use read::{ComposedStage, InstancerGeometry, RenderResolution, StageCamera, WorldMesh};
+pub use read::{ComposedStage, InstancerGeometry, RenderResolution, SphereGeometry, StageCamera, WorldMesh};
 pub use write::{CameraSpec, Instances, LayerWriter, PreviewMaterial, Value, Xform, write_empty_overrides, write_root};

@@ -58,6 +58,20 @@ pub struct RenderResolution {
 pub struct WorldMesh {
     pub path: String,
     pub mesh: TriMesh,
+    /// UsdSemantics `class` label of the prim or its nearest labelled ancestor ("" if none).
+    pub class: String,
+    /// `strata:generator:name` of the prim or its nearest ancestor ("" if none).
+    pub generator: String,
+}
+
+/// An implicit sphere, kept exact for ground truth.
+#[derive(Clone, Debug)]
+pub struct SphereGeometry {
+    pub path: String,
+    pub to_world: DMat4,
+    pub radius: f64,
+    pub class: String,
+    pub generator: String,
 }
 
 /// A PointInstancer: each prototype's meshes in prototype space, and the visible instances.
@@ -69,6 +83,8 @@ pub struct InstancerGeometry {
     /// Instance-to-world transforms (column-vector convention).
     pub transforms: Vec<Mat4>,
     pub ids: Vec<i64>,
+    pub class: String,
+    pub generator: String,
 }
 
 pub struct ComposedStage {
@@ -103,8 +119,13 @@ impl ComposedStage {
     }
 
     pub fn cameras(&self) -> Result<Vec<StageCamera>, UsdError> {
+        self.cameras_at(None)
+    }
+
+    /// Cameras at a time code (`None`: the default, un-animated values).
+    pub fn cameras_at(&self, time: Option<f64>) -> Result<Vec<StageCamera>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("cameras")?.call1((self.obj.bind(py),))?;
+            let found = m.getattr("cameras")?.call1((self.obj.bind(py), time))?;
             let rows: Vec<CameraRow> = found.extract()?;
             Ok(rows
                 .into_iter()
@@ -130,25 +151,63 @@ impl ComposedStage {
         })
     }
 
+    /// The start and end time codes the stage declares (`(1, 1)` when it declares none).
+    pub fn time_range(&self) -> Result<(f64, f64), UsdError> {
+        with_module(|py, m| Ok(m.getattr("time_range")?.call1((self.obj.bind(py),))?.extract()?))
+    }
+
     /// Meshes under `root` at render purpose, in world space (instancer prototypes excluded).
     pub fn meshes(&self, root: &str) -> Result<Vec<WorldMesh>, UsdError> {
+        self.meshes_at(root, None)
+    }
+
+    /// Meshes and tessellated implicit shapes (not spheres) at a time code.
+    pub fn meshes_at(&self, root: &str, time: Option<f64>) -> Result<Vec<WorldMesh>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("meshes")?.call1((self.obj.bind(py), root))?;
+            let found = m.getattr("meshes")?.call1((self.obj.bind(py), root, time))?;
             let mut out = Vec::new();
             for item in found.try_iter()? {
-                let (path, points, tris): (String, Bound<'_, PyAny>, Bound<'_, PyAny>) = item?.extract()?;
-                out.push(WorldMesh { path, mesh: mesh_from_arrays(&points, &tris)? });
+                let (path, points, tris, class, generator): (
+                    String,
+                    Bound<'_, PyAny>,
+                    Bound<'_, PyAny>,
+                    String,
+                    String,
+                ) = item?.extract()?;
+                out.push(WorldMesh { path, mesh: mesh_from_arrays(&points, &tris)?, class, generator });
             }
             Ok(out)
         })
     }
 
-    pub fn instancers(&self, root: &str) -> Result<Vec<InstancerGeometry>, UsdError> {
+    /// Implicit spheres at a time code.
+    pub fn spheres_at(&self, root: &str, time: Option<f64>) -> Result<Vec<SphereGeometry>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root))?;
+            let rows: Vec<(String, Vec<f64>, f64, String, String)> =
+                m.getattr("spheres")?.call1((self.obj.bind(py), root, time))?.extract()?;
+            Ok(rows
+                .into_iter()
+                .map(|(path, m, radius, class, generator)| SphereGeometry {
+                    path,
+                    to_world: DMat4::from_cols_slice(&m),
+                    radius,
+                    class,
+                    generator,
+                })
+                .collect())
+        })
+    }
+
+    pub fn instancers(&self, root: &str) -> Result<Vec<InstancerGeometry>, UsdError> {
+        self.instancers_at(root, None)
+    }
+
+    pub fn instancers_at(&self, root: &str, time: Option<f64>) -> Result<Vec<InstancerGeometry>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root, time))?;
             let mut out = Vec::new();
             for item in found.try_iter()? {
-                let (path, protos, indices, mats, ids): InstancerRow<'_> = item?.extract()?;
+                let (path, protos, indices, mats, ids, class, generator): InstancerRow<'_> = item?.extract()?;
                 let prototypes = protos
                     .into_iter()
                     .map(|(p, parts)| {
@@ -169,6 +228,8 @@ impl ComposedStage {
                     proto_indices: indices.as_array().to_vec(),
                     transforms,
                     ids: ids.as_array().to_vec(),
+                    class,
+                    generator,
                 });
             }
             Ok(out)
@@ -189,10 +250,13 @@ type InstancerRow<'py> = (
     PyReadonlyArray1<'py, i32>,
     PyReadonlyArray2<'py, f64>,
     PyReadonlyArray1<'py, i64>,
+    String,
+    String,
 );
 
 fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
     let points: PyReadonlyArray2<'_, f32> = points.extract()?;
+    let tris = tris.call_method1("astype", ("int32",))?;
     let tris: PyReadonlyArray2<'_, i32> = tris.extract()?;
     let positions = points.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
     let triangles = tris.as_array().rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();

@@ -300,13 +300,13 @@ pub fn write_empty_overrides(path: &Path) -> Result<(), UsdError> {
 
 /// `dir/.name.tmp.ext`: same folder (so the rename is atomic), same extension (so USD picks
 /// the same file format).
-fn temporary_path(path: &Path) -> PathBuf {
+pub(crate) fn temporary_path(path: &Path) -> PathBuf {
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp.{ext}"))
 }
 
-fn finish_atomic(tmp: &Path, path: &Path, written: Result<(), UsdError>) -> Result<(), UsdError> {
+pub(crate) fn finish_atomic(tmp: &Path, path: &Path, written: Result<(), UsdError>) -> Result<(), UsdError> {
     if let Err(e) = written {
         let _ = std::fs::remove_file(tmp);
         return Err(e);

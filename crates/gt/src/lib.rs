@@ -1,0 +1,158 @@
+//! Exact ground truth from the composed stage (supplement §3.2), computed from the geometry
+//! itself, never from a renderer's passes: depth, normals, instance and semantic
+//! segmentation, occlusion boundaries, forward flow, camera intrinsics and extrinsics.
+//!
+//! Works on any USD stage with a camera: the camera and resolution come from the stage's
+//! UsdRenderSettings when it has them.
+
+mod camera;
+mod frame;
+mod output;
+mod raster;
+mod scene;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub use camera::Camera;
+pub use frame::{Flow, Frame, FrameOptions, Hit, plane_normal};
+pub use raster::{VisBuffer, rasterize};
+pub use scene::{Object, Scene, Shape, class_id, object_id};
+
+use strata_usd::ComposedStage;
+
+#[derive(Clone, Debug)]
+pub struct GtOptions {
+    pub frame: FrameOptions,
+    /// Camera prim to use when the stage's render settings name none.
+    pub camera: Option<String>,
+    /// Image size when the stage's render settings give none (or to override them).
+    pub resolution: Option<(usize, usize)>,
+    /// A second camera this far to the right (metres), written as camera_1.
+    pub stereo_baseline: Option<f64>,
+    /// Frames to compute; `None`: the stage's time range.
+    pub frames: Option<(i64, i64)>,
+}
+
+impl Default for GtOptions {
+    fn default() -> Self {
+        GtOptions {
+            frame: FrameOptions::default(),
+            camera: None,
+            resolution: None,
+            stereo_baseline: None,
+            frames: None,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GtError {
+    #[error(transparent)]
+    Usd(#[from] strata_usd::UsdError),
+    #[error("{0}")]
+    Input(String),
+}
+
+/// What a run did, for the manifest and the CLI.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct GtReport {
+    pub camera: String,
+    pub resolution: (usize, usize),
+    pub frames: Vec<i64>,
+    pub cameras: usize,
+    pub objects: usize,
+    pub triangles: usize,
+    pub load_seconds: f64,
+    pub compute_seconds: f64,
+    pub write_seconds: f64,
+    pub supersampling: usize,
+}
+
+/// Computes ground truth for the stage at `stage_path` into `out`.
+pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtReport, GtError> {
+    let started = Instant::now();
+    let stage = ComposedStage::open(stage_path)?;
+    let settings = stage.render_resolution()?;
+    let cameras = stage.cameras()?;
+    let camera_path = options
+        .camera
+        .clone()
+        .or_else(|| settings.as_ref().map(|s| s.camera.clone()).filter(|c| !c.is_empty()))
+        .or_else(|| cameras.first().map(|c| c.path.clone()))
+        .ok_or_else(|| GtError::Input(format!("{}: the stage has no camera", stage_path.display())))?;
+    if !cameras.iter().any(|c| c.path == camera_path) {
+        return Err(GtError::Input(format!("{}: no camera at {camera_path}", stage_path.display())));
+    }
+    let resolution =
+        options.resolution.or(settings.map(|s| (s.width as usize, s.height as usize))).ok_or_else(|| {
+            GtError::Input(format!(
+                "{}: the stage has no UsdRenderSettings resolution; pass --resolution WxH",
+                stage_path.display()
+            ))
+        })?;
+    let frames: Vec<i64> = match options.frames {
+        Some((a, b)) => (a..=b).collect(),
+        None => {
+            let (a, b) = stage.time_range()?;
+            (a.round() as i64..=b.round() as i64).collect()
+        }
+    };
+
+    let mut report = GtReport {
+        camera: camera_path.clone(),
+        resolution,
+        frames: frames.clone(),
+        cameras: 1 + usize::from(options.stereo_baseline.is_some()),
+        objects: 0,
+        triangles: 0,
+        load_seconds: 0.0,
+        compute_seconds: 0.0,
+        write_seconds: 0.0,
+        supersampling: options.frame.supersampling,
+    };
+    let load = |t: f64| -> Result<(Scene, Vec<Camera>), GtError> {
+        let scene = Scene::load(&stage, t)?;
+        let cam = stage.cameras_at(Some(t))?.into_iter().find(|c| c.path == camera_path).expect("checked above");
+        let main = Camera::from_stage(&cam, resolution.0, resolution.1);
+        let mut rig = vec![main.clone()];
+        if let Some(b) = options.stereo_baseline {
+            rig.push(main.shifted_right(b));
+        }
+        Ok((scene, rig))
+    };
+    report.load_seconds += started.elapsed().as_secs_f64();
+
+    let mut writer = output::Writer::new(out);
+    let mut current = load(frames[0] as f64)?;
+    for (k, &frame) in frames.iter().enumerate() {
+        let t0 = Instant::now();
+        // Flow looks one frame ahead, also past the last frame of the range.
+        let next = load(frame as f64 + 1.0)?;
+        report.load_seconds += t0.elapsed().as_secs_f64();
+        let (scene, rig) = &current;
+        report.objects = report.objects.max(scene.objects.len());
+        report.triangles = report.triangles.max(scene.triangle_count());
+        for (c, camera) in rig.iter().enumerate() {
+            let t1 = Instant::now();
+            let gt = Frame::compute(scene, camera, &options.frame);
+            let flow = gt.flow(scene, camera, &next.0, &next.1[c]);
+            report.compute_seconds += t1.elapsed().as_secs_f64();
+            let t2 = Instant::now();
+            writer.frame(scene, camera, c, frame, &gt, &flow)?;
+            report.write_seconds += t2.elapsed().as_secs_f64();
+        }
+        if k + 1 < frames.len() {
+            current = next;
+        }
+    }
+    let t3 = Instant::now();
+    writer.finish(&stage_path.display().to_string())?;
+    report.write_seconds += t3.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Where `strata gt` writes for a scene folder or a stage file.
+pub fn default_output(target: &Path) -> PathBuf {
+    if target.is_dir() { target.join("gt") } else { target.parent().unwrap_or(Path::new(".")).join("gt") }
+}

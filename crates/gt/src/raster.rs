@@ -1,0 +1,379 @@
+//! The visibility buffer: for every sample, the nearest surface (object, triangle) and its
+//! inverse depth. The sample grid is `scale` x `scale` per pixel, sample (i, j) sitting at
+//! pixel coordinates ((i + 0.5) / scale, (j + 0.5) / scale); scale 1 samples pixel centres.
+//!
+//! Rows are cut into bands rasterized in parallel, each band owning its rows; triangles are
+//! binned to bands first. Ties in depth go to the smaller (object, triangle), so the result
+//! never depends on the order of work or the thread count. Instances are expanded band by
+//! band from their prototype, never flattened.
+
+use glam::{DVec3, Mat4, Vec3};
+use rayon::prelude::*;
+
+use crate::camera::Camera;
+use crate::scene::{Scene, cube_corners};
+
+/// "No surface" in `object` and `triangle`.
+pub const NONE: u32 = u32::MAX;
+/// Triangle index recorded for exact spheres.
+pub const SPHERE_TRIANGLE: u32 = u32::MAX - 1;
+
+const BAND_ROWS: usize = 16;
+
+pub struct VisBuffer {
+    pub width: usize,
+    pub height: usize,
+    pub scale: usize,
+    /// 1 / depth (depth along the view axis); 0 where nothing is hit.
+    pub inv_depth: Vec<f32>,
+    pub object: Vec<u32>,
+    pub triangle: Vec<u32>,
+}
+
+/// A triangle in sample space: (x, y, 1/depth) per vertex.
+type ScreenTri = [[f32; 3]; 3];
+
+struct Bins {
+    /// Per band: (mesh, triangle) pairs, in mesh then triangle order.
+    mesh_tris: Vec<Vec<(u32, u32)>>,
+    /// Per band: indices into `clipped`.
+    clipped: Vec<Vec<u32>>,
+    /// Per band: (instancer, instance) pairs.
+    instances: Vec<Vec<(u32, u32)>>,
+    /// Per band: sphere indices.
+    spheres: Vec<Vec<u32>>,
+}
+
+pub fn rasterize(scene: &Scene, camera: &Camera, scale: usize) -> VisBuffer {
+    let (w, h) = (camera.width * scale, camera.height * scale);
+    let bands = h.div_ceil(BAND_ROWS);
+    let view = SampleView::new(camera, scale);
+
+    // Mesh vertices projected once; triangles touching the near plane are clipped in camera space.
+    let projected: Vec<Vec<[f32; 3]>> =
+        scene.meshes.iter().map(|m| m.positions.par_iter().map(|p| view.project_world(*p)).collect()).collect();
+    let mut clipped: Vec<(ScreenTri, u32, u32)> = Vec::new();
+    let mut bins = Bins {
+        mesh_tris: vec![Vec::new(); bands],
+        clipped: vec![Vec::new(); bands],
+        instances: vec![Vec::new(); bands],
+        spheres: vec![Vec::new(); bands],
+    };
+    for (mi, mesh) in scene.meshes.iter().enumerate() {
+        let verts = &projected[mi];
+        let ranges: Vec<Option<(usize, usize)>> = mesh
+            .triangles
+            .par_iter()
+            .map(|t| {
+                let v = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
+                if v.iter().any(|p| p[2] <= 0.0) { Some((usize::MAX, 0)) } else { view.band_range(&v, bands) }
+            })
+            .collect();
+        for (ti, range) in ranges.into_iter().enumerate() {
+            match range {
+                Some((usize::MAX, _)) => {
+                    let world = mesh.triangles[ti].map(|i| mesh.positions[i as usize]);
+                    for piece in view.clip_world(world) {
+                        let index = clipped.len() as u32;
+                        if let Some((b0, b1)) = view.band_range(&piece, bands) {
+                            bins.clipped[b0..=b1].iter_mut().for_each(|b| b.push(index));
+                        }
+                        clipped.push((piece, mesh.object, ti as u32));
+                    }
+                }
+                Some((b0, b1)) => bins.mesh_tris[b0..=b1].iter_mut().for_each(|b| b.push((mi as u32, ti as u32))),
+                None => {}
+            }
+        }
+    }
+    for (k, inst) in scene.instancers.iter().enumerate() {
+        for (i, instance) in inst.instances.iter().enumerate() {
+            let (lo, hi) = inst.prototypes[instance.proto as usize].bounds;
+            let corners = box_corners(lo, hi).map(|c| instance.transform.transform_point3(c));
+            if let Some((b0, b1)) = view.bounds_bands(&corners, bands) {
+                bins.instances[b0..=b1].iter_mut().for_each(|b| b.push((k as u32, i as u32)));
+            }
+        }
+    }
+    for (s, sphere) in scene.spheres.iter().enumerate() {
+        let corners = cube_corners(sphere.radius).map(|c| sphere.to_world.transform_point3(c).as_vec3());
+        if let Some((b0, b1)) = view.bounds_bands(&corners, bands) {
+            bins.spheres[b0..=b1].iter_mut().for_each(|b| b.push(s as u32));
+        }
+    }
+
+    let mut buffer = VisBuffer {
+        width: w,
+        height: h,
+        scale,
+        inv_depth: vec![0.0; w * h],
+        object: vec![NONE; w * h],
+        triangle: vec![NONE; w * h],
+    };
+    let rows = BAND_ROWS * w;
+    buffer
+        .inv_depth
+        .par_chunks_mut(rows)
+        .zip(buffer.object.par_chunks_mut(rows))
+        .zip(buffer.triangle.par_chunks_mut(rows))
+        .enumerate()
+        .for_each(|(band, ((depth, object), triangle))| {
+            let mut target = Band { y0: band * BAND_ROWS, width: w, depth, object, triangle };
+            for &(mi, ti) in &bins.mesh_tris[band] {
+                let mesh = &scene.meshes[mi as usize];
+                let t = mesh.triangles[ti as usize];
+                let v = t.map(|i| projected[mi as usize][i as usize]);
+                target.triangle(&v, mesh.object, ti);
+            }
+            for &c in &bins.clipped[band] {
+                let (v, object, ti) = &clipped[c as usize];
+                target.triangle(v, *object, *ti);
+            }
+            let mut scratch = Vec::new();
+            for &(k, i) in &bins.instances[band] {
+                let inst = &scene.instancers[k as usize];
+                let instance = &inst.instances[i as usize];
+                let proto = &inst.prototypes[instance.proto as usize];
+                let to_camera = view.world_to_camera * instance.transform;
+                scratch.clear();
+                scratch.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
+                for (ti, t) in proto.triangles.iter().enumerate() {
+                    let cam = t.map(|i| scratch[i as usize]);
+                    if cam.iter().all(|c| -c.z >= view.near) {
+                        target.triangle(&cam.map(|c| view.project_camera(c)), instance.object, ti as u32);
+                    } else {
+                        for piece in view.clip_camera(cam) {
+                            target.triangle(&piece, instance.object, ti as u32);
+                        }
+                    }
+                }
+            }
+            for &s in &bins.spheres[band] {
+                target.sphere(&view, &scene.spheres[s as usize]);
+            }
+        });
+    buffer
+}
+
+/// The camera as seen from the sample grid, in f32 for the raster's inner loops.
+struct SampleView {
+    world_to_camera: Mat4,
+    fx: f32,
+    fy: f32,
+    cx: f32,
+    cy: f32,
+    near: f32,
+    width: f32,
+    height: f32,
+    camera: Camera,
+    scale: f64,
+}
+
+impl SampleView {
+    fn new(camera: &Camera, scale: usize) -> SampleView {
+        let s = scale as f64;
+        SampleView {
+            world_to_camera: camera.world_to_camera.as_mat4(),
+            fx: (camera.fx * s) as f32,
+            fy: (camera.fy * s) as f32,
+            cx: (camera.cx * s) as f32,
+            cy: (camera.cy * s) as f32,
+            near: camera.near as f32,
+            width: (camera.width * scale) as f32,
+            height: (camera.height * scale) as f32,
+            camera: camera.clone(),
+            scale: s,
+        }
+    }
+
+    fn project_camera(&self, c: Vec3) -> [f32; 3] {
+        let inv = 1.0 / -c.z;
+        [self.cx + self.fx * c.x * inv, self.cy - self.fy * c.y * inv, inv]
+    }
+
+    /// Sample-space vertex, or inverse depth -1 when in front of the near plane.
+    fn project_world(&self, p: Vec3) -> [f32; 3] {
+        let c = self.world_to_camera.transform_point3(p);
+        if -c.z < self.near { [0.0, 0.0, -1.0] } else { self.project_camera(c) }
+    }
+
+    /// Bands a projected triangle's rows touch, or `None` when it lies off screen.
+    fn band_range(&self, v: &ScreenTri, bands: usize) -> Option<(usize, usize)> {
+        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]), v[0][0].max(v[1][0]).max(v[2][0]));
+        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
+        if !(xmax >= 0.0 && xmin <= self.width && ymax >= 0.0 && ymin <= self.height) {
+            return None;
+        }
+        let b0 = (ymin.max(0.0) as usize / BAND_ROWS).min(bands - 1);
+        let b1 = (ymax.min(self.height - 1.0).max(0.0) as usize / BAND_ROWS).min(bands - 1);
+        Some((b0, b1))
+    }
+
+    /// Bands a world-space box (by its corners) may touch; all bands when it reaches behind
+    /// the near plane (its projection is then unbounded).
+    fn bounds_bands(&self, corners: &[Vec3; 8], bands: usize) -> Option<(usize, usize)> {
+        let cam = corners.map(|c| self.world_to_camera.transform_point3(c));
+        if cam.iter().all(|c| -c.z < self.near) {
+            return None;
+        }
+        if cam.iter().any(|c| -c.z < self.near) {
+            return Some((0, bands - 1));
+        }
+        let pts = cam.map(|c| self.project_camera(c));
+        let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+        for p in pts {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let bbox = [[lo[0], lo[1], 1.0], [hi[0], lo[1], 1.0], [hi[0], hi[1], 1.0]];
+        self.band_range(&bbox, bands)
+    }
+
+    fn clip_world(&self, world: [Vec3; 3]) -> Vec<ScreenTri> {
+        self.clip_camera(world.map(|p| self.world_to_camera.transform_point3(p)))
+    }
+
+    /// Sutherland-Hodgman against the near plane (-z >= near), then fan-triangulated.
+    fn clip_camera(&self, cam: [Vec3; 3]) -> Vec<ScreenTri> {
+        let inside = |c: Vec3| -c.z >= self.near;
+        let mut poly: Vec<Vec3> = Vec::with_capacity(4);
+        for k in 0..3 {
+            let (a, b) = (cam[k], cam[(k + 1) % 3]);
+            if inside(a) {
+                poly.push(a);
+            }
+            if inside(a) != inside(b) {
+                let t = (-self.near - a.z) / (b.z - a.z);
+                poly.push(a + (b - a) * t);
+            }
+        }
+        (1..poly.len().saturating_sub(1))
+            .map(|k| [poly[0], poly[k], poly[k + 1]].map(|c| self.project_camera(c)))
+            .collect()
+    }
+}
+
+fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
+    std::array::from_fn(|k| {
+        Vec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
+/// The rows of the visibility buffer one band owns.
+struct Band<'a> {
+    y0: usize,
+    width: usize,
+    depth: &'a mut [f32],
+    object: &'a mut [u32],
+    triangle: &'a mut [u32],
+}
+
+impl Band<'_> {
+    fn rows(&self) -> usize {
+        self.depth.len() / self.width
+    }
+
+    #[inline]
+    fn write(&mut self, index: usize, inv: f32, object: u32, triangle: u32) {
+        let current = self.depth[index];
+        if inv > current || (inv == current && (object, triangle) < (self.object[index], self.triangle[index])) {
+            self.depth[index] = inv;
+            self.object[index] = object;
+            self.triangle[index] = triangle;
+        }
+    }
+
+    /// Every sample centre inside the triangle or on its edges (so shared edges leave no gap;
+    /// a sample claimed twice goes to the nearer, then to the smaller key).
+    fn triangle(&mut self, v: &ScreenTri, object: u32, triangle: u32) {
+        let edge = |a: &[f32; 3], b: &[f32; 3], x: f32, y: f32| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+        let area = edge(&v[0], &v[1], v[2][0], v[2][1]);
+        if area == 0.0 || !area.is_finite() {
+            return;
+        }
+        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]), v[0][0].max(v[1][0]).max(v[2][0]));
+        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
+        let rows = self.rows();
+        let x0 = (xmin - 0.5).ceil().max(0.0) as usize;
+        let x1 = ((xmax - 0.5).floor() as i64).min(self.width as i64 - 1);
+        let y_lo = ((ymin - 0.5).ceil().max(self.y0 as f32)) as usize;
+        let y_hi = ((ymax - 0.5).floor() as i64).min((self.y0 + rows) as i64 - 1);
+        if x1 < x0 as i64 || y_hi < y_lo as i64 {
+            return;
+        }
+        let inv_area = 1.0 / area;
+        for y in y_lo..=y_hi as usize {
+            let py = y as f32 + 0.5;
+            let row = (y - self.y0) * self.width;
+            for x in x0..=x1 as usize {
+                let px = x as f32 + 0.5;
+                let w0 = edge(&v[1], &v[2], px, py) * inv_area;
+                let w1 = edge(&v[2], &v[0], px, py) * inv_area;
+                let w2 = edge(&v[0], &v[1], px, py) * inv_area;
+                if w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0 {
+                    let inv = w0 * v[0][2] + w1 * v[1][2] + w2 * v[2][2];
+                    self.write(row + x, inv, object, triangle);
+                }
+            }
+        }
+    }
+
+    /// An exact sphere: the ray through each sample centre of its screen box, in f64.
+    fn sphere(&mut self, view: &SampleView, sphere: &crate::scene::SphereObject) {
+        let to_local = (view.camera.world_to_camera * sphere.to_world).inverse();
+        let rows = self.rows();
+        let corners = cube_corners(sphere.radius).map(|c| view.camera.to_camera(sphere.to_world.transform_point3(c)));
+        let (x_range, y_range) = if corners.iter().all(|c| -c.z >= view.camera.near) {
+            let pts = corners.map(|c| view.camera.project(c));
+            let lo = pts.iter().fold((f64::MAX, f64::MAX), |a, p| (a.0.min(p.0), a.1.min(p.1)));
+            let hi = pts.iter().fold((f64::MIN, f64::MIN), |a, p| (a.0.max(p.0), a.1.max(p.1)));
+            ((lo.0 * view.scale, hi.0 * view.scale), (lo.1 * view.scale, hi.1 * view.scale))
+        } else {
+            ((0.0, self.width as f64), (0.0, f64::MAX))
+        };
+        let x0 = x_range.0.max(0.0).floor() as usize;
+        let x1 = (x_range.1.ceil() as usize).min(self.width);
+        let y0 = (y_range.0.max(self.y0 as f64).floor() as usize).max(self.y0);
+        let y1 = (y_range.1.min((self.y0 + rows) as f64).ceil() as usize).min(self.y0 + rows);
+        let origin = to_local.transform_point3(DVec3::ZERO);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let dir_cam = view.camera.direction((x as f64 + 0.5) / view.scale, (y as f64 + 0.5) / view.scale);
+                let dir = to_local.transform_vector3(dir_cam);
+                if let Some(t) = ray_sphere(origin, dir, sphere.radius) {
+                    // dir_cam has z = -1, so t is the depth along the view axis.
+                    if t >= view.camera.near {
+                        self.write((y - self.y0) * self.width + x, (1.0 / t) as f32, sphere.object, SPHERE_TRIANGLE);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The nearest t >= 0 with |origin + t dir| = radius (dir not normalised).
+pub fn ray_sphere(origin: DVec3, dir: DVec3, radius: f64) -> Option<f64> {
+    let a = dir.length_squared();
+    let b = origin.dot(dir);
+    let c = origin.length_squared() - radius * radius;
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let root = disc.sqrt();
+    // The numerically stable pair of roots.
+    let q = if b > 0.0 { -(b + root) } else { -b + root };
+    let (t0, t1) = (q / a, c / q);
+    let (near, far) = (t0.min(t1), t0.max(t1));
+    if near >= 0.0 {
+        Some(near)
+    } else if far >= 0.0 {
+        Some(far)
+    } else {
+        None
+    }
+}
