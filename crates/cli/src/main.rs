@@ -309,8 +309,20 @@ fn parse_frames(text: &str) -> Result<(i64, i64), String> {
     Ok((a, b))
 }
 
+/// Samples per pixel when none are asked for.
+const DEFAULT_SAMPLES: u32 = 64;
+
 fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
-    let report = strata_render::render(dir, options)?;
+    let mut options = options.clone();
+    options.samples = options.samples.or(Some(DEFAULT_SAMPLES));
+    if options.resolution.is_none() {
+        let stage = strata_usd::ComposedStage::open(&dir.join(&contract().root))?;
+        let settings = stage.render_resolution()?.ok_or_else(|| {
+            Failure(format!("{}: no UsdRenderSettings resolution; pass --resolution WxH", dir.display()), 2)
+        })?;
+        options.resolution = Some((settings.width, settings.height));
+    }
+    let report = strata_render::render(dir, &options)?;
     let seconds = |key: &str| report.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
     let peak = report.get("peak_memory_bytes").and_then(|v| v.as_u64());
     println!(

@@ -243,8 +243,11 @@ impl SampleView {
                 poly.push(a);
             }
             if inside(a) != inside(b) {
-                let t = (-self.near - a.z) / (b.z - a.z);
-                poly.push(a + (b - a) * t);
+                // Always from the inside end, so a shared edge clips to the same point in
+                // both triangles.
+                let (i, o) = if inside(a) { (a, b) } else { (b, a) };
+                let t = (-self.near - i.z) / (o.z - i.z);
+                poly.push(i + (o - i) * t);
             }
         }
         (1..poly.len().saturating_sub(1))
@@ -290,7 +293,12 @@ impl Band<'_> {
     /// Every sample centre inside the triangle or on its edges (so shared edges leave no gap;
     /// a sample claimed twice goes to the nearer, then to the smaller key).
     fn triangle(&mut self, v: &ScreenTri, object: u32, triangle: u32) {
-        let edge = |a: &[f32; 3], b: &[f32; 3], x: f32, y: f32| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+        // Each edge is evaluated from its lexicographically smaller end, so the two triangles
+        // sharing it get exactly opposite values: a sample on it is never missed by both.
+        let edge = |a: &[f32; 3], b: &[f32; 3], x: f32, y: f32| {
+            let raw = |a: &[f32; 3], b: &[f32; 3]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+            if (a[0], a[1]) <= (b[0], b[1]) { raw(a, b) } else { -raw(b, a) }
+        };
         let area = edge(&v[0], &v[1], v[2][0], v[2][1]);
         if area == 0.0 || !area.is_finite() {
             return;

@@ -61,6 +61,18 @@ class LayerWriter:
         if scale is not None:
             xf.AddScaleOp().Set(Gf.Vec3f(*scale))
 
+    def xform_samples(self, path, samples):
+        """Time-sampled translate / rotateXYZ / scale: [(time, translate, rotate, scale)]."""
+        xf = UsdGeom.Xformable(self.prim(path))
+        xf.ClearXformOpOrder()
+        translate, rotate = xf.AddTranslateOp(), xf.AddRotateXYZOp()
+        scale = xf.AddScaleOp() if samples[0][3] is not None else None
+        for time, t, r, s in samples:
+            translate.Set(Gf.Vec3d(*t), time)
+            rotate.Set(Gf.Vec3f(*r), time)
+            if scale is not None:
+                scale.Set(Gf.Vec3f(*s), time)
+
     def reference(self, path, asset_path, instanceable):
         prim = self.prim(path)
         prim.GetReferences().AddReference(asset_path)
@@ -236,15 +248,21 @@ def write_empty_overrides(tmp_path):
 # --------------------------------------------------------------------------- reading
 
 
-def open_stage(path):
-    # A layer regenerated on disk since it was last opened must be read afresh.
-    for layer in Sdf.Layer.GetLoadedLayers():
-        if not layer.anonymous:
+def _refresh(stage):
+    """Re-reads the stage's layers that changed on disk since this process loaded them (an
+    edit made by another program). Only this stage's layers, and never one with unsaved
+    edits: other threads may be authoring layers of their own meanwhile."""
+    for layer in stage.GetUsedLayers():
+        if not layer.anonymous and not layer.dirty:
             layer.Reload()
+    return stage
+
+
+def open_stage(path):
     stage = Usd.Stage.Open(path)
     if stage is None:
         raise IOError(f"cannot open {path}")
-    return stage
+    return _refresh(stage)
 
 
 def open_stack(sublayers):
@@ -252,12 +270,9 @@ def open_stack(sublayers):
     for p in sublayers:
         if not os.path.exists(p):
             raise IOError(f"missing layer {p}")
-    for layer in Sdf.Layer.GetLoadedLayers():
-        if not layer.anonymous:
-            layer.Reload()
     root = Sdf.Layer.CreateAnonymous("stack.usda")
     root.subLayerPaths = list(sublayers)
-    return Usd.Stage.Open(root)
+    return _refresh(Usd.Stage.Open(root))
 
 
 def _is_rendered(prim, time=Usd.TimeCode.Default()):
@@ -545,8 +560,8 @@ def write_npz(path, tmp_path, names, arrays):
 
 
 def read_image(path):
-    """Every channel of an image (or of each EXR part) as float32: [(part name, channel names,
-    (H, W, C) array)]."""
+    """Every channel of an image (or of each EXR part) as float64, read in its own type and
+    not normalised, so 32-bit ids stay exact: [(part name, channel names, (H, W, C) array)]."""
     import OpenImageIO as oiio
 
     inp = oiio.ImageInput.open(path)
@@ -556,8 +571,8 @@ def read_image(path):
     index = 0
     while inp.seek_subimage(index, 0):
         spec = inp.spec()
-        pixels = inp.read_image(oiio.FLOAT)
-        parts.append((spec.getattribute("name") or "", list(spec.channelnames), np.ascontiguousarray(pixels, dtype=np.float32)))
+        pixels = inp.read_image(spec.format)
+        parts.append((spec.getattribute("name") or "", list(spec.channelnames), np.ascontiguousarray(pixels, dtype=np.float64)))
         index += 1
     inp.close()
     return parts

@@ -53,10 +53,16 @@ pub fn environment() -> Environment {
 
 static MODULE: OnceLock<Result<Py<PyModule>, String>> = OnceLock::new();
 
+/// One caller at a time. usd-core releases the GIL inside many calls, and two threads then
+/// inside USD's Python wrappers at once can crash (seen with parallel tests), so the GIL
+/// alone is not enough. Never nest `with_module` calls.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Runs `f` with the GIL and the `strata_usd` module, starting Python on first use.
 pub(crate) fn with_module<R>(
     f: impl FnOnce(Python<'_>, &Bound<'_, PyModule>) -> Result<R, UsdError>,
 ) -> Result<R, UsdError> {
+    let _serial = SERIAL.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     let module = MODULE.get_or_init(|| start(&environment()));
     let module = module.as_ref().map_err(|e| UsdError::Environment(e.clone()))?;
     Python::attach(|py| f(py, module.bind(py)))

@@ -128,26 +128,26 @@ pub struct ImagePart {
     pub channels: Vec<String>,
     pub width: usize,
     pub height: usize,
-    /// Channel-interleaved, row-major, converted to f32.
-    pub pixels: Vec<f32>,
+    /// Channel-interleaved, row-major, as f64 (exact for f32 and u32 data).
+    pub pixels: Vec<f64>,
 }
 
 impl ImagePart {
-    pub fn channel(&self, name: &str) -> Option<Vec<f32>> {
+    pub fn channel(&self, name: &str) -> Option<Vec<f64>> {
         let c = self.channels.iter().position(|n| n == name)?;
         let n = self.channels.len();
         Some(self.pixels.iter().skip(c).step_by(n).copied().collect())
     }
 }
 
-/// Every part and channel of an image file, as f32.
+/// Every part and channel of an image file, as f64.
 pub fn read_image(path: &Path) -> Result<Vec<ImagePart>, UsdError> {
     std::fs::File::open(path).map_err(|e| UsdError::io(path, e))?;
     with_module(|_, m| {
         let parts = m.getattr("read_image")?.call1((path.display().to_string(),))?;
         let mut out = Vec::new();
         for part in parts.try_iter()? {
-            let (name, channels, pixels): (String, Vec<String>, PyReadonlyArray3<'_, f32>) = part?.extract()?;
+            let (name, channels, pixels): (String, Vec<String>, PyReadonlyArray3<'_, f64>) = part?.extract()?;
             let view = pixels.as_array();
             let (height, width, _) = view.dim();
             out.push(ImagePart { name, channels, width, height, pixels: view.iter().copied().collect() });

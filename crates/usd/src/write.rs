@@ -154,6 +154,15 @@ impl LayerWriter {
         self.call("xform_ops", |py| (path, t, r, s).into_pyobject(py))
     }
 
+    /// An animated transform: the same ops as [`LayerWriter::xform`], sampled at each time code.
+    pub fn xform_samples(&self, path: &str, samples: &[(f64, Xform)]) -> Result<(), UsdError> {
+        let rows: Vec<_> = samples
+            .iter()
+            .map(|(t, x)| (*t, x.translate.to_array(), x.rotate_xyz_deg.to_array(), x.scale.map(|s| s.to_array())))
+            .collect();
+        self.call("xform_samples", |py| (path, rows).into_pyobject(py))
+    }
+
     /// References another layer's default prim (relative paths stay relative).
     pub fn reference(&self, path: &str, asset_path: &str, instanceable: bool) -> Result<(), UsdError> {
         self.call("reference", |py| (path, asset_path, instanceable).into_pyobject(py))

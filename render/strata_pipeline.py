@@ -1,0 +1,674 @@
+"""Import a Strata stage into Blender 5.0.1 and fix what its USD importer gets wrong.
+
+Importing this module sets PXR_PLUGINPATH_NAME (Strata's schemas) before bpy loads, imports bpy
+and puts Blender's bundled pxr on sys.path (bpy as a module leaves it off, and a USDHook that
+calls context.get_stage() without it aborts the process). Never import usd-core's pxr here.
+
+Each importer trap has its own small function (fix_*), applied by `import_stage`; the numbers
+each one compensates were measured on bpy 5.0.1 (see render/README.md).
+"""
+
+import math
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+SCHEMAS = os.path.join(REPO, "schemas")
+
+
+def _set_plugin_path():
+    paths = [p for p in os.environ.get("PXR_PLUGINPATH_NAME", "").split(os.pathsep) if p]
+    if not any(os.path.realpath(p) == os.path.realpath(SCHEMAS) for p in paths):
+        paths.insert(0, SCHEMAS)
+    os.environ["PXR_PLUGINPATH_NAME"] = os.pathsep.join(paths)
+
+
+_set_plugin_path()
+
+import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
+
+BUNDLED_PXR = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib",
+                           "python%d.%d" % sys.version_info[:2], "site-packages")
+if BUNDLED_PXR not in sys.path:
+    sys.path.append(BUNDLED_PXR)
+
+# What Blender 5.0.1's USD importer does to lights (measured; see render/README.md).
+IMPORTER_SUN_STRENGTH_PER_INTENSITY = 4.0   # sun strength = 4 x inputs:intensity
+IMPORTER_SUN_ANGLE_PER_ANGLE = 2.0          # sun angle = 2 x inputs:angle
+IMPORTER_LOCAL_WATTS_PER_INTENSITY = math.pi  # sphere/rect/disk: pi x intensity W, normalize off
+
+# The Object Index pass and the instance-id attributes start at 1; 0 is "nothing" (the sky).
+INSTANCE_ID_ATTRS = ("strata_instance_id_lo", "strata_instance_id_hi")
+INSTANCE_INDEX_ATTR = "strata_instance_index"
+
+
+class StrataError(Exception):
+    """A failure with a message fit for `render: error: <message>`."""
+
+
+# --------------------------------------------------------------------------------------------
+# Reading the stage through a USDHook (Blender's bundled pxr).
+# --------------------------------------------------------------------------------------------
+
+_CAPTURE = {}
+
+
+def _val(prim, name, default=None):
+    attr = prim.GetAttribute(name)
+    if attr and attr.HasValue():
+        v = attr.Get()
+        return default if v is None else v
+    return default
+
+
+def _labels(prim):
+    """UsdSemantics LabelsAPI, taxonomy "class": the first label, or None."""
+    v = _val(prim, "semantics:labels:class")
+    if v:
+        return str(v[0])
+    return None
+
+
+def read_stage(stage):
+    """Everything the fixes need, as plain Python data (the stage is gone after import)."""
+    from pxr import Usd, UsdGeom, UsdLux, UsdRender  # Blender's bundled USD
+    info = {"lights": {}, "materials": {}, "labels": {}, "instancers": {}, "cameras": [],
+            "sky": None}
+    info["fps"] = stage.GetFramesPerSecond() if stage.HasAuthoredMetadata("framesPerSecond") \
+        else stage.GetTimeCodesPerSecond()
+    info["time_codes_per_second"] = stage.GetTimeCodesPerSecond()
+    info["start"] = stage.GetStartTimeCode() if stage.HasAuthoredTimeCodeRange() else None
+    info["end"] = stage.GetEndTimeCode() if stage.HasAuthoredTimeCodeRange() else None
+    info["meters_per_unit"] = UsdGeom.GetStageMetersPerUnit(stage)
+    info["up_axis"] = str(UsdGeom.GetStageUpAxis(stage))
+
+    # Render settings: the root layer's renderSettingsPrimPath, else the first RenderSettings.
+    rs_path = stage.GetRootLayer().customLayerData.get("renderSettingsPrimPath")
+    md = stage.GetMetadata("renderSettingsPrimPath")
+    if md:
+        rs_path = md
+    settings = None
+    if rs_path:
+        p = stage.GetPrimAtPath(rs_path)
+        if p and p.IsA(UsdRender.Settings):
+            settings = UsdRender.Settings(p)
+    for prim in stage.Traverse():
+        if settings is None and prim.IsA(UsdRender.Settings):
+            settings = UsdRender.Settings(prim)
+        if prim.IsA(UsdGeom.Camera):
+            info["cameras"].append(str(prim.GetPath()))
+    info["render_camera"] = None
+    info["resolution"] = None
+    if settings is not None:
+        targets = settings.GetCameraRel().GetTargets()
+        if targets:
+            info["render_camera"] = str(targets[0])
+        res = settings.GetResolutionAttr().Get()
+        if res is not None:
+            info["resolution"] = (int(res[0]), int(res[1]))
+
+    t = Usd.TimeCode.Default() if info["start"] is None else Usd.TimeCode(info["start"])
+    for prim in stage.Traverse():
+        path = str(prim.GetPath())
+        label = _labels(prim)
+        if label:
+            info["labels"][path] = label
+        if prim.IsA(UsdLux.DistantLight) or prim.IsA(UsdLux.SphereLight) \
+                or prim.IsA(UsdLux.RectLight) or prim.IsA(UsdLux.DiskLight):
+            light = {"type": prim.GetTypeName()}
+            for k in ("intensity", "exposure", "angle", "radius", "width", "height",
+                      "normalize"):
+                a = prim.GetAttribute("inputs:" + k)
+                if a and a.HasValue():
+                    light[k] = a.Get(t)
+            light.setdefault("intensity", 1.0)
+            light.setdefault("exposure", 0.0)
+            light.setdefault("normalize", False)
+            # Fallbacks of UsdLux where not authored.
+            if light["type"] == "DistantLight":
+                light.setdefault("angle", 0.53)
+            elif light["type"] in ("SphereLight", "DiskLight"):
+                light.setdefault("radius", 0.5)
+            elif light["type"] == "RectLight":
+                light.setdefault("width", 1.0)
+                light.setdefault("height", 1.0)
+            info["lights"][path] = light
+        if prim.HasAPI("StrataSkyAPI"):
+            sky = {"path": path}
+            for k, d in (("model", "multipleScattering"), ("sunElevation", 45.0),
+                         ("sunAzimuth", 0.0), ("sunAngularDiameter", 0.545),
+                         ("sunIntensity", 1.0), ("sunDisc", True), ("altitude", 0.0),
+                         ("airDensity", 1.0), ("dustDensity", 1.0), ("ozoneDensity", 1.0)):
+                a = prim.GetAttribute("strata:sky:" + k)
+                v = a.Get(t) if a else None
+                sky[k] = d if v is None else (str(v) if k == "model" else v)
+            sky["intensity"] = _val(prim, "inputs:intensity", 1.0) * \
+                2.0 ** _val(prim, "inputs:exposure", 0.0)
+            rel = prim.GetRelationship("strata:sky:sun")
+            targets = rel.GetTargets() if rel else []
+            sky["sun"] = str(targets[0]) if targets else None
+            if info["sky"] is None:
+                info["sky"] = sky
+        if prim.HasAPI("StrataMaterialAPI"):
+            mat = {"family": str(_val(prim, "strata:material:family", "")),
+                   "seed": int(_val(prim, "strata:material:seed", 0)), "params": {}}
+            for a in prim.GetAttributes():
+                n = a.GetName()
+                if n.startswith("strata:material:params:") and a.HasValue():
+                    v = a.Get()
+                    if isinstance(v, (bool, int, float)):
+                        pass
+                    elif hasattr(v, "__len__") and not isinstance(v, str):
+                        v = tuple(float(x) for x in v)
+                    else:
+                        v = str(v)
+                    mat["params"][n[len("strata:material:params:"):]] = v
+            info["materials"][path] = mat
+        if prim.IsA(UsdGeom.PointInstancer):
+            pi = UsdGeom.PointInstancer(prim)
+            ids = pi.GetIdsAttr().Get(t)
+            n = len(pi.GetProtoIndicesAttr().Get(t) or [])
+            info["instancers"][path] = {
+                "ids": [int(i) for i in ids] if ids is not None and len(ids) else list(range(n)),
+                "authored_ids": ids is not None and len(ids) > 0,
+                "prototypes": [str(p) for p in pi.GetPrototypesRel().GetTargets()],
+            }
+    return info
+
+
+def _register_hook():
+    class StrataImportHook(bpy.types.USDHook):
+        bl_idname = "strata_import_hook"
+        bl_label = "Strata import"
+        bl_description = "Reads Strata API schemas and semantics the importer drops"
+
+        @staticmethod
+        def on_import(context):
+            try:
+                _CAPTURE["info"] = read_stage(context.get_stage())
+                pm = {}
+                for path, ids in context.get_prim_map().items():
+                    pm[str(path)] = list(ids if isinstance(ids, (list, tuple)) else [ids])
+                _CAPTURE["prim_map"] = pm
+            except Exception as e:  # noqa: BLE001 - reported after the import returns
+                import traceback
+                _CAPTURE["error"] = "%s: %s\n%s" % (type(e).__name__, e, traceback.format_exc())
+
+    bpy.utils.register_class(StrataImportHook)
+    return StrataImportHook
+
+
+# --------------------------------------------------------------------------------------------
+# The traps, one function each.
+# --------------------------------------------------------------------------------------------
+
+def fix_world_before_import(scene):
+    """Trap: with no World, the importer drops DomeLights silently (create_world_material needs
+    one to write into). Create an empty World before importing."""
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("World")
+    return scene.world
+
+
+def _objects_of(ctx, path, types=None):
+    """Objects a prim became. The prim map names an Object or its data (with merged parent
+    Xforms, the parent prim maps to the Object and the child prim to its Mesh/PointCloud data),
+    so data blocks are resolved to the objects that use them."""
+    out = []
+    for idb in ctx["prim_map"].get(path, []):
+        if isinstance(idb, bpy.types.Object):
+            objs = [idb]
+        elif isinstance(idb, bpy.types.Material):
+            objs = []
+        else:
+            objs = ctx["users"].get(idb.as_pointer(), [])
+        for obj in objs:
+            if (types is None or obj.type in types) and obj not in out:
+                out.append(obj)
+    return out
+
+
+def fix_scene_camera(scene, ctx):
+    """Trap: the importer does not set scene.camera. Use the render settings' camera, else the
+    first camera of the stage."""
+    info = ctx["info"]
+    candidates = ([info["render_camera"]] if info.get("render_camera") else []) + info["cameras"]
+    for path in candidates:
+        objs = _objects_of(ctx, path, {"CAMERA"})
+        if objs:
+            scene.camera = objs[0]
+            objs[0]["strata_prim_path"] = path
+            return objs[0]
+    cams = [o for o in scene.objects if o.type == "CAMERA"]
+    if cams:
+        scene.camera = sorted(cams, key=lambda o: o.name)[0]
+        return scene.camera
+    raise StrataError("the stage has no camera (looked for %s)"
+                      % (", ".join(candidates) or "any UsdGeom.Camera"))
+
+
+def fix_camera_units(scene, ctx):
+    """Check (not trust) the importer's camera units: lens and sensor in mm from tenths of a
+    scene unit, clipping in scene units. Measured in 5.0.1: correct for metersPerUnit = 1; the
+    fit is HORIZONTAL. Raises if a camera came out inconsistent (e.g. a zero sensor)."""
+    for obj in scene.objects:
+        if obj.type != "CAMERA":
+            continue
+        cam = obj.data
+        if cam.lens <= 0 or cam.sensor_width <= 0 or cam.clip_end <= cam.clip_start:
+            raise StrataError("camera %s imported with lens %g mm, sensor %g mm, clip %g..%g"
+                              % (obj.name, cam.lens, cam.sensor_width, cam.clip_start,
+                                 cam.clip_end))
+    return scene.camera
+
+
+def fix_resolution(scene, ctx, resolution=None):
+    """Trap: the importer ignores UsdRender.Settings resolution (the scene keeps 1920x1080).
+    Use the CLI's resolution, else the stage's."""
+    res = resolution or ctx["info"].get("resolution")
+    if res:
+        scene.render.resolution_x, scene.render.resolution_y = int(res[0]), int(res[1])
+    scene.render.resolution_percentage = 100
+    scene.render.pixel_aspect_x = scene.render.pixel_aspect_y = 1.0
+    return (scene.render.resolution_x, scene.render.resolution_y)
+
+
+def fix_fps_and_frames(scene, ctx):
+    """Trap: the importer sets the frame range but leaves fps at Blender's 24 (a 30 fps stage
+    imports at 24). Set fps from framesPerSecond and the range from start/end time codes."""
+    info = ctx["info"]
+    fps = float(info.get("fps") or 24.0)
+    # fps is an int plus a divisor: 29.97 = 30000 / 1001 style.
+    base = 1.0
+    if abs(fps - round(fps)) > 1e-6:
+        base = round(fps) / fps if fps > 0 else 1.0
+        scene.render.fps = int(round(fps))
+        scene.render.fps_base = base
+    else:
+        scene.render.fps = int(round(fps))
+        scene.render.fps_base = 1.0
+    if info.get("start") is not None:
+        tc = info["time_codes_per_second"] or fps
+        scale = fps / tc if tc else 1.0   # time codes -> frames
+        scene.frame_start = int(round(info["start"] * scale))
+        scene.frame_end = int(round(info["end"] * scale))
+    return scene.render.fps / scene.render.fps_base, scene.frame_start, scene.frame_end
+
+
+def light_energy(light):
+    """Blender light energy (sun: W/m2; others: W) for what a UsdLux light means.
+
+    DistantLight: intensity x 2^exposure is the sun's irradiance, Blender's sun strength.
+    SphereLight/DiskLight/RectLight, normalize off (UsdLux's default): intensity x 2^exposure
+    is the surface's radiance L, so the emitted power is L x pi x area (sphere area 4 pi r^2,
+    disk pi r^2, rect w h, one-sided), which is what Blender's watts mean with its own
+    normalize on. normalize on: the power no longer depends on the size: pi x intensity.
+    A zero-size light falls back to pi x intensity watts."""
+    k = light["intensity"] * 2.0 ** light["exposure"]
+    t = light["type"]
+    if t == "DistantLight":
+        return k
+    if light.get("normalize"):
+        return math.pi * k
+    if t == "SphereLight":
+        area = 4.0 * math.pi * light["radius"] ** 2
+    elif t == "DiskLight":
+        area = math.pi * light["radius"] ** 2
+    else:
+        area = light["width"] * light["height"]
+    return math.pi * k * area if area > 0 else math.pi * k
+
+
+def fix_lights(scene, ctx):
+    """Trap: 5.0.1 maps DistantLight to a sun of strength 4 x intensity and angle 2 x angle,
+    and sphere/rect/disk lights to pi x intensity watts with Blender's normalize off (whatever
+    their size). Set energy and angle to what the stage means (light_energy), normalize on."""
+    done = {}
+    for path, light in ctx["info"]["lights"].items():
+        for obj in _objects_of(ctx, path, {"LIGHT"}):
+            bl = obj.data
+            bl.energy = light_energy(light)
+            # The importer leaves Blender's normalize off (USD's normalize fallback), which for
+            # a sun makes Cycles treat strength as the disc's radiance: a 3 W/m2 sun lit a white
+            # plane at 0.040 instead of 0.76 (measured). Strength means irradiance/watts only
+            # with normalize on.
+            bl.normalize = True
+            if light["type"] == "DistantLight":
+                bl.angle = math.radians(light["angle"])
+            else:
+                if light["type"] in ("SphereLight", "DiskLight") and hasattr(bl, "shadow_soft_size"):
+                    bl.shadow_soft_size = light["radius"]
+            done[path] = obj
+    return done
+
+
+# --------------------------------------------------------------------------------------------
+# Sky.
+# --------------------------------------------------------------------------------------------
+
+SKY_TYPES = {"multipleScattering": "MULTIPLE_SCATTERING", "singleScattering": "SINGLE_SCATTERING"}
+
+
+def sky_rotation_from_azimuth(azimuth_deg):
+    """Blender's sky puts its sun at (cos e sin r, cos e cos r, sin e) for sun_rotation r:
+    r = 0 is +Y and r grows clockwise seen from above. Measured in 5.0.1 (a narrow camera aimed
+    at azimuth a sees the disc only for r = 90 - a; a - 90, a + 90, a, -a, -90 - a miss it), so
+    for Strata's azimuth a (counter-clockwise from +X) r = 90 - a degrees."""
+    return math.radians((90.0 - azimuth_deg) % 360.0)
+
+
+def sun_from_direction(obj):
+    """(elevation, azimuth) in degrees of the direction light comes FROM for a sun lamp:
+    its local +Z in world space (the lamp shines down its local -Z)."""
+    z = obj.matrix_world.to_3x3().col[2].normalized()
+    elev = math.degrees(math.asin(max(-1.0, min(1.0, z.z))))
+    az = math.degrees(math.atan2(z.y, z.x)) % 360.0
+    return elev, az
+
+
+def _sky_node(nt, sky, disc):
+    n = nt.nodes.new("ShaderNodeTexSky")
+    n.sky_type = SKY_TYPES.get(sky["model"], "MULTIPLE_SCATTERING")
+    n.sun_elevation = math.radians(sky["sunElevation"])
+    n.sun_rotation = sky_rotation_from_azimuth(sky["sunAzimuth"])
+    n.sun_size = math.radians(sky["sunAngularDiameter"])
+    n.sun_intensity = sky["sunIntensity"]
+    n.sun_disc = bool(disc)
+    n.altitude = max(0.0, sky["altitude"])
+    n.air_density = sky["airDensity"]
+    n.aerosol_density = sky["dustDensity"]
+    n.ozone_density = sky["ozoneDensity"]
+    return n
+
+
+def sun_vector(elevation_deg, azimuth_deg):
+    from mathutils import Vector
+    e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
+    return Vector((math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)))
+
+
+def sky_disc_irradiance(sky, size=48):
+    """Irradiance (at normal incidence) from the physical sky's sun disc at sunIntensity 1, in
+    the sky texture's own units: a tiny side render looks straight at the sun through a lens
+    whose field is 3 sun diameters, with a world of (sky with disc - sky without), and sums
+    radiance x pixel solid angle. Camera rays only, so it is exact up to pixel filtering."""
+    from mathutils import Vector  # noqa: F401
+    import tempfile
+    sc = bpy.data.scenes.new("strata_sky_calibration")
+    world = bpy.data.worlds.new("strata_sky_calibration")
+    cam_data = bpy.data.cameras.new("strata_sky_calibration")
+    cam = bpy.data.objects.new("strata_sky_calibration", cam_data)
+    path = None
+    try:
+        sc.world = world
+        nt = world.node_tree
+        nt.nodes.clear()
+        unit = dict(sky, sunIntensity=1.0)
+        with_disc, without = _sky_node(nt, unit, True), _sky_node(nt, unit, False)
+        diff = nt.nodes.new("ShaderNodeMixRGB")
+        diff.blend_type = "SUBTRACT"
+        diff.inputs["Fac"].default_value = 1.0
+        nt.links.new(with_disc.outputs["Color"], diff.inputs["Color1"])
+        nt.links.new(without.outputs["Color"], diff.inputs["Color2"])
+        bg = nt.nodes.new("ShaderNodeBackground")
+        out = nt.nodes.new("ShaderNodeOutputWorld")
+        nt.links.new(diff.outputs["Color"], bg.inputs["Color"])
+        nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
+        fov = 3.0 * math.radians(max(sky["sunAngularDiameter"], 0.05))
+        cam_data.sensor_fit = "HORIZONTAL"
+        cam_data.sensor_width = 36.0
+        cam_data.lens = 18.0 / math.tan(fov / 2.0)
+        cam_data.clip_start, cam_data.clip_end = 0.01, 10.0
+        d = sun_vector(sky["sunElevation"], sky["sunAzimuth"])
+        cam.rotation_mode = "QUATERNION"
+        cam.rotation_quaternion = d.to_track_quat("-Z", "Y")
+        sc.collection.objects.link(cam)
+        sc.camera = cam
+        sc.render.engine = "CYCLES"
+        sc.cycles.device = "CPU"
+        sc.cycles.samples = 4
+        sc.cycles.use_adaptive_sampling = False
+        sc.cycles.use_denoising = False
+        sc.render.resolution_x = sc.render.resolution_y = size
+        sc.render.resolution_percentage = 100
+        sc.view_settings.view_transform = "Standard"
+        bpy.ops.render.render(scene=sc.name)
+        fd, path = tempfile.mkstemp(suffix=".exr", prefix="strata_sky_")
+        os.close(fd)
+        s = sc.render.image_settings
+        s.media_type = "IMAGE"
+        s.file_format = "OPEN_EXR"
+        s.color_depth = "32"
+        bpy.data.images["Render Result"].save_render(path, scene=sc)
+        img = bpy.data.images.load(path)
+        px = list(img.pixels[:])
+        bpy.data.images.remove(img)
+        # Luminance-weighted sum (Rec.709/sRGB primaries, Blender's scene linear).
+        total = 0.0
+        for i in range(0, len(px), 4):
+            total += 0.2126 * px[i] + 0.7152 * px[i + 1] + 0.0722 * px[i + 2]
+        pixel = 36.0 / size / cam_data.lens     # pixel edge / focal length (small angles)
+        return total * pixel * pixel
+    finally:
+        if path and os.path.exists(path):
+            os.remove(path)
+        bpy.data.objects.remove(cam)
+        bpy.data.cameras.remove(cam_data)
+        bpy.data.scenes.remove(sc)
+        bpy.data.worlds.remove(world)
+
+
+def fix_sky(scene, ctx):
+    """StrataSkyAPI on the dome light becomes Cycles' physical sky, replacing the importer's
+    world (a flat Background). Where the sky names a sun lamp, that lamp lights the scene and
+    the sky's disc is only seen by camera rays (no double sun); with no lamp the disc lights it.
+    Returns (world, elevation/azimuth of the sky's sun, of its lamp or None)."""
+    sky = ctx["info"].get("sky")
+    if sky is None:
+        return scene.world, None, None
+    world = scene.world or fix_world_before_import(scene)
+    nt = world.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputWorld")
+    bg = nt.nodes.new("ShaderNodeBackground")
+    bg.inputs["Strength"].default_value = sky["intensity"]
+    lamp = None
+    if sky.get("sun"):
+        objs = _objects_of(ctx, sky["sun"], {"LIGHT"})
+        lamp = objs[0] if objs else None
+    # Blender's physical sky is in its own units (its sun is some 50x brighter than a 3 W/m2
+    # sun lamp). With a sun lamp, scale the whole sky so that its physical sun would equal the
+    # lamp: sky and lamp then keep the atmosphere's ratio, at the stage's sun irradiance.
+    # Without a lamp (or a sun below the horizon) the sky keeps its own units.
+    scale = 1.0
+    if lamp is not None and sky["sunElevation"] > -0.5 * sky["sunAngularDiameter"]:
+        e_disc = sky_disc_irradiance(sky)
+        light = ctx["info"]["lights"].get(sky["sun"])
+        if e_disc > 1e-9 and light is not None:
+            scale = light_energy(light) / e_disc
+        ctx["sky_disc_irradiance"] = e_disc
+    ctx["sky_scale"] = scale
+    bg.inputs["Strength"].default_value = sky["intensity"] * scale
+    if lamp is not None and sky["sunDisc"]:
+        lit = _sky_node(nt, sky, disc=False)
+        seen = _sky_node(nt, sky, disc=True)
+        path = nt.nodes.new("ShaderNodeLightPath")
+        mix = nt.nodes.new("ShaderNodeMixRGB")
+        nt.links.new(path.outputs["Is Camera Ray"], mix.inputs["Fac"])
+        nt.links.new(lit.outputs["Color"], mix.inputs["Color1"])
+        nt.links.new(seen.outputs["Color"], mix.inputs["Color2"])
+        nt.links.new(mix.outputs["Color"], bg.inputs["Color"])
+    else:
+        node = _sky_node(nt, sky, disc=sky["sunDisc"] and lamp is None)
+        nt.links.new(node.outputs["Color"], bg.inputs["Color"])
+    nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
+    lamp_dir = sun_from_direction(lamp) if lamp is not None else None
+    if lamp_dir is not None:
+        de = abs(lamp_dir[0] - sky["sunElevation"])
+        da = abs((lamp_dir[1] - sky["sunAzimuth"] + 180.0) % 360.0 - 180.0)
+        if de > 0.5 or (da > 0.5 and lamp_dir[0] < 89.5):
+            print("render: warning: sky sun (elevation %.2f, azimuth %.2f) and %s (%.2f, %.2f) "
+                  "disagree; the sky follows StrataSkyAPI" % (sky["sunElevation"],
+                  sky["sunAzimuth"], sky["sun"], lamp_dir[0], lamp_dir[1]), file=sys.stderr)
+    # The dome light itself became the world; a leftover light object would double the sky.
+    for obj in _objects_of(ctx, sky["path"], {"LIGHT"}):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    return world, (sky["sunElevation"], sky["sunAzimuth"]), lamp_dir
+
+
+# --------------------------------------------------------------------------------------------
+# Semantics and instance ids.
+# --------------------------------------------------------------------------------------------
+
+RENDERABLE = {"MESH", "POINTCLOUD", "CURVES", "VOLUME", "CURVE", "SURFACE", "META", "FONT"}
+
+
+def prim_instance_id(path):
+    """Stable instance id of a plain prim: FNV-1a 64 of its path, sign bit cleared. (A
+    PointInstancer's instances use its `ids` entries.)"""
+    h = 0xCBF29CE484222325
+    for b in path.encode("utf-8"):
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h & 0x7FFFFFFFFFFFFFFF
+
+
+def _class_of(labels, path):
+    p = path
+    while p and p != "/":
+        if p in labels:
+            return labels[p]
+        p = p.rsplit("/", 1)[0] or "/"
+    return None
+
+
+def split_id(i):
+    """int64 -> (lo, hi) signed int32 halves (Blender has no 64-bit attribute)."""
+    u = i & 0xFFFFFFFFFFFFFFFF
+    lo, hi = u & 0xFFFFFFFF, u >> 32
+    return (lo - (1 << 32) if lo >= 1 << 31 else lo), (hi - (1 << 32) if hi >= 1 << 31 else hi)
+
+
+def join_id(lo, hi):
+    u = ((hi & 0xFFFFFFFF) << 32) | (lo & 0xFFFFFFFF)
+    return u - (1 << 64) if u >= 1 << 63 else u
+
+
+def fix_semantics(scene, ctx):
+    """Trap: the importer drops UsdSemantics labels. Put on every renderable object:
+    strata_prim_path, strata_class (the nearest labelled ancestor-or-self prim), strata_instance_id
+    (decimal string: ids are 64-bit, Blender int properties 32-bit) and pass_index (1.. in
+    prim-path order; the Object Index pass). A PointInstancer (imported as a point cloud with a
+    geometry-nodes Instance on Points modifier) gets per-point INT attributes
+    strata_instance_id_lo/_hi (its `ids`, split) and strata_instance_index (the id's index),
+    which propagate to the instances; its prototype objects share its pass_index."""
+    info = ctx["info"]
+    labels = info["labels"]
+    owners = {}
+    for path in sorted(ctx["prim_map"]):
+        for obj in _objects_of(ctx, path):
+            if obj.type in RENDERABLE:
+                # The deepest prim that maps to the object names it (merged parent xforms map
+                # the parent and the child to one object).
+                if obj.name not in owners or len(path) > len(owners[obj.name][0]):
+                    owners[obj.name] = (path, obj)
+    result = {}
+    instancer_index = {}
+    index = 0
+    protos = [p for inst in info["instancers"].values() for p in inst["prototypes"]]
+    for path, obj in sorted(owners.values(), key=lambda po: po[0]):
+        cls = _class_of(labels, path)
+        if not any(path == p or path.startswith(p + "/") for p in protos):
+            index += 1   # prototypes take their instancer's index below
+        obj["strata_prim_path"] = path
+        obj["strata_class"] = cls or ""
+        obj["strata_instance_id"] = str(prim_instance_id(path))
+        obj.pass_index = index
+        result[path] = obj
+        if path in info["instancers"] and obj.type == "POINTCLOUD":
+            ids = info["instancers"][path]["ids"]
+            pc = obj.data
+            n = len(pc.points)
+            if n != len(ids):
+                raise StrataError("%s: %d points imported but %d ids" % (path, n, len(ids)))
+            halves = [split_id(i) for i in ids]
+            for name, vals in ((INSTANCE_ID_ATTRS[0], [h[0] for h in halves]),
+                               (INSTANCE_ID_ATTRS[1], [h[1] for h in halves]),
+                               (INSTANCE_INDEX_ATTR, list(range(n)))):
+                a = pc.attributes.get(name) or pc.attributes.new(name, "INT", "POINT")
+                a.data.foreach_set("value", vals)
+            obj["strata_instance_id"] = ""   # per point, see the attributes
+            obj["strata_instance_count"] = n
+            instancer_index[path] = (index, cls)
+    # Prototypes of an instancer: its pass index, and its class unless they carry their own.
+    for ipath, (pidx, icls) in instancer_index.items():
+        for proto in info["instancers"][ipath]["prototypes"]:
+            for path, obj in result.items():
+                if path == proto or path.startswith(proto + "/"):
+                    obj.pass_index = pidx
+                    obj["strata_instancer"] = ipath
+                    if not obj["strata_class"]:
+                        obj["strata_class"] = icls or ""
+    return result
+
+
+# --------------------------------------------------------------------------------------------
+# The whole import.
+# --------------------------------------------------------------------------------------------
+
+def import_stage(path, resolution=None, fixes=None, progress=None):
+    """Factory-empty scene, import `path`, apply the fixes. `fixes` = names of fix_* functions
+    to skip ({"-fix_lights"}) for tests that show each trap. Returns ctx (info, prim_map, ...).
+    """
+    skip = {f[1:] for f in (fixes or ()) if f.startswith("-")}
+    if not os.path.isfile(path):
+        raise StrataError("scene file not found: %s" % path)
+    t0 = time.time()
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    if "fix_world_before_import" not in skip:
+        fix_world_before_import(scene)
+    _CAPTURE.clear()
+    hook = _register_hook()
+    try:
+        result = bpy.ops.wm.usd_import(filepath=os.path.abspath(path))
+    except RuntimeError as e:
+        raise StrataError("Blender's USD import of %s failed: %s" % (path, str(e).strip()))
+    finally:
+        bpy.utils.unregister_class(hook)
+    if result != {"FINISHED"}:
+        raise StrataError("Blender's USD import of %s returned %s" % (path, sorted(result)))
+    if "error" in _CAPTURE:
+        raise StrataError("reading %s in the import hook: %s" % (path, _CAPTURE["error"]))
+    if "info" not in _CAPTURE:
+        raise StrataError("the import hook did not run for %s" % path)
+    users = {}
+    for obj in bpy.data.objects:
+        if obj.data is not None:
+            users.setdefault(obj.data.as_pointer(), []).append(obj)
+    ctx = {"info": _CAPTURE["info"], "prim_map": _CAPTURE["prim_map"], "scene": scene,
+           "users": users}
+    if progress:
+        progress(0.1, "imported")
+    steps = [("fix_scene_camera", fix_scene_camera), ("fix_camera_units", fix_camera_units),
+             ("fix_resolution", lambda s, c: fix_resolution(s, c, resolution)),
+             ("fix_fps_and_frames", fix_fps_and_frames), ("fix_lights", fix_lights),
+             ("fix_sky", fix_sky), ("fix_semantics", fix_semantics),
+             ("fix_materials", _fix_materials)]
+    ctx["fixed"] = {}
+    ctx["timings"] = {"import": time.time() - t0}
+    t1 = time.time()
+    for name, fn in steps:
+        if name in skip:
+            continue
+        t = time.time()
+        ctx["fixed"][name] = fn(scene, ctx)
+        ctx["timings"][name] = time.time() - t
+    ctx["timings"]["fixes"] = time.time() - t1
+    return ctx
+
+
+def _fix_materials(scene, ctx):
+    import strata_materials
+    return strata_materials.build_materials(ctx)

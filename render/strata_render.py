@@ -1,0 +1,316 @@
+"""Render a Strata stage with Blender Cycles (bpy 5.0.1 as a module).
+
+    .venv-blender/bin/python render/strata_render.py SCENE_USDA --out DIR --resolution WxH
+        --samples N [--adaptive-threshold F] [--denoiser none|oidn] [--device cpu|cuda|optix]
+        [--seed N] [--frames START:END]
+
+Writes DIR/preview.png (AgX view, 8-bit sRGB), DIR/passes.exr (multilayer EXR: Blender's own
+beauty and passes) and DIR/render.json; with several frames, preview_NNNN.png and
+passes_NNNN.exr per frame. Prints `progress <fraction> <message>` lines on stdout; any failure
+is one `render: error: <what>` line on stderr and exit status 1.
+"""
+
+import argparse
+import json
+import os
+import re
+import resource
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+VIEW_TRANSFORM = "AgX"
+
+
+def progress(fraction, message):
+    print("progress %.4f %s" % (max(0.0, min(1.0, fraction)), message), flush=True)
+
+
+def fail(message):
+    sys.stdout.flush()
+    print("render: error: %s" % " ".join(str(message).split()), file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        fail("bad arguments: %s" % message)
+
+
+def _resolution(text):
+    m = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
+        raise argparse.ArgumentTypeError("--resolution must be WxH with W, H >= 1, got %r" % text)
+    return int(m.group(1)), int(m.group(2))
+
+
+def _frames(text):
+    m = re.fullmatch(r"(-?\d+):(-?\d+)", text)
+    if not m or int(m.group(2)) < int(m.group(1)):
+        raise argparse.ArgumentTypeError("--frames must be START:END with END >= START, got %r"
+                                         % text)
+    return int(m.group(1)), int(m.group(2))
+
+
+def _positive(text):
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError("must be >= 1, got %s" % text)
+    return v
+
+
+def parse_args(argv):
+    p = _Parser(prog="strata_render.py", description=__doc__.split("\n")[0])
+    p.add_argument("scene")
+    p.add_argument("--out", required=True)
+    p.add_argument("--resolution", type=_resolution, required=True)
+    p.add_argument("--samples", type=_positive, required=True)
+    p.add_argument("--adaptive-threshold", type=float, default=0.01)
+    p.add_argument("--denoiser", choices=["none", "oidn"], default="none")
+    p.add_argument("--device", choices=["cpu", "cuda", "optix"], default="cpu")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--frames", type=_frames, default=None)
+    a = p.parse_args(argv)
+    if a.adaptive_threshold < 0:
+        fail("bad arguments: --adaptive-threshold must be >= 0, got %g" % a.adaptive_threshold)
+    return a
+
+
+def select_device(bpy, scene, wanted):
+    """Cycles device. cuda/optix without such a GPU: one line, then the CPU."""
+    scene.cycles.device = "CPU"
+    if wanted == "cpu":
+        return "cpu"
+    kind = wanted.upper()
+    found = []
+    try:
+        prefs = bpy.context.preferences.addons["cycles"].preferences
+        prefs.compute_device_type = kind
+        prefs.get_devices()
+        found = [d for d in prefs.devices if d.type == kind]
+        for d in prefs.devices:
+            d.use = d.type == kind
+    except Exception:  # noqa: BLE001 - no such backend in this build
+        found = []
+    if not found:
+        print("render: no %s device found, rendering on the CPU" % kind, flush=True)
+        return "cpu"
+    scene.cycles.device = "GPU"
+    return wanted
+
+
+def configure_cycles(bpy, scene, args):
+    scene.render.engine = "CYCLES"
+    c = scene.cycles
+    c.samples = args.samples
+    c.use_adaptive_sampling = args.adaptive_threshold > 0
+    if args.adaptive_threshold > 0:
+        c.adaptive_threshold = args.adaptive_threshold
+    c.use_denoising = args.denoiser == "oidn"
+    if args.denoiser == "oidn":
+        c.denoiser = "OPENIMAGEDENOISE"
+    c.seed = args.seed
+    c.use_animated_seed = False
+    scene.render.threads_mode = "FIXED"
+    scene.render.threads = os.cpu_count() or 1
+    scene.render.use_persistent_data = False
+    scene.render.film_transparent = False
+    # Colour management: AgX, because the physical sky and sun disc are far above 1.0 and
+    # Standard would clip them to flat white with hue shifts; AgX is also Blender's default,
+    # so the preview looks as it does in Blender. The EXR stays scene-linear either way.
+    vs = scene.view_settings
+    scene.display_settings.display_device = "sRGB"
+    vs.view_transform = VIEW_TRANSFORM
+    vs.look = "None"
+    vs.exposure = 0.0
+    vs.gamma = 1.0
+    return {"engine": "CYCLES", "samples": args.samples,
+            "adaptive_threshold": args.adaptive_threshold, "denoiser": args.denoiser,
+            "seed": args.seed, "threads": scene.render.threads,
+            "view_transform": VIEW_TRANSFORM, "display": "sRGB"}
+
+
+# Blender 5.0's names for the passes it writes: EXR channels "ViewLayer.<pass>.<channel>"
+# (5.0 names the object index pass "Object Index", no longer "IndexOB").
+def enable_passes(scene):
+    vl = scene.view_layers[0]
+    vl.use_pass_combined = True
+    vl.use_pass_z = True
+    vl.use_pass_normal = True
+    vl.use_pass_object_index = True
+    vl.cycles.denoising_store_passes = True
+    import strata_materials
+    if strata_materials.INSTANCE_AOV not in vl.aovs:
+        aov = vl.aovs.add()
+        aov.name = strata_materials.INSTANCE_AOV
+        aov.type = "VALUE"
+    return [
+        {"name": "Combined", "channels": "RGBA", "what": "beauty, scene-linear"},
+        {"name": "Depth", "channels": "Z", "what": "planar depth along the camera axis, one "
+         "sample (not antialiased)"},
+        {"name": "Normal", "channels": "XYZ", "what": "world-space shading normal"},
+        {"name": "Object Index", "channels": "X", "what": "object pass_index (strata_pipeline "
+         "fix_semantics: 1.. in prim-path order, 0 = sky; instances share their instancer's)"},
+        {"name": "strata_instance", "channels": "X", "what": "AOV written by Strata's "
+         "procedural shaders: 1 + the PointInstancer instance's index into its ids "
+         "(render.json objects/instancers map it to ids), 0 where no instance; 0 too on "
+         "materials kept as the UsdPreviewSurface fallback"},
+        {"name": "Denoising Normal", "channels": "XYZ", "what": "denoiser feature"},
+        {"name": "Denoising Albedo", "channels": "RGB", "what": "denoiser feature"},
+        {"name": "Denoising Depth", "channels": "Z", "what": "denoiser feature"},
+    ]
+
+
+class RenderProgress:
+    """Turns Cycles' render stats ("... | Sample 3/8") into progress lines in [lo, hi]."""
+
+    def __init__(self, lo, hi, label):
+        self.lo, self.hi, self.label, self.last = lo, hi, label, -1.0
+
+    def __call__(self, *args):
+        text = " ".join(str(a) for a in args)
+        m = re.search(r"Sample (\d+)/(\d+)", text)
+        if not m:
+            return
+        done, total = int(m.group(1)), max(1, int(m.group(2)))
+        f = self.lo + (self.hi - self.lo) * done / total
+        if f - self.last >= 0.01 or done == total:
+            self.last = f
+            progress(f, "%s sample %d/%d" % (self.label, done, total))
+
+
+def save_outputs(bpy, scene, exr_path, png_path):
+    img = bpy.data.images.get("Render Result")
+    if img is None:
+        raise RuntimeError("no Render Result after rendering")
+    s = scene.render.image_settings
+    s.media_type = "MULTI_LAYER_IMAGE"
+    s.file_format = "OPEN_EXR_MULTILAYER"
+    s.color_depth = "32"
+    s.exr_codec = "ZIP"
+    # Written under a temporary name and renamed: an interrupted run leaves no half file.
+    tmp_exr, tmp_png = _tmp_name(exr_path), _tmp_name(png_path)
+    img.save_render(tmp_exr, scene=scene)
+    s.media_type = "IMAGE"
+    s.file_format = "PNG"
+    s.color_mode = "RGB"
+    s.color_depth = "8"
+    s.compression = 15
+    img.save_render(tmp_png, scene=scene)
+    os.replace(tmp_exr, exr_path)
+    os.replace(tmp_png, png_path)
+
+
+def _tmp_name(path):
+    d, base = os.path.split(path)
+    stem, ext = os.path.splitext(base)
+    return os.path.join(d, ".%s.partial%s" % (stem, ext))
+
+
+def main(argv):
+    args = parse_args(argv)
+    progress(0.0, "importing %s" % args.scene)
+    import strata_pipeline as sp   # imports bpy (after PXR_PLUGINPATH_NAME)
+    import bpy
+    t0 = time.time()
+    out = os.path.abspath(args.out)
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        fail("cannot create --out %s: %s" % (out, e.strerror))
+    try:
+        ctx = sp.import_stage(args.scene, resolution=args.resolution)
+    except sp.StrataError as e:
+        fail(e)
+    # import = factory reset + Blender's USD import; setup = the fixes (sky calibration too)
+    # and the Cycles settings.
+    t_import = t0 + ctx["timings"]["import"]
+    progress(0.15, "setup")
+    scene = ctx["scene"]
+    settings = configure_cycles(bpy, scene, args)
+    device = select_device(bpy, scene, args.device)
+    passes = enable_passes(scene)
+    if args.frames:
+        scene.frame_start, scene.frame_end = args.frames
+    frames = list(range(scene.frame_start, scene.frame_end + 1))
+    t_setup = time.time()
+    written = []
+    render_seconds = 0.0
+    span = 0.8 / len(frames)
+    for k, frame in enumerate(frames):
+        scene.frame_set(frame)
+        lo = 0.2 + span * k
+        handler = RenderProgress(lo, lo + span * 0.95, "frame %d" % frame)
+        bpy.app.handlers.render_stats.append(handler)
+        progress(lo, "rendering frame %d" % frame)
+        t = time.time()
+        try:
+            bpy.ops.render.render(write_still=False)
+        except RuntimeError as e:
+            fail("Cycles failed on frame %d of %s: %s" % (frame, args.scene, e))
+        finally:
+            bpy.app.handlers.render_stats.remove(handler)
+        render_seconds += time.time() - t
+        progress(lo + span * 0.95, "saving frame %d" % frame)
+        suffix = "" if len(frames) == 1 else "_%04d" % frame
+        exr = os.path.join(out, "passes%s.exr" % suffix)
+        png = os.path.join(out, "preview%s.png" % suffix)
+        try:
+            save_outputs(bpy, scene, exr, png)
+        except (RuntimeError, OSError) as e:
+            fail("saving frame %d to %s: %s" % (frame, out, e))
+        written.append({"frame": frame, "preview": os.path.basename(png),
+                        "passes": os.path.basename(exr)})
+    t_end = time.time()
+    cam = scene.camera
+    report = {
+        "scene": os.path.abspath(args.scene),
+        "blender_version": bpy.app.version_string,
+        "device": device,
+        "device_requested": args.device,
+        "settings": dict(settings, resolution=[scene.render.resolution_x,
+                                               scene.render.resolution_y],
+                         frames=[frames[0], frames[-1]],
+                         fps=scene.render.fps / scene.render.fps_base),
+        "camera": {"object": cam.name, "prim": cam.get("strata_prim_path", ""),
+                   "lens_mm": cam.data.lens, "sensor_mm": [cam.data.sensor_width,
+                                                          cam.data.sensor_height],
+                   "clip": [cam.data.clip_start, cam.data.clip_end]},
+        "import_seconds": round(t_import - t0, 4),
+        "setup_seconds": round(t_setup - t_import, 4),
+        "render_seconds": round(render_seconds, 4),
+        "save_seconds": round(t_end - t_setup - render_seconds, 4),
+        "peak_memory_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "outputs": written,
+        "passes": passes,
+        "passes_note": "The EXR's passes are Blender's own render passes (layer 'ViewLayer'), "
+                       "not Strata ground truth: Depth is one-sample planar depth, Normal is the "
+                       "shading normal, IndexOB the object pass_index. Ground truth is gt/.",
+        "sky": {"scale": ctx.get("sky_scale"),
+                "disc_irradiance_sky_units": ctx.get("sky_disc_irradiance"),
+                "note": "world strength = dome intensity x scale, scale = sun lamp irradiance "
+                        "/ the sky's own sun-disc irradiance (strata_pipeline.fix_sky)"},
+        "materials": {k: {"material": v[0], "family": v[1], "shader": v[2]}
+                      for k, v in ctx["fixed"].get("fix_materials", {}).items()},
+        "objects": {p: {"object": o.name, "class": o.get("strata_class", ""),
+                        "pass_index": o.pass_index}
+                    for p, o in ctx["fixed"].get("fix_semantics", {}).items()},
+    }
+    with open(os.path.join(out, "render.json.tmp"), "w") as f:
+        json.dump(report, f, indent=2, sort_keys=True)
+        f.write("\n")
+    os.replace(os.path.join(out, "render.json.tmp"), os.path.join(out, "render.json"))
+    progress(1.0, "done")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except SystemExit:
+        raise
+    except Exception as e:  # noqa: BLE001
+        import traceback
+        traceback.print_exc()
+        fail("%s: %s" % (type(e).__name__, e))
