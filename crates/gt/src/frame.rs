@@ -60,7 +60,10 @@ pub struct Frame {
 impl Frame {
     pub fn compute(scene: &Scene, camera: &Camera, options: &FrameOptions) -> Frame {
         let shapes = scene.shapes();
-        let centres = rasterize(scene, camera, 1);
+        let scales: &[usize] = if options.supersampling == 1 { &[1] } else { &[1, options.supersampling] };
+        let mut buffers = rasterize(scene, camera, scales).into_iter();
+        let centres = buffers.next().expect("the centre grid");
+        let fine = buffers.next();
         let (w, h) = (camera.width, camera.height);
         let hits: Vec<Option<Hit>> =
             (0..w * h).into_par_iter().map(|i| exact_hit(scene, &shapes, camera, &centres, i % w, i / w)).collect();
@@ -72,12 +75,10 @@ impl Frame {
         let semantic_id =
             object.iter().map(|&o| if o == NONE { 0 } else { class_id(&scene.objects[o as usize].class) }).collect();
 
-        let fine =
-            if options.supersampling == 1 { None } else { Some(rasterize(scene, camera, options.supersampling)) };
         let occlusion_boundary = boundaries(scene, &shapes, camera, fine.as_ref().unwrap_or(&centres));
         let pixel_edges = PixelEdges::new(scene, &shapes, camera, &centres);
-        let normal_fitted = fit_normals(camera, &depth, options.normal_window, None);
-        let normal_fitted_occlusion_aware = fit_normals(camera, &depth, options.normal_window, Some(&pixel_edges));
+        let (normal_fitted, normal_fitted_occlusion_aware) =
+            fit_normals(camera, &depth, options.normal_window, &pixel_edges);
         Frame {
             width: w,
             height: h,
@@ -310,149 +311,191 @@ impl PixelEdges {
 }
 
 /// Normals of planes fitted (least squares) to the camera-space points of the depth map in a
-/// window around each pixel. With `edges`, only points reachable from the centre without
-/// crossing an occlusion count, and fewer than 3 leave the pixel invalid (NaN).
-fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: Option<&PixelEdges>) -> Vec<[f32; 3]> {
+/// window around each pixel: every valid point of the window (`plain`), and only the points
+/// reachable from the centre without crossing an occlusion (`aware`; fewer than 3 leave the
+/// pixel invalid, NaN). Window moments come from summed-area tables, so the cost per pixel
+/// does not grow with the window; the flood fill runs only where an occlusion is near.
+fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: &PixelEdges) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
     let (w, h) = (camera.width, camera.height);
-    let r = (window / 2) as i64;
-    let point = |x: usize, y: usize| {
-        let d = f64::from(depth[y * w + x]);
-        d.is_finite().then(|| camera.direction(x as f64 + 0.5, y as f64 + 0.5) * d)
-    };
-    (0..w * h)
+    let r = window / 2;
+    let points: Vec<Option<DVec3>> = (0..w * h)
         .into_par_iter()
         .map(|i| {
-            let (cx, cy) = (i % w, i / w);
-            let Some(centre) = point(cx, cy) else { return [f32::NAN; 3] };
-            let mut pts = Vec::with_capacity(window * window);
-            match edges {
-                None => {
-                    for dy in -r..=r {
-                        for dx in -r..=r {
-                            let (x, y) = (cx as i64 + dx, cy as i64 + dy);
-                            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
-                                if let Some(p) = point(x as usize, y as usize) {
-                                    pts.push(p);
-                                }
-                            }
-                        }
-                    }
-                }
-                Some(edges) => {
-                    // Flood fill inside the window, never across an occlusion.
-                    let side = (2 * r + 1) as usize;
-                    let mut seen = vec![false; side * side];
-                    let mut stack = vec![(cx, cy)];
-                    seen[(r as usize) * side + r as usize] = true;
-                    while let Some((x, y)) = stack.pop() {
-                        if let Some(p) = point(x, y) {
-                            pts.push(p);
-                        } else {
-                            continue;
-                        }
-                        let neighbours = [
-                            (x as i64 - 1, y as i64),
-                            (x as i64 + 1, y as i64),
-                            (x as i64, y as i64 - 1),
-                            (x as i64, y as i64 + 1),
-                        ];
-                        for (nx, ny) in neighbours {
-                            let (lx, ly) = (nx - cx as i64 + r, ny - cy as i64 + r);
-                            if nx < 0
-                                || ny < 0
-                                || nx as usize >= w
-                                || ny as usize >= h
-                                || lx < 0
-                                || ly < 0
-                                || lx >= side as i64
-                                || ly >= side as i64
-                            {
-                                continue;
-                            }
-                            let k = ly as usize * side + lx as usize;
-                            if seen[k] || edges.blocked((x, y), (nx as usize, ny as usize)) {
-                                continue;
-                            }
-                            seen[k] = true;
-                            stack.push((nx as usize, ny as usize));
-                        }
-                    }
-                }
-            }
-            if pts.len() < 3 {
-                return [f32::NAN; 3];
-            }
-            match plane_normal(&pts) {
-                Some(n) => {
-                    let n = if n.dot(centre) > 0.0 { -n } else { n };
-                    opencv(n)
-                }
-                None => [f32::NAN; 3],
-            }
+            let d = f64::from(depth[i]);
+            d.is_finite().then(|| camera.direction((i % w) as f64 + 0.5, (i / w) as f64 + 0.5) * d)
         })
-        .collect()
+        .collect();
+    let moments = SummedArea::new(w, h, |i| points[i].map_or([0.0; 10], Moments::of));
+    let blocked = SummedArea::new(w, h, |i| {
+        let mut m = [0.0; 10];
+        m[0] = f64::from(u8::from(edges.right[i] || edges.down[i]));
+        m
+    });
+    let results: Vec<([f32; 3], [f32; 3])> = (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            let nan = [f32::NAN; 3];
+            let Some(centre) = points[i] else { return (nan, nan) };
+            let (x, y) = (i % w, i / w);
+            let (x0, y0, x1, y1) = (x.saturating_sub(r), y.saturating_sub(r), (x + r + 1).min(w), (y + r + 1).min(h));
+            let orient = |n: DVec3| opencv(if n.dot(centre) > 0.0 { -n } else { n });
+            let plain = Moments(moments.sum(x0, y0, x1, y1)).normal().map_or(nan, orient);
+            // Window edges touching its border may lead outside; only those inside matter, and
+            // a window with none at all is fitted the same both ways.
+            if blocked.sum(x0, y0, x1, y1)[0] == 0.0 {
+                return (plain, plain);
+            }
+            let reachable = flood(&points, edges, (x, y), (x0, y0, x1, y1));
+            let mut m = Moments::default();
+            for p in reachable {
+                m.add(p);
+            }
+            let aware = if m.0[0] < 3.0 { nan } else { m.normal().map_or(nan, orient) };
+            (plain, aware)
+        })
+        .collect();
+    (results.iter().map(|r| r.0).collect(), results.iter().map(|r| r.1).collect())
 }
 
-/// The unit normal of the least-squares plane through points (the eigenvector of the
-/// smallest eigenvalue of their covariance), or `None` when they are collinear.
-pub fn plane_normal(points: &[DVec3]) -> Option<DVec3> {
-    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
-    let mut c = [[0.0f64; 3]; 3];
-    for p in points {
-        let d = (*p - mean).to_array();
-        for (r, row) in c.iter_mut().enumerate() {
-            for (k, v) in row.iter_mut().enumerate() {
-                *v += d[r] * d[k];
+/// The valid points reachable from `start` inside the window without crossing an occlusion.
+fn flood(
+    points: &[Option<DVec3>],
+    edges: &PixelEdges,
+    start: (usize, usize),
+    window: (usize, usize, usize, usize),
+) -> Vec<DVec3> {
+    let (x0, y0, x1, y1) = window;
+    let (side_x, w) = (x1 - x0, edges.width);
+    let mut seen = vec![false; side_x * (y1 - y0)];
+    let mut stack = vec![start];
+    seen[(start.1 - y0) * side_x + start.0 - x0] = true;
+    let mut out = Vec::new();
+    while let Some((x, y)) = stack.pop() {
+        let Some(p) = points[y * w + x] else { continue };
+        out.push(p);
+        let mut visit = |nx: usize, ny: usize| {
+            let k = (ny - y0) * side_x + nx - x0;
+            if !seen[k] && !edges.blocked((x, y), (nx, ny)) {
+                seen[k] = true;
+                stack.push((nx, ny));
             }
+        };
+        if x > x0 {
+            visit(x - 1, y);
+        }
+        if x + 1 < x1 {
+            visit(x + 1, y);
+        }
+        if y > y0 {
+            visit(x, y - 1);
+        }
+        if y + 1 < y1 {
+            visit(x, y + 1);
         }
     }
-    let (values, vectors) = jacobi_eigen(c);
-    let (small, mid) = {
-        let mut order = [0, 1, 2];
-        order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
-        (order[0], order[1])
-    };
-    if values[mid] <= 1e-18 * values.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-300) {
+    out
+}
+
+/// Zeroth, first and second moments of a point set: n, sum of x, y, z, and of xx, xy, xz,
+/// yy, yz, zz.
+#[derive(Default)]
+struct Moments([f64; 10]);
+
+impl Moments {
+    fn of(p: DVec3) -> [f64; 10] {
+        [1.0, p.x, p.y, p.z, p.x * p.x, p.x * p.y, p.x * p.z, p.y * p.y, p.y * p.z, p.z * p.z]
+    }
+
+    fn add(&mut self, p: DVec3) {
+        for (a, b) in self.0.iter_mut().zip(Moments::of(p)) {
+            *a += b;
+        }
+    }
+
+    /// The least-squares plane's normal, or `None` for fewer than 3 or collinear points.
+    fn normal(&self) -> Option<DVec3> {
+        let m = &self.0;
+        let n = m[0];
+        if n < 3.0 {
+            return None;
+        }
+        let mean = DVec3::new(m[1], m[2], m[3]) / n;
+        let cov = [
+            [m[4] / n - mean.x * mean.x, m[5] / n - mean.x * mean.y, m[6] / n - mean.x * mean.z],
+            [m[5] / n - mean.x * mean.y, m[7] / n - mean.y * mean.y, m[8] / n - mean.y * mean.z],
+            [m[6] / n - mean.x * mean.z, m[8] / n - mean.y * mean.z, m[9] / n - mean.z * mean.z],
+        ];
+        smallest_eigenvector(cov)
+    }
+}
+
+/// Summed-area tables of ten channels: window sums in constant time.
+struct SummedArea {
+    width: usize,
+    table: Vec<[f64; 10]>,
+}
+
+impl SummedArea {
+    fn new(w: usize, h: usize, value: impl Fn(usize) -> [f64; 10]) -> SummedArea {
+        let stride = w + 1;
+        let mut table = vec![[0.0; 10]; stride * (h + 1)];
+        for y in 0..h {
+            let mut row = [0.0; 10];
+            for x in 0..w {
+                let v = value(y * w + x);
+                for k in 0..10 {
+                    row[k] += v[k];
+                    table[(y + 1) * stride + x + 1][k] = table[y * stride + x + 1][k] + row[k];
+                }
+            }
+        }
+        SummedArea { width: stride, table }
+    }
+
+    /// Sum over pixels [x0, x1) x [y0, y1).
+    fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> [f64; 10] {
+        let at = |x: usize, y: usize| &self.table[y * self.width + x];
+        let (a, b, c, d) = (at(x1, y1), at(x0, y1), at(x1, y0), at(x0, y0));
+        std::array::from_fn(|k| a[k] - b[k] - c[k] + d[k])
+    }
+}
+
+/// The unit normal of the least-squares plane through points, or `None` when they are
+/// collinear or fewer than 3.
+pub fn plane_normal(points: &[DVec3]) -> Option<DVec3> {
+    let mut m = Moments::default();
+    for p in points {
+        m.add(*p);
+    }
+    m.normal()
+}
+
+/// The eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix (closed-form
+/// eigenvalues, vector from cross products of the shifted rows), or `None` when the two
+/// smallest eigenvalues are both zero (points on a line) or the matrix is isotropic.
+fn smallest_eigenvector(c: [[f64; 3]; 3]) -> Option<DVec3> {
+    let p1 = c[0][1] * c[0][1] + c[0][2] * c[0][2] + c[1][2] * c[1][2];
+    let q = (c[0][0] + c[1][1] + c[2][2]) / 3.0;
+    let p2 = (c[0][0] - q).powi(2) + (c[1][1] - q).powi(2) + (c[2][2] - q).powi(2) + 2.0 * p1;
+    if p2 <= 0.0 {
         return None;
     }
-    Some(DVec3::new(vectors[0][small], vectors[1][small], vectors[2][small]).normalize())
-}
-
-/// Eigenvalues and eigenvectors (columns) of a symmetric 3x3 matrix by Jacobi rotations.
-fn jacobi_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
-    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for _ in 0..32 {
-        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-30 {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q].abs() < 1e-300 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
-            }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
-            for row in v.iter_mut() {
-                let (vkp, vkq) = (row[p], row[q]);
-                row[p] = c * vkp - s * vkq;
-                row[q] = s * vkp + c * vkq;
-            }
-        }
+    let p = (p2 / 6.0).sqrt();
+    let b = |i: usize, j: usize| (c[i][j] - if i == j { q } else { 0.0 }) / p;
+    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(2, 1)) - b(0, 1) * (b(1, 0) * b(2, 2) - b(1, 2) * b(2, 0))
+        + b(0, 2) * (b(1, 0) * b(2, 1) - b(1, 1) * b(2, 0));
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    let middle = 3.0 * q - largest - smallest;
+    // acos is ill-conditioned near 1, so "zero" is judged coarsely.
+    if middle <= 1e-6 * largest.abs() {
+        return None;
     }
-    ([a[0][0], a[1][1], a[2][2]], v)
+    let rows = [0, 1, 2].map(|i| DVec3::new(c[i][0], c[i][1], c[i][2]) - DVec3::AXES[i] * smallest);
+    let candidates = [rows[0].cross(rows[1]), rows[0].cross(rows[2]), rows[1].cross(rows[2])];
+    let best = candidates.into_iter().max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))?;
+    (best.length_squared() > 0.0).then(|| best.normalize())
 }
 
 #[cfg(test)]
@@ -467,6 +510,22 @@ mod tests {
         let pts: Vec<DVec3> = (0..25).map(|k| u * (k % 5) as f64 + v * (k / 5) as f64 * 0.7 + n * 2.0).collect();
         let fit = plane_normal(&pts).unwrap();
         assert!(fit.dot(n).abs() > 1.0 - 1e-12, "{fit:?}");
-        assert!(plane_normal(&[DVec3::ZERO, DVec3::X, DVec3::X * 2.0]).is_none(), "collinear");
+        let collinear = plane_normal(&[DVec3::ZERO, DVec3::X, DVec3::X * 2.0]);
+        assert!(collinear.is_none(), "collinear: {collinear:?}");
+        assert!(plane_normal(&[DVec3::ZERO, DVec3::X]).is_none(), "too few");
+    }
+
+    #[test]
+    fn smallest_eigenvector_of_a_known_matrix() {
+        let v = smallest_eigenvector([[3.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]).unwrap();
+        assert!((v.y.abs() - 1.0).abs() < 1e-12, "{v:?}");
+        // A rotated case: eigenvalues 5, 2, 0.5 along known axes.
+        let axes = [DVec3::new(1.0, 1.0, 0.0).normalize(), DVec3::new(-1.0, 1.0, 1.0).normalize()];
+        let third = axes[0].cross(axes[1]);
+        let m = |i: usize, j: usize| {
+            5.0 * axes[0][i] * axes[0][j] + 2.0 * axes[1][i] * axes[1][j] + 0.5 * third[i] * third[j]
+        };
+        let v = smallest_eigenvector(std::array::from_fn(|i| std::array::from_fn(|j| m(i, j)))).unwrap();
+        assert!(v.dot(third).abs() > 1.0 - 1e-12, "{v:?}");
     }
 }

@@ -17,11 +17,11 @@ use std::time::Instant;
 pub use camera::Camera;
 pub use frame::{Flow, Frame, FrameOptions, Hit, plane_normal};
 pub use raster::{VisBuffer, rasterize};
-pub use scene::{Object, Scene, Shape, class_id, object_id};
+pub use scene::{Instance, InstancerObject, MeshObject, Object, Prototype, Scene, Shape, class_id, object_id};
 
 use strata_usd::ComposedStage;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct GtOptions {
     pub frame: FrameOptions,
     /// Camera prim to use when the stage's render settings name none.
@@ -32,18 +32,6 @@ pub struct GtOptions {
     pub stereo_baseline: Option<f64>,
     /// Frames to compute; `None`: the stage's time range.
     pub frames: Option<(i64, i64)>,
-}
-
-impl Default for GtOptions {
-    fn default() -> Self {
-        GtOptions {
-            frame: FrameOptions::default(),
-            camera: None,
-            resolution: None,
-            stereo_baseline: None,
-            frames: None,
-        }
-    }
 }
 
 #[derive(Debug, thiserror::Error)]

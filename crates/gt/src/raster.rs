@@ -1,6 +1,6 @@
 //! The visibility buffer: for every sample, the nearest surface (object, triangle) and its
-//! inverse depth. The sample grid is `scale` x `scale` per pixel, sample (i, j) sitting at
-//! pixel coordinates ((i + 0.5) / scale, (j + 0.5) / scale); scale 1 samples pixel centres.
+//! inverse depth. A grid of scale s has s x s samples per pixel, sample (i, j) sitting at
+//! pixel coordinates ((i + 0.5) / s, (j + 0.5) / s); scale 1 samples pixel centres.
 //!
 //! Rows are cut into bands rasterized in parallel, each band owning its rows; triangles are
 //! binned to bands first. Ties in depth go to the smaller (object, triangle), so the result
@@ -18,7 +18,8 @@ pub const NONE: u32 = u32::MAX;
 /// Triangle index recorded for exact spheres.
 pub const SPHERE_TRIANGLE: u32 = u32::MAX - 1;
 
-const BAND_ROWS: usize = 16;
+/// Pixel rows per band.
+const BAND_ROWS: usize = 8;
 
 pub struct VisBuffer {
     pub width: usize,
@@ -44,10 +45,11 @@ struct Bins {
     spheres: Vec<Vec<u32>>,
 }
 
-pub fn rasterize(scene: &Scene, camera: &Camera, scale: usize) -> VisBuffer {
-    let (w, h) = (camera.width * scale, camera.height * scale);
-    let bands = h.div_ceil(BAND_ROWS);
-    let view = SampleView::new(camera, scale);
+/// One visibility buffer per entry of `scales`, all from one pass over the geometry (the
+/// costly part is per triangle, not per sample).
+pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuffer> {
+    let bands = camera.height.div_ceil(BAND_ROWS);
+    let view = SampleView::new(camera);
 
     // Mesh vertices projected once; triangles touching the near plane are clipped in camera space.
     let projected: Vec<Vec<[f32; 3]>> =
@@ -102,32 +104,24 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scale: usize) -> VisBuffer {
         }
     }
 
-    let mut buffer = VisBuffer {
-        width: w,
-        height: h,
-        scale,
-        inv_depth: vec![0.0; w * h],
-        object: vec![NONE; w * h],
-        triangle: vec![NONE; w * h],
-    };
-    let rows = BAND_ROWS * w;
-    buffer
-        .inv_depth
-        .par_chunks_mut(rows)
-        .zip(buffer.object.par_chunks_mut(rows))
-        .zip(buffer.triangle.par_chunks_mut(rows))
-        .enumerate()
-        .for_each(|(band, ((depth, object), triangle))| {
-            let mut target = Band { y0: band * BAND_ROWS, width: w, depth, object, triangle };
+    let per_band: Vec<Vec<Target>> = (0..bands)
+        .into_par_iter()
+        .map(|band| {
+            let y0 = band * BAND_ROWS;
+            let rows = BAND_ROWS.min(camera.height - y0);
+            let mut targets: Vec<Target> =
+                scales.iter().map(|&s| Target::new(s, camera.width * s, y0 * s, rows * s)).collect();
+            let mut draw = |v: &ScreenTri, object: u32, triangle: u32| {
+                targets.iter_mut().for_each(|t| t.triangle(v, object, triangle));
+            };
             for &(mi, ti) in &bins.mesh_tris[band] {
                 let mesh = &scene.meshes[mi as usize];
-                let t = mesh.triangles[ti as usize];
-                let v = t.map(|i| projected[mi as usize][i as usize]);
-                target.triangle(&v, mesh.object, ti);
+                let v = mesh.triangles[ti as usize].map(|i| projected[mi as usize][i as usize]);
+                draw(&v, mesh.object, ti);
             }
             for &c in &bins.clipped[band] {
                 let (v, object, ti) = &clipped[c as usize];
-                target.triangle(v, *object, *ti);
+                draw(v, *object, *ti);
             }
             let mut scratch = Vec::new();
             for &(k, i) in &bins.instances[band] {
@@ -137,25 +131,52 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scale: usize) -> VisBuffer {
                 let to_camera = view.world_to_camera * instance.transform;
                 scratch.clear();
                 scratch.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
+                let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
                 for (ti, t) in proto.triangles.iter().enumerate() {
                     let cam = t.map(|i| scratch[i as usize]);
                     if cam.iter().all(|c| -c.z >= view.near) {
-                        target.triangle(&cam.map(|c| view.project_camera(c)), instance.object, ti as u32);
+                        let v = cam.map(|c| view.project_camera(c));
+                        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
+                        if ymax >= band_lo && ymin <= band_hi {
+                            draw(&v, instance.object, ti as u32);
+                        }
                     } else {
                         for piece in view.clip_camera(cam) {
-                            target.triangle(&piece, instance.object, ti as u32);
+                            draw(&piece, instance.object, ti as u32);
                         }
                     }
                 }
             }
             for &s in &bins.spheres[band] {
-                target.sphere(&view, &scene.spheres[s as usize]);
+                targets.iter_mut().for_each(|t| t.sphere(&view, &scene.spheres[s as usize]));
             }
-        });
-    buffer
+            targets
+        })
+        .collect();
+
+    scales
+        .iter()
+        .enumerate()
+        .map(|(k, &scale)| {
+            let mut buffer = VisBuffer {
+                width: camera.width * scale,
+                height: camera.height * scale,
+                scale,
+                inv_depth: Vec::new(),
+                object: Vec::new(),
+                triangle: Vec::new(),
+            };
+            for targets in &per_band {
+                buffer.inv_depth.extend_from_slice(&targets[k].depth);
+                buffer.object.extend_from_slice(&targets[k].object);
+                buffer.triangle.extend_from_slice(&targets[k].triangle);
+            }
+            buffer
+        })
+        .collect()
 }
 
-/// The camera as seen from the sample grid, in f32 for the raster's inner loops.
+/// The camera in pixel space, in f32 for the raster's inner loops.
 struct SampleView {
     world_to_camera: Mat4,
     fx: f32,
@@ -166,23 +187,20 @@ struct SampleView {
     width: f32,
     height: f32,
     camera: Camera,
-    scale: f64,
 }
 
 impl SampleView {
-    fn new(camera: &Camera, scale: usize) -> SampleView {
-        let s = scale as f64;
+    fn new(camera: &Camera) -> SampleView {
         SampleView {
             world_to_camera: camera.world_to_camera.as_mat4(),
-            fx: (camera.fx * s) as f32,
-            fy: (camera.fy * s) as f32,
-            cx: (camera.cx * s) as f32,
-            cy: (camera.cy * s) as f32,
+            fx: camera.fx as f32,
+            fy: camera.fy as f32,
+            cx: camera.cx as f32,
+            cy: camera.cy as f32,
             near: camera.near as f32,
-            width: (camera.width * scale) as f32,
-            height: (camera.height * scale) as f32,
+            width: camera.width as f32,
+            height: camera.height as f32,
             camera: camera.clone(),
-            scale: s,
         }
     }
 
@@ -266,18 +284,29 @@ fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
     })
 }
 
-/// The rows of the visibility buffer one band owns.
-struct Band<'a> {
-    y0: usize,
+/// The samples of one band at one scale: sample (i, j) of the band's grid sits at pixel
+/// coordinates ((i + 0.5) / scale, (y0 + j + 0.5) / scale).
+struct Target {
+    scale: usize,
     width: usize,
-    depth: &'a mut [f32],
-    object: &'a mut [u32],
-    triangle: &'a mut [u32],
+    y0: usize,
+    rows: usize,
+    depth: Vec<f32>,
+    object: Vec<u32>,
+    triangle: Vec<u32>,
 }
 
-impl Band<'_> {
-    fn rows(&self) -> usize {
-        self.depth.len() / self.width
+impl Target {
+    fn new(scale: usize, width: usize, y0: usize, rows: usize) -> Target {
+        Target {
+            scale,
+            width,
+            y0,
+            rows,
+            depth: vec![0.0; width * rows],
+            object: vec![NONE; width * rows],
+            triangle: vec![NONE; width * rows],
+        }
     }
 
     #[inline]
@@ -290,8 +319,8 @@ impl Band<'_> {
         }
     }
 
-    /// Every sample centre inside the triangle or on its edges (so shared edges leave no gap;
-    /// a sample claimed twice goes to the nearer, then to the smaller key).
+    /// Every sample inside the (pixel-space) triangle or on its edges (so shared edges leave
+    /// no gap; a sample claimed twice goes to the nearer, then to the smaller key).
     fn triangle(&mut self, v: &ScreenTri, object: u32, triangle: u32) {
         // Each edge is evaluated from its lexicographically smaller end, so the two triangles
         // sharing it get exactly opposite values: a sample on it is never missed by both.
@@ -303,22 +332,22 @@ impl Band<'_> {
         if area == 0.0 || !area.is_finite() {
             return;
         }
-        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]), v[0][0].max(v[1][0]).max(v[2][0]));
-        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
-        let rows = self.rows();
+        let s = self.scale as f32;
+        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]) * s, v[0][0].max(v[1][0]).max(v[2][0]) * s);
+        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]) * s, v[0][1].max(v[1][1]).max(v[2][1]) * s);
         let x0 = (xmin - 0.5).ceil().max(0.0) as usize;
         let x1 = ((xmax - 0.5).floor() as i64).min(self.width as i64 - 1);
         let y_lo = ((ymin - 0.5).ceil().max(self.y0 as f32)) as usize;
-        let y_hi = ((ymax - 0.5).floor() as i64).min((self.y0 + rows) as i64 - 1);
+        let y_hi = ((ymax - 0.5).floor() as i64).min((self.y0 + self.rows) as i64 - 1);
         if x1 < x0 as i64 || y_hi < y_lo as i64 {
             return;
         }
         let inv_area = 1.0 / area;
         for y in y_lo..=y_hi as usize {
-            let py = y as f32 + 0.5;
+            let py = (y as f32 + 0.5) / s;
             let row = (y - self.y0) * self.width;
             for x in x0..=x1 as usize {
-                let px = x as f32 + 0.5;
+                let px = (x as f32 + 0.5) / s;
                 let w0 = edge(&v[1], &v[2], px, py) * inv_area;
                 let w1 = edge(&v[2], &v[0], px, py) * inv_area;
                 let w2 = edge(&v[0], &v[1], px, py) * inv_area;
@@ -330,31 +359,32 @@ impl Band<'_> {
         }
     }
 
-    /// An exact sphere: the ray through each sample centre of its screen box, in f64.
+    /// An exact sphere: the ray through each sample of its screen box, in f64.
     fn sphere(&mut self, view: &SampleView, sphere: &crate::scene::SphereObject) {
-        let to_local = (view.camera.world_to_camera * sphere.to_world).inverse();
-        let rows = self.rows();
-        let corners = cube_corners(sphere.radius).map(|c| view.camera.to_camera(sphere.to_world.transform_point3(c)));
-        let (x_range, y_range) = if corners.iter().all(|c| -c.z >= view.camera.near) {
-            let pts = corners.map(|c| view.camera.project(c));
+        let camera = &view.camera;
+        let s = self.scale as f64;
+        let to_local = (camera.world_to_camera * sphere.to_world).inverse();
+        let corners = cube_corners(sphere.radius).map(|c| camera.to_camera(sphere.to_world.transform_point3(c)));
+        let (x_range, y_range) = if corners.iter().all(|c| -c.z >= camera.near) {
+            let pts = corners.map(|c| camera.project(c));
             let lo = pts.iter().fold((f64::MAX, f64::MAX), |a, p| (a.0.min(p.0), a.1.min(p.1)));
             let hi = pts.iter().fold((f64::MIN, f64::MIN), |a, p| (a.0.max(p.0), a.1.max(p.1)));
-            ((lo.0 * view.scale, hi.0 * view.scale), (lo.1 * view.scale, hi.1 * view.scale))
+            ((lo.0 * s, hi.0 * s), (lo.1 * s, hi.1 * s))
         } else {
             ((0.0, self.width as f64), (0.0, f64::MAX))
         };
         let x0 = x_range.0.max(0.0).floor() as usize;
-        let x1 = (x_range.1.ceil() as usize).min(self.width);
+        let x1 = (x_range.1.ceil().max(0.0) as usize).min(self.width);
         let y0 = (y_range.0.max(self.y0 as f64).floor() as usize).max(self.y0);
-        let y1 = (y_range.1.min((self.y0 + rows) as f64).ceil() as usize).min(self.y0 + rows);
+        let y1 = (y_range.1.min((self.y0 + self.rows) as f64).ceil().max(0.0) as usize).min(self.y0 + self.rows);
         let origin = to_local.transform_point3(DVec3::ZERO);
         for y in y0..y1 {
             for x in x0..x1 {
-                let dir_cam = view.camera.direction((x as f64 + 0.5) / view.scale, (y as f64 + 0.5) / view.scale);
+                let dir_cam = camera.direction((x as f64 + 0.5) / s, (y as f64 + 0.5) / s);
                 let dir = to_local.transform_vector3(dir_cam);
                 if let Some(t) = ray_sphere(origin, dir, sphere.radius) {
                     // dir_cam has z = -1, so t is the depth along the view axis.
-                    if t >= view.camera.near {
+                    if t >= camera.near {
                         self.write((y - self.y0) * self.width + x, (1.0 / t) as f32, sphere.object, SPHERE_TRIANGLE);
                     }
                 }

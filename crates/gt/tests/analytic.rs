@@ -148,6 +148,8 @@ fn write_stage(dir: &Path) -> std::path::PathBuf {
 struct Gt {
     depth: Vec<f64>,
     normal: [Vec<f64>; 3],
+    fitted: [Vec<f64>; 3],
+    aware: [Vec<f64>; 3],
     instance: Vec<f64>,
     boundary: Vec<f64>,
     flow: [Vec<f64>; 2],
@@ -161,6 +163,9 @@ fn read(out: &Path, frame: u32) -> Gt {
     Gt {
         depth: depth.channel("Z").unwrap(),
         normal: ["geometric.X", "geometric.Y", "geometric.Z"].map(|c| normal.channel(c).unwrap()),
+        fitted: ["fitted.X", "fitted.Y", "fitted.Z"].map(|c| normal.channel(c).unwrap()),
+        aware: ["fittedOcclusionAware.X", "fittedOcclusionAware.Y", "fittedOcclusionAware.Z"]
+            .map(|c| normal.channel(c).unwrap()),
         instance: seg.channel("instance").unwrap(),
         boundary: boundary.channel("Y").unwrap(),
         flow: ["flow.X", "flow.Y"].map(|c| flow.channel(c).unwrap()),
@@ -218,6 +223,25 @@ fn depth_normals_ids_boundaries_and_flow_match_the_analytic_scene() {
     assert!(checked > 10_000, "{checked}");
     assert!(worst_depth < 1e-5, "relative depth error {worst_depth}");
     assert!(worst_angle < 0.1, "normal error {worst_angle} degrees");
+
+    // Depth-fitted normals on the flat ground: the occlusion-aware fit never mixes in the
+    // ball or the box, so it stays exact up to their silhouettes; the plain fit does not.
+    let vec = |n: &[Vec<f64>; 3], i: usize| DVec3::new(n[0][i], n[1][i], n[2][i]);
+    let (mut aware_worst, mut plain_off, mut aware_valid) = (0.0f64, 0, 0);
+    for i in (0..W * H).filter(|&i| things[i] == Thing::Ground && gt.instance[i] as u32 == id_of(Thing::Ground)) {
+        let truth = to_opencv(DVec3::Z);
+        let aware = vec(&gt.aware, i);
+        if aware.is_finite() {
+            aware_valid += 1;
+            aware_worst = aware_worst.max(aware.angle_between(truth).to_degrees());
+        }
+        if vec(&gt.fitted, i).angle_between(truth).to_degrees() > 5.0 {
+            plain_off += 1;
+        }
+    }
+    assert!(aware_valid > 10_000, "{aware_valid}");
+    assert!(aware_worst < 0.5, "occlusion-aware fitted normal off by {aware_worst} degrees");
+    assert!(plain_off > 20, "the plain fit mixes across silhouettes ({plain_off} pixels)");
 
     // The sphere sits on the optical axis: its silhouette is a circle about the image centre.
     let radius = F * (BALL_RADIUS / (100.0 - BALL_RADIUS * BALL_RADIUS).sqrt());

@@ -1,6 +1,13 @@
 //! Plain triangle meshes: the data every geometry generator returns and `strata-usd` writes.
 //! Nothing here knows about USD or Python.
 
+pub mod marching;
+pub mod raycast;
+pub mod spherical;
+
+pub use marching::{Lattice, Meshed, UniformGrid, uniform_marching_cubes};
+pub use spherical::{SphericalSettings, View, spherical_marching_cubes};
+
 use glam::Vec3;
 
 /// A triangle mesh with optional per-vertex data. Every per-vertex array is either empty or
@@ -71,6 +78,79 @@ impl TriMesh {
             }
         }
         uses.values().filter(|&&k| k == 1).count()
+    }
+
+    /// Edges used by exactly one triangle, as (lower, higher) vertex pairs, sorted.
+    pub fn open_edges(&self) -> Vec<(u32, u32)> {
+        let mut uses: std::collections::BTreeMap<(u32, u32), u32> = std::collections::BTreeMap::new();
+        for &[a, b, c] in &self.triangles {
+            for (u, v) in [(a, b), (b, c), (c, a)] {
+                *uses.entry((u.min(v), u.max(v))).or_default() += 1;
+            }
+        }
+        uses.into_iter().filter(|&(_, k)| k == 1).map(|(e, _)| e).collect()
+    }
+
+    /// Checks that the mesh is an oriented 2-manifold (with boundary): every edge has at most
+    /// two triangles, used once in each direction, and the triangles around each vertex form
+    /// one fan. Returns what is wrong.
+    pub fn check_manifold(&self) -> Result<(), String> {
+        self.check_manifold_with(false)
+    }
+
+    /// [`TriMesh::check_manifold`], optionally accepting vertices where several open fans
+    /// meet: pinches on the border of a meshed domain, which the surface crosses there.
+    pub fn check_manifold_with(&self, boundary_pinches_allowed: bool) -> Result<(), String> {
+        use std::collections::HashMap;
+        let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+        for &[a, b, c] in &self.triangles {
+            if a == b || b == c || a == c {
+                return Err(format!("degenerate triangle {a} {b} {c}"));
+            }
+            for e in [(a, b), (b, c), (c, a)] {
+                let n = directed.entry(e).or_default();
+                *n += 1;
+                if *n > 1 {
+                    return Err(format!("directed edge {e:?} used twice (non-manifold or flipped)"));
+                }
+            }
+        }
+        // Vertex fans: the link of each vertex (opposite edges) must be one path or cycle.
+        let mut link: HashMap<u32, Vec<(u32, u32)>> = HashMap::new();
+        for &[a, b, c] in &self.triangles {
+            link.entry(a).or_default().push((b, c));
+            link.entry(b).or_default().push((c, a));
+            link.entry(c).or_default().push((a, b));
+        }
+        for (v, edges) in link {
+            let next: HashMap<u32, u32> = edges.iter().copied().collect();
+            if next.len() != edges.len() {
+                return Err(format!("vertex {v} has a pinched fan"));
+            }
+            let targets: std::collections::HashSet<u32> = edges.iter().map(|e| e.1).collect();
+            // Start at a fan end if there is one, walk, and see that the walk covers all.
+            let start = edges.iter().map(|e| e.0).find(|s| !targets.contains(s)).unwrap_or(edges[0].0);
+            let (mut cur, mut steps) = (start, 0);
+            while let Some(&n) = next.get(&cur) {
+                steps += 1;
+                cur = n;
+                if cur == start || steps > edges.len() {
+                    break;
+                }
+            }
+            if steps != edges.len() {
+                // Several open fans meeting at one vertex can only happen where the meshed
+                // domain ends (a ragged boundary pinching the surface); elsewhere it is a fault.
+                let open_fan = edges.iter().any(|e| !targets.contains(&e.0));
+                if !(open_fan && boundary_pinches_allowed) {
+                    return Err(format!(
+                        "vertex {v} has {} fans",
+                        if steps < edges.len() { "several" } else { "broken" }
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

@@ -11,7 +11,15 @@ use strata_stage_scatter::ScatterParams;
 use strata_stage_terrain::TerrainParams;
 
 /// The built-in biomes, by name.
-const BUILTIN: &[(&str, &str)] = &[("plain", include_str!("../plain.toml"))];
+const BUILTIN: &[(&str, &str)] = &[
+    ("plain", include_str!("../plain.toml")),
+    ("mountain", include_str!("../mountain.toml")),
+    ("desert", include_str!("../desert.toml")),
+    ("canyon", include_str!("../canyon.toml")),
+    ("cave", include_str!("../cave.toml")),
+    ("coast", include_str!("../coast.toml")),
+    ("arctic", include_str!("../arctic.toml")),
+];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -76,7 +84,10 @@ mod tests {
     #[test]
     fn unknown_biome_is_named() {
         let e = load("tundra").unwrap_err().to_string();
-        assert_eq!(e, "preset tundra: unknown biome (built-in: plain; or give the path of a .toml preset)");
+        assert_eq!(
+            e,
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic; or give the path of a .toml preset)"
+        );
     }
 
     #[test]

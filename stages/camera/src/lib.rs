@@ -7,7 +7,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
-use strata_sdf::{HeightField, TerrainShape};
+use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_usd::{CameraSpec, Xform};
 
 pub const CAMERA_PATH: &str = "/World/Cameras/Main";
@@ -65,7 +65,7 @@ impl Stage for CameraStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, _ctx: &StageContext) -> Result<CameraInputs, StageError> {
@@ -74,11 +74,16 @@ impl Stage for CameraStage {
 
     fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
-        let field = HeightField::for_scene(&inputs.terrain, ctx.scene_seed());
+        let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
         let mut rng = ctx.seed().child("heading").rng();
         let yaw = p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0);
-        let ground = field.height(0.0, 0.0) as f64;
-        let position = DVec3::new(0.0, 0.0, ground + p.height_above_ground);
+        // On the ground under the origin, or on a cavern's floor; in a cave, no higher than
+        // half way to the ceiling.
+        let (floor, headroom) = field
+            .floor_below(field.camera_anchor())
+            .map_err(|u| ctx.error(format!("no open ground under the camera: {} m into rock", u.depth)))?;
+        let lift = p.height_above_ground.min(0.5 * f64::from(headroom));
+        let position = floor.as_dvec3() + DVec3::Z * lift;
 
         let (pitch, heading) = (p.pitch_deg.to_radians(), yaw.to_radians());
         let view =
@@ -111,6 +116,7 @@ impl Stage for CameraStage {
         w.save().map_err(usd)?;
         Ok(StageReport::default()
             .with("position", vec![position.x, position.y, position.z])
+            .with("height_above_ground", lift)
             .with("yaw_deg", yaw)
             .with("focus_distance", focus)
             .with("resolution", vec![p.width, p.height]))

@@ -18,6 +18,8 @@ use strata_scatter::{SurfaceLocator, poisson_disk};
 use strata_usd::{Instances, LayerWriter, PreviewMaterial, StageCamera, Value};
 
 pub const BOULDERS_PATH: &str = "/World/Scatter/Boulders";
+/// Boulders rest on the ground only (not on water or other terrain surfaces).
+const GROUND_PATH: &str = "/World/Terrain/Ground";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,9 +103,9 @@ impl Stage for ScatterStage {
         let stage = ctx.composed()?;
         let views = stage.cameras().map_err(|e| ctx.error(e))?;
         let ground: Vec<TriMesh> =
-            stage.meshes("/World/Terrain").map_err(|e| ctx.error(e))?.into_iter().map(|m| m.mesh).collect();
+            stage.meshes(GROUND_PATH).map_err(|e| ctx.error(e))?.into_iter().map(|m| m.mesh).collect();
         if ground.is_empty() {
-            return Err(ctx.error("no terrain mesh under /World/Terrain to scatter on"));
+            return Err(ctx.error(format!("no ground mesh at {GROUND_PATH} to scatter on")));
         }
         Ok(ScatterInputs {
             params: self.params.clone(),

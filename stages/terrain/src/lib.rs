@@ -1,21 +1,24 @@
-//! The terrain stage: meshes the terrain field over the ground the cameras see, with cells
-//! sized from the camera's pixel footprint, and writes `layers/terrain.usdc`.
-//!
-//! A placeholder: a uniform height grid. The SDF element library and spherical marching cubes
-//! replace it; the stage contract (reads cameras, writes one layer) stays.
+//! The terrain stage: meshes the terrain field for the cameras it reads from the stage, with
+//! spherical marching cubes in view (cells about `pixels_per_cell` pixels wide) and coarse
+//! uniform marching cubes around it for shadows and reflections, and writes
+//! `layers/terrain.usdc`.
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
-use strata_mesh::{TriMesh, grid_from_heights, grid_point};
+use strata_mesh::marching::{UniformGrid, mesh_blocks};
+use strata_mesh::spherical::in_view_domain;
+use strata_mesh::{Meshed, SphericalSettings, TriMesh, View, spherical_marching_cubes};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
-use strata_sdf::{HeightField, TerrainShape};
+use strata_sdf::{Element, TerrainSdf, TerrainShape};
 use strata_usd::{PreviewMaterial, StageCamera, Value};
 
 pub const TERRAIN_PATH: &str = "/World/Terrain";
 pub const GROUND_PATH: &str = "/World/Terrain/Ground";
+pub const WATER_PATH: &str = "/World/Terrain/Water";
 const LOOK_PATH: &str = "/World/Looks/TerrainGround";
+const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -27,13 +30,18 @@ pub struct TerrainParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshParams {
-    /// Ground farther than this from every camera is left out.
+    /// Terrain farther than this from every camera is left out (d_max).
     pub view_distance: f64,
-    /// Grid cell size in pixels, at the median distance of the ground in view.
+    /// Cell size in pixels in view (spherical marching cubes).
     pub pixels_per_cell: f64,
+    /// Radial over lateral cell size in view: fewer triangles on grazing ground.
+    pub radial_stretch: f64,
+    /// Coarsen the view's cells until the mesh fits this many triangles.
     pub max_triangles: i64,
-    /// Extra ground around the visible footprint, for shadows and reflections.
-    pub margin: f64,
+    /// Half-size of the coarse surround kept for shadows and reflections, m.
+    pub shadow_distance: f64,
+    /// Cell size of the coarse surround, m.
+    pub coarse_cell: f64,
 }
 
 impl Params for TerrainParams {
@@ -49,22 +57,27 @@ impl Params for MeshParams {
             "view_distance",
             self.view_distance,
             10.0..=100_000.0,
-            "ground farther from the camera is left out, m",
+            "terrain farther from the camera is left out, m",
         );
-        v.number(
-            "pixels_per_cell",
-            self.pixels_per_cell,
-            0.25..=256.0,
-            "grid cell size in pixels at the median view distance",
+        v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "cell size in pixels in view");
+        v.number("radial_stretch", self.radial_stretch, 1.0..=16.0, "radial over lateral cell size in view");
+        v.integer("max_triangles", self.max_triangles, 2..=50_000_000, "upper bound on terrain triangles in view");
+        v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
+        v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
+        v.rule(
+            "coarse_cell",
+            self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,
+            "shadow_distance / coarse_cell <= 512",
         );
-        v.integer("max_triangles", self.max_triangles, 2..=50_000_000, "upper bound on terrain triangles");
-        v.number("margin", self.margin, 0.0..=10_000.0, "ground kept around the visible footprint, m");
     }
 }
 
-/// Ground colours for the vertex-colour primvar: grass on the flat, earth on slopes.
+/// Ground colours for the vertex-colour primvar.
 const GRASS: Vec3 = Vec3::new(0.16, 0.22, 0.07);
 const EARTH: Vec3 = Vec3::new(0.24, 0.18, 0.12);
+const ROCK: Vec3 = Vec3::new(0.30, 0.29, 0.27);
+const SAND: Vec3 = Vec3::new(0.62, 0.50, 0.33);
+const WATER: Vec3 = Vec3::new(0.05, 0.12, 0.14);
 
 pub struct TerrainStage {
     pub params: TerrainParams,
@@ -88,7 +101,7 @@ impl Stage for TerrainStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<TerrainInputs, StageError> {
@@ -109,33 +122,22 @@ impl Stage for TerrainStage {
 
     fn run(&self, inputs: TerrainInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
-        let field = HeightField::for_scene(&p.shape, ctx.scene_seed());
-        let plan = plan_grid(&field, &inputs.views, inputs.resolution.0, &p.mesh);
-        let progress = ctx.progress(u64::from(plan.cells.1) + 1);
-        // Rows in parallel, each computed whole, collected in order: any thread count gives
-        // the same heights.
-        let field = &field;
-        let heights: Vec<f32> = (0..=plan.cells.1)
-            .into_par_iter()
-            .flat_map_iter(|j| {
-                progress.inc(1);
-                (0..=plan.cells.0).map(move |i| {
-                    let (x, y) = grid_point(plan.origin, plan.size, plan.cells, i, j);
-                    field.height(x, y)
-                })
-            })
-            .collect();
+        let field = TerrainSdf::for_scene(&p.shape, ctx.scene_seed());
+        let views: Vec<(View, SphericalSettings)> =
+            inputs.views.iter().map(|c| view_of(c, inputs.resolution, &p.mesh)).collect();
+        let progress = ctx.progress(views.len() as u64 + 1);
+        let (mut mesh, report) = mesh_terrain(&field, &views, &p.mesh).map_err(|e| ctx.error(e))?;
+        progress.inc(views.len() as u64 + 1);
         progress.finish();
-        let mut mesh = grid_from_heights(plan.origin, plan.size, plan.cells, &heights);
         mesh.compute_normals();
-        colour_by_slope(&mut mesh);
+        attribute(&field, &mut mesh);
 
         let w = ctx.layer_writer()?;
         let usd = |e| ctx.error(e);
         w.define("/World", "Xform", None).map_err(usd)?;
         w.define(TERRAIN_PATH, "Xform", Some("component")).map_err(usd)?;
         w.semantic_label(TERRAIN_PATH, "terrain").map_err(usd)?;
-        provenance(&w, TERRAIN_PATH, "height_field", self.version(), ctx.seed(), p).map_err(usd)?;
+        provenance(&w, TERRAIN_PATH, "terrain_sdf", self.version(), ctx.seed(), p).map_err(usd)?;
         w.mesh(GROUND_PATH, &mesh).map_err(usd)?;
         w.define("/World/Looks", "Scope", None).map_err(usd)?;
         let look = PreviewMaterial {
@@ -153,71 +155,142 @@ impl Stage for TerrainStage {
         ];
         w.apply_api(LOOK_PATH, "StrataMaterialAPI", &family, &[]).map_err(usd)?;
         w.bind_material(GROUND_PATH, LOOK_PATH).map_err(usd)?;
+        if let (Some(level), Some((lo, hi))) = (field.water_level(), mesh.bounds()) {
+            let mut water = strata_mesh::height_grid((lo.x, lo.y), (hi.x - lo.x, hi.y - lo.y), (8, 8), |_, _| level);
+            water.colors = vec![WATER; water.positions.len()];
+            w.mesh(WATER_PATH, &water).map_err(usd)?;
+            w.semantic_label(WATER_PATH, "water").map_err(usd)?;
+            let look = PreviewMaterial { diffuse: WATER, roughness: 0.05, metallic: 0.0, color_primvar: None };
+            w.preview_material(WATER_LOOK_PATH, &look).map_err(usd)?;
+            let family = [
+                ("strata:material:family".to_owned(), Value::Token("water".into())),
+                ("strata:material:seed".to_owned(), Value::UInt64(ctx.seed().child("water_material").0)),
+            ];
+            w.apply_api(WATER_LOOK_PATH, "StrataMaterialAPI", &family, &[]).map_err(usd)?;
+            w.bind_material(WATER_PATH, WATER_LOOK_PATH).map_err(usd)?;
+        }
         w.save().map_err(usd)?;
-        Ok(StageReport::default()
-            .with("triangles", mesh.triangle_count())
-            .with("cell_size", plan.cell_size)
-            .with("extent", vec![plan.size.0, plan.size.1]))
+        Ok(report.with("triangles", mesh.triangle_count()))
     }
 }
 
-struct GridPlan {
-    origin: (f32, f32),
-    size: (f32, f32),
-    cells: (u32, u32),
-    cell_size: f32,
+/// The mesher's view of a stage camera at the render resolution.
+pub fn view_of(cam: &StageCamera, resolution: (u32, u32), mesh: &MeshParams) -> (View, SphericalSettings) {
+    let axis = |v: DVec3| v.normalize().as_vec3();
+    let view = View {
+        eye: cam.position().as_vec3(),
+        forward: cam.forward().as_vec3(),
+        right: axis(cam.to_world.x_axis.truncate()),
+        up: axis(cam.to_world.y_axis.truncate()),
+        hfov: cam.horizontal_fov() as f32,
+        vfov: cam.vertical_fov() as f32,
+        width_px: resolution.0,
+        height_px: resolution.1,
+    };
+    let settings = SphericalSettings {
+        pixels_per_cell: mesh.pixels_per_cell as f32,
+        d_min: cam.near.max(0.01) as f32,
+        d_max: mesh.view_distance.min(cam.far) as f32,
+        radial_stretch: mesh.radial_stretch as f32,
+        ..SphericalSettings::default()
+    };
+    (view, settings)
 }
 
-/// The ground footprint of the views (where rays through the image hit the ground, or the
-/// view distance where they do not), and the cell size that gives the asked pixels per cell
-/// at the footprint's median distance, coarsened if it would exceed the triangle budget.
-fn plan_grid(field: &HeightField, views: &[StageCamera], width_px: u32, mesh: &MeshParams) -> GridPlan {
-    const RAYS: usize = 17;
-    let reach = mesh.view_distance;
-    let mut points = Vec::new();
-    let mut distances = Vec::new();
-    let mut pixel_angle = f64::INFINITY;
-    for cam in views {
-        let origin = cam.position();
-        points.push(origin);
-        pixel_angle = pixel_angle.min(cam.horizontal_fov() / width_px as f64);
-        let rays: Vec<DVec3> = (0..RAYS * RAYS)
-            .map(|k| {
-                let u = -1.0 + 2.0 * (k % RAYS) as f64 / (RAYS - 1) as f64;
-                let v = -1.0 + 2.0 * (k / RAYS) as f64 / (RAYS - 1) as f64;
-                cam.ray(u, v)
-            })
-            .collect();
-        let hits: Vec<Option<f32>> = rays
-            .par_iter()
-            .map(|dir| field.trace(origin.as_vec3(), dir.as_vec3(), reach as f32).ok().flatten())
-            .collect();
-        for (dir, hit) in rays.iter().zip(hits) {
-            let t = hit.map_or(reach, f64::from);
-            if hit.is_some() {
-                distances.push(t);
+/// Fine meshes for every view, then the coarse surround outside all of them. The views'
+/// cells are coarsened (at most twice) until the fine part fits the triangle budget.
+pub fn mesh_terrain(
+    field: &TerrainSdf,
+    views: &[(View, SphericalSettings)],
+    p: &MeshParams,
+) -> Result<(TriMesh, StageReport), String> {
+    let f = |q: Vec3| field.distance(q);
+    let mut out = TriMesh::default();
+    let mut report = StageReport::default();
+    let (mut evaluations, mut ppc_used) = (0u64, Vec::new());
+    for (view, settings) in views {
+        let mut s = *settings;
+        let mut part = None;
+        for _ in 0..3 {
+            let (m, _) = spherical_marching_cubes(view, &s, &f)
+                .map_err(|e| format!("a camera at {} is {} m inside the terrain", e.point, -e.distance))?;
+            evaluations += m.evaluations;
+            let over = m.mesh.triangle_count() as f64 / p.max_triangles as f64;
+            part = Some(m);
+            if over <= 1.0 {
+                break;
             }
-            points.push(origin + *dir * t);
+            s.pixels_per_cell *= (over * 1.1).sqrt() as f32;
+        }
+        ppc_used.push(f64::from(s.pixels_per_cell));
+        append(&mut out, part.expect("meshed at least once"));
+    }
+    let fine = out.triangle_count();
+    if p.shadow_distance > 0.0 {
+        let coarse = coarse_surround(field, views, p);
+        evaluations += coarse.evaluations;
+        append(&mut out, coarse);
+    }
+    report = report
+        .with("fine_triangles", fine)
+        .with("coarse_triangles", out.triangle_count() - fine)
+        .with("pixels_per_cell", ppc_used)
+        .with("sdf_evaluations", evaluations);
+    Ok((out, report))
+}
+
+fn append(out: &mut TriMesh, part: Meshed) {
+    let base = out.positions.len() as u32;
+    out.positions.extend(part.mesh.positions);
+    out.triangles.extend(part.mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+}
+
+/// Uniform marching cubes in a box around the first camera, leaving out every cell that
+/// reaches into a view's fine domain (the coarse part is for shadows, never seen directly).
+fn coarse_surround(field: &TerrainSdf, views: &[(View, SphericalSettings)], p: &MeshParams) -> Meshed {
+    let Some((first, _)) = views.first() else { return Meshed::default() };
+    let (half, cell) = (p.shadow_distance as f32, p.coarse_cell as f32);
+    let n = (2.0 * half / cell).ceil() as u32 + 1;
+    let origin = first.eye - Vec3::splat(half);
+    let grid = UniformGrid { origin, cell, dims: [n, n, n] };
+    let block = 8;
+    let nb = (n - 1).div_ceil(block);
+    let mut blocks = Vec::new();
+    for z in 0..nb {
+        for y in 0..nb {
+            for x in 0..nb {
+                blocks.push([x, y, z]);
+            }
         }
     }
-    let lo = points.iter().fold(DVec3::INFINITY, |a, p| a.min(*p)) - DVec3::splat(mesh.margin);
-    let hi = points.iter().fold(DVec3::NEG_INFINITY, |a, p| a.max(*p)) + DVec3::splat(mesh.margin);
-    distances.sort_by(f64::total_cmp);
-    let median = distances.get(distances.len() / 2).copied().unwrap_or(reach);
-    let (sx, sy) = (hi.x - lo.x, hi.y - lo.y);
-    let by_footprint = mesh.pixels_per_cell * pixel_angle * median;
-    let by_budget = (2.0 * sx * sy / mesh.max_triangles as f64).sqrt();
-    let cell = by_footprint.max(by_budget);
-    let cells = ((sx / cell).ceil().max(1.0) as u32, (sy / cell).ceil().max(1.0) as u32);
-    GridPlan {
-        origin: (lo.x as f32, lo.y as f32),
-        size: ((cells.0 as f64 * cell) as f32, (cells.1 as f64 * cell) as f32),
-        cells,
-        cell_size: cell as f32,
-    }
+    let keep = |c: [u32; 3]| {
+        (0..8).all(|k| {
+            let corner = grid.origin
+                + Vec3::new((c[0] + (k & 1)) as f32, (c[1] + ((k >> 1) & 1)) as f32, (c[2] + (k >> 2)) as f32) * cell;
+            views.iter().all(|(v, s)| !in_view_domain(v, s, corner))
+        })
+    };
+    mesh_blocks(&grid, block, &blocks, &|q: Vec3| field.distance(q), &keep).0
 }
 
-fn colour_by_slope(mesh: &mut TriMesh) {
-    mesh.colors = mesh.normals.iter().map(|n| EARTH.lerp(GRASS, ((n.z - 0.75) / 0.2).clamp(0.0, 1.0))).collect();
-    mesh.attributes.push(("altitude".into(), mesh.positions.iter().map(|p| p.z).collect()));
+/// Colours and float primvars from the field's attributes at each vertex.
+fn attribute(field: &TerrainSdf, mesh: &mut TriMesh) {
+    let attrs: Vec<_> = mesh.positions.par_iter().map(|&p| field.attributes(p)).collect();
+    mesh.colors = attrs
+        .iter()
+        .zip(&mesh.normals)
+        .map(|(a, n)| {
+            let flat = ((n.z - 0.75) / 0.2).clamp(0.0, 1.0);
+            match a.element {
+                Element::Ground => EARTH.lerp(GRASS, flat),
+                Element::Mountains => ROCK.lerp(EARTH, flat * 0.5),
+                Element::Dunes => SAND,
+                Element::Cave => ROCK * 0.8,
+            }
+        })
+        .collect();
+    mesh.attributes.push(("altitude".into(), attrs.iter().map(|a| a.altitude).collect()));
+    mesh.attributes.push(("element".into(), attrs.iter().map(|a| f32::from(a.element as u8)).collect()));
+    mesh.attributes.push(("cave".into(), attrs.iter().map(|a| a.cave).collect()));
+    mesh.attributes.push(("underWater".into(), attrs.iter().map(|a| a.under_water).collect()));
 }

@@ -1,0 +1,140 @@
+//! Meshers against analytic fields: watertight, manifold, no NaN, vertices on the zero set,
+//! and per-pixel depth against sphere tracing.
+
+use glam::Vec3;
+use proptest::prelude::*;
+use strata_mesh::marching::edge_nodes;
+use strata_mesh::raycast::{depth_error_px, depth_image};
+use strata_mesh::spherical::cone_trace;
+use strata_mesh::{SphericalSettings, UniformGrid, View, spherical_marching_cubes, uniform_marching_cubes};
+
+/// A bumpy ground with a ball floating over it: smooth, 1-Lipschitz after scaling.
+fn scene(seed: f32) -> impl Fn(Vec3) -> f32 + Sync {
+    move |p: Vec3| {
+        let h = 0.6 * (p.x * 0.35 + seed).sin() * (p.y * 0.27 - seed).cos() + 0.02 * p.x;
+        let ground = (p.z - h) / (1.0 + 0.3f32 * 0.3 + 0.02).sqrt() / 1.05;
+        let ball = (p - Vec3::new(6.0 + seed, 0.5, 1.6)).length() - 1.2;
+        ground.min(ball)
+    }
+}
+
+fn view(pitch_deg: f32, hfov_deg: f32, w: u32, h: u32, eye: Vec3) -> View {
+    let pitch = pitch_deg.to_radians();
+    let forward = Vec3::new(pitch.cos(), 0.0, pitch.sin());
+    let right = forward.cross(Vec3::Z).normalize();
+    let up = right.cross(forward);
+    let hfov = hfov_deg.to_radians();
+    let vfov = 2.0 * ((0.5 * hfov).tan() * h as f32 / w as f32).atan();
+    View { eye, forward, right, up, hfov, vfov, width_px: w, height_px: h }
+}
+
+fn assert_sound(m: &strata_mesh::Meshed, field: &impl Fn(Vec3) -> f32, eps: f32) {
+    m.mesh.check().unwrap();
+    m.mesh.check_manifold().unwrap();
+    assert!(m.mesh.triangle_count() > 0);
+    for p in &m.mesh.positions {
+        assert!(p.is_finite());
+        assert!(field(*p).abs() < eps, "vertex {p} off the surface by {}", field(*p));
+    }
+}
+
+#[test]
+fn uniform_sphere_is_closed() {
+    let ball = |p: Vec3| p.length() - 1.0;
+    let grid = UniformGrid { origin: Vec3::splat(-1.5), cell: 0.1, dims: [31; 3] };
+    let m = uniform_marching_cubes(&grid, 8, &ball);
+    assert_sound(&m, &ball, 0.01);
+    assert_eq!(m.mesh.open_edge_count(), 0);
+    // Euler characteristic of a sphere.
+    let edges = m.mesh.triangle_count() * 3 / 2;
+    assert_eq!(m.mesh.positions.len() as i64 - edges as i64 + m.mesh.triangle_count() as i64, 2);
+    // Outward orientation: signed volume is positive and close to the ball's.
+    let vol: f32 = m
+        .mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.mesh.positions[i as usize]);
+            a.dot(b.cross(c)) / 6.0
+        })
+        .sum();
+    assert!((vol - 4.18879).abs() < 0.1, "volume {vol}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    #[test]
+    fn uniform_open_edges_only_at_the_box(seed in -3.0f32..3.0, cell in 0.15f32..0.4, block in 3u32..9) {
+        let f = scene(seed);
+        let grid = UniformGrid { origin: Vec3::new(-4.0, -4.0, -2.0), cell, dims: [(10.0 / cell) as u32, (8.0 / cell) as u32, (6.0 / cell) as u32] };
+        let m = uniform_marching_cubes(&grid, block, &f);
+        assert_sound(&m, &f, cell);
+        for (a, b) in m.mesh.open_edges() {
+            for v in [a, b] {
+                let (n0, n1) = edge_nodes(grid.dims, m.edge_keys[v as usize]);
+                let on_box = (0..3).any(|ax| (n0[ax] == 0 && n1[ax] == 0) || (n0[ax] == grid.dims[ax] - 1 && n1[ax] == grid.dims[ax] - 1));
+                prop_assert!(on_box, "open edge inside the box at {}", m.mesh.positions[v as usize]);
+            }
+        }
+    }
+
+    #[test]
+    fn spherical_is_sound_and_matches_traced_depth(seed in -3.0f32..3.0, pitch in -35.0f32..-5.0, hfov in 50.0f32..130.0, ppc in 1.0f32..3.0) {
+        let f = scene(seed);
+        let v = view(pitch, hfov, 96, 54, Vec3::new(0.0, 0.0, 1.5));
+        let s = SphericalSettings { pixels_per_cell: ppc, d_min: 0.05, d_max: 60.0, ..SphericalSettings::default() };
+        let (m, _) = spherical_marching_cubes(&v, &s, &f).unwrap();
+        m.mesh.check().unwrap();
+        // The view domain's border is ragged (block columns end at their rays' depths), so the
+        // surface may pinch where it leaves the domain; every other vertex must be manifold.
+        m.mesh.check_manifold_with(true).unwrap();
+        for p in &m.mesh.positions {
+            let r = (*p - v.eye).length();
+            prop_assert!(f(*p).abs() < r * v.pixel_angle() * ppc + 1e-4, "vertex {p} off by {}", f(*p));
+        }
+        let depth = depth_image(&m.mesh, &v, 0.01);
+        let reference: Vec<Option<f32>> = (0..v.width_px * v.height_px).map(|k| {
+            let (x, y) = (k % v.width_px, k / v.width_px);
+            let dir = v.pixel_ray((x as f32 + 0.5) / v.width_px as f32 * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / v.height_px as f32 * 2.0);
+            cone_trace(&f, v.eye, dir, 0.05, 60.0, 1e-5)
+        }).collect();
+        let (mean, p95, missed) = depth_error_px(&depth, &reference, v.pixel_angle());
+        prop_assert!(mean < 0.5 * ppc && p95 < 2.0 * ppc, "depth error mean {mean} p95 {p95} px");
+        if missed >= 0.01 {
+            for (k, (m, r)) in depth.iter().zip(&reference).enumerate() {
+                if m.is_none() && r.is_some() { eprintln!("miss px {} {} ref {:?}", k as u32 % v.width_px, k as u32 / v.width_px, r); }
+            }
+        }
+        prop_assert!(missed < 0.01, "mesh misses {missed} of the traced pixels");
+    }
+}
+
+#[test]
+fn wide_view_welds_its_frusta() {
+    let f = scene(0.3);
+    let v = view(-20.0, 150.0, 120, 40, Vec3::new(0.0, 0.0, 1.5));
+    let s = SphericalSettings { pixels_per_cell: 1.5, d_min: 0.05, d_max: 40.0, ..SphericalSettings::default() };
+    let (m, stats) = spherical_marching_cubes(&v, &s, &f).unwrap();
+    assert!(stats.frusta >= 2);
+    m.mesh.check_manifold().unwrap();
+}
+
+#[test]
+fn eye_inside_the_solid_is_an_error() {
+    let f = scene(0.0);
+    let v = view(-10.0, 60.0, 64, 36, Vec3::new(0.0, 0.0, -1.0));
+    assert!(spherical_marching_cubes(&v, &SphericalSettings::default(), &f).is_err());
+}
+
+#[test]
+fn eye_inside_a_hollow_sees_its_walls() {
+    // A cave: the inside of a ball of air carved out of solid rock.
+    let cave = |p: Vec3| 3.0 - p.length();
+    let v = view(0.0, 90.0, 64, 36, Vec3::new(0.5, 0.0, 0.0));
+    let s = SphericalSettings { pixels_per_cell: 2.0, d_min: 0.05, d_max: 20.0, ..SphericalSettings::default() };
+    let (m, _) = spherical_marching_cubes(&v, &s, &cave).unwrap();
+    m.mesh.check_manifold().unwrap();
+    let depth = depth_image(&m.mesh, &v, 0.01);
+    assert!(depth.iter().all(Option::is_some), "every pixel sees the cave wall");
+}

@@ -1,0 +1,89 @@
+//! Ground truth against Cycles on the default scene (opaque, no volumes): Blender 5.0's Z pass
+//! is one-sample planar depth and its Object Index pass is not filtered, so away from edges
+//! both must agree with the geometry-exact ground truth.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use strata_usd::read_image;
+
+fn strata(args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().unwrap();
+    assert!(out.status.success(), "strata {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn channel(path: &Path, name: &str) -> Vec<f64> {
+    let parts = read_image(path).unwrap();
+    parts.iter().find_map(|p| p.channel(name)).unwrap_or_else(|| panic!("{name} in {}", path.display()))
+}
+
+#[test]
+fn depth_and_object_masks_agree_with_blenders_passes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    let d = dir.to_str().unwrap();
+    strata(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render", "--no-gt"]);
+    strata(&["render", d, "--samples", "2"]);
+    strata(&["gt", d]);
+
+    let (w, h) = (160, 90);
+    let blender_z = channel(&dir.join("render/passes.exr"), "ViewLayer.Depth.Z");
+    let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
+    let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
+    let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
+    assert_eq!(depth.len(), w * h);
+
+    // Pixels whose 3x3 neighbourhood sees one instance: away from every edge.
+    let interior: Vec<bool> = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            x > 0
+                && y > 0
+                && x + 1 < w
+                && y + 1 < h
+                && (0..9).all(|k| instance[(y + k / 3 - 1) * w + x + k % 3 - 1] == instance[i])
+        })
+        .collect();
+    let mut rel: Vec<f64> = (0..w * h)
+        .filter(|&i| interior[i] && depth[i].is_finite())
+        .map(|i| (blender_z[i] - depth[i]).abs() / depth[i])
+        .collect();
+    assert!(rel.len() > 5000, "{} interior ground pixels", rel.len());
+    rel.sort_by(f64::total_cmp);
+    let median = rel[rel.len() / 2];
+    assert!(median < 1e-4, "median relative depth difference {median}");
+
+    // Instance id -> prim path (objects.json), prim path -> pass index (render.json).
+    let objects: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
+    let prim_of: BTreeMap<u64, String> = objects["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| (o["id"].as_u64().unwrap(), o["prim_path"].as_str().unwrap().to_owned()))
+        .collect();
+    let render: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("render/render.json")).unwrap()).unwrap();
+    let mut compared = 0;
+    for (prim, entry) in render["objects"].as_object().unwrap() {
+        if !prim_of.values().any(|p| p == prim) {
+            continue;
+        }
+        let index = entry["pass_index"].as_f64().unwrap();
+        let ours = |i: usize| prim_of.get(&(instance[i] as u64)).is_some_and(|p| p == prim);
+        let theirs = |i: usize| blender_index[i] == index;
+        let (mut both, mut either) = (0usize, 0usize);
+        for i in (0..w * h).filter(|&i| interior[i]) {
+            both += usize::from(ours(i) && theirs(i));
+            either += usize::from(ours(i) || theirs(i));
+        }
+        if either < 20 {
+            continue;
+        }
+        let iou = both as f64 / either as f64;
+        assert!(iou > 0.98, "{prim}: IoU {iou} over {either} pixels");
+        compared += 1;
+    }
+    assert!(compared >= 2, "terrain and boulders both compared");
+}
