@@ -132,8 +132,23 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
                 scratch.clear();
                 scratch.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
                 let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
+                // Back faces of a closed prototype seen from outside its box are never visible.
+                let cull = proto.closed_winding.filter(|_| {
+                    let eye = to_camera.inverse().transform_point3(Vec3::ZERO);
+                    let (lo, hi) = proto.bounds;
+                    let margin = (hi - lo).max_element() * 0.01;
+                    !(eye.cmpge(lo - margin).all() && eye.cmple(hi + margin).all())
+                });
+                let front = cull.map(|w| w * to_camera.determinant().signum());
                 for (ti, t) in proto.triangles.iter().enumerate() {
                     let cam = t.map(|i| scratch[i as usize]);
+                    if let Some(front) = front {
+                        // Counter-clockwise seen from outside: on back faces the normal points
+                        // away from the eye (at the camera-space origin).
+                        if (cam[1] - cam[0]).cross(cam[2] - cam[0]).dot(cam[0]) * front >= 0.0 {
+                            continue;
+                        }
+                    }
                     if cam.iter().all(|c| -c.z >= view.near) {
                         let v = cam.map(|c| view.project_camera(c));
                         let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));

@@ -34,6 +34,10 @@ pub struct Prototype {
     pub positions: Vec<Vec3>,
     pub triangles: Vec<[u32; 3]>,
     pub bounds: (Vec3, Vec3),
+    /// For a closed, consistently oriented surface: +1 if its triangles wind counter-clockwise
+    /// seen from outside, -1 if clockwise. Seen from outside, such a surface's back faces are
+    /// always hidden by its front faces, so the raster may skip them.
+    pub closed_winding: Option<f32>,
 }
 
 pub struct Instance {
@@ -203,8 +207,33 @@ impl Prototype {
         let bounds = positions
             .iter()
             .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
-        Prototype { positions, triangles, bounds }
+        let closed_winding = closed_winding(&positions, &triangles);
+        Prototype { positions, triangles, bounds, closed_winding }
     }
+}
+
+/// Whether every directed edge appears exactly once with its reverse also present (closed and
+/// consistently oriented), and then which way it winds, by the sign of its volume.
+fn closed_winding(positions: &[Vec3], triangles: &[[u32; 3]]) -> Option<f32> {
+    let mut edges = std::collections::HashSet::with_capacity(triangles.len() * 3);
+    for &[a, b, c] in triangles {
+        for e in [(a, b), (b, c), (c, a)] {
+            if !edges.insert(e) {
+                return None;
+            }
+        }
+    }
+    if triangles.is_empty() || edges.iter().any(|&(a, b)| !edges.contains(&(b, a))) {
+        return None;
+    }
+    let volume: f64 = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize].as_dvec3());
+            a.dot(b.cross(c))
+        })
+        .sum();
+    (volume != 0.0).then_some(volume.signum() as f32)
 }
 
 pub(crate) fn cube_corners(half: f64) -> [glam::DVec3; 8] {
