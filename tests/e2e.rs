@@ -83,6 +83,27 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
     assert_ne!(la["layers/terrain.usdc"], ld["layers/terrain.usdc"], "seed 2 changes the terrain");
     assert_ne!(la["layers/scatter.usdc"], ld["layers/scatter.usdc"], "seed 2 changes the boulders");
 
+    // Ground-truth ids are stable across reruns, and across seeds for prims that did not change.
+    for dir in [&a, &b, &d] {
+        let out = strata(&["gt", dir.to_str().unwrap()]);
+        assert!(out.status.success(), "gt: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let ids = |dir: &Path| {
+        std::fs::read(dir.join("gt/frames/InstanceSegmentation/camera_0/InstanceSegmentation_0_0_0001_0.npy")).unwrap()
+    };
+    assert!(ids(&a) == ids(&b), "instance ids of a rerun");
+    let objects = |dir: &Path| std::fs::read_to_string(dir.join("gt/objects.json")).unwrap();
+    assert!(objects(&a) == objects(&b), "objects.json of a rerun");
+    assert!(objects(&a).contains("\"stage\": \"../scene.usda\""), "no absolute path in objects.json");
+    let ground_id = |dir: &Path| {
+        let text = objects(dir);
+        let at = text.find("\"prim_path\": \"/World/Terrain/Ground\"").expect("ground in objects.json");
+        let before = &text[..at];
+        let id = before.rfind("\"id\": ").expect("an id before the path");
+        before[id + 6..].split(',').next().unwrap().trim().to_owned()
+    };
+    assert_eq!(ground_id(&a), ground_id(&d), "the ground keeps its id across seeds");
+
     // cat and diff, as a pipeline engineer compares seeds.
     let cat = strata(&["cat", a.join("layers/scatter.usdc").to_str().unwrap()]);
     let text = String::from_utf8(cat.stdout).unwrap();

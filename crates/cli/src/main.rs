@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 use strata_biomes::Preset;
 use strata_core::Seed;
 use strata_core::preset::{Validate, describe};
-use strata_gt::{FrameOptions, GtOptions};
+use strata_gt::{GtOptions, GtParams};
 use strata_pipeline::{DynStage, Manifest, RunOptions, SceneSpec, StageStatus, contract, generate};
 use strata_render::{Device, RenderOptions};
 
@@ -67,6 +67,15 @@ enum Command {
         /// Cycles' sampling seed.
         #[arg(long, default_value_t = 0)]
         render_seed: u64,
+        /// Adaptive sampling noise threshold (0 turns adaptive sampling off).
+        #[arg(long)]
+        adaptive_threshold: Option<f64>,
+        /// Denoise with OpenImageDenoise.
+        #[arg(long)]
+        denoise: bool,
+        /// Frames START:END [default: the stage's time range].
+        #[arg(long, value_parser = parse_frames)]
+        frames: Option<(i64, i64)>,
     },
     /// Exact ground truth from a scene folder or any USD stage with a camera.
     Gt {
@@ -81,12 +90,12 @@ enum Command {
         /// Camera prim when the stage's render settings name none.
         #[arg(long)]
         camera: Option<String>,
-        /// Samples per pixel side for occlusion boundaries.
-        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=8))]
-        supersampling: u16,
-        /// Window side (pixels, odd) of the depth-fitted normals.
-        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(3..=31))]
-        normal_window: u16,
+        /// Samples per pixel side for occlusion boundaries [default: 2].
+        #[arg(long)]
+        supersampling: Option<i64>,
+        /// Window side (pixels, odd) of the depth-fitted normals [default: 5].
+        #[arg(long)]
+        normal_window: Option<i64>,
         /// Also a stereo partner this many metres to the right (camera_1); 0.075 is typical.
         #[arg(long)]
         stereo_baseline: Option<f64>,
@@ -183,39 +192,61 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 skip_step(&dir, "render", "--no-render given")?;
             } else {
                 // The stage's render settings already carry --resolution.
-                let render = RenderOptions { samples, resolution: None, device: device.into(), seed: 0 };
+                let render = RenderOptions {
+                    samples,
+                    resolution: None,
+                    device: device.into(),
+                    seed: 0,
+                    adaptive_threshold: None,
+                    denoise: false,
+                    frames: None,
+                };
                 render_scene(&dir, &render)?;
             }
             if no_gt {
                 skip_step(&dir, "gt", "--no-gt given")?;
             } else {
-                ground_truth(&dir, &dir.join("gt"), &GtOptions::default())?;
+                ground_truth(&dir, &dir.join("gt"), &GtOptions::from(&preset.gt))?;
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Gt { target, out, resolution, camera, supersampling, normal_window, stereo_baseline, frames } => {
-            if normal_window % 2 == 0 {
-                return Err(Failure(format!("--normal-window {normal_window}: must be odd"), 2));
-            }
-            if let Some(b) = stereo_baseline.filter(|b| !(b.is_finite() && *b > 0.0 && *b <= 100.0)) {
-                return Err(Failure(format!("--stereo-baseline {b}: must be in (0, 100] metres"), 2));
+            // The flags are checked as a preset's [gt] section would be.
+            let defaults = GtParams::default();
+            let params = GtParams {
+                supersampling: supersampling.unwrap_or(defaults.supersampling),
+                normal_window: normal_window.unwrap_or(defaults.normal_window),
+                stereo: stereo_baseline.is_some(),
+                stereo_baseline: stereo_baseline.unwrap_or(defaults.stereo_baseline),
+            };
+            if let Err(v) = params.validate() {
+                let (field, message) = &v.0[0];
+                return Err(Failure(format!("--{}: {message}", field.replace('_', "-")), 2));
             }
             let options = GtOptions {
-                frame: FrameOptions {
-                    supersampling: usize::from(supersampling),
-                    normal_window: usize::from(normal_window),
-                },
                 camera,
                 resolution: resolution.map(|(w, h)| (w as usize, h as usize)),
-                stereo_baseline,
                 frames,
+                ..GtOptions::from(&params)
             };
             let out = out.unwrap_or_else(|| strata_gt::default_output(&target));
             ground_truth(&target, &out, &options)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Render { dir, samples, resolution, device, render_seed } => {
-            render_scene(&dir, &RenderOptions { samples, resolution, device: device.into(), seed: render_seed })?;
+        Command::Render { dir, samples, resolution, device, render_seed, adaptive_threshold, denoise, frames } => {
+            if let Some(t) = adaptive_threshold.filter(|t| !(t.is_finite() && (0.0..=1.0).contains(t))) {
+                return Err(Failure(format!("--adaptive-threshold {t}: must be in 0 ..= 1"), 2));
+            }
+            let options = RenderOptions {
+                samples,
+                resolution,
+                device: device.into(),
+                seed: render_seed,
+                adaptive_threshold,
+                denoise,
+                frames,
+            };
+            render_scene(&dir, &options)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { path } => {

@@ -22,6 +22,8 @@ pub trait Visitor {
     fn section(&mut self, name: &str, params: &dyn Params);
     /// A requirement across fields (`radius_min <= radius_max`), reported against `name`.
     fn rule(&mut self, _name: &str, _holds: bool, _requirement: &str) {}
+    /// An on/off switch (nothing to range-check).
+    fn flag(&mut self, _name: &str, _value: bool, _doc: &str) {}
 }
 
 /// One parameter as `strata params` lists it.
@@ -77,6 +79,15 @@ impl Visitor for Lister {
         self.prefix.push(name.to_owned());
         params.visit(self);
         self.prefix.pop();
+    }
+    fn flag(&mut self, name: &str, value: bool, doc: &str) {
+        self.out.push(ParamInfo {
+            path: self.path(name),
+            value: value.to_string(),
+            range: "true | false".to_owned(),
+            doc: doc.to_owned(),
+            integer: false,
+        });
     }
 }
 

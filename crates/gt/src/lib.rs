@@ -21,6 +21,42 @@ pub use scene::{Instance, InstancerObject, MeshObject, Object, Prototype, Scene,
 
 use strata_usd::ComposedStage;
 
+/// The `[gt]` section of a preset: what `strata generate` computes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GtParams {
+    pub supersampling: i64,
+    pub normal_window: i64,
+    pub stereo: bool,
+    pub stereo_baseline: f64,
+}
+
+impl Default for GtParams {
+    fn default() -> Self {
+        GtParams { supersampling: 2, normal_window: 5, stereo: false, stereo_baseline: 0.075 }
+    }
+}
+
+impl strata_core::preset::Params for GtParams {
+    fn visit(&self, v: &mut dyn strata_core::preset::Visitor) {
+        v.integer("supersampling", self.supersampling, 1..=8, "samples per pixel side for occlusion boundaries");
+        v.integer("normal_window", self.normal_window, 3..=31, "window side of the depth-fitted normals, pixels");
+        v.rule("normal_window", self.normal_window % 2 == 1, "an odd normal_window");
+        v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1)");
+        v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, metres to the right");
+    }
+}
+
+impl From<&GtParams> for GtOptions {
+    fn from(p: &GtParams) -> GtOptions {
+        GtOptions {
+            frame: FrameOptions { supersampling: p.supersampling as usize, normal_window: p.normal_window as usize },
+            stereo_baseline: p.stereo.then_some(p.stereo_baseline),
+            ..GtOptions::default()
+        }
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct GtOptions {
     pub frame: FrameOptions,
@@ -135,9 +171,18 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         }
     }
     let t3 = Instant::now();
-    writer.finish(&stage_path.display().to_string())?;
+    writer.finish(&relative_to(stage_path, out))?;
     report.write_seconds += t3.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// `path` as seen from folder `from` when they share a parent (`../scene.usda`), so that the
+/// output names its stage without an absolute path; otherwise `path` as given.
+fn relative_to(path: &Path, from: &Path) -> String {
+    match (path.parent(), from.parent(), path.file_name()) {
+        (Some(a), Some(b), Some(name)) if a == b => format!("../{}", name.to_string_lossy()),
+        _ => path.display().to_string(),
+    }
 }
 
 /// Where `strata gt` writes for a scene folder or a stage file.

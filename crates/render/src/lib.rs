@@ -34,6 +34,12 @@ pub struct RenderOptions {
     pub device: Device,
     /// Cycles' sampling seed.
     pub seed: u64,
+    /// Adaptive sampling noise threshold; `Some(0.0)` turns adaptive sampling off.
+    pub adaptive_threshold: Option<f64>,
+    /// Denoise with OpenImageDenoise.
+    pub denoise: bool,
+    /// Frame range; `None`: the stage's.
+    pub frames: Option<(i64, i64)>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -76,6 +82,13 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     }
     if let Some((w, h)) = options.resolution {
         cmd.args(["--resolution", &format!("{w}x{h}")]);
+    }
+    if let Some(t) = options.adaptive_threshold {
+        cmd.args(["--adaptive-threshold", &t.to_string()]);
+    }
+    cmd.args(["--denoiser", if options.denoise { "oidn" } else { "none" }]);
+    if let Some((a, b)) = options.frames {
+        cmd.args(["--frames", &format!("{a}:{b}")]);
     }
     let mut child = cmd
         .stdout(Stdio::piped())

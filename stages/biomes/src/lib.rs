@@ -5,6 +5,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, PresetError, Visitor, from_toml};
+use strata_gt::GtParams;
 use strata_stage_camera::CameraParams;
 use strata_stage_lights::LightsParams;
 use strata_stage_scatter::ScatterParams;
@@ -29,6 +30,9 @@ pub struct Preset {
     pub terrain: TerrainParams,
     pub scatter: ScatterParams,
     pub lights: LightsParams,
+    /// Ground truth settings; optional in a preset file.
+    #[serde(default)]
+    pub gt: GtParams,
 }
 
 impl Params for Preset {
@@ -37,6 +41,7 @@ impl Params for Preset {
         v.section("terrain", &self.terrain);
         v.section("scatter", &self.scatter);
         v.section("lights", &self.lights);
+        v.section("gt", &self.gt);
     }
 }
 
