@@ -311,7 +311,10 @@ fn ground_truth(target: &Path, out: &Path, options: &GtOptions) -> Result<(), Fa
     if !stage.is_file() {
         return Err(Failure(format!("{}: no such stage", stage.display()), 2));
     }
-    let report = strata_gt::run(&stage, out, options)?;
+    let spinner = strata_core::progress::Progress::spinner("gt");
+    let report = strata_gt::run(&stage, out, options);
+    spinner.finish();
+    let report = report?;
     println!(
         "gt        ran      load {:.2} s, compute {:.2} s, write {:.2} s ({} objects, {} triangles, {}x{})",
         report.load_seconds,

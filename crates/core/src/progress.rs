@@ -44,6 +44,26 @@ impl Progress {
         self.inc(0);
     }
 
+    /// A spinner with elapsed time for work that reports no counts (a whole stage); it
+    /// appears only if the work is still going after a second.
+    pub fn spinner(label: &str) -> Progress {
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>10} {spinner} {elapsed} {msg}").expect("static template is valid"),
+        );
+        bar.set_prefix(label.to_owned());
+        let progress = Progress { bar, started: Instant::now(), shown: Arc::new(AtomicBool::new(false)) };
+        let (bar, shown) = (progress.bar.clone(), progress.shown.clone());
+        std::thread::spawn(move || {
+            std::thread::sleep(SHOW_AFTER);
+            if !bar.is_finished() && !shown.swap(true, Ordering::Relaxed) {
+                bar.set_draw_target(ProgressDrawTarget::stderr());
+                bar.enable_steady_tick(Duration::from_millis(120));
+            }
+        });
+        progress
+    }
+
     pub fn finish(&self) {
         self.bar.finish_and_clear();
     }

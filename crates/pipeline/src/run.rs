@@ -117,7 +117,10 @@ pub fn generate(
                 None => {
                     memory::reset_peak();
                     let started = Instant::now();
-                    let report = run(&mut ctx)?;
+                    let spinner = strata_core::progress::Progress::spinner(name);
+                    let report = run(&mut ctx);
+                    spinner.finish();
+                    let report = report?;
                     let wall_seconds = started.elapsed().as_secs_f64();
                     let outputs = digest_outputs(dir, &ctx.outputs).map_err(|e| ctx.error(e))?;
                     if let Some(old) = previous.stages.get(name) {

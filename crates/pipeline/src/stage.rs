@@ -105,12 +105,6 @@ impl StageContext {
         LayerWriter::new(path, self.fps).map_err(|e| self.error(e))
     }
 
-    /// A progress bar for `total` steps of this stage's work; drawn only once the work has
-    /// lasted a second.
-    pub fn progress(&self, total: u64) -> strata_core::progress::Progress {
-        strata_core::progress::Progress::new(self.stage, total)
-    }
-
     pub fn error(&self, message: impl std::fmt::Display) -> StageError {
         StageError::new(self.stage, message)
     }

@@ -428,6 +428,20 @@ def _mesh_arrays(prim, t):
     return _implicit_mesh(prim, t)
 
 
+def _gprims(stage, root, t):
+    """Rendered Gprims under `root` at time t, outside PointInstancers (whose prototypes are
+    drawn only through their instances)."""
+    start = stage.GetPrimAtPath(root)
+    if not start:
+        return
+    it = iter(Usd.PrimRange(start, Usd.TraverseInstanceProxies()))
+    for prim in it:
+        if prim.IsA(UsdGeom.PointInstancer):
+            it.PruneChildren()
+        elif prim.IsA(UsdGeom.Gprim) and _is_rendered(prim, t):
+            yield prim
+
+
 def meshes(stage, root, time=None):
     """World-space surfaces at render purpose under `root`, outside instancer prototypes:
     meshes, and implicit shapes tessellated. Spheres are left to `spheres` (exact).
@@ -435,18 +449,9 @@ def meshes(stage, root, time=None):
     Returns (path, points (n,3) float32 world space, triangles (m,3) int32, class, generator).
     """
     t = _time(time)
-    out = []
     cache = UsdGeom.XformCache(t)
-    start = stage.GetPrimAtPath(root)
-    if not start:
-        return out
-    it = iter(Usd.PrimRange(start, Usd.TraverseInstanceProxies()))
-    for prim in it:
-        if prim.IsA(UsdGeom.PointInstancer):
-            it.PruneChildren()
-            continue
-        if not prim.IsA(UsdGeom.Gprim) or not _is_rendered(prim, t):
-            continue
+    out = []
+    for prim in _gprims(stage, root, t):
         arrays = _mesh_arrays(prim, t)
         if arrays is None:
             continue
@@ -459,17 +464,10 @@ def spheres(stage, root, time=None):
     """Implicit spheres under `root`, for exact intersection: (path, world matrix row-major
     16, radius, class, generator)."""
     t = _time(time)
-    out = []
     cache = UsdGeom.XformCache(t)
-    start = stage.GetPrimAtPath(root)
-    if not start:
-        return out
-    it = iter(Usd.PrimRange(start, Usd.TraverseInstanceProxies()))
-    for prim in it:
-        if prim.IsA(UsdGeom.PointInstancer):
-            it.PruneChildren()
-            continue
-        if prim.IsA(UsdGeom.Sphere) and _is_rendered(prim, t):
+    out = []
+    for prim in _gprims(stage, root, t):
+        if prim.IsA(UsdGeom.Sphere):
             m = cache.GetLocalToWorldTransform(prim)
             radius = UsdGeom.Sphere(prim).GetRadiusAttr().Get(t)
             out.append((str(prim.GetPath()), [m[i][j] for i in range(4) for j in range(4)], radius) + _labels(prim))

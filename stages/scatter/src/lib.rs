@@ -123,16 +123,8 @@ impl Stage for ScatterStage {
 
         // Only the variants an instance still uses are generated.
         let used: Vec<u32> = placed.iter().map(|b| b.variant).collect::<BTreeSet<_>>().into_iter().collect();
-        let progress = ctx.progress(used.len() as u64);
-        let meshes: Vec<TriMesh> = used
-            .par_iter()
-            .map(|&v| {
-                let mesh = boulder(&p.shape, seed.child("variant").index(u64::from(v)));
-                progress.inc(1);
-                mesh
-            })
-            .collect();
-        progress.finish();
+        let meshes: Vec<TriMesh> =
+            used.par_iter().map(|&v| boulder(&p.shape, seed.child("variant").index(u64::from(v)))).collect();
         for (&variant, mesh) in used.iter().zip(&meshes) {
             let w = ctx.asset_writer(&asset_file(variant))?;
             write_boulder_asset(&w, mesh, p, seed.child("variant").index(u64::from(variant)))

@@ -125,10 +125,7 @@ impl Stage for TerrainStage {
         let field = TerrainSdf::for_scene(&p.shape, ctx.scene_seed());
         let views: Vec<(View, SphericalSettings)> =
             inputs.views.iter().map(|c| view_of(c, inputs.resolution, &p.mesh)).collect();
-        let progress = ctx.progress(views.len() as u64 + 1);
         let (mut mesh, report) = mesh_terrain(&field, &views, &p.mesh).map_err(|e| ctx.error(e))?;
-        progress.inc(views.len() as u64 + 1);
-        progress.finish();
         mesh.compute_normals();
         attribute(&field, &mut mesh);
 
