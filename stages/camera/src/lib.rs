@@ -12,6 +12,10 @@ use strata_usd::{CameraSpec, Xform};
 
 pub const CAMERA_PATH: &str = "/World/Cameras/Main";
 
+fn default_view_candidates() -> i64 {
+    8
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraParams {
@@ -22,6 +26,9 @@ pub struct CameraParams {
     pub yaw_deg: f64,
     /// Per-seed random change of heading, up to this many degrees either way.
     pub yaw_jitter_deg: f64,
+    /// Headings tried (drawn within the jitter); the one with the most open view is kept.
+    #[serde(default = "default_view_candidates")]
+    pub view_candidates: i64,
     pub horizontal_fov_deg: f64,
     pub sensor_width_mm: f64,
     pub width: i64,
@@ -36,6 +43,7 @@ impl Params for CameraParams {
         v.number("pitch_deg", self.pitch_deg, -89.0..=89.0, "degrees above the horizon (negative looks down)");
         v.number("yaw_deg", self.yaw_deg, -360.0..=360.0, "heading, degrees counter-clockwise from +x");
         v.number("yaw_jitter_deg", self.yaw_jitter_deg, 0.0..=180.0, "random heading change per seed, up to +-degrees");
+        v.integer("view_candidates", self.view_candidates, 1..=64, "headings tried; the most open view is kept");
         v.number("horizontal_fov_deg", self.horizontal_fov_deg, 1.0..=170.0, "horizontal field of view, degrees");
         v.number("sensor_width_mm", self.sensor_width_mm, 1.0..=100.0, "sensor (horizontal aperture) width, mm");
         v.integer("width", self.width, 16..=16384, "image width, pixels");
@@ -75,8 +83,6 @@ impl Stage for CameraStage {
     fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
-        let mut rng = ctx.seed().child("heading").rng();
-        let yaw = p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0);
         // On the ground under the origin, or on a cavern's floor; in a cave, no higher than
         // half way to the ceiling.
         let (floor, headroom) = field
@@ -84,6 +90,13 @@ impl Stage for CameraStage {
             .map_err(|u| ctx.error(format!("no open ground under the camera: {} m into rock", u.depth)))?;
         let lift = p.height_above_ground.min(0.5 * f64::from(headroom));
         let position = floor.as_dvec3() + DVec3::Z * lift;
+        let mut rng = ctx.seed().child("heading").rng();
+        let candidates: Vec<f64> =
+            (0..p.view_candidates).map(|_| p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0)).collect();
+        let scores: Vec<f32> = candidates.iter().map(|&yaw| openness(&field, position, yaw, p)).collect();
+        // The first best, so ties resolve the same way everywhere.
+        let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
+        let yaw = candidates[best];
 
         let (pitch, heading) = (p.pitch_deg.to_radians(), yaw.to_radians());
         let view =
@@ -118,7 +131,34 @@ impl Stage for CameraStage {
             .with("position", vec![position.x, position.y, position.z])
             .with("height_above_ground", lift)
             .with("yaw_deg", yaw)
+            .with("view_openness", scores[best])
             .with("focus_distance", focus)
             .with("resolution", vec![p.width, p.height]))
     }
+}
+
+/// How open a view is: the mean log distance to the ground over a grid of rays through the
+/// frame (rays that reach the sky count as far away), so a heading facing a dune wall or a
+/// cliff scores low and one over open land scores high.
+fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
+    const FAR: f32 = 1000.0;
+    let (pitch, heading) = (p.pitch_deg.to_radians(), yaw_deg.to_radians());
+    let forward =
+        DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch));
+    let right = DVec3::new(libm::sin(heading), -libm::cos(heading), 0.0);
+    let up = right.cross(forward);
+    let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
+    let half_h = half_w * p.height as f64 / p.width as f64;
+    let (nx, ny) = (7, 5);
+    let mut total = 0.0f32;
+    for j in 0..ny {
+        for i in 0..nx {
+            let u = (2.0 * i as f64 / (nx - 1) as f64 - 1.0) * half_w;
+            let v = (2.0 * j as f64 / (ny - 1) as f64 - 1.0) * half_h;
+            let dir = (forward + right * u + up * v).normalize();
+            let hit = field.trace(position.as_vec3(), dir.as_vec3(), FAR).ok().flatten().unwrap_or(FAR);
+            total += libm::logf(hit.clamp(1.0, FAR));
+        }
+    }
+    total / (nx * ny) as f32
 }
