@@ -92,6 +92,8 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
         std::fs::read(dir.join("gt/frames/InstanceSegmentation/camera_0/InstanceSegmentation_0_0_0001_0.npy")).unwrap()
     };
     assert!(ids(&a) == ids(&b), "instance ids of a rerun");
+    let exr = |dir: &Path| std::fs::read(dir.join("gt/camera_0/segmentation_0001.exr")).unwrap();
+    assert!(exr(&a) == exr(&b), "ground-truth EXRs are byte-identical (no timestamps)");
     let objects = |dir: &Path| std::fs::read_to_string(dir.join("gt/objects.json")).unwrap();
     assert!(objects(&a) == objects(&b), "objects.json of a rerun");
     assert!(objects(&a).contains("\"stage\": \"../scene.usda\""), "no absolute path in objects.json");

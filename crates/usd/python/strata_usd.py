@@ -524,6 +524,8 @@ def write_exr(path, tmp_path, pixels, channels, kind):
     spec = oiio.ImageSpec(w, h, c, fmt)
     spec.channelnames = tuple(channels)
     spec.attribute("compression", "zip")
+    # No timestamp: the same ground truth gives the same bytes.
+    spec.attribute("DateTime", "")
     out = oiio.ImageOutput.create(tmp_path)
     if out is None or not out.open(tmp_path, spec):
         raise IOError(f"cannot write {path}: {oiio.geterror()}")
@@ -538,8 +540,10 @@ def write_png(path, tmp_path, pixels):
     import OpenImageIO as oiio
 
     h, w, c = pixels.shape
+    spec = oiio.ImageSpec(w, h, c, oiio.UINT8)
+    spec.attribute("DateTime", "")
     out = oiio.ImageOutput.create(tmp_path)
-    if out is None or not out.open(tmp_path, oiio.ImageSpec(w, h, c, oiio.UINT8)):
+    if out is None or not out.open(tmp_path, spec):
         raise IOError(f"cannot write {path}: {oiio.geterror()}")
     ok = out.write_image(pixels)
     out.close()
