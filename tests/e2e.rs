@@ -274,6 +274,7 @@ fn bad_input_is_one_line_and_writes_nothing() {
         "field `scatter.boulders.keep_fraction`: 1.5 is outside 0 ..= 1",
     );
     assert_rejected(&["generate", "--seed", "1", "--out", o, "--resolution", "8x8"], &[], &out, "camera.width");
+    assert_rejected(&["generate", "--seed", "1", "--out", o, "--samples", "0"], &[], &out, "--samples");
 
     let file = tmp.path().join("a-file");
     std::fs::write(&file, b"").unwrap();

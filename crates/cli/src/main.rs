@@ -34,7 +34,7 @@ enum Command {
         #[arg(long, value_parser = parse_resolution)]
         resolution: Option<(u32, u32)>,
         /// Cycles samples per pixel (for the render step).
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
         samples: Option<u32>,
         /// Run only this stage, even if its inputs are unchanged.
         #[arg(long, conflicts_with = "from")]
@@ -57,7 +57,7 @@ enum Command {
     Render {
         dir: PathBuf,
         /// Cycles samples per pixel.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
         samples: Option<u32>,
         /// Image size WxH [default: the stage's render settings].
         #[arg(long, value_parser = parse_resolution)]
