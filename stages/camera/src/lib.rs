@@ -162,3 +162,39 @@ fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams)
     }
     total / (nx * ny) as f32
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_core::Seed;
+    use strata_sdf::GroundParams;
+
+    fn params() -> CameraParams {
+        CameraParams {
+            height_above_ground: 1.7,
+            pitch_deg: -5.0,
+            yaw_deg: 0.0,
+            yaw_jitter_deg: 180.0,
+            view_candidates: 8,
+            horizontal_fov_deg: 60.0,
+            sensor_width_mm: 36.0,
+            width: 320,
+            height: 180,
+            near: 0.1,
+            far: 5000.0,
+        }
+    }
+
+    #[test]
+    fn uphill_is_less_open_than_downhill() {
+        // Ground rising steeply along +x: facing +x looks into the slope.
+        let ground =
+            GroundParams { amplitude: 1.0, feature_size: 200.0, octaves: 2, lacunarity: 2.0, gain: 0.5, slope: 0.3 };
+        let shape = TerrainShape { ground, mountains: None, dunes: None, caves: None, water: None };
+        let field = TerrainSdf::for_scene(&shape, Seed(1));
+        let eye = DVec3::new(0.0, 0.0, f64::from(field.height(0.0, 0.0)) + 1.7);
+        let uphill = openness(&field, eye, 0.0, &params());
+        let downhill = openness(&field, eye, 180.0, &params());
+        assert!(uphill < downhill, "uphill {uphill} vs downhill {downhill}");
+    }
+}
