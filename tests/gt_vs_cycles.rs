@@ -33,6 +33,10 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
     let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
     assert_eq!(depth.len(), w * h);
+    // A static scene has zero flow wherever there is a surface.
+    let flow_x = channel(&dir.join("gt/camera_0/flow_0001.exr"), "flow.X");
+    let moving = (0..w * h).filter(|&i| depth[i].is_finite() && flow_x[i] != 0.0).count();
+    assert_eq!(moving, 0, "pixels with flow in a static scene");
 
     // Pixels whose 3x3 neighbourhood sees one instance: away from every edge.
     let interior: Vec<bool> = (0..w * h)

@@ -95,6 +95,12 @@ impl Frame {
         }
     }
 
+    /// The flow of a stage where nothing moves: exactly zero on every surface, NaN for sky.
+    pub fn still(&self) -> Flow {
+        let value = |h: &Option<Hit>| if h.is_some() { [0.0; 3] } else { [f32::NAN; 3] };
+        Flow { pixels: self.hits.iter().map(value).collect(), scene: self.hits.iter().map(value).collect() }
+    }
+
     /// Forward flow to the next frame: pixel displacement (x, y), the change of planar depth,
     /// and the scene flow (the point's camera-frame position at t+1 minus at t, OpenCV axes).
     /// NaN where the surface has no counterpart in the next frame (or for sky).

@@ -149,24 +149,31 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
 
     let mut writer = output::Writer::new(out);
     let mut current = load(frames[0] as f64)?;
+    // A stage without time samples looks the same at every frame: flow is zero, and the
+    // frames need loading only once.
+    let animated = stage.is_animated()?;
     for (k, &frame) in frames.iter().enumerate() {
         let t0 = Instant::now();
         // Flow looks one frame ahead, also past the last frame of the range.
-        let next = load(frame as f64 + 1.0)?;
+        let next = if animated { Some(load(frame as f64 + 1.0)?) } else { None };
         report.load_seconds += t0.elapsed().as_secs_f64();
         let (scene, rig) = &current;
+
         report.objects = report.objects.max(scene.objects.len());
         report.triangles = report.triangles.max(scene.triangle_count());
         for (c, camera) in rig.iter().enumerate() {
             let t1 = Instant::now();
             let gt = Frame::compute(scene, camera, &options.frame);
-            let flow = gt.flow(scene, camera, &next.0, &next.1[c]);
+            let flow = match &next {
+                Some((next_scene, next_rig)) => gt.flow(scene, camera, next_scene, &next_rig[c]),
+                None => gt.still(),
+            };
             report.compute_seconds += t1.elapsed().as_secs_f64();
             let t2 = Instant::now();
             writer.frame(scene, camera, c, frame, &gt, &flow)?;
             report.write_seconds += t2.elapsed().as_secs_f64();
         }
-        if k + 1 < frames.len() {
+        if let Some(next) = next.filter(|_| k + 1 < frames.len()) {
             current = next;
         }
     }

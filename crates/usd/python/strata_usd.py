@@ -322,6 +322,14 @@ def render_resolution(stage):
     return (str(targets[0]) if targets else "", int(w), int(h))
 
 
+def is_animated(stage):
+    """Whether any attribute of any prim (instance proxies included) may vary over time."""
+    for prim in Usd.PrimRange.Stage(stage, Usd.TraverseInstanceProxies()):
+        if any(attr.ValueMightBeTimeVarying() for attr in prim.GetAttributes()):
+            return True
+    return False
+
+
 def time_range(stage):
     """(start, end) time codes the stage declares, or (1, 1)."""
     if stage.HasAuthoredTimeCodeRange():

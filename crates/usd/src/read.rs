@@ -151,6 +151,11 @@ impl ComposedStage {
         })
     }
 
+    /// Whether any attribute on the stage has time samples (may vary over time).
+    pub fn is_animated(&self) -> Result<bool, UsdError> {
+        with_module(|py, m| Ok(m.getattr("is_animated")?.call1((self.obj.bind(py),))?.extract()?))
+    }
+
     /// The start and end time codes the stage declares (`(1, 1)` when it declares none).
     pub fn time_range(&self) -> Result<(f64, f64), UsdError> {
         with_module(|py, m| Ok(m.getattr("time_range")?.call1((self.obj.bind(py),))?.extract()?))
