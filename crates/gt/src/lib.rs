@@ -145,13 +145,12 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         }
         Ok((scene, rig))
     };
-    report.load_seconds += started.elapsed().as_secs_f64();
-
     let mut writer = output::Writer::new(out);
     let mut current = load(frames[0] as f64)?;
     // A stage without time samples looks the same at every frame: flow is zero, and the
     // frames need loading only once.
     let animated = stage.is_animated()?;
+    report.load_seconds += started.elapsed().as_secs_f64();
     for (k, &frame) in frames.iter().enumerate() {
         let t0 = Instant::now();
         // Flow looks one frame ahead, also past the last frame of the range.

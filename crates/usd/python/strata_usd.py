@@ -423,7 +423,11 @@ def _labels(prim):
 
 
 def _world(points, m):
-    return (np.c_[points.astype(np.float64), np.ones(len(points))] @ m)[:, :3]
+    """Points times a USD (row-vector) matrix, in float64; untouched by an identity."""
+    m = np.asarray(m, dtype=np.float64)
+    if np.array_equal(m, np.eye(4)):
+        return points.astype(np.float64, copy=False)
+    return points.astype(np.float64) @ m[:3, :3] + m[3, :3]
 
 
 def _mesh_arrays(prim, t):

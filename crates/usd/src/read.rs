@@ -263,8 +263,11 @@ fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyRes
     let points: PyReadonlyArray2<'_, f32> = points.extract()?;
     let tris = tris.call_method1("astype", ("int32",))?;
     let tris: PyReadonlyArray2<'_, i32> = tris.extract()?;
-    let positions = points.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
-    let triangles = tris.as_array().rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();
+    // The Python side hands over fresh (C-contiguous) arrays: read them as flat slices.
+    let contiguous = |_| pyo3::exceptions::PyValueError::new_err("mesh arrays must be C-contiguous");
+    let (p, t) = (points.as_slice().map_err(contiguous)?, tris.as_slice().map_err(contiguous)?);
+    let positions = p.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    let triangles = t.chunks_exact(3).map(|c| [c[0] as u32, c[1] as u32, c[2] as u32]).collect();
     Ok(TriMesh { positions, triangles, ..TriMesh::default() })
 }
 
