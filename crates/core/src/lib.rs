@@ -2,6 +2,7 @@
 //! typed preset loading with field-path errors, content digests and progress reporting.
 
 pub mod digest;
+pub mod memory;
 pub mod preset;
 pub mod progress;
 pub mod seed;

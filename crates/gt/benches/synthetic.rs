@@ -67,19 +67,10 @@ fn main() {
         times[0],
         times[2],
         rayon::current_num_threads(),
-        peak_bytes() as f64 / 1e6
+        strata_core::memory::peak_bytes().unwrap_or(0) as f64 / 1e6
     );
 }
 
 fn object(path: &str, instance: Option<i64>) -> Object {
     Object { path: path.into(), instance, class: String::new(), generator: String::new(), id: 0 }
-}
-
-fn peak_bytes() -> u64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    status
-        .lines()
-        .find(|l| l.starts_with("VmHWM:"))
-        .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-        .map_or(0, |kb| kb * 1024)
 }

@@ -2,7 +2,6 @@
 //! layer, and is skipped when nothing it reads has changed since the last run.
 
 mod manifest;
-mod memory;
 mod provenance;
 mod run;
 mod stack;

@@ -4,10 +4,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use strata_core::{Digest, Seed};
+use strata_core::{Digest, Seed, memory};
 
 use crate::manifest::{Manifest, StageRecord, StageStatus};
-use crate::memory;
 use crate::stack::contract;
 use crate::stage::{DynStage, StageContext, StageError};
 

@@ -1,4 +1,4 @@
-//! Per-stage peak memory on Linux: the kernel's high-water mark (VmHWM) is reset before a
+//! Peak memory on Linux: the kernel's high-water mark (VmHWM), which can be reset before a
 //! stage runs (writing 5 to clear_refs) and read after it.
 
 pub fn reset_peak() {
