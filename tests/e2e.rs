@@ -294,6 +294,40 @@ fn bad_input_is_one_line_and_writes_nothing() {
     assert!(!out.exists(), "no scene folder for rejected runs");
     assert_rejected(&["cat", "/nonexistent/layer.usdc"], &[], &out, "/nonexistent/layer.usdc");
     assert_rejected(&["params", "nonesuch"], &[], &out, "unknown generator `nonesuch`");
+    assert_rejected(&["bench", "terrain", "--out", o, "--biomes", "plain,tundra"], &[], &out, "unknown biome");
+    assert!(!out.exists(), "a rejected benchmark writes nothing");
+}
+
+#[test]
+fn terrain_bench_writes_csv_and_chart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("bench");
+    let args = ["bench", "terrain", "--quick", "--resolution", "64x36", "--biomes", "plain,desert"];
+    let o = strata(&[&args[..], &["--compare-distance", "120", "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("terrain.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for biome in ["plain", "desert"] {
+        for mesher in ["spherical", "uniform", "stage"] {
+            let of = |r: &&Vec<&str>| r[0] == biome && r[1] == mesher;
+            let n = rows.iter().filter(of).count();
+            assert_eq!(n, if mesher == "stage" { 1 } else { 3 }, "{biome} {mesher} rows in\n{csv}");
+            // Every mesh is non-empty and close to the field.
+            for r in rows.iter().filter(of) {
+                let (triangles, error): (u64, f64) = (r[3].parse().unwrap(), r[8].parse().unwrap());
+                assert!(triangles > 0 && error.is_finite() && error < 20.0, "row {r:?}");
+            }
+        }
+    }
+    // Finer spherical cells mean more triangles and less error.
+    let spherical: Vec<(u64, f64)> = rows
+        .iter()
+        .filter(|r| r[0] == "plain" && r[1] == "spherical")
+        .map(|r| (r[3].parse().unwrap(), r[8].parse().unwrap()))
+        .collect();
+    assert!(spherical.windows(2).all(|w| w[0].0 > w[1].0 && w[0].1 <= w[1].1), "{spherical:?}");
+    let png = std::fs::read(out.join("terrain.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000, "chart of {} bytes", png.len());
 }
 
 #[test]

@@ -111,12 +111,52 @@ enum Command {
     Diff { a: PathBuf, b: PathBuf },
     /// List the built-in biomes.
     Biomes,
+    /// Benchmarks: measured figures as CSV with a PNG chart.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
     /// List generators' named parameters with their values in a biome and allowed ranges.
     Params {
         generator: Option<String>,
         #[arg(long, default_value = "plain")]
         biome: String,
     },
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Terrain meshing, uniform against spherical marching cubes: triangles, wall time and peak
+    /// memory against depth error, at the camera each biome's camera stage chooses.
+    Terrain {
+        /// Output folder for terrain.csv and terrain.png.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Biomes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "plain,mountain,desert")]
+        biomes: Vec<String>,
+        /// Image size WxH [default: each preset's camera].
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// How far the mesher comparison reaches, m [default: each preset's view distance].
+        #[arg(long, value_parser = parse_distance)]
+        compare_distance: Option<f32>,
+        /// Three settings per mesher instead of five.
+        #[arg(long)]
+        quick: bool,
+        /// Worker threads.
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+        threads: Option<u16>,
+    },
+}
+
+fn parse_distance(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(d) if (1.0..=100_000.0).contains(&d) => Ok(d),
+        _ => Err(format!("`{s}` is not a distance in 1..=100000 m")),
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -274,6 +314,45 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             for (name, description) in strata_biomes::builtin() {
                 println!("{name:<12} {description}");
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench {
+            what: BenchCommand::Terrain { out, seed, biomes, resolution, compare_distance, quick, threads },
+        } => {
+            for biome in &biomes {
+                strata_biomes::load(biome).map_err(|e| Failure(e.to_string(), 2))?;
+            }
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new().num_threads(usize::from(n)).build_global()?;
+            }
+            let options = strata_bench::terrain::TerrainBenchOptions {
+                biomes,
+                seed,
+                resolution,
+                compare_distance,
+                max_uniform_triangles: 40_000_000,
+                quick,
+                out_dir: out,
+            };
+            let bench = strata_bench::terrain::run(&options, &mut |line| eprintln!("{line}"))?;
+            for (biome, rate) in &bench.eval_rates {
+                println!("{biome}: field {:.2} M evaluations/s per core", rate / 1e6);
+            }
+            for (biome, error, ratio) in strata_bench::terrain::equal_error_ratios(&bench.rows) {
+                println!("{biome}: at {error:.3} px mean error, uniform needs {ratio:.1}x the triangles of spherical");
+            }
+            for r in bench.rows.iter().filter(|r| r.mesher == "stage") {
+                println!(
+                    "{}: terrain meshing at preset settings {:.2} s, {:.0} MB peak, {} triangles ({:.2}/px), mean error {:.3} px",
+                    r.biome,
+                    r.seconds,
+                    r.peak_mb,
+                    r.triangles,
+                    r.triangles as f64 / f64::from(r.pixels),
+                    r.error.mean_px
+                );
+            }
+            println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Params { generator, biome } => {

@@ -33,6 +33,34 @@ pub struct UniformGrid {
     pub dims: [u32; 3],
 }
 
+impl UniformGrid {
+    /// The eight corners of cell `c`, in world space.
+    pub fn cell_corners(&self, c: [u32; 3]) -> [Vec3; 8] {
+        std::array::from_fn(|k| {
+            self.position([c[0] + (k as u32 & 1), c[1] + ((k as u32 >> 1) & 1), c[2] + (k as u32 >> 2)])
+        })
+    }
+
+    /// The blocks of `size` cells per side whose centre passes `keep(centre, side in metres)`,
+    /// in x-fastest order.
+    pub fn blocks_where(&self, size: u32, keep: impl Fn(Vec3, f32) -> bool) -> Vec<[u32; 3]> {
+        let nb = self.dims.map(|d| d.saturating_sub(1).div_ceil(size));
+        let side = self.cell * size as f32;
+        let mut blocks = Vec::new();
+        for z in 0..nb[2] {
+            for y in 0..nb[1] {
+                for x in 0..nb[0] {
+                    let centre = self.origin + (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * side;
+                    if keep(centre, side) {
+                        blocks.push([x, y, z]);
+                    }
+                }
+            }
+        }
+        blocks
+    }
+}
+
 impl Lattice for UniformGrid {
     fn dims(&self) -> [u32; 3] {
         self.dims
@@ -306,14 +334,5 @@ pub fn merge(out: &mut Meshed, results: Vec<BlockResult>) {
 /// Uniform marching cubes over a whole grid, the reference mesher. Blocks of `block` cells
 /// far from the surface cost one evaluation each.
 pub fn uniform_marching_cubes<F: Fn(Vec3) -> f32 + Sync>(grid: &UniformGrid, block: u32, field: &F) -> Meshed {
-    let nb = grid.dims.map(|d| (d.saturating_sub(1)).div_ceil(block));
-    let mut blocks = Vec::new();
-    for z in 0..nb[2] {
-        for y in 0..nb[1] {
-            for x in 0..nb[0] {
-                blocks.push([x, y, z]);
-            }
-        }
-    }
-    mesh_blocks(grid, block, &blocks, field, &|_| true).0
+    mesh_blocks(grid, block, &grid.blocks_where(block, |_, _| true), field, &|_| true).0
 }

@@ -82,25 +82,135 @@ pub fn ray_triangle(o: Vec3, d: Vec3, [a, b, c]: [Vec3; 3]) -> Option<f32> {
     (t > 0.0).then_some(t)
 }
 
-/// Depth error of a mesh against reference depths (same layout), in pixels: the depth
-/// difference over the pixel footprint at that depth. Returns (mean, 95th percentile, share
-/// of reference hits the mesh misses).
-pub fn depth_error_px(mesh_depth: &[Option<f32>], reference: &[Option<f32>], pixel_angle: f32) -> (f32, f32, f32) {
-    let mut errors = Vec::new();
-    let (mut refs, mut missed) = (0usize, 0usize);
-    for (m, r) in mesh_depth.iter().zip(reference) {
-        let Some(r) = r else { continue };
-        refs += 1;
-        match m {
-            Some(m) => errors.push((m - r).abs() / (r * pixel_angle)),
-            None => missed += 1,
+/// Distance along the unit `dir` to the field's first sign change, from `t_min` up to
+/// `t_max`. Steps are the field's own value (safe: it never overestimates distance) but no
+/// shorter than `min_step * t`, and the crossing is bisected, so the result sits on the zero
+/// set itself rather than wherever a tolerance happened to stop the march.
+pub fn surface_depth<F: Fn(Vec3) -> f32>(
+    field: &F,
+    eye: Vec3,
+    dir: Vec3,
+    (t_min, t_max): (f32, f32),
+    min_step: f32,
+) -> Option<f32> {
+    let (mut before, mut t) = (t_min, t_min);
+    for _ in 0..200_000 {
+        let d = field(eye + dir * t);
+        if d < 0.0 {
+            if t == t_min {
+                return Some(t);
+            }
+            let (mut a, mut b) = (before, t);
+            for _ in 0..40 {
+                let m = 0.5 * (a + b);
+                if field(eye + dir * m) < 0.0 { b = m } else { a = m }
+            }
+            return Some(0.5 * (a + b));
         }
+        if t > t_max {
+            return None;
+        }
+        before = t;
+        t += d.max(min_step * t).max(1e-6);
     }
-    if errors.is_empty() {
-        return (0.0, 0.0, if refs == 0 { 0.0 } else { 1.0 });
+    None
+}
+
+/// A reference hit: depth along the pixel ray and |cos| of the angle between the ray and the
+/// surface normal there (small where the ray grazes the surface).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub depth: f32,
+    pub cos: f32,
+}
+
+/// The field's own depth at every pixel centre (row-major, top row first), with the surface
+/// normal's slant from the field's gradient.
+pub fn reference_depths<F: Fn(Vec3) -> f32 + Sync>(
+    field: &F,
+    view: &View,
+    (t_min, t_max): (f32, f32),
+) -> Vec<Option<Hit>> {
+    let (w, h) = (view.width_px, view.height_px);
+    let alpha = view.pixel_angle();
+    (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let u = ((k % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0;
+            let v = 1.0 - ((k / w) as f32 + 0.5) / h as f32 * 2.0;
+            let dir = view.pixel_ray(u, v);
+            let depth = surface_depth(field, view.eye, dir, (t_min, t_max), 0.01 * alpha)?;
+            let p = view.eye + dir * depth;
+            let e = (0.1 * alpha * depth).max(1e-4);
+            let g = Vec3::new(
+                field(p + Vec3::X * e) - field(p - Vec3::X * e),
+                field(p + Vec3::Y * e) - field(p - Vec3::Y * e),
+                field(p + Vec3::Z * e) - field(p - Vec3::Z * e),
+            );
+            let cos = g.try_normalize().map_or(1.0, |n| n.dot(dir).abs());
+            Some(Hit { depth, cos })
+        })
+        .collect()
+}
+
+/// A mesh's depth error against the field, in pixels at each pixel's own depth.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DepthError {
+    /// Mean and 95th percentile of the image-space error: depth error times the ray's slant
+    /// to the surface, over the pixel footprint (how far the surface's image moves, in px).
+    pub mean_px: f32,
+    pub p95_px: f32,
+    /// Mean raw depth error over the pixel footprint (large where rays graze the surface).
+    pub mean_depth_px: f32,
+    /// Share of the field's pixels on a depth edge (a neighbour misses, or its depth jumps
+    /// by more than [`EDGE_JUMP`]); they are left out of the means, where a sub-pixel shift
+    /// of a silhouette would count as the whole depth jump.
+    pub edge_share: f32,
+    /// Share of the field's non-edge pixels where the mesh shows nothing.
+    pub missed: f32,
+}
+
+/// Relative depth jump between neighbouring pixels that marks a depth edge.
+pub const EDGE_JUMP: f32 = 0.05;
+
+/// Compares pixels whose reference depth is at most `max_depth` (the meshed range).
+pub fn depth_error(mesh_depth: &[Option<f32>], reference: &[Option<Hit>], view: &View, max_depth: f32) -> DepthError {
+    let (w, h) = (view.width_px as usize, view.height_px as usize);
+    let alpha = view.pixel_angle();
+    let edge = |x: usize, y: usize, r: f32| {
+        let near = [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)];
+        near.iter()
+            .filter(|(a, b)| *a < w && *b < h)
+            .any(|&(a, b)| reference[b * w + a].is_none_or(|n| (n.depth - r).abs() > EDGE_JUMP * r.min(n.depth)))
+    };
+    let (mut image, mut raw) = (Vec::new(), 0.0f64);
+    let (mut hits, mut edges, mut missed) = (0usize, 0usize, 0usize);
+    for (k, (m, r)) in mesh_depth.iter().zip(reference).enumerate() {
+        let Some(r) = r.filter(|r| r.depth <= max_depth) else { continue };
+        hits += 1;
+        if edge(k % w, k / w, r.depth) {
+            edges += 1;
+            continue;
+        }
+        let Some(m) = m else {
+            missed += 1;
+            continue;
+        };
+        let px = (m - r.depth).abs() / (r.depth * alpha);
+        raw += f64::from(px);
+        image.push(px * r.cos);
     }
-    errors.sort_by(f32::total_cmp);
-    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
-    let p95 = errors[(errors.len() * 95 / 100).min(errors.len() - 1)];
-    (mean, p95, missed as f32 / refs.max(1) as f32)
+    let inner = hits - edges;
+    let mut e = DepthError {
+        edge_share: edges as f32 / hits.max(1) as f32,
+        missed: missed as f32 / inner.max(1) as f32,
+        ..DepthError::default()
+    };
+    if !image.is_empty() {
+        e.mean_depth_px = (raw / image.len() as f64) as f32;
+        e.mean_px = (image.iter().map(|&x| f64::from(x)).sum::<f64>() / image.len() as f64) as f32;
+        image.sort_by(f32::total_cmp);
+        e.p95_px = image[(image.len() * 95 / 100).min(image.len() - 1)];
+    }
+    e
 }

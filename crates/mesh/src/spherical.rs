@@ -11,7 +11,8 @@ use std::collections::BTreeSet;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::marching::{Lattice, Meshed, merge, mesh_block};
+use crate::marching::{Lattice, Meshed, UniformGrid, merge, mesh_block, mesh_blocks};
+use crate::raycast::surface_depth;
 
 pub const MAX_FRUSTUM_DEG: f32 = 80.0;
 
@@ -152,23 +153,6 @@ pub struct SphericalStats {
     pub recheck_blocks: usize,
 }
 
-/// Sphere-traces `dir` from `eye` until the field is below a cone of `cone` radians (about a
-/// cell), up to `t_max`. The field must never overestimate distance.
-pub fn cone_trace<F: Fn(Vec3) -> f32>(field: &F, eye: Vec3, dir: Vec3, t0: f32, t_max: f32, cone: f32) -> Option<f32> {
-    let mut t = t0;
-    for _ in 0..2048 {
-        let d = field(eye + dir * t);
-        if d < cone * t {
-            return Some(t);
-        }
-        t += d;
-        if t > t_max {
-            return None;
-        }
-    }
-    Some(t)
-}
-
 /// Meshes the surface of `field` seen by `view`. Errors if the eye is inside the solid.
 pub fn spherical_marching_cubes<F: Fn(Vec3) -> f32 + Sync>(
     view: &View,
@@ -226,7 +210,10 @@ fn mesh_frustum<F: Fn(Vec3) -> f32 + Sync>(
         .par_iter()
         .map(|&(i, j)| {
             let dir = lattice.dirs[(i + ni * j) as usize];
-            cone_trace(field, lattice.eye, dir, s.d_min, s.d_max, cone)
+            // The first sign change, not merely where the field falls under the cone: a
+            // distance bound shrinks well below the true gap on steep ground, and a ray
+            // stopped there would mark blocks short of the surface it grazes.
+            surface_depth(field, lattice.eye, dir, (s.d_min, s.d_max), cone)
         })
         .collect();
     stats.rays += hits.len();
@@ -328,4 +315,59 @@ pub fn in_view_domain(view: &View, settings: &SphericalSettings, p: Vec3) -> boo
     let pitch = libm::asinf((y / r).clamp(-1.0, 1.0));
     let step = view.pixel_angle() * settings.pixels_per_cell;
     yaw.abs() <= 0.5 * view.hfov + step && pitch.abs() <= 0.5 * view.vfov + step
+}
+
+/// Uniform marching cubes (the reference mesher) over the view's domain only: the blocks of
+/// a grid of `cell`-metre cells that reach into the yaw/pitch box between d_min and d_max, and
+/// between heights `z_range`. Cells wholly outside the domain are left out, so the triangle
+/// count is what a uniform mesher needs for this view, not for a whole box around it.
+pub fn uniform_marching_cubes_in_view<F: Fn(Vec3) -> f32 + Sync>(
+    view: &View,
+    settings: &SphericalSettings,
+    cell: f32,
+    z_range: (f32, f32),
+    field: &F,
+) -> Meshed {
+    let step = view.pixel_angle() * settings.pixels_per_cell;
+    let (yaw_half, pitch_half) = (0.5 * view.hfov + step, (0.5 * view.vfov + step).min(89f32.to_radians()));
+    // The domain's bounding box: the eye and its corner rays out to d_max (and the yaw/pitch
+    // extremes, which a wide view reaches between the corners).
+    let (mut lo, mut hi) = (view.eye, view.eye);
+    for yaw in [-yaw_half, 0.0, yaw_half] {
+        for pitch in [-pitch_half, 0.0, pitch_half] {
+            let dir = view.right * (pitch.cos() * yaw.sin())
+                + view.up * pitch.sin()
+                + view.forward * (pitch.cos() * yaw.cos());
+            let p = view.eye + dir * settings.d_max;
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+    }
+    lo.z = lo.z.max(z_range.0);
+    hi.z = hi.z.min(z_range.1);
+    if lo.z >= hi.z {
+        return Meshed::default();
+    }
+    let dims = ((hi - lo) / cell).ceil().as_uvec3() + 1;
+    let grid = UniformGrid { origin: lo, cell, dims: dims.to_array() };
+    let block = 8u32;
+    let radius = 0.5 * cell * block as f32 * 3f32.sqrt();
+    // A block is kept when its bounding sphere can reach the domain (a conservative cone test).
+    let reaches = |c: Vec3, _side: f32| {
+        let d = c - view.eye;
+        let r = d.length();
+        if r <= radius {
+            return true;
+        }
+        if r - radius > settings.d_max || r + radius < settings.d_min {
+            return false;
+        }
+        let margin = (radius / r).min(1.0).asin();
+        let (x, y, z) = (d.dot(view.right), d.dot(view.up), d.dot(view.forward));
+        let yaw = libm::atan2f(x, z);
+        let pitch = libm::asinf((y / r).clamp(-1.0, 1.0));
+        yaw.abs() <= yaw_half + margin && pitch.abs() <= pitch_half + margin
+    };
+    let blocks = grid.blocks_where(block, reaches);
+    let keep = |c: [u32; 3]| grid.cell_corners(c).iter().any(|&q| in_view_domain(view, settings, q));
+    mesh_blocks(&grid, block, &blocks, field, &keep).0
 }

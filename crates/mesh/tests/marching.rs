@@ -4,8 +4,8 @@
 use glam::Vec3;
 use proptest::prelude::*;
 use strata_mesh::marching::edge_nodes;
-use strata_mesh::raycast::{depth_error_px, depth_image};
-use strata_mesh::spherical::cone_trace;
+use strata_mesh::raycast::{depth_error, depth_image, reference_depths};
+use strata_mesh::spherical::uniform_marching_cubes_in_view;
 use strata_mesh::{SphericalSettings, UniformGrid, View, spherical_marching_cubes, uniform_marching_cubes};
 
 /// A bumpy ground with a ball floating over it: smooth, 1-Lipschitz after scaling.
@@ -94,20 +94,21 @@ proptest! {
             prop_assert!(f(*p).abs() < r * v.pixel_angle() * ppc + 1e-4, "vertex {p} off by {}", f(*p));
         }
         let depth = depth_image(&m.mesh, &v, 0.01);
-        let reference: Vec<Option<f32>> = (0..v.width_px * v.height_px).map(|k| {
-            let (x, y) = (k % v.width_px, k / v.width_px);
-            let dir = v.pixel_ray((x as f32 + 0.5) / v.width_px as f32 * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / v.height_px as f32 * 2.0);
-            cone_trace(&f, v.eye, dir, 0.05, 60.0, 1e-5)
-        }).collect();
-        let (mean, p95, missed) = depth_error_px(&depth, &reference, v.pixel_angle());
-        prop_assert!(mean < 0.5 * ppc && p95 < 2.0 * ppc, "depth error mean {mean} p95 {p95} px");
-        if missed >= 0.01 {
-            for (k, (m, r)) in depth.iter().zip(&reference).enumerate() {
-                if m.is_none() && r.is_some() { eprintln!("miss px {} {} ref {:?}", k as u32 % v.width_px, k as u32 / v.width_px, r); }
-            }
-        }
-        prop_assert!(missed < 0.01, "mesh misses {missed} of the traced pixels");
+        let reference = reference_depths(&f, &v, (0.05, 60.0));
+        let e = depth_error(&depth, &reference, &v, f32::INFINITY);
+        prop_assert!(e.mean_depth_px < 0.5 * ppc && e.p95_px < 2.0 * ppc, "depth error {e:?}");
+        prop_assert!(e.missed < 0.01, "mesh misses {} of the traced pixels", e.missed);
     }
+}
+
+/// The mesh matches the field's own depth: image-space error within a share of the cell,
+/// and (almost) no pixel the field covers left empty.
+fn assert_depth_matches(m: &strata_mesh::Meshed, f: &(impl Fn(Vec3) -> f32 + Sync), v: &View, s: &SphericalSettings) {
+    let depth = depth_image(&m.mesh, v, 0.01);
+    let e = depth_error(&depth, &reference_depths(&|p| f(p), v, (s.d_min, s.d_max)), v, f32::INFINITY);
+    let ppc = s.pixels_per_cell;
+    assert!(e.mean_px < 0.5 * ppc && e.p95_px < 2.0 * ppc, "depth error {e:?}");
+    assert!(e.missed < 0.01, "mesh misses {} of the traced pixels", e.missed);
 }
 
 #[test]
@@ -118,6 +119,60 @@ fn wide_view_welds_its_frusta() {
     let (m, stats) = spherical_marching_cubes(&v, &s, &f).unwrap();
     assert!(stats.frusta >= 2);
     m.mesh.check_manifold().unwrap();
+    assert_depth_matches(&m, &f, &v, &s);
+}
+
+#[test]
+fn grazing_view_along_the_ground() {
+    // Eye a hand's width above the ground, looking level: most rays meet the ground at a
+    // few degrees, where a radial cell spans many pixels of depth.
+    let f = scene(0.7);
+    let eye = Vec3::new(0.0, 0.0, 0.6 * (0.7f32).sin() * (0.7f32).cos() + 0.15);
+    let v = view(0.0, 60.0, 96, 54, eye);
+    let s = SphericalSettings {
+        pixels_per_cell: 1.5,
+        d_min: 0.02,
+        d_max: 50.0,
+        radial_stretch: 4.0,
+        ..SphericalSettings::default()
+    };
+    let (m, _) = spherical_marching_cubes(&v, &s, &f).unwrap();
+    m.mesh.check().unwrap();
+    m.mesh.check_manifold_with(true).unwrap();
+    for p in &m.mesh.positions {
+        let r = (*p - v.eye).length();
+        assert!(
+            f(*p).abs() < r * v.pixel_angle() * s.pixels_per_cell * s.radial_stretch,
+            "vertex {p} off by {}",
+            f(*p)
+        );
+    }
+    assert_depth_matches(&m, &f, &v, &s);
+}
+
+#[test]
+fn uniform_in_view_covers_the_view_with_less_than_the_box() {
+    let f = scene(-0.4);
+    let v = view(-15.0, 70.0, 96, 54, Vec3::new(0.0, 0.0, 1.5));
+    let s = SphericalSettings { d_min: 0.05, d_max: 30.0, ..SphericalSettings::default() };
+    let m = uniform_marching_cubes_in_view(&v, &s, 0.05, (-3.0, 4.0), &f);
+    m.mesh.check().unwrap();
+    let depth = depth_image(&m.mesh, &v, 0.01);
+    let e = depth_error(&depth, &reference_depths(&|p| f(p), &v, (s.d_min, s.d_max)), &v, f32::INFINITY);
+    assert!(e.missed < 0.01, "uniform mesh misses {} of the view", e.missed);
+    // The whole box the view reaches holds far more surface than the view's wedge.
+    let full = uniform_marching_cubes(
+        &UniformGrid { origin: Vec3::new(-30.0, -30.0, -3.0), cell: 0.2, dims: [301, 301, 36] },
+        8,
+        &f,
+    );
+    let wedge = uniform_marching_cubes_in_view(&v, &s, 0.2, (-3.0, 4.0), &f);
+    assert!(
+        wedge.mesh.triangle_count() * 3 < full.mesh.triangle_count(),
+        "{} vs {}",
+        wedge.mesh.triangle_count(),
+        full.mesh.triangle_count()
+    );
 }
 
 #[test]

@@ -9,6 +9,6 @@ mod stage;
 
 pub use manifest::{Manifest, StageRecord, StageStatus};
 pub use provenance::provenance;
-pub use run::{GenerateError, RunOptions, SceneSpec, generate};
+pub use run::{GenerateError, RunOptions, SceneSpec, generate, stage_seed};
 pub use stack::{LayerContract, StackContract, contract};
 pub use stage::{DynStage, Prepared, Stage, StageContext, StageError, StageReport};

@@ -10,6 +10,12 @@ use crate::manifest::{Manifest, StageRecord, StageStatus};
 use crate::stack::contract;
 use crate::stage::{DynStage, StageContext, StageError};
 
+/// The seed a stage draws from: the scene seed's child by the stage's name, so adding a
+/// stage never reshuffles the others.
+pub fn stage_seed(scene_seed: Seed, stage: &str) -> Seed {
+    scene_seed.child(stage)
+}
+
 pub struct SceneSpec {
     pub dir: PathBuf,
     pub seed: Seed,
@@ -104,7 +110,7 @@ pub fn generate(
                 stage: name,
                 scene_dir: dir.clone(),
                 scene_seed: scene.seed,
-                seed: scene.seed.child(name),
+                seed: stage_seed(scene.seed, name),
                 fps: scene.fps,
                 below: below.clone(),
                 layer: layer.clone(),

@@ -305,6 +305,11 @@ impl TerrainSdf {
         self.top
     }
 
+    /// An upper bound of the surface's slope (rise per metre), slope term included.
+    pub fn max_slope(&self) -> f32 {
+        self.lipschitz
+    }
+
     pub fn caves(&self) -> Option<&Caves> {
         self.caves.as_ref()
     }

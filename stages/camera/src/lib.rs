@@ -5,6 +5,7 @@
 use glam::{DVec3, Vec3};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
+use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
 use strata_sdf::{TerrainSdf, TerrainShape};
@@ -83,29 +84,8 @@ impl Stage for CameraStage {
     fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
-        // On the ground under the origin, or on a cavern's floor; in a cave, no higher than
-        // half way to the ceiling.
-        let (floor, headroom) = field
-            .floor_below(field.camera_anchor())
-            .map_err(|u| ctx.error(format!("no open ground under the camera: {} m into rock", u.depth)))?;
-        let lift = p.height_above_ground.min(0.5 * f64::from(headroom));
-        let position = floor.as_dvec3() + DVec3::Z * lift;
-        let mut rng = ctx.seed().child("heading").rng();
-        let candidates: Vec<f64> =
-            (0..p.view_candidates).map(|_| p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0)).collect();
-        let scores: Vec<f32> = candidates.iter().map(|&yaw| openness(&field, position, yaw, p)).collect();
-        // The first best, so ties resolve the same way everywhere.
-        let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
-        let yaw = candidates[best];
-
-        let (pitch, heading) = (p.pitch_deg.to_radians(), yaw.to_radians());
-        let view =
-            DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch));
-        let focus = field
-            .trace(position.as_vec3(), view.as_vec3(), p.far as f32)
-            .map_err(|u| ctx.error(format!("camera is {} m under the ground", u.depth)))?
-            .map_or(0.0, f64::from);
-
+        let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus } =
+            place(p, &field, ctx.seed()).map_err(|e| ctx.error(e))?;
         let spec = CameraSpec {
             focal_length_mm: p.sensor_width_mm / (2.0 * libm::tan(0.5 * p.horizontal_fov_deg.to_radians())),
             horizontal_aperture_mm: p.sensor_width_mm,
@@ -131,10 +111,51 @@ impl Stage for CameraStage {
             .with("position", vec![position.x, position.y, position.z])
             .with("height_above_ground", lift)
             .with("yaw_deg", yaw)
-            .with("view_openness", scores[best])
+            .with("view_openness", view_openness)
             .with("focus_distance", focus)
             .with("resolution", vec![p.width, p.height]))
     }
+}
+
+/// Where the camera stands and looks, a pure function of the preset, the terrain and the
+/// stage seed (so benchmarks can stand where the stage does).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    pub position: DVec3,
+    pub yaw_deg: f64,
+    /// Height above the floor (less than asked under a low ceiling).
+    pub lift: f64,
+    pub openness: f32,
+    /// Distance to the ground along the view axis, 0 when it meets the sky.
+    pub focus_distance: f64,
+}
+
+pub fn place(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Placement, String> {
+    // On the ground under the origin, or on a cavern's floor; in a cave, no higher than
+    // half way to the ceiling.
+    let (floor, headroom) = field
+        .floor_below(field.camera_anchor())
+        .map_err(|u| format!("no open ground under the camera: {} m into rock", u.depth))?;
+    let lift = p.height_above_ground.min(0.5 * f64::from(headroom));
+    let position = floor.as_dvec3() + DVec3::Z * lift;
+    let mut rng = seed.child("heading").rng();
+    let candidates: Vec<f64> =
+        (0..p.view_candidates).map(|_| p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0)).collect();
+    let scores: Vec<f32> = candidates.iter().map(|&yaw| openness(field, position, yaw, p)).collect();
+    // The first best, so ties resolve the same way everywhere.
+    let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
+    let yaw_deg = candidates[best];
+    let focus_distance = field
+        .trace(position.as_vec3(), view_axis(p.pitch_deg, yaw_deg).as_vec3(), p.far as f32)
+        .map_err(|u| format!("camera is {} m under the ground", u.depth))?
+        .map_or(0.0, f64::from);
+    Ok(Placement { position, yaw_deg, lift, openness: scores[best], focus_distance })
+}
+
+/// Unit view direction for a pitch above the horizon and a heading from +x, degrees.
+pub fn view_axis(pitch_deg: f64, yaw_deg: f64) -> DVec3 {
+    let (pitch, heading) = (pitch_deg.to_radians(), yaw_deg.to_radians());
+    DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch))
 }
 
 /// How open a view is: the mean log distance to the ground over a grid of rays through the
@@ -142,9 +163,8 @@ impl Stage for CameraStage {
 /// cliff scores low and one over open land scores high.
 fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
     const FAR: f32 = 1000.0;
-    let (pitch, heading) = (p.pitch_deg.to_radians(), yaw_deg.to_radians());
-    let forward =
-        DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch));
+    let heading = yaw_deg.to_radians();
+    let forward = view_axis(p.pitch_deg, yaw_deg);
     let right = DVec3::new(libm::sin(heading), -libm::cos(heading), 0.0);
     let up = right.cross(forward);
     let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
@@ -166,7 +186,6 @@ fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use strata_core::Seed;
     use strata_sdf::GroundParams;
 
     fn params() -> CameraParams {

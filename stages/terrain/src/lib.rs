@@ -36,8 +36,9 @@ pub struct MeshParams {
     pub pixels_per_cell: f64,
     /// Radial over lateral cell size in view: fewer triangles on grazing ground.
     pub radial_stretch: f64,
-    /// Coarsen the view's cells until the mesh fits this many triangles.
-    pub max_triangles: i64,
+    /// Triangle budget of the view's mesh per image pixel: cells are coarsened from
+    /// `pixels_per_cell` until the mesh fits it.
+    pub faces_per_pixel: f64,
     /// Half-size of the coarse surround kept for shadows and reflections, m.
     pub shadow_distance: f64,
     /// Cell size of the coarse surround, m.
@@ -61,7 +62,7 @@ impl Params for MeshParams {
         );
         v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "cell size in pixels in view");
         v.number("radial_stretch", self.radial_stretch, 1.0..=16.0, "radial over lateral cell size in view");
-        v.integer("max_triangles", self.max_triangles, 2..=50_000_000, "upper bound on terrain triangles in view");
+        v.number("faces_per_pixel", self.faces_per_pixel, 0.05..=64.0, "triangle budget per image pixel in view");
         v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
         v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
         v.rule(
@@ -184,18 +185,22 @@ pub fn view_of(cam: &StageCamera, resolution: (u32, u32), mesh: &MeshParams) -> 
         width_px: resolution.0,
         height_px: resolution.1,
     };
-    let settings = SphericalSettings {
-        pixels_per_cell: mesh.pixels_per_cell as f32,
-        d_min: cam.near.max(0.01) as f32,
-        d_max: mesh.view_distance.min(cam.far) as f32,
-        radial_stretch: mesh.radial_stretch as f32,
-        ..SphericalSettings::default()
-    };
-    (view, settings)
+    (view, view_settings(mesh, (cam.near, cam.far)))
 }
 
-/// Fine meshes for every view, then the coarse surround outside all of them. The views'
-/// cells are coarsened (at most twice) until the fine part fits the triangle budget.
+/// The spherical mesher's settings for a camera with these clipping distances.
+pub fn view_settings(mesh: &MeshParams, (near, far): (f64, f64)) -> SphericalSettings {
+    SphericalSettings {
+        pixels_per_cell: mesh.pixels_per_cell as f32,
+        d_min: near.max(0.01) as f32,
+        d_max: mesh.view_distance.min(far) as f32,
+        radial_stretch: mesh.radial_stretch as f32,
+        ..SphericalSettings::default()
+    }
+}
+
+/// Fine meshes for every view, then the coarse surround outside all of them. Each view's
+/// cells are coarsened (at most twice) until its mesh fits the triangle budget per pixel.
 pub fn mesh_terrain(
     field: &TerrainSdf,
     views: &[(View, SphericalSettings)],
@@ -212,7 +217,8 @@ pub fn mesh_terrain(
             let (m, _) = spherical_marching_cubes(view, &s, &f)
                 .map_err(|e| format!("a camera at {} is {} m inside the terrain", e.point, -e.distance))?;
             evaluations += m.evaluations;
-            let over = m.mesh.triangle_count() as f64 / p.max_triangles as f64;
+            let budget = p.faces_per_pixel * f64::from(view.width_px) * f64::from(view.height_px);
+            let over = m.mesh.triangle_count() as f64 / budget;
             part = Some(m);
             if over <= 1.0 {
                 break;
@@ -242,31 +248,21 @@ fn append(out: &mut TriMesh, part: Meshed) {
     out.triangles.extend(part.mesh.triangles.iter().map(|t| t.map(|i| i + base)));
 }
 
-/// Uniform marching cubes in a box around the first camera, leaving out every cell that
-/// reaches into a view's fine domain (the coarse part is for shadows, never seen directly).
+/// Uniform marching cubes within `shadow_distance` of any camera (one grid, so surrounds of
+/// nearby cameras weld rather than overlap), leaving out every cell that reaches into a
+/// view's fine domain (the coarse part is for shadows and reflections, never seen directly).
 fn coarse_surround(field: &TerrainSdf, views: &[(View, SphericalSettings)], p: &MeshParams) -> Meshed {
     let Some((first, _)) = views.first() else { return Meshed::default() };
     let (half, cell) = (p.shadow_distance as f32, p.coarse_cell as f32);
-    let n = (2.0 * half / cell).ceil() as u32 + 1;
-    let origin = first.eye - Vec3::splat(half);
-    let grid = UniformGrid { origin, cell, dims: [n, n, n] };
+    let (lo, hi) = views.iter().fold((first.eye, first.eye), |(lo, hi), (v, _)| (lo.min(v.eye), hi.max(v.eye)));
+    let origin = lo - Vec3::splat(half);
+    let dims = ((hi - lo + Vec3::splat(2.0 * half)) / cell).ceil().as_uvec3() + 1;
+    let grid = UniformGrid { origin, cell, dims: dims.to_array() };
     let block = 8;
-    let nb = (n - 1).div_ceil(block);
-    let mut blocks = Vec::new();
-    for z in 0..nb {
-        for y in 0..nb {
-            for x in 0..nb {
-                blocks.push([x, y, z]);
-            }
-        }
-    }
-    let keep = |c: [u32; 3]| {
-        (0..8).all(|k| {
-            let corner = grid.origin
-                + Vec3::new((c[0] + (k & 1)) as f32, (c[1] + ((k >> 1) & 1)) as f32, (c[2] + (k >> 2)) as f32) * cell;
-            views.iter().all(|(v, s)| !in_view_domain(v, s, corner))
-        })
-    };
+    let blocks = grid.blocks_where(block, |centre, side| {
+        views.iter().any(|(v, _)| (centre - v.eye).abs().max_element() <= half + side)
+    });
+    let keep = |c: [u32; 3]| grid.cell_corners(c).iter().all(|&q| views.iter().all(|(v, s)| !in_view_domain(v, s, q)));
     mesh_blocks(&grid, block, &blocks, &|q: Vec3| field.distance(q), &keep).0
 }
 
@@ -290,4 +286,71 @@ fn attribute(field: &TerrainSdf, mesh: &mut TriMesh) {
     mesh.attributes.push(("element".into(), attrs.iter().map(|a| f32::from(a.element as u8)).collect()));
     mesh.attributes.push(("cave".into(), attrs.iter().map(|a| a.cave).collect()));
     mesh.attributes.push(("underWater".into(), attrs.iter().map(|a| a.under_water).collect()));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_core::Seed;
+    use strata_sdf::GroundParams;
+
+    fn field() -> TerrainSdf {
+        let ground =
+            GroundParams { amplitude: 4.0, feature_size: 150.0, octaves: 3, lacunarity: 2.0, gain: 0.5, slope: 0.0 };
+        let shape = TerrainShape { ground, mountains: None, dunes: None, caves: None, water: None };
+        TerrainSdf::for_scene(&shape, Seed(3))
+    }
+
+    fn params() -> MeshParams {
+        MeshParams {
+            view_distance: 120.0,
+            pixels_per_cell: 2.0,
+            radial_stretch: 4.0,
+            faces_per_pixel: 1.0,
+            shadow_distance: 60.0,
+            coarse_cell: 4.0,
+        }
+    }
+
+    fn view_from(field: &TerrainSdf, x: f32, width_px: u32) -> (View, SphericalSettings) {
+        let eye = Vec3::new(x, 0.0, field.height(x, 0.0) + 2.0);
+        let forward = Vec3::new(0.98, 0.0, -0.2).normalize();
+        let right = forward.cross(Vec3::Z).normalize();
+        let (hfov, height_px) = (1.0f32, width_px * 9 / 16);
+        let vfov = 2.0 * ((0.5 * hfov).tan() * height_px as f32 / width_px as f32).atan();
+        let view = View { eye, forward, right, up: right.cross(forward), hfov, vfov, width_px, height_px };
+        (view, view_settings(&params(), (0.05, 1000.0)))
+    }
+
+    #[test]
+    fn the_coarse_surround_reaches_every_camera() {
+        let field = field();
+        let views = [view_from(&field, 0.0, 64), view_from(&field, 500.0, 64)];
+        let (mesh, _) = mesh_terrain(&field, &views, &params()).unwrap();
+        mesh.check().unwrap();
+        for (v, _) in &views {
+            // Ground behind the camera is outside its view, so only the surround covers it.
+            let behind = v.eye - Vec3::X * 30.0;
+            let covered = mesh.positions.iter().any(|p| (p.truncate() - behind.truncate()).length() < 6.0);
+            assert!(covered, "no surround behind the camera at {}", v.eye);
+        }
+    }
+
+    #[test]
+    fn the_view_mesh_fits_its_budget_per_pixel() {
+        let field = field();
+        let views = [view_from(&field, 0.0, 160)];
+        let p = MeshParams { pixels_per_cell: 0.5, shadow_distance: 0.0, ..params() };
+        let (mesh, report) = mesh_terrain(&field, &views, &p).unwrap();
+        let pixels = 160.0 * 90.0;
+        assert!(
+            mesh.triangle_count() as f64 <= 1.05 * p.faces_per_pixel * pixels,
+            "{} triangles",
+            mesh.triangle_count()
+        );
+        // It coarsened from half-pixel cells to meet the budget, and no further than needed.
+        let used = report.0["pixels_per_cell"][0].as_f64().unwrap();
+        assert!(used > 0.5, "cells stayed at {used} px");
+        assert!(mesh.triangle_count() as f64 > 0.25 * pixels, "{} triangles", mesh.triangle_count());
+    }
 }
