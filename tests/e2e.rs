@@ -340,3 +340,24 @@ fn biomes_and_params_list_presets() {
     assert!(text.contains("scatter.boulders.min_distance") && text.contains("0.2 ..= 1000"), "{text}");
     assert!(!text.contains("camera."), "only the boulder generator: {text}");
 }
+
+#[test]
+fn every_biome_generates_a_valid_stage() {
+    let tmp = tempfile::tempdir().unwrap();
+    let listing = String::from_utf8(strata(&["biomes"]).stdout).unwrap();
+    let names: Vec<&str> = listing.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    assert!(names.len() >= 7, "{listing}");
+    for name in names {
+        let dir = tmp.path().join(name);
+        generate(&dir, 2, &["--biome", name]);
+        let validate = strata(&["validate", dir.to_str().unwrap()]);
+        assert!(validate.status.success(), "{name}: {}", String::from_utf8_lossy(&validate.stdout));
+        let terrain =
+            String::from_utf8(strata(&["cat", dir.join("layers/terrain.usdc").to_str().unwrap()]).stdout).unwrap();
+        assert!(terrain.contains("def Mesh \"Ground\""), "{name}: no ground mesh");
+        // Only the cave needs a lamp: no sunlight reaches its camera.
+        let lights =
+            String::from_utf8(strata(&["cat", dir.join("layers/lights.usda").to_str().unwrap()]).stdout).unwrap();
+        assert_eq!(lights.contains("def SphereLight \"Lamp\""), name == "cave", "{name}: lamp in\n{lights}");
+    }
+}

@@ -133,6 +133,12 @@ class LayerWriter:
         light.CreateAngleAttr(angle_deg)
         light.CreateColorAttr(Gf.Vec3f(*color))
 
+    def sphere_light(self, path, intensity, radius, color):
+        light = UsdLux.SphereLight.Define(self.stage, path)
+        light.CreateIntensityAttr(intensity)
+        light.CreateRadiusAttr(radius)
+        light.CreateColorAttr(Gf.Vec3f(*color))
+
     def dome_light(self, path, intensity, color):
         light = UsdLux.DomeLight.Define(self.stage, path)
         light.CreateIntensityAttr(intensity)

@@ -223,6 +223,11 @@ impl LayerWriter {
         self.call("distant_light", |py| (path, intensity, angle_deg, color.to_array()).into_pyobject(py))
     }
 
+    /// A SphereLight of `radius` m; `intensity` is its radiance (UsdLux, normalize off).
+    pub fn sphere_light(&self, path: &str, intensity: f32, radius: f32, color: Vec3) -> Result<(), UsdError> {
+        self.call("sphere_light", |py| (path, intensity, radius, color.to_array()).into_pyobject(py))
+    }
+
     pub fn dome_light(&self, path: &str, intensity: f32, color: Vec3) -> Result<(), UsdError> {
         self.call("dome_light", |py| (path, intensity, color.to_array()).into_pyobject(py))
     }

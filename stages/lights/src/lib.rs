@@ -6,10 +6,14 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
+use strata_stage_camera::CAMERA_PATH;
 use strata_usd::{Value, Xform};
 
 pub const SUN_PATH: &str = "/World/Lights/Sun";
 pub const SKY_PATH: &str = "/World/Lights/Sky";
+/// The lamp is the camera's child, so it follows the camera wherever a later layer moves it.
+pub const LAMP_NAME: &str = "Lamp";
+const LAMP_RADIUS: f32 = 0.05;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -25,6 +29,9 @@ pub struct LightsParams {
     pub air_density: f64,
     pub dust_density: f64,
     pub ozone_density: f64,
+    /// Power of a small lamp carried above the camera, W (0: none); lights a cave.
+    #[serde(default)]
+    pub lamp_power: f64,
 }
 
 impl Params for LightsParams {
@@ -60,6 +67,7 @@ impl Params for LightsParams {
         v.number("air_density", self.air_density, 0.0..=10.0, "air (Rayleigh) density relative to Earth's");
         v.number("dust_density", self.dust_density, 0.0..=10.0, "dust (Mie) density relative to Earth's");
         v.number("ozone_density", self.ozone_density, 0.0..=10.0, "ozone density relative to Earth's");
+        v.number("lamp_power", self.lamp_power, 0.0..=100_000.0, "lamp carried above the camera, W (0: none)");
     }
 }
 
@@ -75,7 +83,7 @@ impl Stage for LightsStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     /// The sun's direction is absolute (from the preset and seed), so nothing is read from
@@ -118,6 +126,18 @@ impl Stage for LightsStage {
             ("strata:sky:ozoneDensity".to_owned(), f(p.ozone_density)),
         ];
         w.apply_api(SKY_PATH, "StrataSkyAPI", &sky, &[("strata:sky:sun", SUN_PATH)]).map_err(usd)?;
+        if p.lamp_power > 0.0 {
+            let lamp = format!("{CAMERA_PATH}/{LAMP_NAME}");
+            w.over(CAMERA_PATH).map_err(usd)?;
+            w.define(&lamp, "SphereLight", None).map_err(usd)?;
+            // UsdLux intensity is radiance: a sphere of area A at radiance L emits pi * A * L.
+            let area = 4.0 * std::f64::consts::PI * f64::from(LAMP_RADIUS).powi(2);
+            let radiance = p.lamp_power / (std::f64::consts::PI * area);
+            w.sphere_light(&lamp, radiance as f32, LAMP_RADIUS, Vec3::new(1.0, 0.9, 0.8)).map_err(usd)?;
+            // A hand's width above the lens (camera space: +Y is up).
+            let lift = Xform { translate: DVec3::new(0.0, 0.15, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None };
+            w.xform(&lamp, &lift).map_err(usd)?;
+        }
         w.save().map_err(usd)?;
         Ok(StageReport::default().with("sun_elevation_deg", elevation).with("sun_azimuth_deg", azimuth))
     }

@@ -32,7 +32,8 @@ pub struct TerrainParams {
 pub struct MeshParams {
     /// Terrain farther than this from every camera is left out (d_max).
     pub view_distance: f64,
-    /// Cell size in pixels in view (spherical marching cubes).
+    /// Finest cell size in pixels in view (spherical marching cubes); the budget per pixel
+    /// picks the size actually used.
     pub pixels_per_cell: f64,
     /// Radial over lateral cell size in view: fewer triangles on grazing ground.
     pub radial_stretch: f64,
@@ -60,7 +61,7 @@ impl Params for MeshParams {
             10.0..=100_000.0,
             "terrain farther from the camera is left out, m",
         );
-        v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "cell size in pixels in view");
+        v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "finest cell size in pixels in view");
         v.number("radial_stretch", self.radial_stretch, 1.0..=16.0, "radial over lateral cell size in view");
         v.number("faces_per_pixel", self.faces_per_pixel, 0.05..=64.0, "triangle budget per image pixel in view");
         v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
@@ -200,7 +201,8 @@ pub fn view_settings(mesh: &MeshParams, (near, far): (f64, f64)) -> SphericalSet
 }
 
 /// Fine meshes for every view, then the coarse surround outside all of them. Each view's
-/// cells are coarsened (at most twice) until its mesh fits the triangle budget per pixel.
+/// cells are as fine as its triangle budget per pixel allows, and never finer than
+/// `pixels_per_cell`.
 pub fn mesh_terrain(
     field: &TerrainSdf,
     views: &[(View, SphericalSettings)],
@@ -211,22 +213,33 @@ pub fn mesh_terrain(
     let mut report = StageReport::default();
     let (mut evaluations, mut ppc_used) = (0u64, Vec::new());
     for (view, settings) in views {
+        let budget = p.faces_per_pixel * f64::from(view.width_px) * f64::from(view.height_px);
+        let finest = settings.pixels_per_cell;
         let mut s = *settings;
-        let mut part = None;
+        let mut mesh = |s: &SphericalSettings| {
+            spherical_marching_cubes(view, s, &f)
+                .map(|(m, _)| {
+                    evaluations += m.evaluations;
+                    m
+                })
+                .map_err(|e| format!("a camera at {} is {} m inside the terrain", e.point, -e.distance))
+        };
+        // Triangles fall about with the square of the cell size: probe at four times the
+        // finest cells, then mesh at the size that fills the budget (a pass or two more
+        // when the estimate overshoots).
+        s.pixels_per_cell = 4.0 * finest;
+        let mut part = mesh(&s)?;
         for _ in 0..3 {
-            let (m, _) = spherical_marching_cubes(view, &s, &f)
-                .map_err(|e| format!("a camera at {} is {} m inside the terrain", e.point, -e.distance))?;
-            evaluations += m.evaluations;
-            let budget = p.faces_per_pixel * f64::from(view.width_px) * f64::from(view.height_px);
-            let over = m.mesh.triangle_count() as f64 / budget;
-            part = Some(m);
-            if over <= 1.0 {
+            let over = part.mesh.triangle_count() as f64 / budget;
+            let fitted = (s.pixels_per_cell * (over * 1.05).sqrt() as f32).max(finest);
+            if over <= 1.0 && fitted >= 0.9 * s.pixels_per_cell {
                 break;
             }
-            s.pixels_per_cell *= (over * 1.1).sqrt() as f32;
+            s.pixels_per_cell = fitted;
+            part = mesh(&s)?;
         }
         ppc_used.push(f64::from(s.pixels_per_cell));
-        append(&mut out, part.expect("meshed at least once"));
+        append(&mut out, part);
     }
     let fine = out.triangle_count();
     if p.shadow_distance > 0.0 {
