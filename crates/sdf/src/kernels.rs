@@ -63,3 +63,68 @@ pub fn fractal_slope(octaves: i64, lacunarity: f64, gain: f64) -> f64 {
     }
     bound / total
 }
+
+/// Gradient bound of FastNoise Lite 3D OpenSimplex2 per unit of frequency (measured by the
+/// crate's tests, with margin).
+pub const NOISE_SLOPE_3D: f64 = 8.0;
+
+/// Cubic smoothstep of t clamped to 0..1; its slope is at most 1.5.
+#[inline]
+pub fn smoothstep(t: f32) -> f32 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Integer hash of a 2D lattice cell and a seed (a murmur-style finaliser): the same bits on
+/// every machine.
+#[inline]
+pub fn hash2(x: i32, y: i32, seed: u32) -> u32 {
+    let mut h = (x as u32).wrapping_mul(0x8da6_b343) ^ (y as u32).wrapping_mul(0xd816_3841) ^ seed;
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7feb_352d);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846c_a68b);
+    h ^ (h >> 16)
+}
+
+/// A hash's bits as a number in 0..1 (24 bits).
+#[inline]
+pub fn unit(h: u32) -> f32 {
+    (h >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// 2D Voronoi (cellular) noise in cell units: the distances to the nearest and second-nearest
+/// feature points, and the nearest cell's hash. Feature points are jittered by at most a quarter
+/// cell from the cell centres, so the 3x3 neighbourhood holds both nearest points exactly and
+/// F1 and F2 are 1-Lipschitz (F2 - F1 is 2-Lipschitz and zero on the cell borders).
+#[inline]
+pub fn voronoi(x: f32, y: f32, seed: u32) -> (f32, f32, u32) {
+    let (cx, cy) = (x.floor(), y.floor());
+    let (ix, iy) = (cx as i32, cy as i32);
+    let (fx, fy) = (x - cx, y - cy);
+    let (mut d1, mut d2, mut id) = (f32::INFINITY, f32::INFINITY, 0u32);
+    for j in -1..=1 {
+        for i in -1..=1 {
+            let h = hash2(ix + i, iy + j, seed);
+            let px = i as f32 + 0.25 + 0.5 * unit(h);
+            let py = j as f32 + 0.25 + 0.5 * unit(h.rotate_left(13).wrapping_mul(0x9e37_79b9));
+            let (dx, dy) = (px - fx, py - fy);
+            let d = dx * dx + dy * dy;
+            if d < d1 {
+                d2 = d1;
+                d1 = d;
+                id = h;
+            } else if d < d2 {
+                d2 = d;
+            }
+        }
+    }
+    (d1.sqrt(), d2.sqrt(), id)
+}
+
+/// Distance from p to an axis-aligned box (0 inside): a lower bound of the distance to
+/// anything inside the box.
+#[inline]
+pub fn box_distance(p: Vec3, lo: Vec3, hi: Vec3) -> f32 {
+    (lo - p).max(p - hi).max(Vec3::ZERO).length()
+}

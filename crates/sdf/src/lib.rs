@@ -6,7 +6,11 @@
 //! sphere tracing and the mesher's block pruning are safe.
 
 pub mod caves;
+pub mod eroded;
+pub mod islands;
 pub mod kernels;
+pub mod rocks;
+pub mod tiles;
 
 use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use glam::Vec3;
@@ -15,7 +19,11 @@ use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
 pub use caves::{CaveParams, Caves};
-use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, height_field, smooth_max};
+pub use eroded::{ErodedRockParams, ErodedRocks};
+pub use islands::{IslandParams, Islands};
+use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, height_field, smooth_max, smooth_min, smoothstep};
+pub use rocks::{VoronoiRockParams, VoronoiRocks};
+pub use tiles::{TileParams, Tiles};
 
 /// The terrain section of a preset: which elements make the ground, with their parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -30,6 +38,34 @@ pub struct TerrainShape {
     pub caves: Option<CaveParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub water: Option<WaterParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiles: Option<TileParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voronoi_rocks: Option<VoronoiRockParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eroded_rocks: Option<ErodedRockParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub islands: Option<IslandParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub snow: Option<SnowParams>,
+}
+
+impl TerrainShape {
+    /// Only the ground: every other element left out.
+    pub fn ground_only(ground: GroundParams) -> TerrainShape {
+        TerrainShape {
+            ground,
+            mountains: None,
+            dunes: None,
+            caves: None,
+            water: None,
+            tiles: None,
+            voronoi_rocks: None,
+            eroded_rocks: None,
+            islands: None,
+            snow: None,
+        }
+    }
 }
 
 impl Params for TerrainShape {
@@ -46,6 +82,21 @@ impl Params for TerrainShape {
         }
         if let Some(w) = &self.water {
             v.section("water", w);
+        }
+        if let Some(t) = &self.tiles {
+            v.section("tiles", t);
+        }
+        if let Some(r) = &self.voronoi_rocks {
+            v.section("voronoi_rocks", r);
+        }
+        if let Some(e) = &self.eroded_rocks {
+            v.section("eroded_rocks", e);
+        }
+        if let Some(i) = &self.islands {
+            v.section("islands", i);
+        }
+        if let Some(s) = &self.snow {
+            v.section("snow", s);
         }
     }
 }
@@ -132,11 +183,40 @@ impl Params for DuneParams {
 pub struct WaterParams {
     /// Height of the water surface, m.
     pub level: f64,
+    /// How high above the water the beach reaches on gentle slopes, m.
+    #[serde(default = "default_beach_height")]
+    pub beach_height: f64,
+}
+
+fn default_beach_height() -> f64 {
+    1.5
 }
 
 impl Params for WaterParams {
     fn visit(&self, v: &mut dyn Visitor) {
         v.number("level", self.level, -5000.0..=5000.0, "water level, m");
+        v.number("beach_height", self.beach_height, 0.0..=50.0, "how high above the water the beach reaches, m");
+    }
+}
+
+/// Snow by altitude and slope (Table 4: snow), where the tiled landscape's simulated snow does
+/// not already say; the `snow` attribute takes the larger of the two.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SnowParams {
+    /// Altitude of the snow line (half cover), m.
+    pub line: f64,
+    /// Height over which the cover goes from none to full, m.
+    pub fade: f64,
+    /// Steepest slope that holds snow, rise per metre.
+    pub max_slope: f64,
+}
+
+impl Params for SnowParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("line", self.line, -5000.0..=10_000.0, "altitude of the snow line, m");
+        v.number("fade", self.fade, 0.1..=2000.0, "height over which the cover fades in, m");
+        v.number("max_slope", self.max_slope, 0.05..=10.0, "steepest slope holding snow, rise per m");
     }
 }
 
@@ -148,6 +228,12 @@ pub enum Element {
     Mountains = 1,
     Dunes = 2,
     Cave = 3,
+    /// Voronoi rocks (the grains alone do not count).
+    Rocks = 4,
+    ErodedRocks = 5,
+    Islands = 6,
+    /// The tiled landscape.
+    Landscape = 7,
 }
 
 /// Per-point terrain attributes, for primvars (masks for materials and scattering).
@@ -160,6 +246,12 @@ pub struct Attributes {
     pub under_water: f32,
     /// Height, m.
     pub altitude: f32,
+    /// Snow cover, 0..1: from the tiled landscape's snow, or by altitude and slope.
+    pub snow: f32,
+    /// Snow depth on the tiled landscape, m.
+    pub snow_depth: f32,
+    /// Beach, 0..1: near and just above the water level on gentle slopes.
+    pub beach: f32,
 }
 
 struct Mountains {
@@ -186,19 +278,37 @@ pub struct TerrainSdf {
     dunes: Option<Dunes>,
     caves: Option<Caves>,
     water_level: Option<f32>,
-    /// Upper bound of |grad h| of the combined height field.
+    beach_height: f32,
+    tiles: Option<Tiles>,
+    rocks: Option<VoronoiRocks>,
+    eroded: Option<ErodedRocks>,
+    islands: Option<Islands>,
+    snow: Option<SnowParams>,
+    /// Upper bound of |grad h| of the combined height field (without the Voronoi rocks).
     lipschitz: f32,
-    /// Upper bound of the height field, m.
+    /// 1 / sqrt(1 + L^2) for the height field with the Voronoi rocks (kept at most 0.8 of the
+    /// bare field's, so that the rocks are only evaluated in a band near the ground).
+    rock_scale: f32,
+    /// Upper bound of the ground-bound elements' height, m (islands excluded).
+    top_ground: f32,
+    /// Upper bound of the terrain's height, m.
     top: f32,
     cave_camera: bool,
 }
 
-fn fold(seed: Seed) -> i32 {
+pub(crate) fn fold(seed: Seed) -> i32 {
     // FastNoise Lite takes an i32 seed; fold the 64 bits so every bit matters.
     (seed.0 ^ (seed.0 >> 32)) as u32 as i32
 }
 
-fn fractal(seed: Seed, kind: FractalType, octaves: i64, lacunarity: f64, gain: f64, frequency: f64) -> FastNoiseLite {
+pub(crate) fn fractal(
+    seed: Seed,
+    kind: FractalType,
+    octaves: i64,
+    lacunarity: f64,
+    gain: f64,
+    frequency: f64,
+) -> FastNoiseLite {
     let mut n = FastNoiseLite::with_seed(fold(seed));
     n.set_noise_type(Some(NoiseType::OpenSimplex2));
     n.set_fractal_type(Some(kind));
@@ -244,6 +354,12 @@ impl TerrainSdf {
                 wind: (libm::cos(w) as f32, libm::sin(w) as f32),
             }
         });
+        let tiles = shape.tiles.as_ref().map(|t| {
+            let tiles = Tiles::new(t, seed.child("tiles"));
+            base_slope += f64::from(tiles.lipschitz);
+            top += f64::from(tiles.max_height);
+            tiles
+        });
         let mut lipschitz = base_slope;
         let mountains = shape.mountains.as_ref().map(|m| {
             let noise = fractal(seed.child("mountains"), FractalType::Ridged, m.num_scales, 2.0, 0.5, m.frequency);
@@ -253,6 +369,19 @@ impl TerrainSdf {
             top = top.max(m.height);
             Mountains { noise, height: m.height as f32, coverage: m.coverage as f32, blend: m.blend as f32 }
         });
+        let rocks = shape.voronoi_rocks.as_ref().map(|r| VoronoiRocks::new(r, seed.child("voronoi_rocks")));
+        let bare = libm::sqrt(1.0 + lipschitz * lipschitz);
+        let rock_scale = rocks.as_ref().map_or(1.0 / bare, |r| {
+            let l = lipschitz + f64::from(r.lipschitz);
+            1.0 / libm::sqrt(1.0 + l * l).max(1.25 * bare)
+        });
+        let mut top_ground = top + rocks.as_ref().map_or(0.0, |r| f64::from(r.max_height));
+        let eroded = shape.eroded_rocks.as_ref().map(|e| ErodedRocks::new(e, seed.child("eroded_rocks"), g.slope));
+        if let Some(e) = &eroded {
+            top_ground = top_ground.max(f64::from(e.top()));
+        }
+        let islands = shape.islands.as_ref().map(|i| Islands::new(i, seed.child("islands")));
+        let top_all = islands.as_ref().map_or(top_ground, |i| top_ground.max(f64::from(i.top())));
         let mut field = TerrainSdf {
             ground,
             amplitude: g.amplitude as f32,
@@ -261,8 +390,16 @@ impl TerrainSdf {
             dunes,
             caves: None,
             water_level: shape.water.as_ref().map(|w| w.level as f32),
+            beach_height: shape.water.as_ref().map_or(0.0, |w| w.beach_height as f32),
+            tiles,
+            rocks,
+            eroded,
+            islands,
+            snow: shape.snow.clone(),
             lipschitz: lipschitz as f32,
-            top: top as f32,
+            rock_scale: rock_scale as f32,
+            top_ground: top_ground as f32,
+            top: top_all as f32,
             cave_camera: shape.caves.as_ref().is_some_and(|c| c.camera_inside == 1),
         };
         if let Some(c) = &shape.caves {
@@ -273,7 +410,8 @@ impl TerrainSdf {
     }
 
     fn ground_height(&self, x: f32, y: f32) -> f32 {
-        self.amplitude * self.ground.get_noise_2d(x, y) + self.slope * x
+        let tile = self.tiles.as_ref().map_or(0.0, |t| t.height(x, y));
+        self.amplitude * self.ground.get_noise_2d(x, y) + self.slope * x + tile
     }
 
     fn dune_height(&self, x: f32, y: f32) -> f32 {
@@ -291,8 +429,9 @@ impl TerrainSdf {
         })
     }
 
-    /// Height of the open-sky surface (all elements but the caves) at (x, y).
-    pub fn height(&self, x: f32, y: f32) -> f32 {
+    /// Height of the height-field elements but the Voronoi rocks (ground, tiled landscape,
+    /// dunes, mountains) at (x, y); `lipschitz`-Lipschitz.
+    pub fn base_height(&self, x: f32, y: f32) -> f32 {
         let base = self.ground_height(x, y) + self.dune_height(x, y);
         match (self.mountain_height(x, y), &self.mountains) {
             (Some(m), Some(mp)) => smooth_max(base, m, mp.blend),
@@ -300,9 +439,60 @@ impl TerrainSdf {
         }
     }
 
-    /// An upper bound of the terrain's height (the slope term excluded).
+    /// Height of the open-sky height field (the base with the Voronoi rocks and grains on it)
+    /// at (x, y). The 3D elements (eroded rocks, islands, caves) are not in it.
+    pub fn height(&self, x: f32, y: f32) -> f32 {
+        let base = self.base_height(x, y);
+        self.rocks.as_ref().map_or(base, |r| base + r.height(x, y).0)
+    }
+
+    /// An upper bound of the terrain's height, floating islands included (the slope term
+    /// excluded).
     pub fn top(&self) -> f32 {
         self.top
+    }
+
+    /// An upper bound of the height of everything that stands on the ground (the islands
+    /// excluded; the slope term excluded).
+    pub fn top_ground(&self) -> f32 {
+        self.top_ground
+    }
+
+    pub fn tiles(&self) -> Option<&Tiles> {
+        self.tiles.as_ref()
+    }
+
+    pub fn islands(&self) -> Option<&Islands> {
+        self.islands.as_ref()
+    }
+
+    /// Upper bound of |grad| of `base_height`.
+    pub fn lipschitz(&self) -> f32 {
+        self.lipschitz
+    }
+
+    /// The height field with the Voronoi rocks, the eroded rocks and the islands: each element
+    /// is skipped where a cheap lower bound of its distance shows it cannot change the result,
+    /// which gives exactly the same value as evaluating it.
+    #[inline]
+    fn open_distance(&self, p: Vec3) -> f32 {
+        let h = self.base_height(p.x, p.y);
+        let mut d = height_field(p.z, h, self.lipschitz);
+        if let Some(r) = &self.rocks {
+            // The rocks' height field lies within max_height above the base.
+            if (p.z - h - r.max_height) * self.rock_scale < d {
+                d = d.min((p.z - h - r.height(p.x, p.y).0) * self.rock_scale);
+            }
+        }
+        if let Some(e) = &self.eroded
+            && e.lower_bound(p) < d + e.blend
+        {
+            d = smooth_min(d, e.distance(p), e.blend);
+        }
+        if let Some(i) = &self.islands {
+            d = i.union(p, d).0;
+        }
+        d
     }
 
     pub fn caves(&self) -> Option<&Caves> {
@@ -317,34 +507,88 @@ impl TerrainSdf {
     /// true distance.
     #[inline]
     pub fn distance(&self, p: Vec3) -> f32 {
-        let d = height_field(p.z, self.height(p.x, p.y), self.lipschitz);
+        let d = self.open_distance(p);
         match &self.caves {
             Some(c) => d.max(-c.distance(p)),
             None => d,
         }
     }
 
-    /// What a point near the surface is: its element, cave, water, altitude.
+    /// Steepness of the open-sky height field at (x, y), rise per metre (central differences).
+    pub fn slope_at(&self, x: f32, y: f32) -> f32 {
+        let e = 0.25;
+        let gx = (self.height(x + e, y) - self.height(x - e, y)) / (2.0 * e);
+        let gy = (self.height(x, y + e) - self.height(x, y - e)) / (2.0 * e);
+        (gx * gx + gy * gy).sqrt()
+    }
+
+    /// What a point near the surface is: its element, cave, water, snow, beach, altitude.
     pub fn attributes(&self, p: Vec3) -> Attributes {
-        let open = height_field(p.z, self.height(p.x, p.y), self.lipschitz);
+        let base = self.base_height(p.x, p.y);
+        let bare = height_field(p.z, base, self.lipschitz);
+        let (lump, rock) = self.rocks.as_ref().map_or((0.0, false), |r| r.height(p.x, p.y));
+        let field = bare.min((p.z - base - lump) * self.rock_scale);
+        let eroded = self.eroded.as_ref().map_or(f32::INFINITY, |e| e.distance(p));
+        let island = self.islands.as_ref().map_or(f32::INFINITY, |i| i.union(p, f32::INFINITY).0);
+        let open = smooth_min(field, eroded, self.eroded.as_ref().map_or(0.0, |e| e.blend)).min(island);
         let carved = self.caves.as_ref().map_or(f32::NEG_INFINITY, |c| -c.distance(p));
         let in_cave = carved > open;
         let element = if in_cave {
             Element::Cave
+        } else if island < field.min(eroded) {
+            Element::Islands
+        } else if eroded < field {
+            Element::ErodedRocks
+        } else if rock {
+            Element::Rocks
         } else if let Some(m) = self.mountain_height(p.x, p.y)
             && m > self.ground_height(p.x, p.y) + self.dune_height(p.x, p.y)
         {
             Element::Mountains
+        } else if self.tiles.is_some() {
+            Element::Landscape
         } else if self.dunes.is_some() {
             Element::Dunes
         } else {
             Element::Ground
         };
+        let on_field = matches!(
+            element,
+            Element::Ground | Element::Mountains | Element::Dunes | Element::Rocks | Element::Landscape
+        );
+        let slope =
+            if on_field && (self.snow.is_some() || self.water_level.is_some()) { self.slope_at(p.x, p.y) } else { 0.0 };
+        let snow_depth = match &self.tiles {
+            Some(t) if on_field => t.snow_depth(p.x, p.y),
+            _ => 0.0,
+        };
+        let mut snow = smoothstep(snow_depth / 0.15);
+        if let Some(s) = &self.snow
+            && !in_cave
+        {
+            let (line, fade, steep) = (s.line as f32, s.fade as f32, s.max_slope as f32);
+            let by_altitude = smoothstep((p.z - line) / fade + 0.5);
+            let holds = 1.0 - smoothstep((slope - steep) / (0.25 * steep) + 0.5);
+            snow = snow.max(by_altitude * holds);
+        }
+        let under_water = self.water_level.map_or(0.0, |w| f32::from(u8::from(p.z < w)));
+        let beach = match self.water_level {
+            Some(w) if on_field && self.beach_height > 0.0 => {
+                let above = p.z - w;
+                let near = smoothstep((above + 0.5) / 0.5) * (1.0 - smoothstep(above / self.beach_height));
+                let gentle = 1.0 - smoothstep((slope - 0.1) / 0.15);
+                near * gentle
+            }
+            _ => 0.0,
+        };
         Attributes {
             element,
             cave: f32::from(u8::from(in_cave)),
-            under_water: self.water_level.map_or(0.0, |w| f32::from(u8::from(p.z < w))),
+            under_water,
             altitude: p.z,
+            snow: if under_water > 0.0 { 0.0 } else { snow },
+            snow_depth,
+            beach,
         }
     }
 
@@ -384,7 +628,17 @@ impl TerrainSdf {
     pub fn camera_anchor(&self) -> Vec3 {
         match &self.caves {
             Some(c) if !c.segments.is_empty() && self.distance(c.start) > 0.0 && self.cave_camera => c.start,
-            _ => Vec3::new(0.0, 0.0, self.top + self.slope.abs() * 10.0 + 10.0),
+            _ => {
+                // Above everything that stands on the ground, under any floating island: the
+                // camera then lands on the ground, not on an island's top.
+                let margin = self.slope.abs() * 10.0 + 10.0;
+                let low = Vec3::new(0.0, 0.0, self.top_ground + margin);
+                if self.islands.is_none() || self.distance(low) > 0.0 {
+                    low
+                } else {
+                    Vec3::new(0.0, 0.0, self.top + margin)
+                }
+            }
         }
     }
 }

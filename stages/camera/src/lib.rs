@@ -190,7 +190,7 @@ mod tests {
         // Ground rising steeply along +x: facing +x looks into the slope.
         let ground =
             GroundParams { amplitude: 1.0, feature_size: 200.0, octaves: 2, lacunarity: 2.0, gain: 0.5, slope: 0.3 };
-        let shape = TerrainShape { ground, mountains: None, dunes: None, caves: None, water: None };
+        let shape = TerrainShape::ground_only(ground);
         let field = TerrainSdf::for_scene(&shape, Seed(1));
         let eye = DVec3::new(0.0, 0.0, f64::from(field.height(0.0, 0.0)) + 1.7);
         let uphill = openness(&field, eye, 0.0, &params());

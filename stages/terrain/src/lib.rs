@@ -272,22 +272,35 @@ fn coarse_surround(field: &TerrainSdf, views: &[(View, SphericalSettings)], p: &
 
 /// Colours and float primvars from the field's attributes at each vertex.
 fn attribute(field: &TerrainSdf, mesh: &mut TriMesh) {
+    /// Colours of the newer elements: pale weathered sandstone, grey rubble, island turf.
+    const SANDSTONE: Vec3 = Vec3::new(0.55, 0.36, 0.24);
+    const RUBBLE: Vec3 = Vec3::new(0.38, 0.37, 0.35);
+    const SNOW: Vec3 = Vec3::new(0.86, 0.88, 0.92);
+    const BEACH: Vec3 = Vec3::new(0.72, 0.64, 0.48);
     let attrs: Vec<_> = mesh.positions.par_iter().map(|&p| field.attributes(p)).collect();
     mesh.colors = attrs
         .iter()
         .zip(&mesh.normals)
         .map(|(a, n)| {
             let flat = ((n.z - 0.75) / 0.2).clamp(0.0, 1.0);
-            match a.element {
+            let base = match a.element {
                 Element::Ground => EARTH.lerp(GRASS, flat),
                 Element::Mountains => ROCK.lerp(EARTH, flat * 0.5),
                 Element::Dunes => SAND,
                 Element::Cave => ROCK * 0.8,
-            }
+                Element::Rocks => RUBBLE,
+                Element::ErodedRocks => SANDSTONE.lerp(SAND, flat * 0.4),
+                Element::Islands => ROCK.lerp(GRASS, flat),
+                Element::Landscape => ROCK.lerp(EARTH.lerp(GRASS, 0.5), flat),
+            };
+            base.lerp(BEACH, a.beach).lerp(SNOW, a.snow)
         })
         .collect();
     mesh.attributes.push(("altitude".into(), attrs.iter().map(|a| a.altitude).collect()));
     mesh.attributes.push(("element".into(), attrs.iter().map(|a| f32::from(a.element as u8)).collect()));
     mesh.attributes.push(("cave".into(), attrs.iter().map(|a| a.cave).collect()));
     mesh.attributes.push(("underWater".into(), attrs.iter().map(|a| a.under_water).collect()));
+    mesh.attributes.push(("snow".into(), attrs.iter().map(|a| a.snow).collect()));
+    mesh.attributes.push(("snowDepth".into(), attrs.iter().map(|a| a.snow_depth).collect()));
+    mesh.attributes.push(("beach".into(), attrs.iter().map(|a| a.beach).collect()));
 }
