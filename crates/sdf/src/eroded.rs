@@ -68,6 +68,7 @@ pub struct ErodedRocks {
     scale: f32,
     height: f32,
     slope: f32,
+    footprint_frequency: f32,
     taper: f32,
     depth: f32,
     layering: f32,
@@ -77,6 +78,12 @@ pub struct ErodedRocks {
     wall_lipschitz: f32,
     top_lipschitz: f32,
     pub blend: f32,
+    /// The wall field's horizontal part sampled on a grid around the origin, for a lower bound
+    /// without noise: it is 1-Lipschitz in (x, y), so W(p) >= W(c) - |p - c|.
+    cache: Vec<f32>,
+    cache_origin: (f32, f32),
+    cache_step: f32,
+    cache_dims: usize,
 }
 
 impl ErodedRocks {
@@ -118,6 +125,7 @@ impl ErodedRocks {
             scale: scale as f32,
             height: p.height as f32,
             slope: ground_slope as f32,
+            footprint_frequency: p.frequency as f32,
             taper: p.taper as f32,
             depth: p.erosion as f32,
             layering: p.layering as f32,
@@ -126,7 +134,34 @@ impl ErodedRocks {
             wall_lipschitz: (1.0 + p.taper * (1.0 + slope) + p.erosion * erosion_slope) as f32,
             top_lipschitz: (1.0 + slope + p.erosion * erosion_slope) as f32,
             blend: p.blend as f32,
+            cache: Vec::new(),
+            cache_origin: (0.0, 0.0),
+            cache_step: 1.0,
+            cache_dims: 0,
         }
+        .cached()
+    }
+
+    fn cached(mut self) -> ErodedRocks {
+        // About 20 samples across a footprint feature, at most 768 x 768 of them.
+        let step = (0.05 / self.frequency()).clamp(1.0, 100.0);
+        let dims = 768usize;
+        let half = 0.5 * step * (dims - 1) as f32;
+        let mut cache = Vec::with_capacity(dims * dims);
+        for j in 0..dims {
+            for i in 0..dims {
+                cache.push(self.wall_xy(i as f32 * step - half, j as f32 * step - half));
+            }
+        }
+        self.cache = cache;
+        self.cache_origin = (-half, -half);
+        self.cache_step = step;
+        self.cache_dims = dims;
+        self
+    }
+
+    fn frequency(&self) -> f32 {
+        self.footprint_frequency
     }
 
     /// Upper bound of the masses' height above the datum (slope excluded), m.
@@ -134,28 +169,46 @@ impl ErodedRocks {
         self.height + self.depth
     }
 
-    /// The footprint's wall field without erosion, m (positive outside a mass).
+    /// The horizontal part of the wall field: 1-Lipschitz in (x, y), positive outside a mass.
     #[inline]
-    fn wall(&self, p: Vec3) -> f32 {
-        let m = 0.5 * (self.footprint.get_noise_2d(p.x, p.y) + 1.0);
+    fn wall_xy(&self, x: f32, y: f32) -> f32 {
+        let m = 0.5 * (self.footprint.get_noise_2d(x, y) + 1.0);
         let clear = if self.clearing > 0.0 {
-            let r = (p.x * p.x + p.y * p.y).sqrt();
+            let r = (x * x + y * y).sqrt();
             2.0 * (1.0 - (r - self.clearing) / self.clearing).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        (self.threshold - m + clear) * self.scale + self.taper * (p.z - self.slope * p.x)
+        (self.threshold - m + clear) * self.scale
     }
 
-    /// A lower bound of `distance(p)` that costs one 2D noise: the walls and tops with the
-    /// erosion noise at its extreme.
+    /// The footprint's wall field without erosion, m (positive outside a mass).
+    #[inline]
+    fn wall(&self, p: Vec3) -> f32 {
+        self.wall_xy(p.x, p.y) + self.taper * (p.z - self.slope * p.x)
+    }
+
+    /// A lower bound of `distance(p)`: the walls and tops with the erosion noise at its
+    /// extreme, and the walls' horizontal part from the cache where it reaches (one lookup),
+    /// else from the footprint noise.
     #[inline]
     pub fn lower_bound(&self, p: Vec3) -> f32 {
         let top = (p.z - self.height - self.slope * p.x - self.depth) / self.top_lipschitz;
         if top > 0.0 {
             return top;
         }
-        top.max((self.wall(p) - self.depth) / self.wall_lipschitz).max(self.clear(p))
+        let (u, v) = ((p.x - self.cache_origin.0) / self.cache_step, (p.y - self.cache_origin.1) / self.cache_step);
+        let last = (self.cache_dims - 1) as f32;
+        let wall_xy = if u >= 0.0 && v >= 0.0 && u <= last && v <= last {
+            let (i, j) = (u.round(), v.round());
+            let (cx, cy) = (i * self.cache_step + self.cache_origin.0, j * self.cache_step + self.cache_origin.1);
+            let off = ((p.x - cx) * (p.x - cx) + (p.y - cy) * (p.y - cy)).sqrt();
+            self.cache[j as usize * self.cache_dims + i as usize] - off
+        } else {
+            self.wall_xy(p.x, p.y)
+        };
+        let wall = wall_xy + self.taper * (p.z - self.slope * p.x);
+        top.max((wall - self.depth) / self.wall_lipschitz).max(self.clear(p))
     }
 
     /// The clearing's hard edge: no rock within `clearing` of the origin (an exact distance to

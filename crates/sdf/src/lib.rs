@@ -286,9 +286,11 @@ pub struct TerrainSdf {
     snow: Option<SnowParams>,
     /// Upper bound of |grad h| of the combined height field (without the Voronoi rocks).
     lipschitz: f32,
-    /// 1 / sqrt(1 + L^2) for the height field with the Voronoi rocks (kept at most 0.8 of the
+    /// 1 / sqrt(1 + L^2) for the height field with the Voronoi rocks (kept at most 2/3 of the
     /// bare field's, so that the rocks are only evaluated in a band near the ground).
     rock_scale: f32,
+    /// The band around the base height where the rocks are evaluated: (below, above), m.
+    rock_band: (f32, f32),
     /// Upper bound of the ground-bound elements' height, m (islands excluded).
     top_ground: f32,
     /// Upper bound of the terrain's height, m.
@@ -373,7 +375,14 @@ impl TerrainSdf {
         let bare = libm::sqrt(1.0 + lipschitz * lipschitz);
         let rock_scale = rocks.as_ref().map_or(1.0 / bare, |r| {
             let l = lipschitz + f64::from(r.lipschitz);
-            1.0 / libm::sqrt(1.0 + l * l).max(1.25 * bare)
+            1.0 / libm::sqrt(1.0 + l * l).max(1.5 * bare)
+        });
+        // See `rock_union`: with k = rock_scale * sqrt(1 + L^2) <= 2/3, the rocks cannot change
+        // the distance above h + M / (1 - k) or below h - M k / (1 - k).
+        let rock_band = rocks.as_ref().map_or((0.0, 0.0), |r| {
+            let k = rock_scale * bare;
+            let m = f64::from(r.max_height);
+            ((m * k / (1.0 - k)) as f32 * 1.001 + 1e-3, (m / (1.0 - k)) as f32 * 1.001 + 1e-3)
         });
         let mut top_ground = top + rocks.as_ref().map_or(0.0, |r| f64::from(r.max_height));
         let eroded = shape.eroded_rocks.as_ref().map(|e| ErodedRocks::new(e, seed.child("eroded_rocks"), g.slope));
@@ -398,6 +407,7 @@ impl TerrainSdf {
             snow: shape.snow.clone(),
             lipschitz: lipschitz as f32,
             rock_scale: rock_scale as f32,
+            rock_band,
             top_ground: top_ground as f32,
             top: top_all as f32,
             cave_camera: shape.caves.as_ref().is_some_and(|c| c.camera_inside == 1),
@@ -471,19 +481,38 @@ impl TerrainSdf {
         self.lipschitz
     }
 
+    /// The base height field (height `h` at p) unioned with the Voronoi rocks on it, and the
+    /// rocks' (height, is a rock) where they were evaluated.
+    ///
+    /// With b = (z - h) / sqrt(1 + L^2) the bare field, r = (z - h - lump) * rock_scale the
+    /// rocks' height field and g = (z - h - M) / sqrt(1 + L^2) (M: the lumps' top; a bound of
+    /// the distance to the union too, since the union lies under the graph of h + M), the
+    /// union is min(b, max(r, g)): a max and a min of 1-Lipschitz bounds. Far above the
+    /// ground r <= g for sure, and far below r >= b, so the result is g or b there exactly,
+    /// without evaluating the rocks.
+    #[inline]
+    fn rock_union(&self, p: Vec3, h: f32) -> (f32, Option<(f32, bool)>) {
+        let bare = height_field(p.z, h, self.lipschitz);
+        let Some(r) = &self.rocks else { return (bare, None) };
+        let above = p.z - h;
+        let g = height_field(above - r.max_height, 0.0, self.lipschitz);
+        if above >= self.rock_band.1 {
+            return (g, None);
+        }
+        if above <= -self.rock_band.0 {
+            return (bare, None);
+        }
+        let (lump, rock) = r.height(p.x, p.y);
+        (bare.min(((above - lump) * self.rock_scale).max(g)), Some((lump, rock)))
+    }
+
     /// The height field with the Voronoi rocks, the eroded rocks and the islands: each element
     /// is skipped where a cheap lower bound of its distance shows it cannot change the result,
     /// which gives exactly the same value as evaluating it.
     #[inline]
     fn open_distance(&self, p: Vec3) -> f32 {
         let h = self.base_height(p.x, p.y);
-        let mut d = height_field(p.z, h, self.lipschitz);
-        if let Some(r) = &self.rocks {
-            // The rocks' height field lies within max_height above the base.
-            if (p.z - h - r.max_height) * self.rock_scale < d {
-                d = d.min((p.z - h - r.height(p.x, p.y).0) * self.rock_scale);
-            }
-        }
+        let mut d = self.rock_union(p, h).0;
         if let Some(e) = &self.eroded
             && e.lower_bound(p) < d + e.blend
         {
@@ -525,9 +554,8 @@ impl TerrainSdf {
     /// What a point near the surface is: its element, cave, water, snow, beach, altitude.
     pub fn attributes(&self, p: Vec3) -> Attributes {
         let base = self.base_height(p.x, p.y);
-        let bare = height_field(p.z, base, self.lipschitz);
-        let (lump, rock) = self.rocks.as_ref().map_or((0.0, false), |r| r.height(p.x, p.y));
-        let field = bare.min((p.z - base - lump) * self.rock_scale);
+        let (field, rocks) = self.rock_union(p, base);
+        let rock = rocks.is_some_and(|r| r.1);
         let eroded = self.eroded.as_ref().map_or(f32::INFINITY, |e| e.distance(p));
         let island = self.islands.as_ref().map_or(f32::INFINITY, |i| i.union(p, f32::INFINITY).0);
         let open = smooth_min(field, eroded, self.eroded.as_ref().map_or(0.0, |e| e.blend)).min(island);

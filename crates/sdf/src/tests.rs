@@ -516,3 +516,35 @@ fn beach_and_snow_attributes() {
     }
     assert!(beach > 10 && snow_high > 10 && snow_low > 10, "beach {beach}, snow {snow_high} / {snow_low}");
 }
+
+/// Skipping elements by their lower bounds gives exactly what evaluating them all gives.
+#[test]
+fn skipping_by_bounds_changes_nothing() {
+    let field = TerrainSdf::new(&full(), Seed(6));
+    let mut rng = Seed(8).rng();
+    use rand::RngExt;
+    let e = field.eroded.as_ref().unwrap();
+    let islands = field.islands().unwrap();
+    let r = field.rocks.as_ref().unwrap();
+    for k in 0..100_000 {
+        let p = Vec3::new(
+            rng.random::<f32>() * 600.0 - 300.0,
+            rng.random::<f32>() * 600.0 - 300.0,
+            rng.random::<f32>() * 180.0 - 30.0,
+        );
+        // Near the surfaces half of the time.
+        let p = if k % 2 == 0 { Vec3::new(p.x, p.y, field.height(p.x, p.y) + (p.z - 60.0) * 0.05) } else { p };
+        let h = field.base_height(p.x, p.y);
+        let bare = height_field(p.z, h, field.lipschitz);
+        let g = height_field(p.z - h - r.max_height, 0.0, field.lipschitz);
+        let rock = (p.z - h - r.height(p.x, p.y).0) * field.rock_scale;
+        let mut d = bare.min(rock.max(g));
+        assert!(e.lower_bound(p) <= e.distance(p), "eroded lower bound above the distance at {p}");
+        d = kernels::smooth_min(d, e.distance(p), e.blend);
+        for i in &islands.islands {
+            d = d.min(islands.island_distance(i, p));
+        }
+        d = d.max(-field.caves().unwrap().distance(p));
+        assert_eq!(field.distance(p), d, "at {p}");
+    }
+}

@@ -102,6 +102,8 @@ impl Tiles {
         let mut ground = raw.clone();
         if p.droplets > 0 && p.height > 0.0 {
             erode(&mut ground, n, p, seed.child("erosion"));
+            // Thermal weathering: what the droplets left steeper than scree rests crumbles.
+            slump(&mut ground, n, cell, TALUS, 40);
         }
         let mut snow = vec![0.0f32; n * n];
         if p.snowfall > 0.0 {
@@ -317,6 +319,37 @@ fn erode(map: &mut [f32], n: usize, p: &TileParams, seed: Seed) {
     }
     for h in map.iter_mut() {
         *h *= scale;
+    }
+}
+
+/// Steepest slope loose ground rests on after erosion (about 50 degrees), rise per metre.
+const TALUS: f32 = 1.2;
+
+/// Thermal weathering: wherever the ground drops to a neighbour by more than `talus` per
+/// metre, an eighth of the excess moves down, every flow computed from the previous state.
+fn slump(map: &mut [f32], n: usize, cell: f32, talus: f32, iterations: usize) {
+    let rest = talus * cell;
+    let mut delta = vec![0.0f32; n * n];
+    for _ in 0..iterations {
+        delta.iter_mut().for_each(|d| *d = 0.0);
+        for j in 0..n {
+            for i in 0..n {
+                let k = j * n + i;
+                // Each pair once: right and down neighbours.
+                for m in [(i + 1 < n).then(|| k + 1), (j + 1 < n).then(|| k + n)].into_iter().flatten() {
+                    let drop = map[k] - map[m];
+                    let excess = drop.abs() - rest;
+                    if excess > 0.0 {
+                        let q = 0.125 * excess * drop.signum();
+                        delta[k] -= q;
+                        delta[m] += q;
+                    }
+                }
+            }
+        }
+        for (h, d) in map.iter_mut().zip(&delta) {
+            *h += d;
+        }
     }
 }
 
