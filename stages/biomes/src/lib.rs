@@ -20,6 +20,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("cave", include_str!("../cave.toml")),
     ("coast", include_str!("../coast.toml")),
     ("arctic", include_str!("../arctic.toml")),
+    ("islands", include_str!("../islands.toml")),
 ];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,12 +87,33 @@ mod tests {
         }
     }
 
+    /// The camera stands on the ground of every biome, not on a rock mass or a floating
+    /// island, for a few scene seeds.
+    #[test]
+    fn every_biome_has_ground_under_the_camera() {
+        use strata_sdf::{Element, TerrainSdf};
+        for (name, _) in BUILTIN {
+            let preset = load(name).unwrap();
+            for seed in 0..3 {
+                let field = TerrainSdf::for_scene(&preset.terrain.shape, strata_core::Seed(seed));
+                let anchor = field.camera_anchor();
+                let (floor, _) = field.floor_below(anchor).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+                let element = field.attributes(floor).element;
+                assert!(!matches!(element, Element::Islands | Element::ErodedRocks), "{name} {seed}: on {element:?}");
+                if element != Element::Cave {
+                    let ground = field.height(floor.x, floor.y);
+                    assert!((floor.z - ground).abs() < 0.1, "{name} {seed}: floor {} over ground {ground}", floor.z);
+                }
+            }
+        }
+    }
+
     #[test]
     fn unknown_biome_is_named() {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands; or give the path of a .toml preset)"
         );
     }
 
