@@ -468,6 +468,11 @@ impl TerrainSdf {
         self.top_ground
     }
 
+    /// Whether any snow can lie: settled on the tiled landscape, or by altitude.
+    pub fn has_snow(&self) -> bool {
+        self.snow.is_some() || self.tiles.as_ref().is_some_and(|t| t.snow.iter().any(|&s| s > 0.0))
+    }
+
     pub fn tiles(&self) -> Option<&Tiles> {
         self.tiles.as_ref()
     }
@@ -543,11 +548,12 @@ impl TerrainSdf {
         }
     }
 
-    /// Steepness of the open-sky height field at (x, y), rise per metre (central differences).
+    /// Steepness of the ground under any Voronoi rocks (`base_height`) at (x, y), rise per
+    /// metre (central differences).
     pub fn slope_at(&self, x: f32, y: f32) -> f32 {
         let e = 0.25;
-        let gx = (self.height(x + e, y) - self.height(x - e, y)) / (2.0 * e);
-        let gy = (self.height(x, y + e) - self.height(x, y - e)) / (2.0 * e);
+        let gx = (self.base_height(x + e, y) - self.base_height(x - e, y)) / (2.0 * e);
+        let gy = (self.base_height(x, y + e) - self.base_height(x, y - e)) / (2.0 * e);
         (gx * gx + gy * gy).sqrt()
     }
 
@@ -584,8 +590,10 @@ impl TerrainSdf {
             element,
             Element::Ground | Element::Mountains | Element::Dunes | Element::Rocks | Element::Landscape
         );
-        let slope =
-            if on_field && (self.snow.is_some() || self.water_level.is_some()) { self.slope_at(p.x, p.y) } else { 0.0 };
+        // The slope only where snow by altitude or a beach can be.
+        let by_altitude = self.snow.as_ref().map_or(0.0, |s| smoothstep((p.z - s.line as f32) / s.fade as f32 + 0.5));
+        let near_water = self.water_level.is_some_and(|w| p.z > w - 0.5 && p.z < w + self.beach_height);
+        let slope = if on_field && (by_altitude > 0.0 || near_water) { self.slope_at(p.x, p.y) } else { 0.0 };
         let snow_depth = match &self.tiles {
             Some(t) if on_field => t.snow_depth(p.x, p.y),
             _ => 0.0,
@@ -594,8 +602,7 @@ impl TerrainSdf {
         if let Some(s) = &self.snow
             && !in_cave
         {
-            let (line, fade, steep) = (s.line as f32, s.fade as f32, s.max_slope as f32);
-            let by_altitude = smoothstep((p.z - line) / fade + 0.5);
+            let steep = s.max_slope as f32;
             let holds = 1.0 - smoothstep((slope - steep) / (0.25 * steep) + 0.5);
             snow = snow.max(by_altitude * holds);
         }

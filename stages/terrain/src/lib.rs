@@ -300,7 +300,12 @@ fn attribute(field: &TerrainSdf, mesh: &mut TriMesh) {
     mesh.attributes.push(("element".into(), attrs.iter().map(|a| f32::from(a.element as u8)).collect()));
     mesh.attributes.push(("cave".into(), attrs.iter().map(|a| a.cave).collect()));
     mesh.attributes.push(("underWater".into(), attrs.iter().map(|a| a.under_water).collect()));
-    mesh.attributes.push(("snow".into(), attrs.iter().map(|a| a.snow).collect()));
-    mesh.attributes.push(("snowDepth".into(), attrs.iter().map(|a| a.snow_depth).collect()));
-    mesh.attributes.push(("beach".into(), attrs.iter().map(|a| a.beach).collect()));
+    // Snow and beach only where the terrain can have them (all-zero arrays cost writing time).
+    if field.has_snow() {
+        mesh.attributes.push(("snow".into(), attrs.iter().map(|a| a.snow).collect()));
+        mesh.attributes.push(("snowDepth".into(), attrs.iter().map(|a| a.snow_depth).collect()));
+    }
+    if field.water_level().is_some() {
+        mesh.attributes.push(("beach".into(), attrs.iter().map(|a| a.beach).collect()));
+    }
 }
