@@ -111,8 +111,14 @@ impl VoronoiRocks {
     pub fn height(&self, x: f32, y: f32) -> (f32, bool) {
         let mut rock = 0.0;
         if self.height > 0.0 && self.coverage > 0.0 {
-            let wx = x + self.strength * self.warp.get_noise_2d(x, y);
-            let wy = y + self.strength * self.warp.get_noise_2d(x + 517.3, y - 211.9);
+            let (wx, wy) = if self.strength > 0.0 {
+                (
+                    x + self.strength * self.warp.get_noise_2d(x, y),
+                    y + self.strength * self.warp.get_noise_2d(x + 517.3, y - 211.9),
+                )
+            } else {
+                (x, y)
+            };
             let (f1, f2, id) = voronoi(wx * self.frequency, wy * self.frequency, self.seed);
             if unit(id) < self.coverage {
                 // Each rock its own height, 40 to 100 % of the tallest.

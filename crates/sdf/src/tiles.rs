@@ -66,6 +66,14 @@ impl Params for TileParams {
         v.number("snow_slope", self.snow_slope, 0.05..=5.0, "steepest slope snow rests on, rise per m");
         v.integer("snow_iterations", self.snow_iterations, 0..=2000, "snow settling steps");
         v.rule("blend", self.blend <= 0.5 * self.size, "blend <= size / 2");
+        // The simulations run once per scene, on one core: keep them to about a second.
+        let cells = (self.resolution * self.resolution) as f64;
+        v.rule(
+            "snow_iterations",
+            cells * self.snow_iterations as f64 <= 1.0e8,
+            "resolution^2 * snow_iterations <= 1e8",
+        );
+        v.rule("droplets", self.droplets as f64 <= 8.0 * cells, "droplets <= 8 * resolution^2");
     }
 }
 

@@ -128,4 +128,31 @@ mod tests {
         assert_eq!(e.field, "camera.pitch_deg");
         std::fs::remove_dir_all(&dir).unwrap();
     }
+
+    /// The new elements' parameters are range-checked and typo-checked like the rest.
+    #[test]
+    fn element_parameter_errors_name_the_field() {
+        let dir = std::env::temp_dir().join(format!("strata-biome-elements-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = |name: &str| BUILTIN.iter().find(|(n, _)| *n == name).unwrap().1;
+        let cases = [
+            ("desert", "coverage = 0.08", "coverage = 1.5", "terrain.shape.voronoi_rocks.coverage"),
+            ("canyon", "layering = 3.0", "layering = 0.5", "terrain.shape.eroded_rocks.layering"),
+            ("islands", "count = 14", "count = 0", "terrain.shape.islands.count"),
+            ("arctic", "blend = 160.0", "blend = 600.0", "terrain.shape.tiles.blend"),
+            ("arctic", "snow_iterations = 80", "snow_iterations = 1900", "terrain.shape.tiles.snow_iterations"),
+            ("mountain", "max_slope = 1.3", "max_slope = 0.0", "terrain.shape.snow.max_slope"),
+        ];
+        for (biome, from, to, field) in cases {
+            assert!(text(biome).contains(from), "{biome} has no `{from}`");
+            let file = dir.join(format!("{biome}.toml"));
+            std::fs::write(&file, text(biome).replace(from, to)).unwrap();
+            let e = load(file.to_str().unwrap()).unwrap_err();
+            assert_eq!(e.field, field, "{e}");
+        }
+        let file = dir.join("typo.toml");
+        std::fs::write(&file, text("islands").replace("num_scales = 5", "num_scale = 5")).unwrap();
+        assert!(load(file.to_str().unwrap()).is_err(), "an unknown island field is rejected");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
