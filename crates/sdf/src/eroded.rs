@@ -71,6 +71,9 @@ pub struct ErodedRocks {
     footprint_frequency: f32,
     taper: f32,
     depth: f32,
+    /// Erosion depth of the tops: small enough that z + top_depth * n stays monotone in z, so
+    /// the tops never shed floating slabs.
+    top_depth: f32,
     layering: f32,
     strength: f32,
     clearing: f32,
@@ -102,6 +105,7 @@ impl ErodedRocks {
         // The erosion noise is sampled at (x, y, layering * z): its gradient grows by layering.
         let erosion_slope = NOISE_SLOPE_3D * p.erosion_frequency * fractal_slope(3, 2.0, 0.5) * p.layering * stretch;
         let slope = ground_slope.abs();
+        let top_depth = p.erosion.min(0.9 / erosion_slope);
         // The clearing subtracts up to (1 + margin) footprint units over `clearing` metres.
         let clearing_slope = if p.clearing > 0.0 { 2.0 / p.clearing } else { 0.0 };
         let scale = 1.0 / (footprint_slope + clearing_slope);
@@ -128,11 +132,12 @@ impl ErodedRocks {
             footprint_frequency: p.frequency as f32,
             taper: p.taper as f32,
             depth: p.erosion as f32,
+            top_depth: top_depth as f32,
             layering: p.layering as f32,
             strength: p.warping_strength as f32,
             clearing: p.clearing as f32,
             wall_lipschitz: (1.0 + p.taper * (1.0 + slope) + p.erosion * erosion_slope) as f32,
-            top_lipschitz: (1.0 + slope + p.erosion * erosion_slope) as f32,
+            top_lipschitz: (1.0 + slope + top_depth * erosion_slope) as f32,
             blend: p.blend as f32,
             cache: Vec::new(),
             cache_origin: (0.0, 0.0),
@@ -166,7 +171,7 @@ impl ErodedRocks {
 
     /// Upper bound of the masses' height above the datum (slope excluded), m.
     pub fn top(&self) -> f32 {
-        self.height + self.depth
+        self.height + self.top_depth
     }
 
     /// The horizontal part of the wall field: 1-Lipschitz in (x, y), positive outside a mass.
@@ -193,7 +198,7 @@ impl ErodedRocks {
     /// else from the footprint noise.
     #[inline]
     pub fn lower_bound(&self, p: Vec3) -> f32 {
-        let top = (p.z - self.height - self.slope * p.x - self.depth) / self.top_lipschitz;
+        let top = (p.z - self.height - self.slope * p.x - self.top_depth) / self.top_lipschitz;
         if top > 0.0 {
             return top;
         }
@@ -225,7 +230,7 @@ impl ErodedRocks {
         let wy = p.y + self.strength * self.warp.get_noise_3d(p.x + 517.3, p.y - 211.9, p.z + 93.1);
         let n = self.erosion.get_noise_3d(wx, wy, p.z * self.layering);
         let wall = (self.wall(p) + self.depth * n) / self.wall_lipschitz;
-        let top = (p.z - self.height - self.slope * p.x + self.depth * n) / self.top_lipschitz;
+        let top = (p.z - self.height - self.slope * p.x + self.top_depth * n) / self.top_lipschitz;
         wall.max(top).max(self.clear(p))
     }
 }

@@ -2,15 +2,15 @@
 //! mountain, floating at an altitude. A finite number of them, placed by the seed within an
 //! extent, each unioned with the rest of the terrain.
 
-use fastnoise_lite::{FastNoiseLite, FractalType};
+use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
-use crate::fractal;
 use crate::kernels::{NOISE_SLOPE, box_distance, fractal_slope};
+use crate::{fold, fractal};
 
 /// Table 4's floating islands: mountain frequency, number of scales; and their placement.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,9 +62,15 @@ pub struct Island {
     pub hi: Vec3,
 }
 
+/// The outline warp: unit-radius coordinates move by up to WARP, with noise of WARP_FREQUENCY
+/// cycles per radius, so that the islands are not round.
+const WARP: f32 = 0.2;
+const WARP_FREQUENCY: f32 = 1.2;
+
 pub struct Islands {
     pub islands: Vec<Island>,
     noise: FastNoiseLite,
+    warp: FastNoiseLite,
     height: f32,
     depth: f32,
     lo: Vec3,
@@ -75,6 +81,13 @@ impl Islands {
     pub fn new(p: &IslandParams, seed: Seed) -> Islands {
         let noise = fractal(seed.child("mountains"), FractalType::Ridged, p.num_scales, 2.0, 0.5, p.frequency);
         let noise_slope = NOISE_SLOPE * p.frequency * fractal_slope(p.num_scales, 2.0, 0.5);
+        let mut warp = FastNoiseLite::with_seed(fold(seed.child("outline")));
+        warp.set_noise_type(Some(NoiseType::OpenSimplex2));
+        warp.set_fractal_type(Some(FractalType::None));
+        warp.set_frequency(Some(1.0));
+        // rho = |u + WARP n(WARP_FREQUENCY u)| with u = (p - c) / R: its Jacobian in u is at
+        // most 1 + sqrt(2) WARP WARP_FREQUENCY NOISE_SLOPE, so |grad rho| <= stretch / R.
+        let stretch = 1.0 + std::f64::consts::SQRT_2 * f64::from(WARP * WARP_FREQUENCY) * NOISE_SLOPE;
         let mut rng = seed.child("placement").rng();
         let mut islands = Vec::new();
         for _ in 0..p.count {
@@ -83,15 +96,17 @@ impl Islands {
             let z = p.altitude + (2.0 * rng.random::<f64>() - 1.0) * p.altitude_spread;
             let radius = p.radius * (0.6 + 0.8 * rng.random::<f64>());
             let offset = (rng.random::<f64>() * 1.0e4, rng.random::<f64>() * 1.0e4);
-            // top = rim + height (0.3 + 0.7 n) u(rho), u = 1 - rho^2 (slope <= 2 sqrt 2 / R)
-            // bottom = rim - depth (0.5 + 0.5 n') v(rho), v = 1 - rho (slope 1 / R)
-            let lt = p.height * (0.7 * noise_slope + 2.0 * std::f64::consts::SQRT_2 / radius);
-            let lb = p.depth * (0.5 * noise_slope + 1.0 / radius);
+            // top = rim + height (0.3 + 0.7 n) u(rho), u = 1 - rho^2 (|du/drho| <= 2 sqrt 2)
+            // bottom = rim - depth (0.5 + 0.5 n') v(rho), v = 1 - rho (|dv/drho| = 1)
+            let lt = p.height * (0.7 * noise_slope + 2.0 * std::f64::consts::SQRT_2 * stretch / radius);
+            let lb = p.depth * (0.5 * noise_slope + stretch / radius);
             let centre = Vec3::new(x as f32, y as f32, z as f32);
-            let r = radius as f32;
+            // The warp moves the outline out by up to WARP radii.
+            let r = radius as f32 * (1.0 + WARP);
+            let radius = radius as f32;
             islands.push(Island {
                 centre,
-                radius: r,
+                radius,
                 offset: (offset.0 as f32, offset.1 as f32),
                 top_scale: (1.0 / libm::sqrt(1.0 + lt * lt)) as f32,
                 bottom_scale: (1.0 / libm::sqrt(1.0 + lb * lb)) as f32,
@@ -101,7 +116,7 @@ impl Islands {
         }
         let lo = islands.iter().fold(Vec3::splat(f32::INFINITY), |m, i| m.min(i.lo));
         let hi = islands.iter().fold(Vec3::splat(f32::NEG_INFINITY), |m, i| m.max(i.hi));
-        Islands { islands, noise, height: p.height as f32, depth: p.depth as f32, lo, hi }
+        Islands { islands, noise, warp, height: p.height as f32, depth: p.depth as f32, lo, hi }
     }
 
     /// Highest point of any island, m.
@@ -131,8 +146,11 @@ impl Islands {
     /// the max with the box distance outside is continuous.
     #[inline]
     fn bounded(&self, i: &Island, p: Vec3, outside: f32) -> f32 {
-        let (dx, dy) = (p.x - i.centre.x, p.y - i.centre.y);
-        let rho = (dx * dx + dy * dy).sqrt() / i.radius;
+        let (ux, uy) = ((p.x - i.centre.x) / i.radius, (p.y - i.centre.y) / i.radius);
+        let (sx, sy) = (ux * WARP_FREQUENCY + i.offset.0, uy * WARP_FREQUENCY + i.offset.1);
+        let wx = ux + WARP * self.warp.get_noise_2d(sx, sy);
+        let wy = uy + WARP * self.warp.get_noise_2d(sy + 71.3, sx - 17.9);
+        let rho = (wx * wx + wy * wy).sqrt();
         let u = (1.0 - rho * rho).clamp(-1.0, 1.0);
         let v = (1.0 - rho).clamp(-1.0, 1.0);
         let top = i.centre.z + self.height * (0.3 + 0.7 * self.ridges(p.x + i.offset.0, p.y + i.offset.1)) * u;
