@@ -21,7 +21,7 @@ use strata_core::preset::{Params, Visitor};
 pub use caves::{CaveParams, Caves};
 pub use eroded::{ErodedRockParams, ErodedRocks};
 pub use islands::{IslandParams, Islands};
-use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, height_field, smooth_max, smooth_min, smoothstep};
+use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, smooth_max, smooth_min, smoothstep};
 pub use rocks::{VoronoiRockParams, VoronoiRocks};
 pub use tiles::{TileParams, Tiles};
 
@@ -286,6 +286,8 @@ pub struct TerrainSdf {
     snow: Option<SnowParams>,
     /// Upper bound of |grad h| of the combined height field (without the Voronoi rocks).
     lipschitz: f32,
+    /// 1 / sqrt(1 + lipschitz^2): the height field's distance scale.
+    bare_scale: f32,
     /// 1 / sqrt(1 + L^2) for the height field with the Voronoi rocks (kept at most 2/3 of the
     /// bare field's, so that the rocks are only evaluated in a band near the ground).
     rock_scale: f32,
@@ -406,6 +408,7 @@ impl TerrainSdf {
             islands,
             snow: shape.snow.clone(),
             lipschitz: lipschitz as f32,
+            bare_scale: (1.0 / bare) as f32,
             rock_scale: rock_scale as f32,
             rock_band,
             top_ground: top_ground as f32,
@@ -497,10 +500,11 @@ impl TerrainSdf {
     /// without evaluating the rocks.
     #[inline]
     fn rock_union(&self, p: Vec3, h: f32) -> (f32, Option<(f32, bool)>) {
-        let bare = height_field(p.z, h, self.lipschitz);
-        let Some(r) = &self.rocks else { return (bare, None) };
+        // height_field(z, h, L), with its scale computed once.
         let above = p.z - h;
-        let g = height_field(above - r.max_height, 0.0, self.lipschitz);
+        let bare = above * self.bare_scale;
+        let Some(r) = &self.rocks else { return (bare, None) };
+        let g = (above - r.max_height) * self.bare_scale;
         if above >= self.rock_band.1 {
             return (g, None);
         }

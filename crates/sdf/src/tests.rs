@@ -535,8 +535,8 @@ fn skipping_by_bounds_changes_nothing() {
         // Near the surfaces half of the time.
         let p = if k % 2 == 0 { Vec3::new(p.x, p.y, field.height(p.x, p.y) + (p.z - 60.0) * 0.05) } else { p };
         let h = field.base_height(p.x, p.y);
-        let bare = height_field(p.z, h, field.lipschitz);
-        let g = height_field(p.z - h - r.max_height, 0.0, field.lipschitz);
+        let bare = (p.z - h) * field.bare_scale;
+        let g = (p.z - h - r.max_height) * field.bare_scale;
         let rock = (p.z - h - r.height(p.x, p.y).0) * field.rock_scale;
         let mut d = bare.min(rock.max(g));
         assert!(e.lower_bound(p) <= e.distance(p), "eroded lower bound above the distance at {p}");
