@@ -110,7 +110,7 @@ pub fn run(opts: &TerrainBenchOptions, log: &mut dyn FnMut(&str)) -> Result<Terr
             rows.push(row);
         }
         let uniform_cells: &[f32] = if opts.quick { &[4.0, 2.0, 1.0] } else { &[4.0, 2.0, 1.0, 0.5, 0.25] };
-        let reach = field.top() + field.max_slope() * d_cmp + 10.0;
+        let reach = field.top() + field.lipschitz() * d_cmp + 10.0;
         for &cell in uniform_cells {
             // Halving the cell quadruples the triangles.
             let last = rows.iter().rev().find(|r| &r.biome == biome && r.mesher == "uniform").map(|r| r.triangles);

@@ -20,6 +20,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("cave", include_str!("../cave.toml")),
     ("coast", include_str!("../coast.toml")),
     ("arctic", include_str!("../arctic.toml")),
+    ("islands", include_str!("../islands.toml")),
 ];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,12 +87,33 @@ mod tests {
         }
     }
 
+    /// The camera stands on the ground of every biome, not on a rock mass or a floating
+    /// island, for a few scene seeds.
+    #[test]
+    fn every_biome_has_ground_under_the_camera() {
+        use strata_sdf::{Element, TerrainSdf};
+        for (name, _) in BUILTIN {
+            let preset = load(name).unwrap();
+            for seed in 0..3 {
+                let field = TerrainSdf::for_scene(&preset.terrain.shape, strata_core::Seed(seed));
+                let anchor = field.camera_anchor();
+                let (floor, _) = field.floor_below(anchor).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+                let element = field.attributes(floor).element;
+                assert!(!matches!(element, Element::Islands | Element::ErodedRocks), "{name} {seed}: on {element:?}");
+                if element != Element::Cave {
+                    let ground = field.height(floor.x, floor.y);
+                    assert!((floor.z - ground).abs() < 0.1, "{name} {seed}: floor {} over ground {ground}", floor.z);
+                }
+            }
+        }
+    }
+
     #[test]
     fn unknown_biome_is_named() {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands; or give the path of a .toml preset)"
         );
     }
 
@@ -104,6 +126,33 @@ mod tests {
         std::fs::write(&file, text).unwrap();
         let e = load(file.to_str().unwrap()).unwrap_err();
         assert_eq!(e.field, "camera.pitch_deg");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The new elements' parameters are range-checked and typo-checked like the rest.
+    #[test]
+    fn element_parameter_errors_name_the_field() {
+        let dir = std::env::temp_dir().join(format!("strata-biome-elements-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = |name: &str| BUILTIN.iter().find(|(n, _)| *n == name).unwrap().1;
+        let cases = [
+            ("desert", "coverage = 0.08", "coverage = 1.5", "terrain.shape.voronoi_rocks.coverage"),
+            ("canyon", "layering = 3.0", "layering = 0.5", "terrain.shape.eroded_rocks.layering"),
+            ("islands", "count = 14", "count = 0", "terrain.shape.islands.count"),
+            ("arctic", "blend = 160.0", "blend = 600.0", "terrain.shape.tiles.blend"),
+            ("arctic", "snow_iterations = 80", "snow_iterations = 1900", "terrain.shape.tiles.snow_iterations"),
+            ("mountain", "max_slope = 1.3", "max_slope = 0.0", "terrain.shape.snow.max_slope"),
+        ];
+        for (biome, from, to, field) in cases {
+            assert!(text(biome).contains(from), "{biome} has no `{from}`");
+            let file = dir.join(format!("{biome}.toml"));
+            std::fs::write(&file, text(biome).replace(from, to)).unwrap();
+            let e = load(file.to_str().unwrap()).unwrap_err();
+            assert_eq!(e.field, field, "{e}");
+        }
+        let file = dir.join("typo.toml");
+        std::fs::write(&file, text("islands").replace("num_scales = 5", "num_scale = 5")).unwrap();
+        assert!(load(file.to_str().unwrap()).is_err(), "an unknown island field is rejected");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
