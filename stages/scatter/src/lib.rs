@@ -5,7 +5,7 @@
 
 use std::collections::BTreeSet;
 
-use glam::{Quat, Vec2, Vec3};
+use glam::{Quat, Vec3};
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -44,7 +44,15 @@ pub struct BoulderScatter {
     pub max_tilt_deg: f64,
     pub variants: i64,
     pub cull_margin: f64,
+    /// Boulders farther than this from every camera are left out (they would be a pixel or
+    /// less), m.
+    #[serde(default = "default_max_distance")]
+    pub max_distance: f64,
     pub shape: BoulderParams,
+}
+
+fn default_max_distance() -> f64 {
+    1500.0
 }
 
 impl Params for BoulderScatter {
@@ -68,6 +76,7 @@ impl Params for BoulderScatter {
             0.0..=1000.0,
             "boulders this far outside the view are kept (shadows), m",
         );
+        v.number("max_distance", self.max_distance, 1.0..=100_000.0, "no boulders farther from every camera, m");
         v.section("shape", &self.shape);
     }
 }
@@ -182,15 +191,29 @@ fn place(p: &BoulderScatter, seed: Seed, ground: &[TriMesh], views: &[StageCamer
     let mut out = Vec::new();
     for mesh in ground {
         let Some((lo, hi)) = mesh.bounds() else { continue };
+        // Only the ground within reach of a camera: the terrain reaches to the horizon.
+        let reach = p.max_distance as f32;
+        let Some((near_lo, near_hi)) = views.iter().map(|c| c.position().as_vec3().truncate()).fold(None, |b, e| {
+            let (l, h) = b.unwrap_or((e, e));
+            Some((l.min(e), h.max(e)))
+        }) else {
+            continue;
+        };
+        let (lo, hi) = (lo.truncate().max(near_lo - reach), hi.truncate().min(near_hi + reach));
+        if lo.x >= hi.x || lo.y >= hi.y {
+            continue;
+        }
         let locator = SurfaceLocator::new(mesh);
-        for sample in poisson_disk(seed, p.min_distance as f32, Vec2::new(lo.x, lo.y), Vec2::new(hi.x, hi.y)) {
+        for sample in poisson_disk(seed, p.min_distance as f32, lo, hi) {
             let mut rng = sample.seed.rng();
             if rng.random::<f64>() >= p.keep_fraction {
                 continue;
             }
             let Some(hit) = locator.locate(sample.position) else { continue };
             let radius = (p.radius_min * libm::pow(p.radius_max / p.radius_min, rng.random::<f64>())) as f32;
-            let visible = views.iter().any(|c| c.sees(hit.position.as_dvec3(), p.cull_margin + f64::from(radius)));
+            let at = hit.position.as_dvec3();
+            let in_reach = views.iter().any(|c| c.position().distance(at) <= p.max_distance);
+            let visible = in_reach && views.iter().any(|c| c.sees(at, p.cull_margin + f64::from(radius)));
             if !visible {
                 continue;
             }
@@ -284,6 +307,7 @@ mod tests {
             max_tilt_deg: 10.0,
             variants: 3,
             cull_margin: 0.0,
+            max_distance: 1500.0,
             shape: BoulderParams::default(),
         }
     }
@@ -313,5 +337,17 @@ mod tests {
         let tight = place(&params(), Seed(5), std::slice::from_ref(&ground), &[camera()]).len();
         let loose = place(&BoulderScatter { cull_margin: 20.0, ..params() }, Seed(5), &[ground], &[camera()]).len();
         assert!(loose > tight, "{loose} <= {tight}");
+    }
+
+    #[test]
+    fn nothing_past_the_reach_of_every_camera() {
+        let ground = strata_mesh::height_grid((-100.0, -100.0), (200.0, 200.0), (50, 50), |_, _| 0.0);
+        let all = place(&params(), Seed(5), std::slice::from_ref(&ground), &[camera()]);
+        let near = place(&BoulderScatter { max_distance: 40.0, ..params() }, Seed(5), &[ground], &[camera()]);
+        let eye = camera().position().as_vec3();
+        assert!(!near.is_empty() && near.len() < all.len(), "{} of {}", near.len(), all.len());
+        assert!(near.iter().all(|b| b.position.distance(eye) <= 40.0));
+        // The same boulders as without the limit, where both have them.
+        assert!(near.iter().all(|b| all.iter().any(|a| a.id == b.id && a.position == b.position)));
     }
 }

@@ -44,6 +44,14 @@ pub struct MeshParams {
     pub shadow_distance: f64,
     /// Cell size of the coarse surround, m.
     pub coarse_cell: f64,
+    /// Continue the open-sky surface past the view distance towards the horizon, in a
+    /// coarse ring around the first camera, so no sky shows below the horizon.
+    #[serde(default = "default_true")]
+    pub horizon: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 impl Params for TerrainParams {
@@ -66,6 +74,7 @@ impl Params for MeshParams {
         v.number("faces_per_pixel", self.faces_per_pixel, 0.05..=64.0, "triangle budget per image pixel in view");
         v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
         v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
+        v.flag("horizon", self.horizon, "continue the ground past the view distance to the horizon");
         v.rule(
             "coarse_cell",
             self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,
@@ -239,26 +248,31 @@ pub fn mesh_terrain(
             part = mesh(&s)?;
         }
         ppc_used.push(f64::from(s.pixels_per_cell));
-        append(&mut out, part);
+        append(&mut out, part.mesh);
     }
     let fine = out.triangle_count();
     if p.shadow_distance > 0.0 {
         let coarse = coarse_surround(field, views, p);
         evaluations += coarse.evaluations;
-        append(&mut out, coarse);
+        append(&mut out, coarse.mesh);
+    }
+    let near = out.triangle_count();
+    if let (true, Some(first)) = (p.horizon, views.first()) {
+        append(&mut out, horizon_ring(field, first));
     }
     report = report
         .with("fine_triangles", fine)
-        .with("coarse_triangles", out.triangle_count() - fine)
+        .with("coarse_triangles", near - fine)
+        .with("horizon_triangles", out.triangle_count() - near)
         .with("pixels_per_cell", ppc_used)
         .with("sdf_evaluations", evaluations);
     Ok((out, report))
 }
 
-fn append(out: &mut TriMesh, part: Meshed) {
+fn append(out: &mut TriMesh, part: TriMesh) {
     let base = out.positions.len() as u32;
-    out.positions.extend(part.mesh.positions);
-    out.triangles.extend(part.mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+    out.positions.extend(part.positions);
+    out.triangles.extend(part.triangles.iter().map(|t| t.map(|i| i + base)));
 }
 
 /// Uniform marching cubes within `shadow_distance` of any camera (one grid, so surrounds of
@@ -277,6 +291,42 @@ fn coarse_surround(field: &TerrainSdf, views: &[(View, SphericalSettings)], p: &
     });
     let keep = |c: [u32; 3]| grid.cell_corners(c).iter().all(|&q| views.iter().all(|(v, s)| !in_view_domain(v, s, q)));
     mesh_blocks(&grid, block, &blocks, &|q: Vec3| field.distance(q), &keep).0
+}
+
+/// The open-sky surface (the field's height, caves and overhangs left out) from the view
+/// distance out to where the ground would hide less than a pixel below the horizon: a polar
+/// grid about the camera over the headings it sees, cells a few pixels wide and growing
+/// geometrically outwards. It does not weld to the view's mesh; the seam lies at the view
+/// distance, where its gap is far below a pixel.
+fn horizon_ring(field: &TerrainSdf, (view, settings): &(View, SphericalSettings)) -> TriMesh {
+    let alpha = view.pixel_angle();
+    let r0 = settings.d_max;
+    // The ground drops below the horizon by (camera height / distance) radians.
+    let relief = (view.eye.z - field.height(view.eye.x, view.eye.y)).abs() + field.top_ground();
+    let r1 = (relief / alpha).clamp(2.0 * r0, 1.0e6);
+    let q = 1.05f32;
+    let rings = (libm::logf(r1 / r0) / libm::logf(q)).ceil() as u32 + 1;
+    let heading = libm::atan2f(view.forward.y, view.forward.x);
+    let half = (0.5 * libm::hypotf(view.hfov, view.vfov) + 5f32.to_radians()).min(std::f32::consts::PI);
+    let columns = ((2.0 * half) / (2.0 * alpha)).ceil() as u32 + 1;
+    let mut mesh = TriMesh::default();
+    for k in 0..rings {
+        let r = r0 * libm::powf(q, k as f32);
+        for i in 0..columns {
+            let th = heading - half + 2.0 * half * i as f32 / (columns - 1) as f32;
+            let (x, y) = (view.eye.x + r * libm::cosf(th), view.eye.y + r * libm::sinf(th));
+            mesh.positions.push(Vec3::new(x, y, field.height(x, y)));
+        }
+    }
+    for k in 0..rings - 1 {
+        for i in 0..columns - 1 {
+            let at = |i: u32, k: u32| k * columns + i;
+            // Outward then counter-clockwise: the faces look up.
+            mesh.triangles.push([at(i, k), at(i, k + 1), at(i + 1, k)]);
+            mesh.triangles.push([at(i + 1, k), at(i, k + 1), at(i + 1, k + 1)]);
+        }
+    }
+    mesh
 }
 
 /// Colours and float primvars from the field's attributes at each vertex.
@@ -340,6 +390,7 @@ mod tests {
             faces_per_pixel: 1.0,
             shadow_distance: 60.0,
             coarse_cell: 4.0,
+            horizon: false,
         }
     }
 
@@ -364,6 +415,28 @@ mod tests {
             let behind = v.eye - Vec3::X * 30.0;
             let covered = mesh.positions.iter().any(|p| (p.truncate() - behind.truncate()).length() < 6.0);
             assert!(covered, "no surround behind the camera at {}", v.eye);
+        }
+    }
+
+    #[test]
+    fn the_horizon_ring_continues_the_ground_past_the_view() {
+        let field = field();
+        let views = [view_from(&field, 0.0, 64)];
+        let p = MeshParams { shadow_distance: 0.0, horizon: true, ..params() };
+        let (mesh, report) = mesh_terrain(&field, &views, &p).unwrap();
+        mesh.check().unwrap();
+        assert!(report.0["horizon_triangles"].as_u64().unwrap() > 0);
+        let eye = views[0].0.eye;
+        let far = mesh.positions.iter().map(|q| (q.truncate() - eye.truncate()).length()).fold(0.0, f32::max);
+        // Ground 2 m below the eye hides less than a pixel below the horizon from here on.
+        let pixel = views[0].0.pixel_angle();
+        assert!(far * pixel > 2.0, "the ground stops {far} m out");
+        // The ring lies on the surface, past the view distance, and faces the sky.
+        let mut ring = horizon_ring(&field, &views[0]);
+        ring.compute_normals();
+        for (q, n) in ring.positions.iter().zip(&ring.normals) {
+            assert!((q.truncate() - eye.truncate()).length() >= 0.999 * p.view_distance as f32);
+            assert!((q.z - field.height(q.x, q.y)).abs() < 1e-3 && n.z > 0.0, "{q} {n}");
         }
     }
 
