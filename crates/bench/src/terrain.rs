@@ -93,7 +93,7 @@ pub fn run(opts: &TerrainBenchOptions, log: &mut dyn FnMut(&str)) -> Result<Terr
             }
         };
         let f = |p: Vec3| field.distance(p);
-        let spherical_cells: &[f32] = if opts.quick { &[1.0, 4.0, 16.0] } else { &[1.0, 2.0, 4.0, 8.0, 16.0] };
+        let spherical_cells: &[f32] = if opts.quick { &[1.0, 4.0, 16.0] } else { &[2.0, 4.0, 8.0, 16.0, 32.0, 64.0] };
         for &ppc in spherical_cells {
             let s = SphericalSettings {
                 pixels_per_cell: ppc,
@@ -109,7 +109,7 @@ pub fn run(opts: &TerrainBenchOptions, log: &mut dyn FnMut(&str)) -> Result<Terr
             log_row(log, &row);
             rows.push(row);
         }
-        let uniform_cells: &[f32] = if opts.quick { &[4.0, 2.0, 1.0] } else { &[4.0, 2.0, 1.0, 0.5, 0.25] };
+        let uniform_cells: &[f32] = if opts.quick { &[8.0, 4.0, 2.0] } else { &[16.0, 8.0, 4.0, 2.0, 1.0, 0.5, 0.25] };
         let reach = field.top() + field.lipschitz() * d_cmp + 10.0;
         for &cell in uniform_cells {
             // Halving the cell quadruples the triangles.
@@ -165,18 +165,13 @@ fn view_at(camera: &strata_stage_camera::CameraParams, eye: Vec3, yaw_deg: f64, 
 /// Field evaluations per second on one thread, at points near the visible surface (where the
 /// meshers spend their evaluations).
 fn evaluation_rate(field: &TerrainSdf, view: &View, reference: &[Option<Hit>]) -> f64 {
-    let (w, h) = (view.width_px, view.height_px);
     let points: Vec<Vec3> = reference
         .iter()
         .enumerate()
         .filter_map(|(k, hit)| {
             let hit = hit.as_ref()?;
-            let (u, v) = (
-                ((k as u32 % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0,
-                1.0 - ((k as u32 / w) as f32 + 0.5) / h as f32 * 2.0,
-            );
             let jitter = 1.0 + 0.02 * ((k % 7) as f32 - 3.0);
-            Some(view.eye + view.pixel_ray(u, v) * hit.depth * jitter)
+            Some(view.eye + view.pixel_ray_of(k) * hit.depth * jitter)
         })
         .step_by(3)
         .take(1_000_000)
@@ -252,29 +247,54 @@ fn draw(rows: &[Row], path: &Path) -> Result<(), String> {
     std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// The triangle ratio of uniform to spherical marching cubes at equal error, per biome: at
-/// each spherical row whose error falls inside the uniform rows' range, the uniform triangle
-/// count interpolated there (log-log). `None` where the ranges do not overlap.
-pub fn equal_error_ratios(rows: &[Row]) -> Vec<(String, f32, f64)> {
+/// How many times the triangles of spherical marching cubes uniform marching cubes needs at
+/// equal error, per biome.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ratio {
+    /// At a spherical row's error inside the uniform rows' range: the uniform triangle count
+    /// interpolated there (log-log).
+    At { error_px: f32, ratio: f64 },
+    /// Every spherical row is more accurate than the finest uniform row: that row's
+    /// triangles over the coarsest spherical row's, a lower bound of the ratio at equal error.
+    AtLeast { uniform_px: f32, spherical_px: f32, ratio: f64 },
+}
+
+pub fn equal_error_ratios(rows: &[Row]) -> Vec<(String, Ratio)> {
     let mut out = Vec::new();
-    let biomes: Vec<&String> = rows.iter().map(|r| &r.biome).fold(Vec::new(), |mut v, b| {
-        if !v.contains(&b) {
-            v.push(b);
+    let mut biomes: Vec<&String> = Vec::new();
+    for r in rows {
+        if !biomes.contains(&&r.biome) {
+            biomes.push(&r.biome);
         }
-        v
-    });
+    }
     for biome in biomes {
-        let mut uniform: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| &r.biome == biome && r.mesher == "uniform" && r.triangles > 0)
-            .map(|r| (f64::from(r.error.mean_px).ln(), (r.triangles as f64).ln()))
-            .collect();
-        uniform.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for s in rows.iter().filter(|r| &r.biome == biome && r.mesher == "spherical") {
-            let e = f64::from(s.error.mean_px).ln();
-            if let Some(tris) = interpolate(&uniform, e) {
-                out.push((biome.clone(), s.error.mean_px, tris.exp() / s.triangles as f64));
+        let of = |mesher: &str| -> Vec<&Row> {
+            rows.iter().filter(|r| &r.biome == biome && r.mesher == mesher && r.triangles > 0).collect()
+        };
+        let (uniform, spherical) = (of("uniform"), of("spherical"));
+        let mut curve: Vec<(f64, f64)> =
+            uniform.iter().map(|r| (f64::from(r.error.mean_px).ln(), (r.triangles as f64).ln())).collect();
+        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut any = false;
+        for s in &spherical {
+            if let Some(tris) = interpolate(&curve, f64::from(s.error.mean_px).ln()) {
+                out.push((
+                    biome.clone(),
+                    Ratio::At { error_px: s.error.mean_px, ratio: tris.exp() / s.triangles as f64 },
+                ));
+                any = true;
             }
+        }
+        let finest = uniform.iter().min_by(|a, b| a.error.mean_px.total_cmp(&b.error.mean_px));
+        let coarsest = spherical.iter().max_by(|a, b| a.error.mean_px.total_cmp(&b.error.mean_px));
+        if let (false, Some(u), Some(s)) = (any, finest, coarsest)
+            && s.error.mean_px <= u.error.mean_px
+        {
+            let ratio = u.triangles as f64 / s.triangles as f64;
+            out.push((
+                biome.clone(),
+                Ratio::AtLeast { uniform_px: u.error.mean_px, spherical_px: s.error.mean_px, ratio },
+            ));
         }
     }
     out

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use strata_bench::terrain::Ratio;
 use strata_biomes::Preset;
 use strata_core::Seed;
 use strata_core::preset::{Validate, describe};
@@ -176,6 +177,16 @@ impl From<DeviceArg> for Device {
     }
 }
 
+/// Writes a command's text to stdout; a reader that stops early (`strata cat ... | head`)
+/// is not an error.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure(format!("stdout: {e}"), 1)),
+        _ => Ok(()),
+    }
+}
+
 /// A failure to report: a one-line message and the exit code.
 struct Failure(String, u8);
 
@@ -303,11 +314,11 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Cat { layer } => {
-            print!("{}", strata_usd::cat(&layer)?);
+            emit(&strata_usd::cat(&layer)?)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Diff { a, b } => {
-            print!("{}", diff_scenes(&a, &b)?);
+            emit(&diff_scenes(&a, &b)?)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Biomes => {
@@ -338,8 +349,16 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             for (biome, rate) in &bench.eval_rates {
                 println!("{biome}: field {:.2} M evaluations/s per core", rate / 1e6);
             }
-            for (biome, error, ratio) in strata_bench::terrain::equal_error_ratios(&bench.rows) {
-                println!("{biome}: at {error:.3} px mean error, uniform needs {ratio:.1}x the triangles of spherical");
+            for (biome, ratio) in strata_bench::terrain::equal_error_ratios(&bench.rows) {
+                match ratio {
+                    Ratio::At { error_px, ratio } => {
+                        println!("{biome}: at {error_px:.3} px mean error uniform needs {ratio:.1}x the triangles")
+                    }
+                    Ratio::AtLeast { uniform_px, spherical_px, ratio } => println!(
+                        "{biome}: uniform at {uniform_px:.3} px needs {ratio:.1}x the triangles of spherical at \
+                         {spherical_px:.3} px (a lower bound at equal error)"
+                    ),
+                }
             }
             for r in bench.rows.iter().filter(|r| r.mesher == "stage") {
                 println!(

@@ -135,6 +135,7 @@ pub fn mesh_block<L: Lattice, F: Fn(Vec3) -> f32 + Sync, K: Fn([u32; 3]) -> bool
     block: [u32; 3],
     field: &F,
     keep_cell: &K,
+    thin_features: bool,
 ) -> BlockResult {
     let dims = lattice.dims();
     let (key_dims, key_off) = lattice.key_space();
@@ -176,8 +177,27 @@ pub fn mesh_block<L: Lattice, F: Fn(Vec3) -> f32 + Sync, K: Fn([u32; 3]) -> bool
             }
         }
     }
-    let val: Vec<f32> = pos.iter().map(|&p| field(p)).collect();
+    let mut val: Vec<f32> = pos.iter().map(|&p| field(p)).collect();
     out.evaluations += val.len() as u64;
+    if thin_features {
+        let original = val.clone();
+        for z in 0..n[2] {
+            for y in 0..n[1] {
+                for x in 0..n[0] {
+                    let i = at(x, y, z);
+                    if original[i] <= 0.0 {
+                        continue;
+                    }
+                    let node = [lo[0] + x as u32, lo[1] + y as u32, lo[2] + z as u32];
+                    let (depth, evaluations) = thin_feature_depth(lattice, node, pos[i], original[i], field);
+                    out.evaluations += evaluations;
+                    if let Some(d) = depth {
+                        val[i] = -d;
+                    }
+                }
+            }
+        }
+    }
     // Faces the surface crosses: a sign change among the face's samples.
     for axis in 0..3 {
         for (side, fixed) in [(0usize, 0usize), (1, n[axis] - 1)] {
@@ -292,6 +312,64 @@ pub fn mesh_block<L: Lattice, F: Fn(Vec3) -> f32 + Sync, K: Fn([u32; 3]) -> bool
     out
 }
 
+/// A sheet or spike thinner than a cell can pass between two lattice nodes that both lie
+/// outside the solid, where marching cubes never sees it. Along each of the node's six edges
+/// whose ends' distance bounds leave room for surface between them, the field is marched
+/// from the edge's lower-indexed end; where it dips below zero, the end nearer the dip is
+/// pushed a quarter edge into the solid, so the feature is kept as a blob about a cell
+/// thick. The rule reads only the node, its edges and the field, so every block that holds
+/// the node agrees and the mesh stays watertight. Returns that depth, if any, and the
+/// evaluations spent.
+fn thin_feature_depth<L: Lattice, F: Fn(Vec3) -> f32>(
+    lattice: &L,
+    node: [u32; 3],
+    p: Vec3,
+    v: f32,
+    field: &F,
+) -> (Option<f32>, u64) {
+    let dims = lattice.dims();
+    let (mut depth, mut evaluations) = (None::<f32>, 0u64);
+    for axis in 0..3 {
+        for up in [false, true] {
+            if (!up && node[axis] == 0) || (up && node[axis] + 1 >= dims[axis]) {
+                continue;
+            }
+            let mut other = node;
+            other[axis] = if up { other[axis] + 1 } else { other[axis] - 1 };
+            let q = lattice.position(other);
+            let len = (q - p).length();
+            if v >= len {
+                continue;
+            }
+            let vq = field(q);
+            evaluations += 1;
+            if vq <= 0.0 || v + vq >= len {
+                continue;
+            }
+            // Both nodes of the edge run this same march, from the lower-indexed end.
+            let (a, b, mut t) = if up { (p, q, v) } else { (q, p, vq) };
+            let dir = (b - a) / len;
+            let mut dip = None;
+            while t < len {
+                let d = field(a + dir * t);
+                evaluations += 1;
+                if d < 0.0 {
+                    dip = Some(t);
+                    break;
+                }
+                t += d.max(len / 16.0);
+            }
+            let Some(t) = dip else { continue };
+            // The lower end takes a dip at the very middle.
+            let nearer = if up { t <= 0.5 * len } else { t > 0.5 * len };
+            if nearer {
+                depth = Some(depth.map_or(0.25 * len, |d| d.max(0.25 * len)));
+            }
+        }
+    }
+    (depth, evaluations)
+}
+
 /// Meshes the listed blocks in parallel and welds them in the listed order: the result does
 /// not depend on the thread count.
 pub fn mesh_blocks<L: Lattice, F: Fn(Vec3) -> f32 + Sync, K: Fn([u32; 3]) -> bool + Sync>(
@@ -302,7 +380,7 @@ pub fn mesh_blocks<L: Lattice, F: Fn(Vec3) -> f32 + Sync, K: Fn([u32; 3]) -> boo
     keep_cell: &K,
 ) -> (Meshed, Vec<u8>) {
     let results: Vec<BlockResult> =
-        blocks.par_iter().map(|&b| mesh_block(lattice, size, b, field, keep_cell)).collect();
+        blocks.par_iter().map(|&b| mesh_block(lattice, size, b, field, keep_cell, false)).collect();
     let crossed = results.iter().map(|r| r.crossed_faces).collect();
     let mut out = Meshed::default();
     merge(&mut out, results);

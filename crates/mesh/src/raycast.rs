@@ -43,10 +43,7 @@ pub fn depth_image(mesh: &TriMesh, view: &View, near: f32) -> Vec<Option<f32>> {
     (0..w * h)
         .into_par_iter()
         .map(|k| {
-            let (x, y) = (k % w, k / w);
-            let u = (x as f32 + 0.5) / w as f32 * 2.0 - 1.0;
-            let v = 1.0 - (y as f32 + 0.5) / h as f32 * 2.0;
-            let dir = view.pixel_ray(u, v);
+            let dir = view.pixel_ray_of(k);
             let mut best: Option<f32> = None;
             for &ti in &bins[k] {
                 let t = mesh.triangles[ti as usize].map(|i| mesh.positions[i as usize]);
@@ -131,14 +128,11 @@ pub fn reference_depths<F: Fn(Vec3) -> f32 + Sync>(
     view: &View,
     (t_min, t_max): (f32, f32),
 ) -> Vec<Option<Hit>> {
-    let (w, h) = (view.width_px, view.height_px);
     let alpha = view.pixel_angle();
-    (0..w * h)
+    (0..view.width_px as usize * view.height_px as usize)
         .into_par_iter()
         .map(|k| {
-            let u = ((k % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0;
-            let v = 1.0 - ((k / w) as f32 + 0.5) / h as f32 * 2.0;
-            let dir = view.pixel_ray(u, v);
+            let dir = view.pixel_ray_of(k);
             let depth = surface_depth(field, view.eye, dir, (t_min, t_max), 0.01 * alpha)?;
             let p = view.eye + dir * depth;
             let e = (0.1 * alpha * depth).max(1e-4);

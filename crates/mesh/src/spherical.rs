@@ -38,6 +38,14 @@ impl View {
         (self.forward + self.right * (u * tx) + self.up * (v * ty)).normalize()
     }
 
+    /// The ray through the centre of pixel `k` (row-major, top row first).
+    pub fn pixel_ray_of(&self, k: usize) -> Vec3 {
+        let (w, h) = (self.width_px as usize, self.height_px as usize);
+        let u = ((k % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0;
+        let v = 1.0 - ((k / w) as f32 + 0.5) / h as f32 * 2.0;
+        self.pixel_ray(u, v)
+    }
+
     /// Mean angle a pixel subtends horizontally, radians.
     pub fn pixel_angle(&self) -> f32 {
         self.hfov / self.width_px as f32
@@ -59,6 +67,9 @@ pub struct SphericalSettings {
     /// Radial cell length over lateral cell width. Above 1 a grazing surface crosses fewer
     /// cells per pixel (fewer triangles); the depth of a plane stays exact at any stretch.
     pub radial_stretch: f32,
+    /// Keep sheets and spikes thinner than a cell (as blobs about a cell thick), at the cost
+    /// of marching the field along the edges near the surface.
+    pub thin_features: bool,
 }
 
 impl Default for SphericalSettings {
@@ -71,6 +82,7 @@ impl Default for SphericalSettings {
             ray_spacing: 4,
             recheck_passes: 2,
             radial_stretch: 1.0,
+            thin_features: false,
         }
     }
 }
@@ -205,7 +217,8 @@ fn mesh_frustum<F: Fn(Vec3) -> f32 + Sync>(
         .filter(|j| j.is_multiple_of(sp) || *j == nj - 1)
         .flat_map(|j| (0..ni).filter(move |i| i.is_multiple_of(sp) || *i == ni - 1).map(move |i| (i, j)))
         .collect();
-    let cone = 0.5 * lattice.step;
+    // With thin features asked for, the search steps finer so it does not step over them.
+    let cone = if s.thin_features { 0.0625 } else { 0.5 } * lattice.step;
     let hits: Vec<Option<f32>> = ray_nodes
         .par_iter()
         .map(|&(i, j)| {
@@ -258,8 +271,10 @@ fn mesh_frustum<F: Fn(Vec3) -> f32 + Sync>(
     }
     stats.marked_blocks += marked.len();
     let blocks: Vec<[u32; 3]> = marked.iter().copied().collect();
-    let results: Vec<_> =
-        blocks.par_iter().map(|&blk| mesh_block(lattice, b, blk, field, &|_: [u32; 3]| true)).collect();
+    let results: Vec<_> = blocks
+        .par_iter()
+        .map(|&blk| mesh_block(lattice, b, blk, field, &|_: [u32; 3]| true, s.thin_features))
+        .collect();
     let crossed: Vec<u8> = results.iter().map(|r| r.crossed_faces).collect();
     merge(out, results);
     // Re-check for holes: follow the surface across block faces into unmarked blocks.
@@ -295,8 +310,10 @@ fn mesh_frustum<F: Fn(Vec3) -> f32 + Sync>(
         let blocks: Vec<[u32; 3]> = next.iter().copied().collect();
         stats.recheck_blocks += blocks.len();
         marked.extend(blocks.iter().copied());
-        let results: Vec<_> =
-            blocks.par_iter().map(|&blk| mesh_block(lattice, b, blk, field, &|_: [u32; 3]| true)).collect();
+        let results: Vec<_> = blocks
+            .par_iter()
+            .map(|&blk| mesh_block(lattice, b, blk, field, &|_: [u32; 3]| true, s.thin_features))
+            .collect();
         frontier = blocks.iter().copied().zip(results.iter().map(|r| r.crossed_faces)).collect();
         merge(out, results);
     }

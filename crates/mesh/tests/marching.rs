@@ -193,3 +193,36 @@ fn eye_inside_a_hollow_sees_its_walls() {
     let depth = depth_image(&m.mesh, &v, 0.01);
     assert!(depth.iter().all(Option::is_some), "every pixel sees the cave wall");
 }
+
+#[test]
+fn sheets_thinner_than_a_cell_are_kept_when_asked() {
+    // A plate 1 cm thick, 5 m ahead and seen face-on, where cells are about 8 cm across.
+    let scene = |p: Vec3| {
+        let plate = ((p.x - 5.0).abs() - 0.005).max(p.y.abs() - 1.5).max((p.z - 1.5).abs() - 1.0);
+        plate.min(p.z)
+    };
+    let v = view(0.0, 60.0, 64, 36, Vec3::new(0.0, 0.0, 1.5));
+    let reference = reference_depths(&scene, &v, (0.05, 30.0));
+    // The plate's inner part: its rim is a matter of a cell either way.
+    let on_plate: Vec<usize> = (0..reference.len())
+        .filter(|&k| {
+            reference[k].is_some_and(|h| {
+                let p = v.eye + v.pixel_ray_of(k) * h.depth;
+                p.x < 5.1 && p.y.abs() < 1.3 && (p.z - 1.5).abs() < 0.8
+            })
+        })
+        .collect();
+    assert!(on_plate.len() > 200, "the plate covers {} pixels", on_plate.len());
+    let covered = |thin_features: bool| {
+        let s = SphericalSettings { d_min: 0.05, d_max: 30.0, thin_features, ..SphericalSettings::default() };
+        let (m, _) = spherical_marching_cubes(&v, &s, &scene).unwrap();
+        m.mesh.check().unwrap();
+        m.mesh.check_manifold_with(true).unwrap();
+        let depth = depth_image(&m.mesh, &v, 0.01);
+        let near = |k: &&usize| depth[**k].is_some_and(|d| (d - reference[**k].unwrap().depth).abs() < 0.15);
+        on_plate.iter().filter(near).count() as f32 / on_plate.len() as f32
+    };
+    let (without, with) = (covered(false), covered(true));
+    assert!(with > 0.95, "with thin features the mesh shows {with} of the plate");
+    assert!(without < 0.5, "without, {without} of the plate (the case should need the option)");
+}

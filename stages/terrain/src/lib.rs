@@ -48,6 +48,9 @@ pub struct MeshParams {
     /// coarse ring around the first camera, so no sky shows below the horizon.
     #[serde(default = "default_true")]
     pub horizon: bool,
+    /// Keep sheets and spikes thinner than a view cell (slower meshing).
+    #[serde(default)]
+    pub thin_features: bool,
 }
 
 fn default_true() -> bool {
@@ -75,6 +78,7 @@ impl Params for MeshParams {
         v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
         v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
         v.flag("horizon", self.horizon, "continue the ground past the view distance to the horizon");
+        v.flag("thin_features", self.thin_features, "keep sheets and spikes thinner than a view cell (slower)");
         v.rule(
             "coarse_cell",
             self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,
@@ -205,6 +209,7 @@ pub fn view_settings(mesh: &MeshParams, (near, far): (f64, f64)) -> SphericalSet
         d_min: near.max(0.01) as f32,
         d_max: mesh.view_distance.min(far) as f32,
         radial_stretch: mesh.radial_stretch as f32,
+        thin_features: mesh.thin_features,
         ..SphericalSettings::default()
     }
 }
@@ -391,6 +396,7 @@ mod tests {
             shadow_distance: 60.0,
             coarse_cell: 4.0,
             horizon: false,
+            thin_features: false,
         }
     }
 
