@@ -238,17 +238,21 @@ pub fn mesh_terrain(
                 })
                 .map_err(|e| format!("a camera at {} is {} m inside the terrain", e.point, -e.distance))
         };
-        // Triangles fall about with the square of the cell size: probe at four times the
-        // finest cells, then mesh at the size that fills the budget (a pass or two more
-        // when the estimate overshoots).
-        s.pixels_per_cell = 4.0 * finest;
+        // Triangles fall with a power (about 2) of the cell size: probe cheaply at sixteen
+        // times the finest cells, then step to the size that fills the budget, the power
+        // measured from the last two meshes once there are two.
+        s.pixels_per_cell = 16.0 * finest;
         let mut part = mesh(&s)?;
-        for _ in 0..3 {
-            let over = part.mesh.triangle_count() as f64 / budget;
-            let fitted = (s.pixels_per_cell * (over * 1.05).sqrt() as f32).max(finest);
+        let mut last: Option<(f64, f64)> = None;
+        for _ in 0..4 {
+            let (ppc, tris) = (f64::from(s.pixels_per_cell), part.mesh.triangle_count().max(1) as f64);
+            let power = last.map_or(2.0, |(p0, t0)| (libm::log(t0 / tris) / libm::log(ppc / p0)).clamp(1.0, 3.0));
+            let over = tris / budget;
+            let fitted = ((ppc * libm::pow(over * 1.03, 1.0 / power)) as f32).max(finest);
             if over <= 1.0 && fitted >= 0.9 * s.pixels_per_cell {
                 break;
             }
+            last = Some((ppc, tris));
             s.pixels_per_cell = fitted;
             part = mesh(&s)?;
         }
