@@ -251,8 +251,8 @@ fn draw(rows: &[Row], path: &Path) -> Result<(), String> {
 /// equal error, per biome.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ratio {
-    /// At a spherical row's error inside the uniform rows' range: the uniform triangle count
-    /// interpolated there (log-log).
+    /// At a measured row's error inside the other mesher's range of errors: the measured
+    /// triangles against the other's interpolated there (log-log).
     At { error_px: f32, ratio: f64 },
     /// Every spherical row is more accurate than the finest uniform row: that row's
     /// triangles over the coarsest spherical row's, a lower bound of the ratio at equal error.
@@ -272,16 +272,21 @@ pub fn equal_error_ratios(rows: &[Row]) -> Vec<(String, Ratio)> {
             rows.iter().filter(|r| &r.biome == biome && r.mesher == mesher && r.triangles > 0).collect()
         };
         let (uniform, spherical) = (of("uniform"), of("spherical"));
-        let mut curve: Vec<(f64, f64)> =
-            uniform.iter().map(|r| (f64::from(r.error.mean_px).ln(), (r.triangles as f64).ln())).collect();
-        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let curve = |rows: &[&Row]| -> Vec<(f64, f64)> {
+            let mut c: Vec<(f64, f64)> =
+                rows.iter().map(|r| (f64::from(r.error.mean_px).ln(), (r.triangles as f64).ln())).collect();
+            c.sort_by(|a, b| a.0.total_cmp(&b.0));
+            c
+        };
+        let (uniform_curve, spherical_curve) = (curve(&uniform), curve(&spherical));
         let mut any = false;
-        for s in &spherical {
-            if let Some(tris) = interpolate(&curve, f64::from(s.error.mean_px).ln()) {
-                out.push((
-                    biome.clone(),
-                    Ratio::At { error_px: s.error.mean_px, ratio: tris.exp() / s.triangles as f64 },
-                ));
+        // Each measured row of one mesher against the other's curve, interpolated at its error.
+        for (rows, other, spherical_row) in [(&spherical, &uniform_curve, true), (&uniform, &spherical_curve, false)] {
+            for r in rows.iter() {
+                let Some(tris) = interpolate(other, f64::from(r.error.mean_px).ln()) else { continue };
+                let ratio =
+                    if spherical_row { tris.exp() / r.triangles as f64 } else { r.triangles as f64 / tris.exp() };
+                out.push((biome.clone(), Ratio::At { error_px: r.error.mean_px, ratio }));
                 any = true;
             }
         }

@@ -41,12 +41,23 @@ impl SurfaceLocator {
     /// Triangles with no xy area (vertical walls) or non-finite corners are left out: a
     /// vertical line cannot meet them at a single point.
     pub fn new(mesh: &TriMesh) -> SurfaceLocator {
+        SurfaceLocator::within(mesh, Vec2::MIN, Vec2::MAX)
+    }
+
+    /// A locator for the part of the mesh over the rectangle `region_lo`..`region_hi`: a
+    /// terrain that reaches the horizon need not be indexed where nothing will be placed.
+    pub fn within(mesh: &TriMesh, region_lo: Vec2, region_hi: Vec2) -> SurfaceLocator {
         let mut corners = Vec::with_capacity(mesh.triangles.len());
         let mut ids = Vec::with_capacity(mesh.triangles.len());
         let (mut lo, mut hi) = (Vec2::MAX, Vec2::MIN);
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let c = tri.map(|i| mesh.positions[i as usize]);
             if !c.iter().all(|p| p.is_finite()) || xy_area2(&c) == 0.0 {
+                continue;
+            }
+            let (t_lo, t_hi) =
+                c.iter().fold((Vec2::MAX, Vec2::MIN), |(l, h), p| (l.min(p.truncate()), h.max(p.truncate())));
+            if t_hi.x < region_lo.x || t_hi.y < region_lo.y || t_lo.x > region_hi.x || t_lo.y > region_hi.y {
                 continue;
             }
             for p in &c {

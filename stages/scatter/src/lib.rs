@@ -203,7 +203,7 @@ fn place(p: &BoulderScatter, seed: Seed, ground: &[TriMesh], views: &[StageCamer
         if lo.x >= hi.x || lo.y >= hi.y {
             continue;
         }
-        let locator = SurfaceLocator::new(mesh);
+        let locator = SurfaceLocator::within(mesh, lo, hi);
         for sample in poisson_disk(seed, p.min_distance as f32, lo, hi) {
             let mut rng = sample.seed.rng();
             if rng.random::<f64>() >= p.keep_fraction {
