@@ -312,20 +312,20 @@ fn terrain_bench_writes_csv_and_chart() {
             let of = |r: &&Vec<&str>| r[0] == biome && r[1] == mesher;
             let n = rows.iter().filter(of).count();
             assert_eq!(n, if mesher == "stage" { 1 } else { 3 }, "{biome} {mesher} rows in\n{csv}");
-            // Every mesh is non-empty and close to the field.
-            for r in rows.iter().filter(of) {
-                let (triangles, error): (u64, f64) = (r[3].parse().unwrap(), r[8].parse().unwrap());
-                assert!(triangles > 0 && error.is_finite() && error < 20.0, "row {r:?}");
+            // Every mesh is non-empty, and finer cells mean more triangles and less error.
+            let measured: Vec<(u64, f64)> =
+                rows.iter().filter(of).map(|r| (r[3].parse().unwrap(), r[8].parse().unwrap())).collect();
+            assert!(measured.iter().all(|&(t, e)| t > 0 && e.is_finite()), "{biome} {mesher}: {measured:?}");
+            match mesher {
+                "stage" => assert!(measured[0].1 < 2.0, "{biome}: the stage's mesh errs by {} px", measured[0].1),
+                // Spherical rows go from fine to coarse cells, uniform rows from coarse to fine.
+                "spherical" => {
+                    assert!(measured.windows(2).all(|w| w[0].0 > w[1].0 && w[0].1 <= w[1].1), "{measured:?}")
+                }
+                _ => assert!(measured.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 >= w[1].1), "{measured:?}"),
             }
         }
     }
-    // Finer spherical cells mean more triangles and less error.
-    let spherical: Vec<(u64, f64)> = rows
-        .iter()
-        .filter(|r| r[0] == "plain" && r[1] == "spherical")
-        .map(|r| (r[3].parse().unwrap(), r[8].parse().unwrap()))
-        .collect();
-    assert!(spherical.windows(2).all(|w| w[0].0 > w[1].0 && w[0].1 <= w[1].1), "{spherical:?}");
     let png = std::fs::read(out.join("terrain.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000, "chart of {} bytes", png.len());
 }
