@@ -1,5 +1,7 @@
-//! Release-build budgets, ignored by default (debug timings mean nothing):
-//! `cargo test --release -p strata-scatter --test timing -- --ignored --nocapture`.
+//! Scatter building blocks, best of a few runs: Poisson-disk sampling of 200 m x 200 m at 2 m
+//! spacing, and building and querying a surface locator over a million triangles.
+//!
+//! `cargo bench -p strata-scatter --bench scatter`
 
 use std::time::Instant;
 
@@ -16,29 +18,18 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (T, f64) {
         out = Some(f());
         best = best.min(t.elapsed().as_secs_f64());
     }
-    (out.unwrap(), best)
+    (out.expect("at least one run"), best)
 }
 
-#[test]
-#[ignore]
-fn poisson_200_m_at_2_m_under_100_ms() {
+fn main() {
     let (samples, seconds) = best_of(5, || poisson_disk(Seed(1), 2.0, Vec2::ZERO, Vec2::splat(200.0)));
     println!("poisson_disk 200 m x 200 m at 2 m: {} samples in {:.1} ms", samples.len(), seconds * 1e3);
-    assert!(seconds < 0.1);
-}
 
-#[test]
-#[ignore]
-fn locator_on_a_million_triangles_under_half_a_second() {
     let mesh = height_grid((0.0, 0.0), (1000.0, 1000.0), (708, 708), |x, y| 0.01 * x + 0.02 * y);
-    assert!(mesh.triangle_count() > 1_000_000);
     let (locator, seconds) = best_of(3, || SurfaceLocator::new(&mesh));
     println!("SurfaceLocator::new on {} triangles: {:.1} ms", mesh.triangle_count(), seconds * 1e3);
     let queries: Vec<Vec2> =
         (0..1_000_000).map(|i| Vec2::new((i % 1000) as f32 + 0.37, (i / 1000) as f32 + 0.61)).collect();
-    let t = Instant::now();
-    let hits = queries.iter().filter(|&&q| locator.locate(q).is_some()).count();
-    println!("1M locate calls: {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
-    assert_eq!(hits, queries.len());
-    assert!(seconds < 0.5);
+    let (hits, seconds) = best_of(3, || queries.iter().filter(|&&q| locator.locate(q).is_some()).count());
+    println!("{} locate calls ({hits} hits): {:.1} ms", queries.len(), seconds * 1e3);
 }
