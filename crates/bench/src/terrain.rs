@@ -14,7 +14,7 @@ use strata_mesh::raycast::{DepthError, Hit, depth_error, depth_image, reference_
 use strata_mesh::spherical::uniform_marching_cubes_in_view;
 use strata_mesh::{SphericalSettings, TriMesh, View, spherical_marching_cubes};
 use strata_sdf::TerrainSdf;
-use strata_stage_camera::{place, view_axis};
+use strata_stage_camera::{place, view_frame};
 use strata_stage_terrain::mesh_terrain;
 
 use crate::chart::{Chart, Series};
@@ -154,12 +154,11 @@ fn log_row(log: &mut dyn FnMut(&str), row: &Row) {
 
 /// The mesher's view from a camera standing at `eye` with the preset's pitch and field of view.
 fn view_at(camera: &strata_stage_camera::CameraParams, eye: Vec3, yaw_deg: f64, (w, h): (u32, u32)) -> View {
-    let forward = view_axis(camera.pitch_deg, yaw_deg).as_vec3();
-    let heading = yaw_deg.to_radians() as f32;
-    let right = Vec3::new(heading.sin(), -heading.cos(), 0.0);
+    let (forward, right, up) = view_frame(camera.pitch_deg, yaw_deg);
     let hfov = (camera.horizontal_fov_deg as f32).to_radians();
     let vfov = 2.0 * ((0.5 * hfov).tan() * h as f32 / w as f32).atan();
-    View { eye, forward, right, up: right.cross(forward), hfov, vfov, width_px: w, height_px: h }
+    let (forward, right, up) = (forward.as_vec3(), right.as_vec3(), up.as_vec3());
+    View { eye, forward, right, up, hfov, vfov, width_px: w, height_px: h }
 }
 
 /// Field evaluations per second on one thread, at points near the visible surface (where the

@@ -46,6 +46,13 @@ impl View {
         self.pixel_ray(u, v)
     }
 
+    /// Yaw and pitch, radians, of an offset `d` of length `r` from the eye, about the
+    /// camera's own axes.
+    pub fn yaw_pitch(&self, d: Vec3, r: f32) -> (f32, f32) {
+        let yaw = libm::atan2f(d.dot(self.right), d.dot(self.forward));
+        (yaw, libm::asinf((d.dot(self.up) / r).clamp(-1.0, 1.0)))
+    }
+
     /// Mean angle a pixel subtends horizontally, radians.
     pub fn pixel_angle(&self) -> f32 {
         self.hfov / self.width_px as f32
@@ -175,10 +182,7 @@ pub fn spherical_marching_cubes<F: Fn(Vec3) -> f32 + Sync>(
     if d0 < 0.0 {
         return Err(InsideSolid { point: view.eye, distance: d0 });
     }
-    let step = view.pixel_angle() * settings.pixels_per_cell;
-    // One cell of margin so the image edge lies inside the lattice.
-    let yaw_half = 0.5 * view.hfov + step;
-    let pitch_half = (0.5 * view.vfov + step).min(89f32.to_radians());
+    let (step, yaw_half, pitch_half) = domain(view, settings);
     let frusta = ((2.0 * yaw_half) / MAX_FRUSTUM_DEG.to_radians()).ceil().max(1.0) as u32;
     // Columns are numbered across all frusta so seam nodes are the same samples in both.
     let columns = ((2.0 * yaw_half / step).ceil() as u32).max(frusta);
@@ -327,11 +331,16 @@ pub fn in_view_domain(view: &View, settings: &SphericalSettings, p: Vec3) -> boo
     if r < settings.d_min || r > settings.d_max {
         return false;
     }
-    let (x, y, z) = (d.dot(view.right), d.dot(view.up), d.dot(view.forward));
-    let yaw = libm::atan2f(x, z);
-    let pitch = libm::asinf((y / r).clamp(-1.0, 1.0));
+    let (_, yaw_half, pitch_half) = domain(view, settings);
+    let (yaw, pitch) = view.yaw_pitch(d, r);
+    yaw.abs() <= yaw_half && pitch.abs() <= pitch_half
+}
+
+/// The lattice's cell angle and the half extents (yaw, pitch) of its domain: the view with
+/// one cell of margin, so the image edge lies inside the lattice.
+fn domain(view: &View, settings: &SphericalSettings) -> (f32, f32, f32) {
     let step = view.pixel_angle() * settings.pixels_per_cell;
-    yaw.abs() <= 0.5 * view.hfov + step && pitch.abs() <= 0.5 * view.vfov + step
+    (step, 0.5 * view.hfov + step, (0.5 * view.vfov + step).min(89f32.to_radians()))
 }
 
 /// Uniform marching cubes (the reference mesher) over the view's domain only: the blocks of
@@ -345,8 +354,7 @@ pub fn uniform_marching_cubes_in_view<F: Fn(Vec3) -> f32 + Sync>(
     z_range: (f32, f32),
     field: &F,
 ) -> Meshed {
-    let step = view.pixel_angle() * settings.pixels_per_cell;
-    let (yaw_half, pitch_half) = (0.5 * view.hfov + step, (0.5 * view.vfov + step).min(89f32.to_radians()));
+    let (_, yaw_half, pitch_half) = domain(view, settings);
     // The domain's bounding box: the eye and its corner rays out to d_max (and the yaw/pitch
     // extremes, which a wide view reaches between the corners).
     let (mut lo, mut hi) = (view.eye, view.eye);
@@ -379,9 +387,7 @@ pub fn uniform_marching_cubes_in_view<F: Fn(Vec3) -> f32 + Sync>(
             return false;
         }
         let margin = (radius / r).min(1.0).asin();
-        let (x, y, z) = (d.dot(view.right), d.dot(view.up), d.dot(view.forward));
-        let yaw = libm::atan2f(x, z);
-        let pitch = libm::asinf((y / r).clamp(-1.0, 1.0));
+        let (yaw, pitch) = view.yaw_pitch(d, r);
         yaw.abs() <= yaw_half + margin && pitch.abs() <= pitch_half + margin
     };
     let blocks = grid.blocks_where(block, reaches);

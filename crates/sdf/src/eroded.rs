@@ -3,14 +3,14 @@
 //! (vertically stretched) noise for ledges and undercuts. Unioned with the ground by a smooth
 //! minimum.
 
-use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
+use fastnoise_lite::{FastNoiseLite, FractalType};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
 use crate::kernels::{NOISE_SLOPE, NOISE_SLOPE_3D, fractal_slope};
-use crate::{fold, fractal};
+use crate::{fractal, simplex};
 
 /// Wind-eroded rock masses (Table 4 lists no named parameters; these are ours).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,10 +94,7 @@ impl ErodedRocks {
     pub fn new(p: &ErodedRockParams, seed: Seed, ground_slope: f64) -> ErodedRocks {
         let footprint = fractal(seed.child("footprint"), FractalType::FBm, 3, 2.0, 0.5, p.frequency);
         let erosion = fractal(seed.child("erosion"), FractalType::FBm, 3, 2.0, 0.5, p.erosion_frequency);
-        let mut warp = FastNoiseLite::with_seed(fold(seed.child("warp")));
-        warp.set_noise_type(Some(NoiseType::OpenSimplex2));
-        warp.set_fractal_type(Some(FractalType::None));
-        warp.set_frequency(Some(p.warping_frequency as f32));
+        let warp = simplex(seed.child("warp"), p.warping_frequency);
         // The footprint noise mapped to 0..1 has half the raw slope.
         let footprint_slope = 0.5 * NOISE_SLOPE * p.frequency * fractal_slope(3, 2.0, 0.5);
         // The warp moves x and y by strength * 3D noise: Jacobian I + J, |J| <= sqrt(2) g.

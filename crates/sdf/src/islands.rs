@@ -2,7 +2,7 @@
 //! mountain, floating at an altitude. A finite number of them, placed by the seed within an
 //! extent, each unioned with the rest of the terrain.
 
-use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
+use fastnoise_lite::{FastNoiseLite, FractalType};
 use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -10,7 +10,7 @@ use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
 use crate::kernels::{NOISE_SLOPE, box_distance, fractal_slope};
-use crate::{fold, fractal};
+use crate::{fractal, simplex};
 
 /// Table 4's floating islands: mountain frequency, number of scales; and their placement.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -81,10 +81,7 @@ impl Islands {
     pub fn new(p: &IslandParams, seed: Seed) -> Islands {
         let noise = fractal(seed.child("mountains"), FractalType::Ridged, p.num_scales, 2.0, 0.5, p.frequency);
         let noise_slope = NOISE_SLOPE * p.frequency * fractal_slope(p.num_scales, 2.0, 0.5);
-        let mut warp = FastNoiseLite::with_seed(fold(seed.child("outline")));
-        warp.set_noise_type(Some(NoiseType::OpenSimplex2));
-        warp.set_fractal_type(Some(FractalType::None));
-        warp.set_frequency(Some(1.0));
+        let warp = simplex(seed.child("outline"), 1.0);
         // rho = |u + WARP n(WARP_FREQUENCY u)| with u = (p - c) / R: its Jacobian in u is at
         // most 1 + sqrt(2) WARP WARP_FREQUENCY NOISE_SLOPE, so |grad rho| <= stretch / R.
         let stretch = 1.0 + std::f64::consts::SQRT_2 * f64::from(WARP * WARP_FREQUENCY) * NOISE_SLOPE;

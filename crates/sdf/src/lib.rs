@@ -323,6 +323,15 @@ pub(crate) fn fractal(
     n
 }
 
+/// A single-octave OpenSimplex2 noise, the warps' building block.
+pub(crate) fn simplex(seed: Seed, frequency: f64) -> FastNoiseLite {
+    let mut n = FastNoiseLite::with_seed(fold(seed));
+    n.set_noise_type(Some(NoiseType::OpenSimplex2));
+    n.set_fractal_type(Some(FractalType::None));
+    n.set_frequency(Some(frequency as f32));
+    n
+}
+
 /// The camera (or a ray origin) is inside the terrain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Underground {

@@ -2,13 +2,13 @@
 //! the other elements, with noisy gaps between them; covered cells rise as rock lumps, and a
 //! second, finer scale adds sand grains and pebbles. A union with the ground's height field.
 
-use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
+use fastnoise_lite::FastNoiseLite;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
-use crate::fold;
 use crate::kernels::{NOISE_SLOPE, unit, voronoi};
+use crate::{fold, simplex};
 
 /// Table 4's Voronoi rocks and grains: rock frequency, warping frequency; and their sizes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,10 +78,7 @@ fn lump(f1: f32, f2: f32, gap: f32, roundness: f32) -> f32 {
 
 impl VoronoiRocks {
     pub fn new(p: &VoronoiRockParams, seed: Seed) -> VoronoiRocks {
-        let mut warp = FastNoiseLite::with_seed(fold(seed.child("warp")));
-        warp.set_noise_type(Some(NoiseType::OpenSimplex2));
-        warp.set_fractal_type(Some(FractalType::None));
-        warp.set_frequency(Some(p.warping_frequency as f32));
+        let warp = simplex(seed.child("warp"), p.warping_frequency);
         // The warped point moves by at most strength * grad per axis: its Jacobian is I + J
         // with |J| <= sqrt(2) * strength * NOISE_SLOPE * warping_frequency.
         let stretch = 1.0 + std::f64::consts::SQRT_2 * p.warping_strength * NOISE_SLOPE * p.warping_frequency;

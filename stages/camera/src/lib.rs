@@ -146,16 +146,20 @@ pub fn place(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Placeme
     let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
     let yaw_deg = candidates[best];
     let focus_distance = field
-        .trace(position.as_vec3(), view_axis(p.pitch_deg, yaw_deg).as_vec3(), p.far as f32)
+        .trace(position.as_vec3(), view_frame(p.pitch_deg, yaw_deg).0.as_vec3(), p.far as f32)
         .map_err(|u| format!("camera is {} m under the ground", u.depth))?
         .map_or(0.0, f64::from);
     Ok(Placement { position, yaw_deg, lift, openness: scores[best], focus_distance })
 }
 
-/// Unit view direction for a pitch above the horizon and a heading from +x, degrees.
-pub fn view_axis(pitch_deg: f64, yaw_deg: f64) -> DVec3 {
+/// The camera's unit forward, right and up for a pitch above the horizon and a heading from
+/// +x, degrees (no roll: right stays level).
+pub fn view_frame(pitch_deg: f64, yaw_deg: f64) -> (DVec3, DVec3, DVec3) {
     let (pitch, heading) = (pitch_deg.to_radians(), yaw_deg.to_radians());
-    DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch))
+    let forward =
+        DVec3::new(libm::cos(pitch) * libm::cos(heading), libm::cos(pitch) * libm::sin(heading), libm::sin(pitch));
+    let right = DVec3::new(libm::sin(heading), -libm::cos(heading), 0.0);
+    (forward, right, right.cross(forward))
 }
 
 /// How open a view is: the mean log distance to the ground over a grid of rays through the
@@ -163,10 +167,7 @@ pub fn view_axis(pitch_deg: f64, yaw_deg: f64) -> DVec3 {
 /// cliff scores low and one over open land scores high.
 fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
     const FAR: f32 = 1000.0;
-    let heading = yaw_deg.to_radians();
-    let forward = view_axis(p.pitch_deg, yaw_deg);
-    let right = DVec3::new(libm::sin(heading), -libm::cos(heading), 0.0);
-    let up = right.cross(forward);
+    let (forward, right, up) = view_frame(p.pitch_deg, yaw_deg);
     let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
     let half_h = half_w * p.height as f64 / p.width as f64;
     let (nx, ny) = (7, 5);
