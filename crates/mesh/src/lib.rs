@@ -8,7 +8,7 @@ pub mod spherical;
 pub use marching::{Lattice, Meshed, UniformGrid, uniform_marching_cubes};
 pub use spherical::{SphericalSettings, View, spherical_marching_cubes};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// A triangle mesh with optional per-vertex data. Every per-vertex array is either empty or
 /// exactly as long as `positions`.
@@ -20,6 +20,9 @@ pub struct TriMesh {
     pub normals: Vec<Vec3>,
     /// Per-vertex linear RGB in 0..1.
     pub colors: Vec<Vec3>,
+    /// Per-vertex texture coordinates (`primvars:st`), in metres of surface where a generator
+    /// says so (bark, stems), so that materials tile at a world scale.
+    pub uvs: Vec<Vec2>,
     /// Named per-vertex float attributes (masks, altitude, ...), in authoring order.
     pub attributes: Vec<(String, Vec<f32>)>,
 }
@@ -57,7 +60,10 @@ impl TriMesh {
         if self.positions.iter().any(|p| !p.is_finite()) {
             return Err("a vertex position is not finite".into());
         }
-        for (what, len) in [("normals", self.normals.len()), ("colors", self.colors.len())] {
+        if self.normals.iter().any(|p| !p.is_finite()) || self.uvs.iter().any(|p| !p.is_finite()) {
+            return Err("a normal or texture coordinate is not finite".into());
+        }
+        for (what, len) in [("normals", self.normals.len()), ("colors", self.colors.len()), ("uvs", self.uvs.len())] {
             if len != 0 && len != n {
                 return Err(format!("{what} has {len} entries for {n} vertices"));
             }

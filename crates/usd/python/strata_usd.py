@@ -79,7 +79,7 @@ class LayerWriter:
         if instanceable:
             prim.SetInstanceable(True)
 
-    def mesh(self, path, points, triangles, normals, colors, attr_names, attr_values):
+    def mesh(self, path, points, triangles, normals, colors, uvs, attr_names, attr_values):
         mesh = UsdGeom.Mesh.Define(self.stage, path)
         pts = Vt.Vec3fArray.FromNumpy(points)
         mesh.CreatePointsAttr(pts)
@@ -95,6 +95,9 @@ class LayerWriter:
         if colors is not None:
             pv = primvars.CreatePrimvar("displayColor", Sdf.ValueTypeNames.Color3fArray, UsdGeom.Tokens.vertex)
             pv.Set(Vt.Vec3fArray.FromNumpy(colors))
+        if uvs is not None:
+            pv = primvars.CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray, UsdGeom.Tokens.vertex)
+            pv.Set(Vt.Vec2fArray.FromNumpy(uvs))
         for name, values in zip(attr_names, attr_values):
             pv = primvars.CreatePrimvar(name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex)
             pv.Set(Vt.FloatArray.FromNumpy(values))

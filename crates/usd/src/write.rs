@@ -176,9 +176,15 @@ impl LayerWriter {
             let tris = PyArray1::from_vec(py, tris).reshape([mesh.triangles.len(), 3])?;
             let normals = optional_vec3_array(py, &mesh.normals)?;
             let colors = optional_vec3_array(py, &mesh.colors)?;
+            let uvs = if mesh.uvs.is_empty() {
+                None
+            } else {
+                let flat: Vec<f32> = mesh.uvs.iter().flat_map(|t| t.to_array()).collect();
+                Some(PyArray1::from_vec(py, flat).reshape([mesh.uvs.len(), 2])?)
+            };
             let names = PyList::new(py, mesh.attributes.iter().map(|(n, _)| n.as_str()))?;
             let values = PyList::new(py, mesh.attributes.iter().map(|(_, v)| PyArray1::from_slice(py, v)))?;
-            (path, points, tris, normals, colors, names, values).into_pyobject(py)
+            (path, points, tris, normals, colors, uvs, names, values).into_pyobject(py)
         })
     }
 
