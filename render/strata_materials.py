@@ -85,15 +85,46 @@ class _Builder:
         aov.aov_name = INSTANCE_AOV
         self.link(val, aov.inputs["Value"])
 
-    def finish(self, color, roughness, normal):
+    def feed(self, socket, v):
+        """A constant or a node output into an input socket."""
+        if isinstance(v, (int, float)):
+            socket.default_value = v
+        elif isinstance(v, tuple):
+            socket.default_value = tuple(v) + (1.0,) * (len(socket.default_value) - len(v))
+        else:
+            self.link(v, socket)
+
+    def finish(self, color, roughness, normal, translucency=0.0):
+        """Principled BSDF into the material output; thin parts (translucency > 0) also let
+        light through: a Translucent BSDF of the same colour mixed in by that share."""
         self.instance_aov()
         bsdf = self.node("ShaderNodeBsdfPrincipled")
-        self.link(color, bsdf.inputs["Base Color"])
-        self.link(roughness, bsdf.inputs["Roughness"])
-        self.link(normal, bsdf.inputs["Normal"])
+        self.feed(bsdf.inputs["Base Color"], color)
+        self.feed(bsdf.inputs["Roughness"], roughness)
+        if normal is not None:
+            self.link(normal, bsdf.inputs["Normal"])
         out = self.node("ShaderNodeOutputMaterial")
-        self.link(bsdf.outputs["BSDF"], out.inputs["Surface"])
+        shader = bsdf.outputs["BSDF"]
+        if translucency > 0.0:
+            thin = self.node("ShaderNodeBsdfTranslucent")
+            self.feed(thin.inputs["Color"], color)
+            mix = self.node("ShaderNodeMixShader", inputs={"Fac": float(translucency)})
+            self.link(shader, mix.inputs[1])
+            self.link(thin.outputs["BSDF"], mix.inputs[2])
+            shader = mix.outputs["Shader"]
+        self.link(shader, out.inputs["Surface"])
         return bsdf
+
+    def per_instance(self, color, hue=0.03, value=0.25):
+        """The colour varied per object and per PointInstancer instance (Object Info's random
+        number, which Cycles draws per instance): hue by up to +-hue, value by up to +-value."""
+        info = self.node("ShaderNodeObjectInfo")
+        centred = self.math("SUBTRACT", info.outputs["Random"], 0.5)
+        hsv = self.node("ShaderNodeHueSaturation")
+        self.link(self.math("ADD", self.math("MULTIPLY", centred, 2.0 * hue), 0.5), hsv.inputs["Hue"])
+        self.link(self.math("ADD", self.math("MULTIPLY", centred, 2.0 * value), 1.0), hsv.inputs["Value"])
+        self.feed(hsv.inputs["Color"], color)
+        return hsv.outputs["Color"]
 
 
 def build_terrain_ground(mat, spec):
@@ -149,7 +180,71 @@ def build_stone(mat, spec):
     return b.finish(color, rough.outputs["Result"], bump.outputs["Normal"])
 
 
-FAMILIES = {"terrainGround": build_terrain_ground, "stone": build_stone}
+def _plant_color(b, spec):
+    """A plant part's albedo: its vertex colours (displayColor, per leaf or blade) where the
+    mesh has them, else the family's baseColor; varied per instance."""
+    base = tuple(spec["params"].get("baseColor", (0.2, 0.2, 0.2)))[:3]
+    vcol = b.attr("displayColor")
+    # Alpha is 1 where the mesh carries the attribute.
+    color = b.mix(vcol.outputs["Alpha"], base, vcol.outputs["Color"])
+    return b.per_instance(color)
+
+
+def build_thin(mat, spec):
+    """leaf, petal, moss: thin, translucent surfaces. Vertex colour varied per instance and by
+    fine noise (veins and blotches), a faint bump, light let through by params:translucency."""
+    p = spec["params"]
+    b = _Builder(mat)
+    vec = b.coords(spec["seed"])
+    fine = b.noise(vec, 40.0, 3.0, 0.5)
+    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.85, "To Max": 1.1})
+    b.link(fine, shade.inputs["Value"])
+    color = b.mix(1.0, _plant_color(b, spec), shade.outputs["Result"], blend="MULTIPLY")
+    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.15, "Distance": 0.002})
+    b.link(fine, bump.inputs["Height"])
+    return b.finish(color, float(p.get("roughness", 0.5)), bump.outputs["Normal"],
+                    float(p.get("translucency", 0.0)))
+
+
+def build_bark(mat, spec):
+    """bark: vertex colour with furrows along the stem. The mesh's st are metres around and
+    along each branch, so a noise stretched along v makes ridges of one world scale on trunk
+    and twig alike; the ridges darken the colour and drive a bump."""
+    p = spec["params"]
+    b = _Builder(mat)
+    uv = b.node("ShaderNodeUVMap", uv_map="st")
+    scale = b.node("ShaderNodeMapping", inputs={"Scale": (1.0 / max(float(p.get("furrow_scale", 0.04)), 1e-3),
+                                                          1.0 / max(4.0 * float(p.get("furrow_scale", 0.04)), 1e-3),
+                                                          1.0)})
+    b.link(uv.outputs["UV"], scale.inputs["Vector"])
+    ridges = b.noise(scale.outputs["Vector"], 1.0, 6.0, 0.6)
+    furrow = b.node("ShaderNodeMapRange", inputs={"From Min": 0.35, "From Max": 0.65, "To Min": 0.55, "To Max": 1.1})
+    b.link(ridges, furrow.inputs["Value"])
+    color = b.mix(1.0, _plant_color(b, spec), furrow.outputs["Result"], blend="MULTIPLY")
+    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.6, "Distance": 0.01})
+    b.link(ridges, bump.inputs["Height"])
+    return b.finish(color, float(p.get("roughness", 0.85)), bump.outputs["Normal"])
+
+
+def build_solid(mat, spec):
+    """stem, cactus, spine, mushroom: closed plant bodies. Vertex colour varied per instance
+    and by noise, the family's roughness, a fine bump."""
+    p = spec["params"]
+    b = _Builder(mat)
+    vec = b.coords(spec["seed"])
+    fine = b.noise(vec, 25.0, 4.0, 0.55)
+    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.85, "To Max": 1.12})
+    b.link(fine, shade.inputs["Value"])
+    color = b.mix(1.0, _plant_color(b, spec), shade.outputs["Result"], blend="MULTIPLY")
+    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.25, "Distance": 0.003})
+    b.link(fine, bump.inputs["Height"])
+    return b.finish(color, float(p.get("roughness", 0.6)), bump.outputs["Normal"],
+                    float(p.get("translucency", 0.0)))
+
+
+FAMILIES = {"terrainGround": build_terrain_ground, "stone": build_stone, "bark": build_bark,
+            "leaf": build_thin, "petal": build_thin, "moss": build_thin, "stem": build_solid,
+            "cactus": build_solid, "spine": build_solid, "mushroom": build_solid}
 
 
 def build_materials(ctx):

@@ -110,7 +110,7 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
     let cat = strata(&["cat", a.join("layers/scatter.usdc").to_str().unwrap()]);
     let text = String::from_utf8(cat.stdout).unwrap();
     assert!(cat.status.success() && text.starts_with("#usda 1.0"), "{}", &text[..text.len().min(200)]);
-    assert!(text.contains("def PointInstancer \"Boulders\""));
+    assert!(text.contains("def PointInstancer \"boulder\""));
     let same = strata(&["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
     assert!(same.status.success());
     assert!(same.stdout.is_empty(), "{}", String::from_utf8_lossy(&same.stdout));
@@ -172,7 +172,7 @@ stage.SetEditTarget(next(l for l in stage.GetLayerStack() if l.identifier.endswi
 cam = stage.GetPrimAtPath("/World/Cameras/Main")
 op = UsdGeom.Xformable(cam).GetOrderedXformOps()[0]
 op.Set(op.Get() + Gf.Vec3d(4.0, 1.0, 0.5))
-pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/Boulders"))
+pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/boulder"))
 hidden = pi.GetIdsAttr().Get()[0]
 pi.GetInvisibleIdsAttr().Set([hidden])
 UsdLux.DistantLight(stage.GetPrimAtPath("/World/Lights/Sun")).GetIntensityAttr().Set(0.5)
@@ -197,7 +197,7 @@ import sys
 from pxr import Usd, UsdGeom, UsdLux
 stage = Usd.Stage.Open(sys.argv[1])
 t = UsdGeom.Xformable(stage.GetPrimAtPath("/World/Cameras/Main")).GetOrderedXformOps()[0].Get()
-pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/Boulders"))
+pi = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/boulder"))
 sun = UsdLux.DistantLight(stage.GetPrimAtPath("/World/Lights/Sun")).GetIntensityAttr().Get()
 print(t[0], t[1], list(pi.GetInvisibleIdsAttr().Get()), sun)
 "#,
@@ -271,7 +271,7 @@ fn bad_input_is_one_line_and_writes_nothing() {
         &["generate", "--seed", "1", "--out", o, "--biome", range.to_str().unwrap()],
         &[],
         &out,
-        "field `scatter.boulders.keep_fraction`: 1.5 is outside 0 ..= 1",
+        "field `scatter.generators.boulder.keep_fraction`: 1.5 is outside 0 ..= 1",
     );
     assert_rejected(&["generate", "--seed", "1", "--out", o, "--resolution", "8x8"], &[], &out, "camera.width");
     assert_rejected(&["generate", "--seed", "1", "--out", o, "--samples", "0"], &[], &out, "--samples");
@@ -334,23 +334,39 @@ fn terrain_bench_writes_csv_and_chart() {
 fn biomes_and_params_list_presets() {
     let biomes = String::from_utf8(strata(&["biomes"]).stdout).unwrap();
     assert!(biomes.starts_with("plain "), "{biomes}");
-    let params = strata(&["params", "boulders"]);
+    let params = strata(&["params", "boulder"]);
     let text = String::from_utf8(params.stdout).unwrap();
     assert!(params.status.success());
-    assert!(text.contains("scatter.boulders.min_distance") && text.contains("0.2 ..= 1000"), "{text}");
+    assert!(text.contains("scatter.generators.boulder.min_distance") && text.contains("0.05 ..= 1000"), "{text}");
     assert!(!text.contains("camera."), "only the boulder generator: {text}");
 }
 
+/// Every biome generates, validates, renders at 160x90, and its ground truth sees the class
+/// of every instancer that kept an instance.
 #[test]
-fn every_biome_generates_a_valid_stage() {
+fn every_biome_generates_renders_and_sees_its_classes() {
     let tmp = tempfile::tempdir().unwrap();
     let listing = String::from_utf8(strata(&["biomes"]).stdout).unwrap();
     let names: Vec<&str> = listing.lines().filter_map(|l| l.split_whitespace().next()).collect();
-    assert!(names.len() >= 7, "{listing}");
+    assert!(names.len() >= 11, "{listing}");
     for name in names {
         let dir = tmp.path().join(name);
-        generate(&dir, 2, &["--biome", name]);
-        let validate = strata(&["validate", dir.to_str().unwrap()]);
+        let d = dir.to_str().unwrap();
+        let run = strata(&[
+            "generate",
+            "--seed",
+            "2",
+            "--out",
+            d,
+            "--biome",
+            name,
+            "--resolution",
+            "160x90",
+            "--samples",
+            "1",
+        ]);
+        assert!(run.status.success(), "{name}: {}", String::from_utf8_lossy(&run.stderr));
+        let validate = strata(&["validate", d]);
         assert!(validate.status.success(), "{name}: {}", String::from_utf8_lossy(&validate.stdout));
         let terrain =
             String::from_utf8(strata(&["cat", dir.join("layers/terrain.usdc").to_str().unwrap()]).stdout).unwrap();
@@ -359,5 +375,128 @@ fn every_biome_generates_a_valid_stage() {
         let lights =
             String::from_utf8(strata(&["cat", dir.join("layers/lights.usda").to_str().unwrap()]).stdout).unwrap();
         assert_eq!(lights.contains("def SphereLight \"Lamp\""), name == "cave", "{name}: lamp in\n{lights}");
+
+        let image = strata_usd::read_image(&dir.join("render/preview.png")).unwrap();
+        let red = image[0].channel("R").unwrap();
+        let mean = red.iter().sum::<f64>() / red.len() as f64;
+        let spread = red.iter().map(|v| (v - mean).abs()).sum::<f64>() / red.len() as f64;
+        assert!(mean > 0.02 && spread > 0.005, "{name}: a flat render (mean {mean}, spread {spread})");
+
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+        let scattered: Vec<&str> = manifest["stages"]["scatter"]["report"]
+            .as_object()
+            .unwrap()
+            .values()
+            .filter(|e| e["kept"].as_u64().is_some_and(|k| k > 0))
+            .map(|e| e["class"].as_str().unwrap())
+            .collect();
+        assert!(!scattered.is_empty(), "{name}: nothing scattered in view");
+        let objects: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
+        for class in scattered {
+            assert!(objects["classes"].get(class).is_some(), "{name}: ground truth has no {class}");
+        }
+    }
+}
+
+/// Instance ids and positions are a function of seed and preset, never of the resolution.
+#[test]
+fn placements_do_not_follow_the_resolution() {
+    let tmp = tempfile::tempdir().unwrap();
+    let read = r#"
+import sys
+from pxr import Usd, UsdGeom
+stage = Usd.Stage.Open(sys.argv[1])
+for prim in stage.Traverse():
+    if prim.IsA(UsdGeom.PointInstancer):
+        pi = UsdGeom.PointInstancer(prim)
+        for i, p in zip(pi.GetIdsAttr().Get(), pi.GetPositionsAttr().Get()):
+            print(prim.GetName(), i, p[0], p[1], p[2])
+"#;
+    let mut runs = Vec::new();
+    for resolution in ["640x360", "1920x1080"] {
+        let dir = tmp.path().join(resolution);
+        let out = strata(&[
+            "generate",
+            "--seed",
+            "1",
+            "--biome",
+            "desert",
+            "--out",
+            dir.to_str().unwrap(),
+            "--resolution",
+            resolution,
+            "--no-render",
+            "--no-gt",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let rows: BTreeMap<(String, i64), [f64; 3]> = usd_script(read, &[dir.join("scene.usda").to_str().unwrap()])
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split_whitespace().collect();
+                let p = [f[2], f[3], f[4]].map(|v| v.parse::<f64>().unwrap());
+                ((f[0].to_owned(), f[1].parse().unwrap()), p)
+            })
+            .collect();
+        runs.push(rows);
+    }
+    assert!(runs[0].len() > 100, "{} instances", runs[0].len());
+    assert_eq!(runs[0].keys().collect::<Vec<_>>(), runs[1].keys().collect::<Vec<_>>(), "the same instances");
+    for (key, a) in &runs[0] {
+        let b = runs[1][key];
+        let moved = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+        assert!(moved < 0.01, "{key:?} moved {moved} m");
+    }
+}
+
+/// Culling leaves out only what no pixel shows: the ground truth of a culled scene equals
+/// that of the same scene with every instance kept.
+#[test]
+fn culling_leaves_the_ground_truth_as_it_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plain = include_str!("../stages/biomes/plain.toml");
+    let mut counts = Vec::new();
+    let mut images = Vec::new();
+    for cull in [true, false] {
+        let preset = tmp.path().join(format!("cull-{cull}.toml"));
+        std::fs::write(
+            &preset,
+            plain.replace(
+                "[scatter.generators.grass]",
+                &format!("[scatter]\ncull_occluded = {cull}\n\n[scatter.generators.grass]"),
+            ),
+        )
+        .unwrap();
+        let dir = tmp.path().join(format!("scene-{cull}"));
+        let d = dir.to_str().unwrap();
+        let out = strata(&[
+            "generate",
+            "--seed",
+            "3",
+            "--biome",
+            preset.to_str().unwrap(),
+            "--out",
+            d,
+            "--resolution",
+            "160x90",
+            "--no-render",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+        let kept: u64 = manifest["stages"]["scatter"]["report"]
+            .as_object()
+            .unwrap()
+            .values()
+            .filter_map(|e| e["kept"].as_u64())
+            .sum();
+        counts.push(kept);
+        let frame = |q: &str| std::fs::read(dir.join(format!("gt/camera_0/{q}_0001.exr"))).unwrap();
+        images.push([frame("depth"), frame("segmentation"), frame("normal")]);
+    }
+    assert!(counts[0] < counts[1], "occlusion culling dropped nothing: {counts:?}");
+    for (k, q) in ["depth", "segmentation", "normal"].iter().enumerate() {
+        assert!(images[0][k] == images[1][k], "{q} differs between the culled and the unculled scene");
     }
 }

@@ -91,3 +91,65 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     }
     assert!(compared >= 2, "terrain and boulders both compared");
 }
+
+/// Thin geometry close up: a grass tuft and fallen leaves in `strata asset` studio scenes. On pixels
+/// away from every edge (a 3x3 neighbourhood of one object in both images), each part's mask
+/// in the ground truth matches its mask in Cycles' Object Index pass.
+#[test]
+fn thin_plant_parts_agree_with_cycles_close_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    for generator in ["grass", "leaf_litter"] {
+        let dir = tmp.path().join(generator);
+        let d = dir.to_str().unwrap();
+        strata(&["asset", generator, "--out", d, "--resolution", "480x270", "--samples", "1"]);
+        strata(&["gt", d]);
+        let (w, h) = (480, 270);
+        let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
+        let instance = channel(&dir.join("gt/camera_0/segmentation_0000.exr"), "instance");
+        assert_eq!(instance.len(), w * h);
+        let objects: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
+        let render: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("render/render.json")).unwrap()).unwrap();
+        // Our id and Blender's pass index of every part, by prim path.
+        let ours: BTreeMap<String, f64> = objects["objects"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| (o["prim_path"].as_str().unwrap().to_owned(), o["id"].as_f64().unwrap()))
+            .collect();
+        let theirs: BTreeMap<String, f64> = render["objects"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(p, e)| (p.clone(), e["pass_index"].as_f64().unwrap()))
+            .collect();
+        let same_around = |img: &[f64], i: usize| {
+            let (x, y) = (i % w, i / w);
+            x > 0
+                && y > 0
+                && x + 1 < w
+                && y + 1 < h
+                && (0..9).all(|k| img[(y + k / 3 - 1) * w + x + k % 3 - 1] == img[i])
+        };
+        let interior: Vec<bool> =
+            (0..w * h).map(|i| same_around(&instance, i) && same_around(&blender_index, i)).collect();
+        let mut compared = Vec::new();
+        for (prim, id) in &ours {
+            let Some(index) = theirs.get(prim) else { continue };
+            let (mut both, mut either) = (0usize, 0usize);
+            for i in (0..w * h).filter(|&i| interior[i]) {
+                let (a, b) = (instance[i] == *id, blender_index[i] == *index);
+                both += usize::from(a && b);
+                either += usize::from(a || b);
+            }
+            if either < 30 {
+                continue;
+            }
+            let iou = both as f64 / either as f64;
+            assert!(iou > 0.95, "{generator} {prim}: IoU {iou} over {either} pixels");
+            compared.push(prim.as_str());
+        }
+        assert!(compared.iter().any(|p| p.starts_with("/World/Assets/")), "{generator}: only {compared:?} compared");
+    }
+}

@@ -164,14 +164,14 @@ class SemanticsTest(unittest.TestCase):
         self.assertEqual(ground["strata_class"], "terrain")
         self.assertEqual(int(ground["strata_instance_id"]),
                          sp.prim_instance_id("/World/Terrain/Ground"))
-        pc = objs["/World/Scatter/Boulders"]
+        pc = objs["/World/Scatter/boulder"]
         self.assertEqual(pc.type, "POINTCLOUD")   # PointInstancer = point cloud + GN instancing
         self.assertEqual(pc["strata_class"], "boulder")
         # Ids from the stage, read with Blender's bundled pxr.
         from pxr import Usd, UsdGeom
         stage = Usd.Stage.Open(path)
         ids = [int(i) for i in UsdGeom.PointInstancer(
-            stage.GetPrimAtPath("/World/Scatter/Boulders")).GetIdsAttr().Get()]
+            stage.GetPrimAtPath("/World/Scatter/boulder")).GetIdsAttr().Get()]
         n = len(pc.data.points)
         lo = np.zeros(n, dtype=np.int32)
         hi = np.zeros(n, dtype=np.int32)
@@ -179,17 +179,19 @@ class SemanticsTest(unittest.TestCase):
         pc.data.attributes[sp.INSTANCE_ID_ATTRS[1]].data.foreach_get("value", hi)
         self.assertEqual([sp.join_id(int(a), int(b)) for a, b in zip(lo, hi)], ids)
         # Prototypes: class boulder, the instancer's pass index; plain objects: unique indices.
-        protos = [o for p, o in objs.items() if p.startswith("/World/Scatter/Boulders/Prototypes")]
-        self.assertEqual(len(protos), 6)
+        protos = [o for p, o in objs.items() if p.startswith("/World/Scatter/boulder/Prototypes")]
+        used = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/boulder")).GetPrototypesRel().GetTargets()
+        self.assertEqual(len(protos), len(used))
         for o in protos:
             self.assertEqual(o["strata_class"], "boulder")
             self.assertEqual(o.pass_index, pc.pass_index)
         plain = [o.pass_index for p, o in objs.items() if o not in protos]
         self.assertEqual(len(plain), len(set(plain)))
         self.assertNotIn(0, plain)
-        # Materials: both families procedural.
+        # Materials: every family procedural, the terrain's and the stones' among them.
         fams = {v[1]: v[2] for v in ctx["fixed"]["fix_materials"].values()}
-        self.assertEqual(fams, {"terrainGround": "procedural", "stone": "procedural"})
+        self.assertLessEqual({"terrainGround", "stone"}, set(fams))
+        self.assertEqual(set(fams.values()), {"procedural"}, fams)
 
 
 class CliTest(unittest.TestCase):

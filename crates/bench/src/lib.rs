@@ -2,4 +2,5 @@
 //! built-in biomes and writes its figures as CSV with a PNG chart beside it.
 
 pub mod chart;
+pub mod plants;
 pub mod terrain;

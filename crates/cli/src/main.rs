@@ -1,5 +1,7 @@
 //! `strata`: seed in, OpenUSD layer stack out. See DESIGN.md, "CLI contract".
 
+mod asset;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -117,6 +119,26 @@ enum Command {
         #[command(subcommand)]
         what: BenchCommand,
     },
+    /// One generator's assets alone: K seeds on a neutral ground, rendered as a contact sheet,
+    /// with each asset's own USD layer.
+    Asset {
+        generator: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// How many seeds (seed, seed + 1, ...).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+        count: u32,
+        /// Output folder [default: out/asset-GENERATOR].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=65536))]
+        samples: u32,
+        #[arg(long, value_parser = parse_resolution, default_value = "960x540")]
+        resolution: (u32, u32),
+        /// Write the layers only.
+        #[arg(long)]
+        no_render: bool,
+    },
     /// List generators' named parameters with their values in a biome and allowed ranges.
     Params {
         generator: Option<String>,
@@ -127,6 +149,15 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Every scatter generator's time per asset and triangles, at each level of detail.
+    Plants {
+        /// Output folder for plants.csv and plants.png.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        /// Seeds timed per generator and detail.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        seeds: u32,
+    },
     /// Terrain meshing, uniform against spherical marching cubes: triangles, wall time and peak
     /// memory against depth error, at the camera each biome's camera stage chooses.
     Terrain {
@@ -327,6 +358,14 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Bench { what: BenchCommand::Plants { out, seeds } } => {
+            let bench = strata_bench::plants::run(&out, seeds, &mut |line| println!("{line}"))?;
+            let total: f64 =
+                bench.rows.iter().filter(|r| r.detail == strata_plants::Detail::Near).map(|r| r.median_ms).sum();
+            println!("one near asset of every generator: {:.2} s on one thread", total / 1e3);
+            println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench {
             what: BenchCommand::Terrain { out, seed, biomes, resolution, compare_distance, quick, threads },
         } => {
@@ -374,19 +413,52 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
+        Command::Asset { generator, seed, count, out, samples, resolution, no_render } => {
+            let generator_check = strata_stage_scatter::find(&generator).map_err(|e| Failure(e, 2))?;
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{}", generator_check.name())));
+            let request = asset::AssetRequest { generator: &generator, seed, count, out: out.clone(), resolution };
+            let made = asset::write_studio(&request).map_err(|e| Failure(e, 1))?;
+            for m in &made {
+                println!(
+                    "asset     {}  {} triangles, {:.2} m tall, {:.3} s",
+                    m.layer, m.triangles, m.height, m.seconds
+                );
+            }
+            if !no_render {
+                let render = RenderOptions {
+                    samples: Some(samples),
+                    resolution: Some(resolution),
+                    device: Device::Cpu,
+                    seed: 0,
+                    adaptive_threshold: None,
+                    denoise: false,
+                    frames: None,
+                };
+                strata_render::render(&out, &render)?;
+                let sheet = asset::sheet_path(&out, &generator);
+                std::fs::copy(out.join("render/preview.png"), &sheet)?;
+                println!("sheet     {}", sheet.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Params { generator, biome } => {
+            if let Some(g) = generator.as_deref().and_then(|g| strata_stage_scatter::find(g).ok()) {
+                println!("{} (class {}): {}", g.name(), g.class(), g.description());
+                for p in describe(g.params()) {
+                    println!("{:<40} {:>10}  [{}]  {}", format!("{}.{}", g.name(), p.path), p.value, p.range, p.doc);
+                }
+            }
             let preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
             let all = describe(&preset);
             let chosen: Vec<_> = match &generator {
                 None => all.iter().collect(),
                 Some(g) => all.iter().filter(|p| p.path.split('.').any(|s| s == g)).collect(),
             };
-            if chosen.is_empty() {
-                let mut known: Vec<&str> = all.iter().flat_map(|p| p.path.split('.').rev().skip(1)).collect();
-                known.sort_unstable();
-                known.dedup();
+            let catalogued = generator.as_deref().is_some_and(|g| strata_stage_scatter::find(g).is_ok());
+            if chosen.is_empty() && !catalogued {
+                let names: Vec<&str> = strata_stage_scatter::catalogue().iter().map(|g| g.name()).collect();
                 let g = generator.unwrap_or_default();
-                return Err(Failure(format!("unknown generator `{g}` (one of {})", known.join(", ")), 2));
+                return Err(Failure(format!("unknown generator `{g}` (one of {})", names.join(", ")), 2));
             }
             for p in chosen {
                 println!("{:<40} {:>10}  [{}]  {}", p.path, p.value, p.range, p.doc);
@@ -475,7 +547,8 @@ fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options:
     let camera =
         strata_stage_camera::CameraStage { params: preset.camera.clone(), terrain: preset.terrain.shape.clone() };
     let terrain = strata_stage_terrain::TerrainStage { params: preset.terrain.clone() };
-    let scatter = strata_stage_scatter::ScatterStage { params: preset.scatter.clone() };
+    let scatter =
+        strata_stage_scatter::ScatterStage { params: preset.scatter.clone(), terrain: preset.terrain.shape.clone() };
     let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
     let stages: [&dyn DynStage; 4] = [&camera, &terrain, &scatter, &lights];
     let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0 };

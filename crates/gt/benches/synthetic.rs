@@ -30,7 +30,7 @@ fn main() {
             Quat::from_rotation_z(k as f32),
             Vec3::new(x, y, z),
         );
-        scene.objects.push(object("/World/Scatter/Boulders", Some(i64::from(k))));
+        scene.objects.push(object("/World/Scatter/boulder", Some(i64::from(k))));
         instances.push(strata_gt::Instance { object: k + 1, proto: 0, transform });
     }
     scene.instancers.push(strata_gt::InstancerObject { prototypes: vec![proto], instances });

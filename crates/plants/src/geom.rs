@@ -136,6 +136,10 @@ pub fn drop_degenerate(mesh: &mut TriMesh) {
 /// Appends `other` to `mesh`. Per-vertex arrays are kept where both meshes have them (or
 /// `mesh` is still empty), and dropped otherwise, so the result always passes `check`.
 pub fn append(mesh: &mut TriMesh, other: &TriMesh) {
+    // An empty mesh adds nothing, and must not make the arrays it lacks look missing.
+    if other.positions.is_empty() {
+        return;
+    }
     let offset = mesh.positions.len() as u32;
     let fresh = mesh.positions.is_empty();
     let keep = |mine: usize, theirs: usize| fresh || (mine > 0 && theirs > 0);
@@ -146,9 +150,21 @@ pub fn append(mesh: &mut TriMesh, other: &TriMesh) {
     );
     mesh.positions.extend_from_slice(&other.positions);
     mesh.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
-    if normals { mesh.normals.extend_from_slice(&other.normals) } else { mesh.normals.clear() }
-    if colors { mesh.colors.extend_from_slice(&other.colors) } else { mesh.colors.clear() }
-    if uvs { mesh.uvs.extend_from_slice(&other.uvs) } else { mesh.uvs.clear() }
+    if normals {
+        mesh.normals.extend_from_slice(&other.normals)
+    } else {
+        mesh.normals.clear()
+    }
+    if colors {
+        mesh.colors.extend_from_slice(&other.colors)
+    } else {
+        mesh.colors.clear()
+    }
+    if uvs {
+        mesh.uvs.extend_from_slice(&other.uvs)
+    } else {
+        mesh.uvs.clear()
+    }
     if fresh {
         mesh.attributes = other.attributes.clone();
     } else if mesh.attributes.iter().map(|(n, _)| n).eq(other.attributes.iter().map(|(n, _)| n)) {

@@ -5,9 +5,19 @@
 //! about USD: the scatter stage writes each [`Plant`]'s parts as meshes with a material each.
 //! Other plant crates (ground plants) build on the same [`Plant`], [`Species`] and [`geom`].
 
+mod crown;
 pub mod geom;
+pub mod leaves;
+mod litter;
+mod palm;
+pub mod params;
+mod presets;
+pub mod skeleton;
 mod species;
+mod trees;
+mod twigs;
 
+pub use presets::generators;
 pub use species::{PlantGenerator, Species};
 
 use glam::Vec3;

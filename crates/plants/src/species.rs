@@ -19,7 +19,8 @@ pub trait PlantGenerator: Send + Sync {
     /// The parameter values this generator builds with.
     fn params(&self) -> &dyn Params;
     /// The same generator with some parameters replaced (a TOML table of the fields to
-    /// change); the error names the field and what is wrong.
+    /// change); an unknown field or a wrong type is an error naming the field. Ranges are
+    /// checked where presets are, through [`PlantGenerator::params`].
     fn with_overrides(&self, overrides: &toml::Table) -> Result<Box<dyn PlantGenerator>, String>;
     fn generate(&self, seed: Seed, detail: Detail) -> Plant;
 }
@@ -59,10 +60,6 @@ where
         merge(&mut table, overrides);
         let params: P = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| format!("{}: {}", e.path(), e.inner()))?;
-        let bad = strata_core::preset::violations(&params);
-        if let Some((field, message)) = bad.0.first() {
-            return Err(format!("{field}: {message}"));
-        }
         Ok(Box::new(Species { params, ..*self }))
     }
 

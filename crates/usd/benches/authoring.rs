@@ -43,7 +43,7 @@ fn instancer_100k(bencher: divan::Bencher) {
         let writer = LayerWriter::new(&path, 24.0).unwrap();
         writer.define("/World", "Xform", None).unwrap();
         writer.define("/World/Scatter/Prototypes/p0", "Xform", None).unwrap();
-        writer.point_instancer("/World/Scatter/Boulders", &instances).unwrap();
+        writer.point_instancer("/World/Scatter/boulder", &instances).unwrap();
         writer.save().unwrap();
     });
 }

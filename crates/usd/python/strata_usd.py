@@ -102,6 +102,9 @@ class LayerWriter:
             pv = primvars.CreatePrimvar(name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex)
             pv.Set(Vt.FloatArray.FromNumpy(values))
 
+    def double_sided(self, path):
+        UsdGeom.Mesh(self.prim(path)).CreateDoubleSidedAttr(True)
+
     def point_instancer(self, path, prototypes, proto_indices, positions, orientations, scales, ids, invisible_ids):
         pi = UsdGeom.PointInstancer.Define(self.stage, path)
         pi.CreatePrototypesRel().SetTargets([Sdf.Path(p) for p in prototypes])

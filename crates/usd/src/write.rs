@@ -188,6 +188,11 @@ impl LayerWriter {
         })
     }
 
+    /// Marks a mesh as seen from both sides (leaves, blades, petals: open, thin surfaces).
+    pub fn double_sided(&self, path: &str) -> Result<(), UsdError> {
+        self.call("double_sided", |py| (path,).into_pyobject(py))
+    }
+
     pub fn point_instancer(&self, path: &str, instances: &Instances) -> Result<(), UsdError> {
         let n = instances.positions.len();
         let lengths =

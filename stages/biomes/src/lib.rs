@@ -21,6 +21,9 @@ const BUILTIN: &[(&str, &str)] = &[
     ("coast", include_str!("../coast.toml")),
     ("arctic", include_str!("../arctic.toml")),
     ("islands", include_str!("../islands.toml")),
+    ("forest", include_str!("../forest.toml")),
+    ("snowy_forest", include_str!("../snowy_forest.toml")),
+    ("tropical", include_str!("../tropical.toml")),
 ];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,7 +116,7 @@ mod tests {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical; or give the path of a .toml preset)"
         );
     }
 

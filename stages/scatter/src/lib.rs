@@ -1,100 +1,103 @@
-//! The scatter stage: boulders by Poisson-disk sampling on the terrain surface as the stage
-//! holds it, culled to what the cameras (and the shadows they see) need. Writes the instances
-//! as a PointInstancer in `layers/scatter.usdc`, and each boulder variant that an instance
-//! still uses as its own asset layer `assets/boulder_<i>.usdc`.
+//! The scatter stage: boulders and plants placed on the terrain field, one PointInstancer per
+//! preset entry under `/World/Scatter/<name>`, culled to what the cameras (and the shadows
+//! they see) need, each instance at the level of detail its pixel size calls for. Writes
+//! `layers/scatter.usdc`, and each (variant, detail) prototype that an instance uses as its
+//! own asset layer `assets/<name>_<i>[_far].usdc`.
 
-use std::collections::BTreeSet;
+mod catalogue;
+mod cull;
+mod placement;
+mod write;
 
-use glam::{Quat, Vec3};
-use rand::RngExt;
+pub use catalogue::{catalogue, find};
+pub use placement::{Placed, Placement, Surface};
+pub use write::write_plant_asset;
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use glam::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use strata_assets::{BoulderParams, boulder};
+use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
-use strata_core::{Digest, Seed};
-use strata_mesh::TriMesh;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
-use strata_scatter::{SurfaceLocator, poisson_disk};
-use strata_usd::{Instances, LayerWriter, PreviewMaterial, StageCamera, Value};
+use strata_plants::{Detail, Plant, PlantGenerator};
+use strata_sdf::{TerrainSdf, TerrainShape};
+use strata_usd::{Instances, StageCamera};
 
-pub const BOULDERS_PATH: &str = "/World/Scatter/Boulders";
-/// Boulders rest on the ground only (not on water or other terrain surfaces).
-const GROUND_PATH: &str = "/World/Terrain/Ground";
+use cull::{CameraView, Sphere};
+use placement::Eyes;
+
+pub const SCATTER_PATH: &str = "/World/Scatter";
+
+/// Image width assumed when the stage has no render settings (for the level of detail only).
+const DEFAULT_WIDTH: u32 = 1920;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScatterParams {
-    pub boulders: BoulderScatter,
+    /// Leave out instances that the terrain hides from every camera (and whose shadow it
+    /// hides too). Off gives the same image and ground truth with more instances.
+    #[serde(default = "yes")]
+    pub cull_occluded: bool,
+    /// One entry per instancer, by name (conventionally the generator's).
+    pub generators: BTreeMap<String, Placement>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Params for ScatterParams {
     fn visit(&self, v: &mut dyn Visitor) {
-        v.section("boulders", &self.boulders);
+        v.flag("cull_occluded", self.cull_occluded, "leave out instances the terrain hides from every camera");
+        v.section("generators", &Entries(&self.generators));
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoulderScatter {
-    pub min_distance: f64,
-    pub keep_fraction: f64,
-    pub radius_min: f64,
-    pub radius_max: f64,
-    pub sink: f64,
-    pub max_tilt_deg: f64,
-    pub variants: i64,
-    pub cull_margin: f64,
-    /// Boulders farther than this from every camera are left out (they would be a pixel or
-    /// less), m.
-    #[serde(default = "default_max_distance")]
-    pub max_distance: f64,
-    pub shape: BoulderParams,
-}
+struct Entries<'a>(&'a BTreeMap<String, Placement>);
 
-fn default_max_distance() -> f64 {
-    1500.0
-}
-
-impl Params for BoulderScatter {
+impl Params for Entries<'_> {
     fn visit(&self, v: &mut dyn Visitor) {
-        v.number("min_distance", self.min_distance, 0.2..=1000.0, "Poisson-disk spacing: no two boulders closer, m");
-        v.number("keep_fraction", self.keep_fraction, 0.0..=1.0, "fraction of Poisson-disk points that get a boulder");
-        v.number("radius_min", self.radius_min, 0.02..=100.0, "smallest boulder radius, m");
-        v.number("radius_max", self.radius_max, 0.02..=100.0, "largest boulder radius (log-uniform between), m");
-        v.rule("radius_max", self.radius_min <= self.radius_max, "radius_min <= radius_max");
-        v.number("sink", self.sink, 0.0..=0.9, "fraction of a boulder's height sunk into the ground");
-        v.number(
-            "max_tilt_deg",
-            self.max_tilt_deg,
-            0.0..=90.0,
-            "largest random tilt away from the ground normal, degrees",
-        );
-        v.integer("variants", self.variants, 1..=64, "number of distinct boulder shapes (prototypes)");
-        v.number(
-            "cull_margin",
-            self.cull_margin,
-            0.0..=1000.0,
-            "boulders this far outside the view are kept (shadows), m",
-        );
-        v.number("max_distance", self.max_distance, 1.0..=100_000.0, "no boulders farther from every camera, m");
-        v.section("shape", &self.shape);
+        for (name, p) in self.0 {
+            v.rule(
+                name,
+                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
+                "a name of letters, digits and underscores, starting with a letter",
+            );
+            if let Some(other) = &p.near {
+                let ok = self.0.get(other).is_some_and(|o| o.near.is_none());
+                v.rule(&format!("{name}.near"), ok, "names another entry, one without a `near` of its own");
+            }
+            v.section(name, p);
+        }
     }
 }
 
 pub struct ScatterStage {
     pub params: ScatterParams,
+    pub terrain: TerrainShape,
 }
 
 #[derive(Serialize)]
 pub struct ScatterInputs {
     params: ScatterParams,
+    terrain: TerrainShape,
     cameras: Vec<Vec<f64>>,
-    /// Digest of the terrain geometry read from the stage.
-    terrain: String,
+    /// The render width: it decides the level of detail (never the placements).
+    width: u32,
     #[serde(skip)]
     views: Vec<StageCamera>,
-    #[serde(skip)]
-    ground: Vec<TriMesh>,
+}
+
+/// What one entry came to, for the stage report.
+#[derive(Default)]
+struct Tally {
+    placed: usize,
+    culled: usize,
+    near: usize,
+    far: usize,
 }
 
 impl Stage for ScatterStage {
@@ -105,249 +108,181 @@ impl Stage for ScatterStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<ScatterInputs, StageError> {
         let stage = ctx.composed()?;
         let views = stage.cameras().map_err(|e| ctx.error(e))?;
-        let ground: Vec<TriMesh> =
-            stage.meshes(GROUND_PATH).map_err(|e| ctx.error(e))?.into_iter().map(|m| m.mesh).collect();
-        if ground.is_empty() {
-            return Err(ctx.error(format!("no ground mesh at {GROUND_PATH} to scatter on")));
-        }
+        let width = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(DEFAULT_WIDTH, |r| r.width);
         Ok(ScatterInputs {
             params: self.params.clone(),
+            terrain: self.terrain.clone(),
             cameras: views.iter().map(StageCamera::fingerprint).collect(),
-            terrain: terrain_digest(&ground),
+            width,
             views,
-            ground,
         })
     }
 
     fn run(&self, inputs: ScatterInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
-        let p = &inputs.params.boulders;
-        let seed = ctx.seed().child("boulders");
-        let mut placed = place(p, seed, &inputs.ground, &inputs.views);
+        let clock = std::time::Instant::now();
+        let mut seconds = serde_json::Map::new();
+        let mut lap = |what: &str| {
+            seconds.insert(what.to_owned(), serde_json::json!(clock.elapsed().as_secs_f64()));
+        };
+        let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
+        let entries = &inputs.params.generators;
+        let seed = ctx.seed();
+        let reach = entries.values().map(|p| (p.max_distance + p.cull_margin) as f32).fold(0.0, f32::max);
+        let occluders = inputs.params.cull_occluded.then_some(&field);
+        let views: Vec<CameraView> =
+            inputs.views.iter().map(|c| CameraView::new(c, inputs.width, occluders, reach.min(20_000.0))).collect();
+        let eye_points: Vec<Vec3> = views.iter().map(CameraView::eye).collect();
+        let eyes = Eyes { points: &eye_points, cameras: &inputs.views };
+        lap("views");
 
-        // Only the variants an instance still uses are generated.
-        let used: Vec<u32> = placed.iter().map(|b| b.variant).collect::<BTreeSet<_>>().into_iter().collect();
-        let meshes: Vec<TriMesh> =
-            used.par_iter().map(|&v| boulder(&p.shape, seed.child("variant").index(u64::from(v)))).collect();
-        for (&variant, mesh) in used.iter().zip(&meshes) {
-            let w = ctx.asset_writer(&asset_file(variant))?;
-            write_boulder_asset(&w, mesh, p, seed.child("variant").index(u64::from(variant)))
+        // Entries that others are placed near come first; placements never depend on culling.
+        let order: Vec<&String> = entries
+            .iter()
+            .filter(|(_, p)| p.near.is_none())
+            .chain(entries.iter().filter(|(_, p)| p.near.is_some()))
+            .map(|(n, _)| n)
+            .collect();
+        let mut placed: BTreeMap<&str, Vec<Placed>> = BTreeMap::new();
+        for name in &order {
+            let p = &entries[*name];
+            let near: Option<Vec<Vec3>> =
+                p.near.as_ref().map(|n| placed[n.as_str()].iter().map(|b| b.position).collect());
+            placed.insert(name, placement::place(p, seed.child(name), &field, &eyes, near.as_deref()));
+        }
+
+        lap("placed");
+        // Bounds from each used variant's light version, then culling and detail per instance.
+        let generators: BTreeMap<&str, Box<dyn PlantGenerator>> =
+            entries.iter().map(|(n, p)| (n.as_str(), p.generator())).collect();
+        let probes: Vec<(&str, u32)> = placed
+            .iter()
+            .flat_map(|(n, list)| list.iter().map(|b| b.variant).collect::<BTreeSet<_>>().into_iter().map(|v| (*n, v)))
+            .collect();
+        let bounds: BTreeMap<(&str, u32), Option<(Vec3, Vec3)>> = probes
+            .par_iter()
+            .map(|&(n, v)| ((n, v), generators[n].generate(variant_seed(seed, n, v), Detail::Far).bounds()))
+            .collect();
+        let mut tallies: BTreeMap<&str, Tally> = BTreeMap::new();
+        let mut kept: BTreeMap<&str, Vec<(Placed, Detail)>> = BTreeMap::new();
+        for (name, list) in &placed {
+            let p = &entries[*name];
+            let tally = tallies.entry(name).or_default();
+            tally.placed = list.len();
+            let chosen: Vec<(Placed, Detail)> = list
+                .iter()
+                .filter_map(|b| {
+                    let (lo, hi) = bounds[&(*name, b.variant)]?;
+                    let sphere = Sphere {
+                        centre: b.position + b.orientation * (0.5 * (lo + hi) * b.scale),
+                        radius: 0.5 * (hi - lo).length() * b.scale,
+                    };
+                    // A shadow reaches about twice the height from its caster.
+                    let shadow = 2.0 * (hi.z - lo.z).max(0.0) * b.scale;
+                    let seen = views.iter().any(|view| view.may_see(sphere, p.cull_margin as f32, shadow));
+                    seen.then(|| {
+                        let pixels = views.iter().map(|view| view.pixels(sphere)).fold(0.0, f64::max);
+                        (*b, if pixels >= p.far_pixels { Detail::Near } else { Detail::Far })
+                    })
+                })
+                .collect();
+            tally.culled = list.len() - chosen.len();
+            tally.near = chosen.iter().filter(|(_, d)| *d == Detail::Near).count();
+            tally.far = chosen.len() - tally.near;
+            kept.insert(name, chosen);
+        }
+
+        lap("culled");
+        // Only the prototypes an instance uses are generated.
+        let used: BTreeMap<&str, Vec<(u32, Detail)>> = kept
+            .iter()
+            .map(|(n, list)| {
+                (*n, list.iter().map(|(b, d)| (b.variant, *d)).collect::<BTreeSet<_>>().into_iter().collect())
+            })
+            .collect();
+        let jobs: Vec<(&str, u32, Detail)> =
+            used.iter().flat_map(|(n, list)| list.iter().map(move |&(v, d)| (*n, v, d))).collect();
+        let assets: Vec<Plant> =
+            jobs.par_iter().map(|&(n, v, d)| generators[n].generate(variant_seed(seed, n, v), d)).collect();
+        let mut triangles = 0usize;
+        for (&(name, variant, detail), plant) in jobs.iter().zip(&assets) {
+            triangles += plant.triangle_count();
+            let g = &generators[name];
+            let w = ctx.asset_writer(&asset_file(name, variant, detail))?;
+            write_plant_asset(&w, g.as_ref(), plant, variant_seed(seed, name, variant))
                 .and_then(|_| w.save().map(|_| ()))
                 .map_err(|e| ctx.error(e))?;
         }
 
+        lap("assets");
         let w = ctx.layer_writer()?;
         let usd = |e| ctx.error(e);
         w.define("/World", "Xform", None).map_err(usd)?;
-        w.define("/World/Scatter", "Xform", None).map_err(usd)?;
-        w.define(BOULDERS_PATH, "PointInstancer", Some("group")).map_err(usd)?;
-        w.semantic_label(BOULDERS_PATH, "boulder").map_err(usd)?;
-        provenance(&w, BOULDERS_PATH, "boulder_scatter", self.version(), seed, &inputs.params.boulders).map_err(usd)?;
-        w.define(&format!("{BOULDERS_PATH}/Prototypes"), "Scope", None).map_err(usd)?;
-        let mut prototypes = Vec::new();
-        for &variant in &used {
-            let proto = format!("{BOULDERS_PATH}/Prototypes/boulder_{variant}");
-            w.define(&proto, "Xform", None).map_err(usd)?;
-            // Relative to layers/scatter.usdc.
-            w.reference(&proto, &format!("../{}", asset_file(variant)), false).map_err(usd)?;
-            prototypes.push(proto);
+        w.define(SCATTER_PATH, "Xform", None).map_err(usd)?;
+        let mut report = StageReport::default();
+        for (name, list) in &kept {
+            let g = &generators[name];
+            let path = format!("{SCATTER_PATH}/{name}");
+            w.define(&path, "PointInstancer", Some("group")).map_err(usd)?;
+            w.semantic_label(&path, g.class()).map_err(usd)?;
+            provenance(&w, &path, &format!("{}_scatter", g.name()), self.version(), seed.child(name), &entries[*name])
+                .map_err(usd)?;
+            w.define(&format!("{path}/Prototypes"), "Scope", None).map_err(usd)?;
+            let protos = &used[name];
+            let mut prototypes = Vec::new();
+            for &(variant, detail) in protos {
+                let proto = format!("{path}/Prototypes/{}", prototype_name(name, variant, detail));
+                w.define(&proto, "Xform", None).map_err(usd)?;
+                // Relative to layers/scatter.usdc.
+                w.reference(&proto, &format!("../{}", asset_file(name, variant, detail)), false).map_err(usd)?;
+                prototypes.push(proto);
+            }
+            let index = |b: &Placed, d: Detail| protos.binary_search(&(b.variant, d)).expect("used") as i32;
+            let instances = Instances {
+                prototypes,
+                proto_indices: list.iter().map(|(b, d)| index(b, *d)).collect(),
+                positions: list.iter().map(|(b, _)| b.position).collect(),
+                orientations: list.iter().map(|(b, _)| b.orientation).collect(),
+                scales: list.iter().map(|(b, _)| Vec3::splat(b.scale)).collect(),
+                ids: list.iter().map(|(b, _)| b.id).collect(),
+                invisible_ids: Vec::new(),
+            };
+            w.point_instancer(&path, &instances).map_err(usd)?;
+            let t = &tallies[name];
+            report = report.with(
+                name,
+                serde_json::json!({
+                    "generator": g.name(), "class": g.class(), "placed": t.placed, "culled": t.culled,
+                    "kept": list.len(), "near": t.near, "far": t.far, "prototypes": protos.len(),
+                }),
+            );
         }
-        placed.sort_by_key(|b| b.id);
-        let instances = Instances {
-            prototypes,
-            proto_indices: placed.iter().map(|b| used.binary_search(&b.variant).expect("used") as i32).collect(),
-            positions: placed.iter().map(|b| b.position).collect(),
-            orientations: placed.iter().map(|b| b.orientation).collect(),
-            scales: placed.iter().map(|b| b.scale).collect(),
-            ids: placed.iter().map(|b| b.id).collect(),
-            invisible_ids: Vec::new(),
-        };
-        w.point_instancer(BOULDERS_PATH, &instances).map_err(usd)?;
         w.save().map_err(usd)?;
-        Ok(StageReport::default().with("boulders", placed.len()).with("variants", used.len()))
+        lap("written");
+        Ok(report.with("prototype_triangles", triangles).with("seconds_at", seconds))
     }
 }
 
-fn asset_file(variant: u32) -> String {
-    format!("assets/boulder_{variant}.usdc")
+/// The seed of one variant of one entry: the same whatever else the preset holds.
+fn variant_seed(stage_seed: Seed, entry: &str, variant: u32) -> Seed {
+    stage_seed.child(entry).child("variant").index(u64::from(variant))
 }
 
-struct Placed {
-    id: i64,
-    variant: u32,
-    position: Vec3,
-    orientation: Quat,
-    scale: Vec3,
-}
-
-/// Poisson-disk points over the terrain's extent, each kept by chance, dropped onto the
-/// surface, culled to the views, and given its own variant, size and pose from its own seed.
-fn place(p: &BoulderScatter, seed: Seed, ground: &[TriMesh], views: &[StageCamera]) -> Vec<Placed> {
-    let mut out = Vec::new();
-    for mesh in ground {
-        let Some((lo, hi)) = mesh.bounds() else { continue };
-        // Only the ground within reach of a camera: the terrain reaches to the horizon.
-        let reach = p.max_distance as f32;
-        let Some((near_lo, near_hi)) = views.iter().map(|c| c.position().as_vec3().truncate()).fold(None, |b, e| {
-            let (l, h) = b.unwrap_or((e, e));
-            Some((l.min(e), h.max(e)))
-        }) else {
-            continue;
-        };
-        let (lo, hi) = (lo.truncate().max(near_lo - reach), hi.truncate().min(near_hi + reach));
-        if lo.x >= hi.x || lo.y >= hi.y {
-            continue;
-        }
-        let locator = SurfaceLocator::within(mesh, lo, hi);
-        for sample in poisson_disk(seed, p.min_distance as f32, lo, hi) {
-            let mut rng = sample.seed.rng();
-            if rng.random::<f64>() >= p.keep_fraction {
-                continue;
-            }
-            let Some(hit) = locator.locate(sample.position) else { continue };
-            let radius = (p.radius_min * libm::pow(p.radius_max / p.radius_min, rng.random::<f64>())) as f32;
-            let at = hit.position.as_dvec3();
-            let in_reach = views.iter().any(|c| c.position().distance(at) <= p.max_distance);
-            let visible = in_reach && views.iter().any(|c| c.sees(at, p.cull_margin + f64::from(radius)));
-            if !visible {
-                continue;
-            }
-            let variant = rng.random_range(0..p.variants as u32);
-            let spin = Quat::from_rotation_z(rng.random::<f32>() * std::f32::consts::TAU);
-            let tilt_axis = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, 0.0).normalize_or(Vec3::X);
-            let tilt = Quat::from_axis_angle(tilt_axis, (p.max_tilt_deg as f32).to_radians() * rng.random::<f32>());
-            // Stand on the ground's normal, then tilt and spin about it.
-            let upright = Quat::from_rotation_arc(Vec3::Z, hit.normal);
-            let sink = p.sink as f32 * radius;
-            out.push(Placed {
-                id: sample.id,
-                variant,
-                position: hit.position - hit.normal * sink,
-                orientation: (upright * tilt * spin).normalize(),
-                scale: Vec3::splat(radius),
-            });
-        }
+fn prototype_name(entry: &str, variant: u32, detail: Detail) -> String {
+    match detail {
+        Detail::Near => format!("{entry}_{variant}"),
+        Detail::Far => format!("{entry}_{variant}_far"),
     }
-    out
 }
 
-fn write_boulder_asset(
-    w: &LayerWriter,
-    mesh: &TriMesh,
-    p: &BoulderScatter,
-    seed: Seed,
-) -> Result<(), strata_usd::UsdError> {
-    w.define("/Boulder", "Xform", Some("component"))?;
-    w.set_default_prim("Boulder")?;
-    w.semantic_label("/Boulder", "boulder")?;
-    provenance(w, "/Boulder", "boulder", 1, seed, &p.shape)?;
-    w.mesh("/Boulder/Mesh", mesh)?;
-    w.define("/Boulder/Looks", "Scope", None)?;
-    let stone = PreviewMaterial {
-        diffuse: Vec3::new(0.32, 0.30, 0.28),
-        roughness: 0.8,
-        metallic: 0.0,
-        color_primvar: Some("displayColor".into()),
-    };
-    w.preview_material("/Boulder/Looks/Stone", &stone)?;
-    let family = [
-        ("strata:material:family".to_owned(), Value::Token("stone".into())),
-        ("strata:material:seed".to_owned(), Value::UInt64(seed.child("material").0)),
-        ("strata:material:params:cavityMask".to_owned(), Value::Token("cavity".into())),
-    ];
-    w.apply_api("/Boulder/Looks/Stone", "StrataMaterialAPI", &family, &[])?;
-    w.bind_material("/Boulder/Mesh", "/Boulder/Looks/Stone")
-}
-
-fn terrain_digest(ground: &[TriMesh]) -> String {
-    let bytes: Vec<u8> = ground
-        .iter()
-        .flat_map(|m| {
-            let points = m.positions.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes);
-            let tris = m.triangles.iter().flatten().flat_map(|i| i.to_le_bytes());
-            points.chain(tris).collect::<Vec<_>>()
-        })
-        .collect();
-    Digest::of_bytes(&bytes).to_hex()
+fn asset_file(entry: &str, variant: u32, detail: Detail) -> String {
+    format!("assets/{}.usdc", prototype_name(entry, variant, detail))
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::{DMat4, DVec3};
-
-    fn camera() -> StageCamera {
-        // At 2 m looking along +x (rotateX 90 then rotateZ -90).
-        let to_world = DMat4::from_translation(DVec3::new(0.0, 0.0, 2.0))
-            * DMat4::from_rotation_z(-std::f64::consts::FRAC_PI_2)
-            * DMat4::from_rotation_x(std::f64::consts::FRAC_PI_2);
-        StageCamera {
-            path: "/cam".into(),
-            to_world,
-            focal_length_mm: 24.0,
-            horizontal_aperture_mm: 36.0,
-            vertical_aperture_mm: 20.25,
-            near: 0.1,
-            far: 500.0,
-        }
-    }
-
-    fn params() -> BoulderScatter {
-        BoulderScatter {
-            min_distance: 3.0,
-            keep_fraction: 1.0,
-            radius_min: 0.2,
-            radius_max: 1.0,
-            sink: 0.1,
-            max_tilt_deg: 10.0,
-            variants: 3,
-            cull_margin: 0.0,
-            max_distance: 1500.0,
-            shape: BoulderParams::default(),
-        }
-    }
-
-    #[test]
-    fn boulders_sit_on_the_ground_in_view() {
-        let ground = strata_mesh::height_grid((-100.0, -100.0), (200.0, 200.0), (50, 50), |_, _| 0.0);
-        let placed = place(&params(), Seed(5), &[ground], &[camera()]);
-        assert!(placed.len() > 50, "{}", placed.len());
-        for b in &placed {
-            assert!(b.position.x > 0.0, "behind the camera: {:?}", b.position);
-            assert!(b.position.z <= 0.0 && b.position.z > -0.11, "sunk by 10% of radius: {}", b.position.z);
-            assert!(b.scale.x >= 0.2 && b.scale.x <= 1.0);
-        }
-        let again = place(
-            &params(),
-            Seed(5),
-            &[strata_mesh::height_grid((-100.0, -100.0), (200.0, 200.0), (50, 50), |_, _| 0.0)],
-            &[camera()],
-        );
-        assert_eq!(placed.iter().map(|b| b.id).collect::<Vec<_>>(), again.iter().map(|b| b.id).collect::<Vec<_>>());
-    }
-
-    #[test]
-    fn cull_margin_keeps_more() {
-        let ground = strata_mesh::height_grid((-100.0, -100.0), (200.0, 200.0), (50, 50), |_, _| 0.0);
-        let tight = place(&params(), Seed(5), std::slice::from_ref(&ground), &[camera()]).len();
-        let loose = place(&BoulderScatter { cull_margin: 20.0, ..params() }, Seed(5), &[ground], &[camera()]).len();
-        assert!(loose > tight, "{loose} <= {tight}");
-    }
-
-    #[test]
-    fn nothing_past_the_reach_of_every_camera() {
-        let ground = strata_mesh::height_grid((-100.0, -100.0), (200.0, 200.0), (50, 50), |_, _| 0.0);
-        let all = place(&params(), Seed(5), std::slice::from_ref(&ground), &[camera()]);
-        let near = place(&BoulderScatter { max_distance: 40.0, ..params() }, Seed(5), &[ground], &[camera()]);
-        let eye = camera().position().as_vec3();
-        assert!(!near.is_empty() && near.len() < all.len(), "{} of {}", near.len(), all.len());
-        assert!(near.iter().all(|b| b.position.distance(eye) <= 40.0));
-        // The same boulders as without the limit, where both have them.
-        assert!(near.iter().all(|b| all.iter().any(|a| a.id == b.id && a.position == b.position)));
-    }
-}
+mod tests;

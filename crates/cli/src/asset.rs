@@ -1,0 +1,142 @@
+//! `strata asset GENERATOR`: one generator's assets alone, for looking at them. K seeds stand
+//! in a grid on a neutral grey ground (albedo 0.18) under a sun and a physical sky; the scene
+//! is written like any Strata scene (root layer, one studio layer, the asset layers) and
+//! rendered with Cycles into a contact sheet.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::{DVec3, Vec3};
+use strata_core::Seed;
+use strata_plants::Detail;
+use strata_usd::{CameraSpec, LayerWriter, PreviewMaterial, Value, Xform};
+
+const STUDIO: &str = "layers/studio.usda";
+const CAMERA: &str = "/World/Camera";
+const SETTINGS: &str = "/Render/Settings";
+
+pub struct AssetRequest<'a> {
+    pub generator: &'a str,
+    pub seed: u64,
+    pub count: u32,
+    pub out: PathBuf,
+    pub resolution: (u32, u32),
+}
+
+/// One generated asset: its layer, size and cost.
+pub struct Made {
+    pub layer: String,
+    pub triangles: usize,
+    pub seconds: f64,
+    pub height: f32,
+}
+
+/// Writes the assets and the studio scene; returns what was made. The caller renders it.
+pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
+    let g = strata_stage_scatter::find(req.generator)?;
+    std::fs::create_dir_all(req.out.join("assets")).map_err(|e| format!("{}: {e}", req.out.display()))?;
+    let fail = |e: strata_usd::UsdError| e.to_string();
+    let mut made = Vec::new();
+    let mut boxes = Vec::new();
+    for k in 0..req.count {
+        let seed = Seed(req.seed + u64::from(k));
+        let start = Instant::now();
+        let plant = g.generate(seed, Detail::Near);
+        let seconds = start.elapsed().as_secs_f64();
+        let (lo, hi) = plant.bounds().ok_or_else(|| format!("{}: seed {} made no geometry", g.name(), seed.0))?;
+        let layer = format!("assets/{}_{}.usdc", g.name(), seed.0);
+        let w = LayerWriter::new(&req.out.join(&layer), 24.0).map_err(fail)?;
+        strata_stage_scatter::write_plant_asset(&w, g.as_ref(), &plant, seed).map_err(fail)?;
+        w.save().map_err(fail)?;
+        made.push(Made { layer, triangles: plant.triangle_count(), seconds, height: hi.z - lo.z });
+        boxes.push((lo, hi));
+    }
+
+    // A grid of cells as wide as the widest asset, in rows seen from the south.
+    let columns = (f64::from(req.count).sqrt().ceil() as u32).max(1);
+    let rows = req.count.div_ceil(columns);
+    let cell = boxes.iter().map(|(lo, hi)| (hi - lo).truncate().max_element()).fold(0.1f32, f32::max) * 1.25;
+    let tallest = boxes.iter().map(|(lo, hi)| hi.z - lo.z).fold(0.05f32, f32::max);
+    let w = LayerWriter::new(&req.out.join(STUDIO), 24.0).map_err(fail)?;
+    w.define("/World", "Xform", None).map_err(fail)?;
+    w.define("/World/Assets", "Xform", None).map_err(fail)?;
+    for (k, ((lo, hi), m)) in boxes.iter().zip(&made).enumerate() {
+        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        let centre = 0.5 * (*lo + *hi);
+        let at = DVec3::new(
+            f64::from((col as f32 - 0.5 * (columns - 1) as f32) * cell - centre.x),
+            f64::from((row as f32 - 0.5 * (rows - 1) as f32) * cell - centre.y),
+            f64::from(-lo.z.min(0.0)),
+        );
+        let path = format!("/World/Assets/{}_{k}", g.name());
+        w.define(&path, "Xform", None).map_err(fail)?;
+        w.xform(&path, &Xform { translate: at, rotate_xyz_deg: Vec3::ZERO, scale: None }).map_err(fail)?;
+        w.reference(&path, &format!("../{}", m.layer), false).map_err(fail)?;
+    }
+    // Far past the frame, so the camera sees no edge (and no sky below the horizon).
+    let extent = (columns.max(rows) as f32 + 2.0) * cell * 40.0;
+    let ground = strata_mesh::height_grid((-extent, -extent), (2.0 * extent, 2.0 * extent), (1, 1), |_, _| 0.0);
+    w.mesh("/World/Ground", &ground).map_err(fail)?;
+    w.semantic_label("/World/Ground", "terrain").map_err(fail)?;
+    let grey = PreviewMaterial { diffuse: Vec3::splat(0.18), roughness: 0.9, metallic: 0.0, color_primvar: None };
+    w.define("/World/Looks", "Scope", None).map_err(fail)?;
+    w.preview_material("/World/Looks/Grey", &grey).map_err(fail)?;
+    w.bind_material("/World/Ground", "/World/Looks/Grey").map_err(fail)?;
+
+    // The camera frames the grid from the south, 25 degrees down, with a 40 degree lens.
+    let (width, height) = req.resolution;
+    let hfov = 40f64.to_radians();
+    let vfov = 2.0 * ((0.5 * hfov).tan() * f64::from(height) / f64::from(width)).atan();
+    let pitch = 25f64.to_radians();
+    let span_x = f64::from(columns as f32 * cell);
+    let span_y = f64::from(rows as f32 * cell);
+    let fit_w = 0.5 * span_x / (0.5 * hfov).tan();
+    let fit_h = 0.5 * (f64::from(tallest) * pitch.cos() + span_y * pitch.sin()) / (0.5 * vfov).tan();
+    let distance = 1.15 * fit_w.max(fit_h) + 0.5 * span_y;
+    let target = DVec3::new(0.0, 0.0, 0.45 * f64::from(tallest));
+    let eye = target + DVec3::new(0.0, -pitch.cos(), pitch.sin()) * distance;
+    let sensor = 36.0;
+    let camera = CameraSpec {
+        focal_length_mm: sensor / (2.0 * (0.5 * hfov).tan()),
+        horizontal_aperture_mm: sensor,
+        vertical_aperture_mm: sensor * f64::from(height) / f64::from(width),
+        near: 0.01,
+        far: 10_000.0,
+        focus_distance: 0.0,
+    };
+    w.define(CAMERA, "Camera", None).map_err(fail)?;
+    w.camera(CAMERA, &camera).map_err(fail)?;
+    let rotate = Vec3::new(90.0 - 25.0, 0.0, 0.0);
+    w.xform(CAMERA, &Xform { translate: eye, rotate_xyz_deg: rotate, scale: None }).map_err(fail)?;
+    w.define("/Render", "Scope", None).map_err(fail)?;
+    w.render_settings(SETTINGS, CAMERA, width, height).map_err(fail)?;
+
+    // Sun from the south-west, 40 degrees up; a physical sky that agrees with it.
+    let (elevation, azimuth) = (40.0f32, 240.0f32);
+    let sun = "/World/Sun";
+    w.define(sun, "DistantLight", None).map_err(fail)?;
+    w.distant_light(sun, 3.0, 0.53, Vec3::ONE).map_err(fail)?;
+    let turn = Vec3::new(90.0 - elevation, 0.0, azimuth + 90.0);
+    w.xform(sun, &Xform { translate: DVec3::ZERO, rotate_xyz_deg: turn, scale: None }).map_err(fail)?;
+    let sky_path = "/World/Sky";
+    w.define(sky_path, "DomeLight", None).map_err(fail)?;
+    w.dome_light(sky_path, 1.0, Vec3::ONE).map_err(fail)?;
+    let sky = [
+        ("strata:sky:model".to_owned(), Value::Token("multipleScattering".into())),
+        ("strata:sky:sunElevation".to_owned(), Value::Float(elevation)),
+        ("strata:sky:sunAzimuth".to_owned(), Value::Float(azimuth)),
+        ("strata:sky:sunAngularDiameter".to_owned(), Value::Float(0.53)),
+        ("strata:sky:sunIntensity".to_owned(), Value::Float(1.0)),
+        ("strata:sky:sunDisc".to_owned(), Value::Bool(false)),
+    ];
+    w.apply_api(sky_path, "StrataSkyAPI", &sky, &[("strata:sky:sun", sun)]).map_err(fail)?;
+    w.save().map_err(fail)?;
+    strata_usd::write_root(&req.out.join("scene.usda"), &[STUDIO.to_owned()], 24.0, (0.0, 0.0), Some(SETTINGS))
+        .map_err(fail)?;
+    Ok(made)
+}
+
+/// Where the contact sheet ends up.
+pub fn sheet_path(out: &Path, generator: &str) -> PathBuf {
+    out.join(format!("{generator}.png"))
+}

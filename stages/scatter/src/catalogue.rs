@@ -1,0 +1,45 @@
+//! Every generator the scatter stage can place, by name: boulders and the plants of both
+//! plant crates. The one place that knows them all (`strata params`, `strata asset`).
+
+use glam::Vec3;
+use strata_assets::{BoulderParams, boulder};
+use strata_core::Seed;
+use strata_plants::{Detail, Material, Part, Plant, PlantGenerator, Species};
+
+/// All generators in a fixed order: boulders, trees and litter, then ground plants.
+pub fn catalogue() -> Vec<Box<dyn PlantGenerator>> {
+    let mut all: Vec<Box<dyn PlantGenerator>> = vec![Box::new(Species {
+        name: "boulder",
+        class: "boulder",
+        description: "a faceted, noise-displaced stone of radius 1 resting on its flat base",
+        params: BoulderParams::default(),
+        build: boulder_plant,
+    })];
+    all.extend(strata_plants::generators());
+    all.extend(strata_groundplants::generators());
+    all
+}
+
+/// The generator called `name`, or an error listing the known ones.
+pub fn find(name: &str) -> Result<Box<dyn PlantGenerator>, String> {
+    let all = catalogue();
+    let known: Vec<&str> = all.iter().map(|g| g.name()).collect();
+    let list = known.join(", ");
+    all.into_iter().find(|g| g.name() == name).ok_or_else(|| format!("unknown generator `{name}` (one of {list})"))
+}
+
+/// A boulder as a one-part plant; far away it is two icosphere levels coarser.
+fn boulder_plant(params: &BoulderParams, seed: Seed, detail: Detail) -> Plant {
+    let params = match detail {
+        Detail::Near => params.clone(),
+        Detail::Far => BoulderParams { detail: (params.detail - 2).max(1), ..params.clone() },
+    };
+    let stone = Material {
+        family: "stone",
+        base_color: Vec3::new(0.32, 0.30, 0.28),
+        roughness: 0.8,
+        translucency: 0.0,
+        params: Vec::new(),
+    };
+    Plant { parts: vec![Part { name: "Mesh", material: stone, double_sided: false, mesh: boulder(&params, seed) }] }
+}

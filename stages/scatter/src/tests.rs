@@ -1,0 +1,112 @@
+use super::*;
+use crate::placement::{Eyes, place};
+
+fn shape(text: &str) -> TerrainShape {
+    toml::from_str(text).unwrap()
+}
+
+/// Hills 8 m high sloping into water at level 0.
+fn hills() -> TerrainShape {
+    shape(
+        "[ground]\namplitude = 8.0\nfeature_size = 60.0\noctaves = 4\nlacunarity = 2.0\ngain = 0.5\nslope = 0.0\n\
+         [water]\nlevel = 0.0\nbeach_height = 1.0\n",
+    )
+}
+
+/// A boulder placement: 2 m apart out to 80 m, with `extra` lines replacing those or adding.
+fn placement(extra: &str) -> Placement {
+    let mut table: toml::Table =
+        toml::from_str("generator = \"boulder\"\nmin_distance = 2.0\nmax_distance = 80.0").unwrap();
+    table.extend(toml::from_str::<toml::Table>(extra).unwrap());
+    table.try_into().unwrap()
+}
+
+fn field() -> TerrainSdf {
+    TerrainSdf::for_scene(&hills(), Seed(3))
+}
+
+fn slope_deg(field: &TerrainSdf, p: Vec3) -> f32 {
+    let e = 0.05;
+    let d = |o: Vec3| field.distance(p + o) - field.distance(p - o);
+    let n = Vec3::new(d(Vec3::X * e), d(Vec3::Y * e), d(Vec3::Z * e)).normalize();
+    n.z.acos().to_degrees()
+}
+
+#[test]
+fn the_masks_hold() {
+    let field = field();
+    let eyes = [Vec3::new(0.0, 0.0, 30.0)];
+    let p = placement("slope_max_deg = 12.0\nabove_water_min = 0.5\ncamera_clearance = 6.0\nsink = 0.0");
+    let all = place(&placement("sink = 0.0"), Seed(1), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    let masked = place(&p, Seed(1), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    assert!(masked.len() > 100 && masked.len() < all.len(), "{} of {}", masked.len(), all.len());
+    for b in &masked {
+        assert!(b.position.z >= 0.5 - 1e-3, "under the water line: {}", b.position);
+        assert!(b.position.truncate().length() >= 6.0, "inside the clearance: {}", b.position);
+        assert!(slope_deg(&field, b.position) <= 12.5, "too steep at {}", b.position);
+        assert!(field.distance(b.position).abs() < 0.05, "not on the surface: {}", b.position);
+    }
+    // Without the masks some would be in the water, on steep ground or next to the camera.
+    assert!(all.iter().any(|b| b.position.z < 0.5 || slope_deg(&field, b.position) > 12.5));
+}
+
+#[test]
+fn placements_are_the_same_whatever_the_reach() {
+    let field = field();
+    let eyes = [Vec3::new(0.0, 0.0, 30.0)];
+    let small = place(&placement("max_distance = 30.0"), Seed(2), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    let large = place(&placement("max_distance = 70.0"), Seed(2), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    assert!(!small.is_empty() && small.len() < large.len());
+    for b in &small {
+        let same = large.iter().find(|a| a.id == b.id).expect("kept in the larger reach");
+        assert_eq!(same, b);
+    }
+    let again = place(&placement("max_distance = 30.0"), Seed(2), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    assert_eq!(small, again);
+}
+
+#[test]
+fn patches_cluster_and_near_follows_its_entry() {
+    let field = field();
+    let eyes = [Vec3::new(0.0, 0.0, 30.0)];
+    let all = place(&placement(""), Seed(4), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+    let patchy = place(
+        &placement("patch_cover = 0.3\npatch_size = 20.0"),
+        Seed(4),
+        &field,
+        &Eyes { points: &eyes, cameras: &[] },
+        None,
+    );
+    assert!(patchy.len() * 2 < all.len() && !patchy.is_empty(), "{} of {}", patchy.len(), all.len());
+    let trees: Vec<Vec3> = patchy.iter().map(|b| b.position).collect();
+    let under = place(
+        &placement("near_radius = 3.0\nmin_distance = 0.5"),
+        Seed(5),
+        &field,
+        &Eyes { points: &eyes, cameras: &[] },
+        Some(&trees),
+    );
+    assert!(!under.is_empty());
+    for b in &under {
+        assert!(trees.iter().any(|t| t.truncate().distance(b.position.truncate()) <= 3.0));
+    }
+}
+
+#[test]
+fn a_preset_names_the_bad_field() {
+    let bad: Result<Placement, _> = toml::from_str("generator = \"oak_tree_9\"\nmin_distance = 2.0");
+    assert!(bad.unwrap_err().to_string().contains("unknown generator `oak_tree_9` (one of boulder"));
+    let bad: Result<Placement, _> =
+        toml::from_str("generator = \"boulder\"\nmin_distance = 2.0\n[shape]\nroughnes = 0.1");
+    assert!(bad.unwrap_err().to_string().contains("roughnes"));
+    let wide = placement("[shape]\nroughness = 0.9");
+    let v = strata_core::preset::violations(&wide);
+    assert_eq!(v.0[0].0, "shape.roughness", "{v:?}");
+}
+
+#[test]
+fn every_catalogued_generator_has_a_unique_name() {
+    let names: Vec<&str> = catalogue().iter().map(|g| g.name()).collect::<Vec<_>>().leak().to_vec();
+    let unique: BTreeSet<&str> = names.iter().copied().collect();
+    assert_eq!(unique.len(), names.len(), "{names:?}");
+}
