@@ -190,20 +190,31 @@ def _plant_color(b, spec):
     return b.per_instance(color)
 
 
-def build_thin(mat, spec):
-    """leaf, petal, moss: thin, translucent surfaces. Vertex colour varied per instance and by
-    fine noise (veins and blotches), a faint bump, light let through by params:translucency."""
+def _plant_surface(mat, spec, scale, shade, bump, roughness):
+    """A plant part's vertex colour varied per instance and by noise of `scale` (veins,
+    blotches) within `shade` (low, high), a bump of (strength, distance), the family's
+    roughness and, where it says so, light let through (params:translucency)."""
     p = spec["params"]
     b = _Builder(mat)
     vec = b.coords(spec["seed"])
-    fine = b.noise(vec, 40.0, 3.0, 0.5)
-    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.85, "To Max": 1.1})
-    b.link(fine, shade.inputs["Value"])
-    color = b.mix(1.0, _plant_color(b, spec), shade.outputs["Result"], blend="MULTIPLY")
-    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.15, "Distance": 0.002})
-    b.link(fine, bump.inputs["Height"])
-    return b.finish(color, float(p.get("roughness", 0.5)), bump.outputs["Normal"],
+    fine = b.noise(vec, scale, 3.5, 0.55)
+    shaded = b.node("ShaderNodeMapRange", inputs={"To Min": shade[0], "To Max": shade[1]})
+    b.link(fine, shaded.inputs["Value"])
+    color = b.mix(1.0, _plant_color(b, spec), shaded.outputs["Result"], blend="MULTIPLY")
+    bumped = b.node("ShaderNodeBump", inputs={"Strength": bump[0], "Distance": bump[1]})
+    b.link(fine, bumped.inputs["Height"])
+    return b.finish(color, float(p.get("roughness", roughness)), bumped.outputs["Normal"],
                     float(p.get("translucency", 0.0)))
+
+
+def build_thin(mat, spec):
+    """leaf, petal, moss: thin, translucent surfaces with fine veins and a faint bump."""
+    return _plant_surface(mat, spec, 40.0, (0.85, 1.1), (0.15, 0.002), 0.5)
+
+
+def build_solid(mat, spec):
+    """stem, cactus, spine, mushroom: closed plant bodies with coarser blotches and bump."""
+    return _plant_surface(mat, spec, 25.0, (0.85, 1.12), (0.25, 0.003), 0.6)
 
 
 def build_bark(mat, spec):
@@ -224,22 +235,6 @@ def build_bark(mat, spec):
     bump = b.node("ShaderNodeBump", inputs={"Strength": 0.6, "Distance": 0.01})
     b.link(ridges, bump.inputs["Height"])
     return b.finish(color, float(p.get("roughness", 0.85)), bump.outputs["Normal"])
-
-
-def build_solid(mat, spec):
-    """stem, cactus, spine, mushroom: closed plant bodies. Vertex colour varied per instance
-    and by noise, the family's roughness, a fine bump."""
-    p = spec["params"]
-    b = _Builder(mat)
-    vec = b.coords(spec["seed"])
-    fine = b.noise(vec, 25.0, 4.0, 0.55)
-    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.85, "To Max": 1.12})
-    b.link(fine, shade.inputs["Value"])
-    color = b.mix(1.0, _plant_color(b, spec), shade.outputs["Result"], blend="MULTIPLY")
-    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.25, "Distance": 0.003})
-    b.link(fine, bump.inputs["Height"])
-    return b.finish(color, float(p.get("roughness", 0.6)), bump.outputs["Normal"],
-                    float(p.get("translucency", 0.0)))
 
 
 FAMILIES = {"terrainGround": build_terrain_ground, "stone": build_stone, "bark": build_bark,

@@ -178,14 +178,15 @@ class SemanticsTest(unittest.TestCase):
         pc.data.attributes[sp.INSTANCE_ID_ATTRS[0]].data.foreach_get("value", lo)
         pc.data.attributes[sp.INSTANCE_ID_ATTRS[1]].data.foreach_get("value", hi)
         self.assertEqual([sp.join_id(int(a), int(b)) for a, b in zip(lo, hi)], ids)
-        # Prototypes: class boulder, the instancer's pass index; plain objects: unique indices.
+        # Prototypes: class boulder, the instancer's pass index; objects outside every
+        # instancer's prototypes (the terrain, the instancers themselves): unique indices.
         protos = [o for p, o in objs.items() if p.startswith("/World/Scatter/boulder/Prototypes")]
         used = UsdGeom.PointInstancer(stage.GetPrimAtPath("/World/Scatter/boulder")).GetPrototypesRel().GetTargets()
         self.assertEqual(len(protos), len(used))
         for o in protos:
             self.assertEqual(o["strata_class"], "boulder")
             self.assertEqual(o.pass_index, pc.pass_index)
-        plain = [o.pass_index for p, o in objs.items() if o not in protos]
+        plain = [o.pass_index for p, o in objs.items() if "/Prototypes/" not in p]
         self.assertEqual(len(plain), len(set(plain)))
         self.assertNotIn(0, plain)
         # Materials: every family procedural, the terrain's and the stones' among them.

@@ -20,7 +20,7 @@
 use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use glam::{Vec2, Vec3};
 use rand::RngExt;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Params, Visitor, clamp_real};
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 
@@ -71,10 +71,10 @@ impl Params for BoulderParams {
 /// 0..1 (0 on convex or flat parts, towards 1 in crevices) for moss and dirt masks.
 pub fn boulder(params: &BoulderParams, seed: Seed) -> TriMesh {
     let level = params.detail.clamp(1, 6) as u32;
-    let roughness = clamp(params.roughness, 0.0, 0.6);
-    let frequency = clamp(params.noise_frequency, 0.1, 16.0);
-    let elongation = clamp(params.elongation, 1.0, 3.0);
-    let flatness = clamp(params.flatness, 0.0, 0.6);
+    let roughness = clamp_real(params.roughness, 0.0..=0.6);
+    let frequency = clamp_real(params.noise_frequency, 0.1..=16.0);
+    let elongation = clamp_real(params.elongation, 1.0..=3.0);
+    let flatness = clamp_real(params.flatness, 0.0..=0.6);
 
     let sphere = icosphere(level);
     let body = Body::new(seed.child("body"), flatness);
@@ -127,10 +127,6 @@ pub fn boulder(params: &BoulderParams, seed: Seed) -> TriMesh {
     mesh.colors = albedo(&mesh, &cavity, seed.child("albedo"));
     mesh.attributes.push(("cavity".to_owned(), cavity));
     mesh
-}
-
-fn clamp(value: f64, lo: f64, hi: f64) -> f32 {
-    if value.is_nan() { lo as f32 } else { value.clamp(lo, hi) as f32 }
 }
 
 fn unit_vector(rng: &mut Rng) -> Vec3 {

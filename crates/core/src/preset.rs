@@ -10,6 +10,20 @@ use std::ops::RangeInclusive;
 
 use serde::de::DeserializeOwned;
 
+/// A parameter clamped into its range, as f32 (a NaN becomes the lower bound). Generators
+/// build from clamped values so that any input gives valid geometry; reporting values out
+/// of range is the validator's job ([`violations`]).
+pub fn clamp_real(value: f64, range: RangeInclusive<f64>) -> f32 {
+    let (lo, hi) = range.into_inner();
+    if value.is_nan() { lo as f32 } else { value.clamp(lo, hi) as f32 }
+}
+
+/// A count clamped into its range (a negative bound counts as zero).
+pub fn clamp_count(value: i64, range: RangeInclusive<i64>) -> u32 {
+    let (lo, hi) = range.into_inner();
+    value.clamp(lo.max(0), hi.max(0)) as u32
+}
+
 /// A block of named parameters (one generator's, or one preset section's).
 pub trait Params {
     fn visit(&self, v: &mut dyn Visitor);

@@ -14,10 +14,10 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::look::{leaf, painted, painted_along, stem, vary};
 use crate::paths::{across, curve, heading, keep_above, point_at};
 use crate::random::{gauss, signed};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The fern's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.4, 1.2);

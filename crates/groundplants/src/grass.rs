@@ -12,10 +12,10 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::look::{leaf, painted_along, vary};
 use crate::paths::{across, curve, heading, keep_above};
 use crate::random::{between, gauss, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The tuft's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.2, 0.8);

@@ -22,7 +22,6 @@
 
 mod assemble;
 mod cactus;
-mod clamp;
 mod fern;
 mod flower;
 mod grass;

@@ -14,10 +14,10 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::real;
 use crate::loft::revolve;
 use crate::look::{moss, painted, vary};
 use crate::random::{between, signed, unit};
+use strata_core::preset::clamp_real as real;
 
 /// The cushion's width lies in this range (metres).
 pub const ACROSS: (f32, f32) = (0.1, 0.4);

@@ -12,11 +12,11 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::loft::revolve;
 use crate::look::{mushroom, painted, pick, vary};
 use crate::paths::{curve, heading, point_at};
 use crate::random::{between, gauss, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The cluster's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.03, 0.25);

@@ -12,11 +12,11 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
 use crate::assemble::{Measure, fit, part, plant, rest_on_ground};
-use crate::clamp::{count, real};
 use crate::loft::{loft, revolve};
 use crate::look::{bark, painted, vary};
 use crate::paths::heading;
 use crate::random::{gauss, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The cone's length (its largest extent, lying down) lies in this range (metres).
 pub const LENGTH: (f32, f32) = (0.05, 0.12);

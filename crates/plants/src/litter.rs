@@ -7,11 +7,12 @@ use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 
 use crate::leaves::{self, LeafForm, LeafShape};
-use crate::params::{LitterParams, clamp, clamp_int};
+use crate::params::LitterParams;
 use crate::skeleton::pick;
 use crate::trees::{self, Look};
 use crate::twigs::{self, TwigForm};
 use crate::{Detail, Plant, geom};
+use strata_core::preset::{clamp_count, clamp_real};
 
 /// What lies in the patch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,11 +50,11 @@ fn rest_at(mut mesh: TriMesh, z: f32) -> TriMesh {
 }
 
 pub fn build(p: &LitterParams, piece: Piece, look: &Look, seed: Seed, detail: Detail) -> Plant {
-    let radius = clamp(p.patch_radius, 0.1, 0.6);
-    let count = clamp_int(p.count, 1, 120);
-    let size = clamp(p.piece_size, 0.01, 0.5);
-    let curl = clamp(p.curl, 0.0, 1.5);
-    let dryness = clamp(p.dryness, 0.0, 1.0);
+    let radius = clamp_real(p.patch_radius, 0.1..=0.6);
+    let count = clamp_count(p.count, 1..=120);
+    let size = clamp_real(p.piece_size, 0.01..=0.5);
+    let curl = clamp_real(p.curl, 0.0..=1.5);
+    let dryness = clamp_real(p.dryness, 0.0..=1.0);
     let mut rng = seed.child("pieces").rng();
     let (mut bark, mut foliage) = (TriMesh::default(), TriMesh::default());
     let color = dry_color(dryness, piece == Piece::Twigs);

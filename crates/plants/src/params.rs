@@ -5,15 +5,6 @@
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 
-/// `value` clamped into `lo..=hi` as f32 (a NaN becomes `lo`).
-pub fn clamp(value: f64, lo: f64, hi: f64) -> f32 {
-    if value.is_nan() { lo as f32 } else { value.clamp(lo, hi) as f32 }
-}
-
-pub fn clamp_int(value: i64, lo: i64, hi: i64) -> u32 {
-    value.clamp(lo, hi) as u32
-}
-
 /// Trunks, main branches (recursive paths) and the crown filled by space colonisation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -8,10 +8,11 @@ use strata_mesh::TriMesh;
 
 use crate::crown::{Crown, CrownShape};
 use crate::leaves::{self, LeafForm, LeafShape};
-use crate::params::{BarkParams, LeafParams, SkeletonParams, TwigParams, clamp, clamp_int};
+use crate::params::{BarkParams, LeafParams, SkeletonParams, TwigParams};
 use crate::skeleton::{Growth, Skeleton, turned};
 use crate::twigs::{self, LeafSpec, Placement, TwigForm};
 use crate::{Detail, Material, Part, Plant, geom};
+use strata_core::preset::{clamp_count, clamp_real};
 
 /// What a preset fixes beyond its parameters: the bark's hue and the material's species
 /// index, and the triangle budget of its twigs at `Near`.
@@ -26,22 +27,22 @@ pub struct Look {
 }
 
 pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
-    let height = clamp(p.growth_height, 0.2, 40.0);
-    let trunks = clamp_int(p.num_trunks, 1, 8);
-    let start = clamp(p.branching_start, 0.0, 0.9);
+    let height = clamp_real(p.growth_height, 0.2..=40.0);
+    let trunks = clamp_count(p.num_trunks, 1..=8);
+    let start = clamp_real(p.branching_start, 0.0..=0.9);
     let growth = Growth {
         step: (height / 24.0).max(0.02),
-        trunk_warp: clamp(p.trunk_warp, 0.0, 1.0) * 0.35,
+        trunk_warp: clamp_real(p.trunk_warp, 0.0..=1.0) * 0.35,
         trunk_pull: Vec3::Z * 0.12,
-        branch_warp: clamp(p.branch_warp, 0.0, 1.5) * 0.35,
-        pull: Vec3::Z * clamp(p.pull_dir_vertical, -0.5, 0.5),
-        outward: clamp(p.pull_dir_horizontal, -0.5, 0.5),
+        branch_warp: clamp_real(p.branch_warp, 0.0..=1.5) * 0.35,
+        pull: Vec3::Z * clamp_real(p.pull_dir_vertical, -0.5..=0.5),
+        outward: clamp_real(p.pull_dir_horizontal, -0.5..=0.5),
         start,
-        density: clamp(p.branching_density, 0.0, 1.0),
-        whorl: clamp_int(p.whorl_size, 1, 8),
-        angle: clamp(p.branching_angle, 10.0, 100.0).to_radians(),
-        child_length: clamp(p.branch_length, 0.05, 1.0),
-        outgrowth: clamp(p.outgrowth, 0.0, 1.0),
+        density: clamp_real(p.branching_density, 0.0..=1.0),
+        whorl: clamp_count(p.whorl_size, 1..=8),
+        angle: clamp_real(p.branching_angle, 10.0..=100.0).to_radians(),
+        child_length: clamp_real(p.branch_length, 0.05..=1.0),
+        outgrowth: clamp_real(p.outgrowth, 0.0..=1.0),
         levels: 2,
         ceiling: height,
         floor: 0.05 * height,
@@ -60,16 +61,17 @@ pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
         .collect();
     skeleton.grow(&mut rng, &growth, &stems);
     let crown = Crown {
-        shape: CrownShape::from_index(clamp_int(p.space_colonization_shape, 0, 4)),
+        shape: CrownShape::from_index(clamp_count(p.space_colonization_shape, 0..=4)),
         bottom: height * (start + 0.1 * (1.0 - start)),
         top: height,
-        radius: clamp(p.crown_radius, 0.1, 12.0),
+        radius: clamp_real(p.crown_radius, 0.1..=12.0),
     };
-    let mut attractors = crown.attractors(&mut seed.child("attractors").rng(), clamp_int(p.attractor_count, 0, 4000));
+    let mut attractors =
+        crown.attractors(&mut seed.child("attractors").rng(), clamp_count(p.attractor_count, 0..=4000));
     let step = (crown.radius.min(height) / 12.0).clamp(0.02, 0.6);
-    let steps = clamp_int(p.colonization_steps, 0, 60);
+    let steps = clamp_count(p.colonization_steps, 0..=60);
     skeleton.colonize(&mut attractors, steps, step, (6.0 * step, 1.2 * step), 16_000);
-    let root = clamp(p.branch_thickness, 0.003, 0.08) * height / (trunks as f32).sqrt();
+    let root = clamp_real(p.branch_thickness, 0.003..=0.08) * height / (trunks as f32).sqrt();
     skeleton.assign_radii(root, 0.002_f32.min(root), 2.0, 0.015);
     skeleton
 }
@@ -78,27 +80,27 @@ pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
 /// do not reach past the shrub (or into the ground).
 pub fn twig_form(p: &TwigParams, height: f32) -> TwigForm {
     TwigForm {
-        length: clamp(p.twig_scale, 0.03, 1.5).min(0.3 * height + 0.05),
-        pts: clamp_int(p.twig_pts, 3, 16),
-        start: clamp(p.twig_branching_start, 0.0, 0.9),
-        density: clamp(p.twig_branching_density, 0.0, 1.0),
-        pull: clamp(p.twig_pull_factor, -1.0, 1.0),
-        size_decay: clamp(p.twig_size_decay, 0.2, 0.9),
+        length: clamp_real(p.twig_scale, 0.03..=1.5).min(0.3 * height + 0.05),
+        pts: clamp_count(p.twig_pts, 3..=16),
+        start: clamp_real(p.twig_branching_start, 0.0..=0.9),
+        density: clamp_real(p.twig_branching_density, 0.0..=1.0),
+        pull: clamp_real(p.twig_pull_factor, -1.0..=1.0),
+        size_decay: clamp_real(p.twig_size_decay, 0.2..=0.9),
     }
 }
 
 pub fn leaf_spec(p: &LeafParams, detail: Detail) -> LeafSpec {
     LeafSpec {
         form: LeafForm {
-            shape: LeafShape::from_index(clamp_int(p.leaf_shape, 0, 4)),
-            length: clamp(p.leaf_size, 0.01, 0.4),
-            fold: clamp(p.leaf_fold, 0.0, 1.2),
-            curl: clamp(p.leaf_curl, -1.5, 1.5),
+            shape: LeafShape::from_index(clamp_count(p.leaf_shape, 0..=4)),
+            length: clamp_real(p.leaf_size, 0.01..=0.4),
+            fold: clamp_real(p.leaf_fold, 0.0..=1.2),
+            curl: clamp_real(p.leaf_curl, -1.5..=1.5),
             detail,
         },
-        density: clamp(p.leaf_density, 0.1, 4.0),
-        color: leaves::leaf_color(clamp(p.autumn, 0.0, 1.0)),
-        jitter: clamp(p.color_jitter, 0.0, 0.5),
+        density: clamp_real(p.leaf_density, 0.1..=4.0),
+        color: leaves::leaf_color(clamp_real(p.autumn, 0.0..=1.0)),
+        jitter: clamp_real(p.color_jitter, 0.0..=0.5),
     }
 }
 
@@ -133,10 +135,10 @@ pub fn bark_material(p: &BarkParams, look: &Look) -> Material {
     let tint = look.bark_tint / ((look.bark_tint.x + look.bark_tint.y + look.bark_tint.z) / 3.0);
     Material {
         family: "bark",
-        base_color: (tint * clamp(p.bark_albedo, 0.03, 0.7)).min(Vec3::ONE),
+        base_color: (tint * clamp_real(p.bark_albedo, 0.03..=0.7)).min(Vec3::ONE),
         roughness: 0.9,
         translucency: 0.0,
-        params: vec![("furrow_scale", clamp(p.furrow_scale, 0.002, 0.5)), ("species", look.species)],
+        params: vec![("furrow_scale", clamp_real(p.furrow_scale, 0.002..=0.5)), ("species", look.species)],
     }
 }
 
@@ -175,15 +177,15 @@ pub fn build(
 ) -> Plant {
     let skeleton = skeleton(skeleton_params, seed.child("skeleton"));
     let mut bark = skin(&skeleton, detail, look.bark_budget);
-    let form = twig_form(twig_params, clamp(skeleton_params.growth_height, 0.2, 40.0));
+    let form = twig_form(twig_params, clamp_real(skeleton_params.growth_height, 0.2..=40.0));
     let spec = leaf_params.map(|p| leaf_spec(p, detail));
     let templates: Vec<_> =
         (0..twigs::TEMPLATES).map(|k| twigs::twig(&form, spec.as_ref(), detail, seed.child("twig").index(k))).collect();
     let thinnest = skeleton.nodes.iter().map(|n| n.radius).fold(f32::MAX, f32::min);
     let placement = Placement {
-        density: clamp(twig_params.twig_density, 0.0, 1.0),
+        density: clamp_real(twig_params.twig_density, 0.0..=1.0),
         attach_radius: (thinnest * 4.0).max(0.15 * skeleton.nodes.first().map_or(0.0, |n| n.radius)),
-        rot_randomness: clamp(twig_params.twig_rot_randomness, 0.0, 1.0),
+        rot_randomness: clamp_real(twig_params.twig_rot_randomness, 0.0..=1.0),
         budget: look.twig_budget,
         lowest: 1.2 * form.length,
     };

@@ -14,10 +14,10 @@ use strata_plants::{Detail, Plant, Species, geom};
 use super::body::{Ribs, column_radius, ribbed};
 use super::spines::{Areole, SpineParams, spines};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{curve, heading, point_at};
 use crate::random::{between, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (1.0, 5.0);
 

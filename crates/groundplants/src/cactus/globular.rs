@@ -13,10 +13,10 @@ use strata_plants::{Detail, Plant, Species};
 use super::body::{Ribs, ribbed};
 use super::spines::{SpineParams, spines};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{curve, heading};
 use crate::random::unit;
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (0.2, 0.6);
 

@@ -13,11 +13,11 @@ use strata_plants::{Detail, Plant, Species, geom};
 
 use super::spines::{Areole, SpineParams, spines};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::loft::sweep;
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{across, heading};
 use crate::random::{between, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (0.5, 1.8);
 

@@ -11,9 +11,9 @@ use strata_core::preset::{Params, Visitor};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, geom};
 
-use crate::clamp::{count, real};
 use crate::look::{painted, vary};
 use crate::random::{between, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 const DENSITY: RangeInclusive<f64> = 0.1..=1.0;
 const BRANCHES_COUNT: RangeInclusive<i64> = 1..=8;

@@ -14,11 +14,11 @@ use strata_plants::{Detail, Plant, Species, geom};
 use super::HEIGHT;
 use super::stem::{Stem, StemParams, stem_parts};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::loft::revolve;
 use crate::look::{painted_along, petal, pick, vary};
 use crate::paths::{curve, heading};
 use crate::random::{between, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 const NUM_BELLS: RangeInclusive<i64> = 1..=7;
 const BELL_LENGTH: RangeInclusive<f64> = 0.01..=0.035;

@@ -13,11 +13,11 @@ use strata_plants::{Detail, Plant, Species, geom};
 use super::stem::{Stem, StemParams, stem_parts};
 use super::{HEIGHT, placed};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::{count, real};
 use crate::loft::revolve;
 use crate::look::{painted, painted_along, petal, vary};
 use crate::paths::{across, curve, heading};
 use crate::random::{gauss, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 const CENTER_RADIUS: RangeInclusive<f64> = 0.004..=0.02;
 const PETAL_COUNT: RangeInclusive<i64> = 8..=40;

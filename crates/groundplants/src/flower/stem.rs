@@ -11,10 +11,10 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Part, geom};
 
 use crate::assemble::part;
-use crate::clamp::{count, real};
 use crate::look::{leaf, painted, painted_along, stem as stem_material, vary};
 use crate::paths::{across, curve, heading, keep_above, point_at};
 use crate::random::{between, gauss, signed, unit};
+use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 const HEIGHT: RangeInclusive<f64> = 0.2..=0.7;
 const STEM_RADIUS: RangeInclusive<f64> = 0.001..=0.006;

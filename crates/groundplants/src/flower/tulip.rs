@@ -13,11 +13,11 @@ use strata_plants::{Detail, Plant, Species, geom};
 use super::stem::{Stem, StemParams, stem_parts};
 use super::{HEIGHT, placed};
 use crate::assemble::{Measure, fit, part, plant};
-use crate::clamp::real;
 use crate::loft::revolve;
 use crate::look::{painted, painted_along, petal, pick, vary};
 use crate::paths::{across, curve, heading};
 use crate::random::{gauss, signed};
+use strata_core::preset::clamp_real as real;
 
 const PETAL_LENGTH: RangeInclusive<f64> = 0.025..=0.07;
 const PETAL_WIDTH: RangeInclusive<f64> = 0.4..=0.9;
