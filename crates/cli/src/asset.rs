@@ -52,8 +52,9 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
         boxes.push((lo, hi));
     }
 
-    // A grid of cells as wide as the widest asset, in rows seen from the south.
-    let columns = (f64::from(req.count).sqrt().ceil() as u32).max(1);
+    // A row of cells as wide as the widest asset, seen from the south; more than six make a
+    // grid, each row shifted by half a cell so that the rows behind show between.
+    let columns = if req.count <= 6 { req.count } else { f64::from(req.count).sqrt().ceil() as u32 }.max(1);
     let rows = req.count.div_ceil(columns);
     let cell = boxes.iter().map(|(lo, hi)| (hi - lo).truncate().max_element()).fold(0.1f32, f32::max) * 1.25;
     let tallest = boxes.iter().map(|(lo, hi)| hi.z - lo.z).fold(0.05f32, f32::max);
@@ -63,8 +64,9 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
     for (k, ((lo, hi), m)) in boxes.iter().zip(&made).enumerate() {
         let (col, row) = (k as u32 % columns, k as u32 / columns);
         let centre = 0.5 * (*lo + *hi);
+        let shift = if row % 2 == 1 { 0.5 } else { 0.0 };
         let at = DVec3::new(
-            f64::from((col as f32 - 0.5 * (columns - 1) as f32) * cell - centre.x),
+            f64::from((col as f32 + shift - 0.5 * (columns - 1) as f32) * cell - centre.x),
             f64::from((row as f32 - 0.5 * (rows - 1) as f32) * cell - centre.y),
             f64::from(-lo.z.min(0.0)),
         );

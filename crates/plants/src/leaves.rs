@@ -1,7 +1,8 @@
 //! Leaves as bent surfaces with a midrib, in a local frame: the petiole at the origin, the
 //! midrib along +x, the upper face toward +z. Ovate and serrated leaves are ribbons along
 //! the midrib; maple and ginkgo blades are polar fans (their outlines are functions of the
-//! angle); needles are thin folded ribbons; a palm frond is a rachis with leaflets.
+//! angle); needles are thin folded ribbons, sprays comb-edged ribbons; a palm frond is a
+//! rachis with leaflets.
 
 use std::f32::consts::PI;
 
@@ -21,12 +22,14 @@ pub enum LeafShape {
     Maple,
     Ginkgo,
     Needles,
+    /// A fir or spruce spray: a twiglet with needles in two rows, as one comb-edged surface.
+    Spray,
 }
 
 impl LeafShape {
     pub fn from_index(i: u32) -> LeafShape {
-        [LeafShape::Ovate, LeafShape::Serrated, LeafShape::Maple, LeafShape::Ginkgo, LeafShape::Needles]
-            [i.min(4) as usize]
+        use LeafShape::*;
+        [Ovate, Serrated, Maple, Ginkgo, Needles, Spray][i.min(5) as usize]
     }
 }
 
@@ -74,6 +77,15 @@ pub fn leaf(form: &LeafForm, rng: &mut Rng) -> TriMesh {
             mesh
         }
         LeafShape::Needles => needle_cluster(form, 3, rng),
+        LeafShape::Spray => {
+            // Needles tens of thousands of times over would cost millions of triangles; a
+            // spray's comb edge gives the same silhouette and cover with a few dozen.
+            let (aspect, teeth) = (0.26 + 0.08 * rng.random::<f32>(), if near { 9.0 } else { 0.0 });
+            let rows = if near { 9 } else { 3 };
+            midrib_leaf(form, rows, move |t| {
+                aspect * libm::sinf(PI * libm::powf(t, 0.6)) * (1.0 - 0.4 * fract(t * teeth))
+            })
+        }
     }
 }
 
@@ -157,7 +169,9 @@ pub fn needle(origin: Vec3, dir: Vec3, length: f32, fold: f32, curl: f32, detail
         p += length / rows as f32 * (dir * libm::cosf(angle) - down * libm::sinf(angle));
         path.push(p);
     }
-    let width = (0.02 * length).clamp(0.0008, 0.0025) * if detail == Detail::Far { 1.6 } else { 1.0 };
+    // Wider than a real needle (1-2 mm): a tree carries tens of thousands, not millions, so
+    // each stands for a few in cover.
+    let width = (0.04 * length).clamp(0.0012, 0.006) * if detail == Detail::Far { 1.6 } else { 1.0 };
     geom::ribbon(&path, move |t| width * (1.0 - 0.8 * t), move |_| side, fold, across)
 }
 
@@ -255,8 +269,14 @@ mod tests {
     use super::*;
     use strata_core::Seed;
 
-    const SHAPES: [LeafShape; 5] =
-        [LeafShape::Ovate, LeafShape::Serrated, LeafShape::Maple, LeafShape::Ginkgo, LeafShape::Needles];
+    const SHAPES: [LeafShape; 6] = [
+        LeafShape::Ovate,
+        LeafShape::Serrated,
+        LeafShape::Maple,
+        LeafShape::Ginkgo,
+        LeafShape::Needles,
+        LeafShape::Spray,
+    ];
 
     fn build(shape: LeafShape, detail: Detail, fold: f32, curl: f32) -> TriMesh {
         let form = LeafForm { shape, length: 0.1, fold, curl, detail };

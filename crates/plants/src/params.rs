@@ -97,7 +97,12 @@ pub struct LeafParams {
 
 impl Params for LeafParams {
     fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("leaf_shape", self.leaf_shape, 0..=4, "0 ovate, 1 serrated, 2 maple, 3 ginkgo, 4 pine needles");
+        v.integer(
+            "leaf_shape",
+            self.leaf_shape,
+            0..=5,
+            "0 ovate, 1 serrated, 2 maple, 3 ginkgo, 4 pine needles, 5 spray",
+        );
         v.number("leaf_size", self.leaf_size, 0.01..=0.4, "leaf (or needle) length (m)");
         v.number("leaf_density", self.leaf_density, 0.1..=4.0, "leaves (needle clusters) per twig node");
         v.number("leaf_fold", self.leaf_fold, 0.0..=1.2, "fold of each half about the midrib (radians)");

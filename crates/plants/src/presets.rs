@@ -64,7 +64,7 @@ fn broadleaf_twigs() -> TwigParams {
 fn broadleaf_leaves() -> LeafParams {
     LeafParams {
         leaf_shape: 0,
-        leaf_size: 0.13,
+        leaf_size: 0.22,
         leaf_density: 1.2,
         leaf_fold: 0.35,
         leaf_curl: 0.5,
@@ -170,8 +170,8 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
                     branch_thickness: 0.018,
                     space_colonization_shape: 1,
                     crown_radius: 3.5,
-                    attractor_count: 600,
-                    colonization_steps: 6,
+                    attractor_count: 1500,
+                    colonization_steps: 8,
                     ..broadleaf_skeleton()
                 },
                 twigs: TwigParams {
@@ -185,9 +185,9 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
                     twig_size_decay: 0.5,
                 },
                 leaves: LeafParams {
-                    leaf_shape: 4,
-                    leaf_size: 0.09,
-                    leaf_density: 2.0,
+                    leaf_shape: 5,
+                    leaf_size: 0.3,
+                    leaf_density: 3.0,
                     leaf_fold: 0.4,
                     leaf_curl: 0.2,
                     autumn: 0.0,
@@ -245,7 +245,7 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
                 },
                 leaves: LeafParams {
                     leaf_shape: 1,
-                    leaf_size: 0.08,
+                    leaf_size: 0.15,
                     leaf_density: 1.3,
                     leaf_fold: 0.3,
                     leaf_curl: 0.3,
@@ -321,7 +321,7 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
                     twig_size_decay: 0.6,
                 },
                 leaves: LeafParams {
-                    leaf_size: 0.06,
+                    leaf_size: 0.1,
                     leaf_density: 1.5,
                     leaf_fold: 0.3,
                     leaf_curl: 0.4,

@@ -92,7 +92,7 @@ pub fn twig_form(p: &TwigParams, height: f32) -> TwigForm {
 pub fn leaf_spec(p: &LeafParams, detail: Detail) -> LeafSpec {
     LeafSpec {
         form: LeafForm {
-            shape: LeafShape::from_index(clamp_count(p.leaf_shape, 0..=4)),
+            shape: LeafShape::from_index(clamp_count(p.leaf_shape, 0..=5)),
             length: clamp_real(p.leaf_size, 0.01..=0.4),
             fold: clamp_real(p.leaf_fold, 0.0..=1.2),
             curl: clamp_real(p.leaf_curl, -1.5..=1.5),
