@@ -294,6 +294,35 @@ fn bad_input_is_one_line_and_writes_nothing() {
     assert!(!out.exists(), "no scene folder for rejected runs");
     assert_rejected(&["cat", "/nonexistent/layer.usdc"], &[], &out, "/nonexistent/layer.usdc");
     assert_rejected(&["params", "nonesuch"], &[], &out, "unknown generator `nonesuch`");
+    assert_rejected(
+        &["asset", "nonesuch", "--out", o],
+        &[],
+        &out,
+        "unknown generator `nonesuch` (one of boulder, broadleaf",
+    );
+    let plant = tmp.path().join("plant.toml");
+    std::fs::write(&plant, plain.replace("generator = \"grass\"", "generator = \"grasss\"")).unwrap();
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", o, "--biome", plant.to_str().unwrap()],
+        &[],
+        &out,
+        "unknown generator `grasss`",
+    );
+    let shape = tmp.path().join("shape.toml");
+    std::fs::write(
+        &shape,
+        plain.replace(
+            "[scatter.generators.grass]",
+            "[scatter.generators.grass.shape]\nnum_blades = 9999\n\n[scatter.generators.grass]",
+        ),
+    )
+    .unwrap();
+    assert_rejected(
+        &["generate", "--seed", "1", "--out", o, "--biome", shape.to_str().unwrap()],
+        &[],
+        &out,
+        "scatter.generators.grass.shape.num_blades",
+    );
     assert_rejected(&["bench", "terrain", "--out", o, "--biomes", "plain,tundra"], &[], &out, "unknown biome");
     assert!(!out.exists(), "a rejected benchmark writes nothing");
 }

@@ -21,6 +21,11 @@ pub const SPHERE_TRIANGLE: u32 = u32::MAX - 1;
 /// Pixel rows per band.
 const BAND_ROWS: usize = 8;
 
+/// An instance spanning more bands than this is expanded once and its triangles binned like
+/// a mesh's; a smaller one is expanded in each band it touches (cheaper than binning its few
+/// triangles). Without the split a tree filling the frame was transformed once per band.
+const EXPAND_BANDS: usize = 4;
+
 pub struct VisBuffer {
     pub width: usize,
     pub height: usize,
@@ -41,6 +46,8 @@ struct Bins {
     clipped: Vec<Vec<u32>>,
     /// Per band: (instancer, instance) pairs.
     instances: Vec<Vec<(u32, u32)>>,
+    /// Per band: (expanded instance, triangle) pairs.
+    expanded_tris: Vec<Vec<(u32, u32)>>,
     /// Per band: sphere indices.
     spheres: Vec<Vec<u32>>,
 }
@@ -59,6 +66,7 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
         mesh_tris: vec![Vec::new(); bands],
         clipped: vec![Vec::new(); bands],
         instances: vec![Vec::new(); bands],
+        expanded_tris: vec![Vec::new(); bands],
         spheres: vec![Vec::new(); bands],
     };
     for (mi, mesh) in scene.meshes.iter().enumerate() {
@@ -88,13 +96,33 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
             }
         }
     }
+    let mut large: Vec<(u32, u32)> = Vec::new();
     for (k, inst) in scene.instancers.iter().enumerate() {
         for (i, instance) in inst.instances.iter().enumerate() {
             let (lo, hi) = inst.prototypes[instance.proto as usize].bounds;
             let corners = box_corners(lo, hi).map(|c| instance.transform.transform_point3(c));
             if let Some((b0, b1)) = view.bounds_bands(&corners, bands) {
-                bins.instances[b0..=b1].iter_mut().for_each(|b| b.push((k as u32, i as u32)));
+                if b1 - b0 + 1 > EXPAND_BANDS {
+                    large.push((k as u32, i as u32));
+                } else {
+                    bins.instances[b0..=b1].iter_mut().for_each(|b| b.push((k as u32, i as u32)));
+                }
             }
+        }
+    }
+    // Large instances: every triangle projected (or clipped) once, then binned.
+    let expanded: Vec<Expanded> =
+        large.par_iter().map(|&(k, i)| expand(&view, &scene.instancers[k as usize], i as usize, bands)).collect();
+    for (e, ex) in expanded.iter().enumerate() {
+        for &(ti, b0, b1) in &ex.bands {
+            bins.expanded_tris[b0 as usize..=b1 as usize].iter_mut().for_each(|b| b.push((e as u32, ti)));
+        }
+        for (piece, ti) in &ex.clipped {
+            let index = clipped.len() as u32;
+            if let Some((b0, b1)) = view.band_range(piece, bands) {
+                bins.clipped[b0..=b1].iter_mut().for_each(|b| b.push(index));
+            }
+            clipped.push((*piece, ex.object, *ti));
         }
     }
     for (s, sphere) in scene.spheres.iter().enumerate() {
@@ -123,6 +151,11 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
                 let (v, object, ti) = &clipped[c as usize];
                 draw(v, *object, *ti);
             }
+            for &(e, ti) in &bins.expanded_tris[band] {
+                let ex = &expanded[e as usize];
+                let t = ex.triangles[ti as usize];
+                draw(&t.map(|i| ex.screen[i as usize]), ex.object, ti);
+            }
             let mut scratch = Vec::new();
             for &(k, i) in &bins.instances[band] {
                 let inst = &scene.instancers[k as usize];
@@ -132,22 +165,11 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
                 scratch.clear();
                 scratch.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
                 let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
-                // Back faces of a closed prototype seen from outside its box are never visible.
-                let cull = proto.closed_winding.filter(|_| {
-                    let eye = to_camera.inverse().transform_point3(Vec3::ZERO);
-                    let (lo, hi) = proto.bounds;
-                    let margin = (hi - lo).max_element() * 0.01;
-                    !(eye.cmpge(lo - margin).all() && eye.cmple(hi + margin).all())
-                });
-                let front = cull.map(|w| w * to_camera.determinant().signum());
+                let front = front_side(proto, &to_camera);
                 for (ti, t) in proto.triangles.iter().enumerate() {
                     let cam = t.map(|i| scratch[i as usize]);
-                    if let Some(front) = front {
-                        // Counter-clockwise seen from outside: on back faces the normal points
-                        // away from the eye (at the camera-space origin).
-                        if (cam[1] - cam[0]).cross(cam[2] - cam[0]).dot(cam[0]) * front >= 0.0 {
-                            continue;
-                        }
+                    if is_back_face(&cam, front) {
+                        continue;
                     }
                     if cam.iter().all(|c| -c.z >= view.near) {
                         let v = cam.map(|c| view.project_camera(c));
@@ -189,6 +211,66 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
             buffer
         })
         .collect()
+}
+
+/// For a closed prototype seen from outside its box: the sign that makes its front faces'
+/// normals point toward the eye (back faces are then never visible and are skipped).
+fn front_side(proto: &crate::scene::Prototype, to_camera: &Mat4) -> Option<f32> {
+    let cull = proto.closed_winding.filter(|_| {
+        let eye = to_camera.inverse().transform_point3(Vec3::ZERO);
+        let (lo, hi) = proto.bounds;
+        let margin = (hi - lo).max_element() * 0.01;
+        !(eye.cmpge(lo - margin).all() && eye.cmple(hi + margin).all())
+    });
+    cull.map(|w| w * to_camera.determinant().signum())
+}
+
+/// Counter-clockwise seen from outside: on back faces the normal points away from the eye
+/// (at the camera-space origin).
+fn is_back_face(cam: &[Vec3; 3], front: Option<f32>) -> bool {
+    front.is_some_and(|front| (cam[1] - cam[0]).cross(cam[2] - cam[0]).dot(cam[0]) * front >= 0.0)
+}
+
+/// A large instance's triangles in sample space: the vertices projected, the bands of each
+/// visible triangle, and the pieces of those crossing the near plane.
+struct Expanded<'a> {
+    object: u32,
+    triangles: &'a [[u32; 3]],
+    screen: Vec<[f32; 3]>,
+    /// (triangle, first band, last band).
+    bands: Vec<(u32, u32, u32)>,
+    clipped: Vec<(ScreenTri, u32)>,
+}
+
+fn expand<'a>(view: &SampleView, inst: &'a crate::scene::InstancerObject, i: usize, bands: usize) -> Expanded<'a> {
+    let instance = &inst.instances[i];
+    let proto = &inst.prototypes[instance.proto as usize];
+    let to_camera = view.world_to_camera * instance.transform;
+    let cam: Vec<Vec3> = proto.positions.iter().map(|p| to_camera.transform_point3(*p)).collect();
+    let screen: Vec<[f32; 3]> =
+        cam.iter().map(|&c| if -c.z >= view.near { view.project_camera(c) } else { [0.0, 0.0, -1.0] }).collect();
+    let front = front_side(proto, &to_camera);
+    let mut out = Expanded {
+        object: instance.object,
+        triangles: &proto.triangles,
+        screen,
+        bands: Vec::new(),
+        clipped: Vec::new(),
+    };
+    for (ti, t) in proto.triangles.iter().enumerate() {
+        let c = t.map(|k| cam[k as usize]);
+        if is_back_face(&c, front) {
+            continue;
+        }
+        if c.iter().all(|p| -p.z >= view.near) {
+            if let Some((b0, b1)) = view.band_range(&t.map(|k| out.screen[k as usize]), bands) {
+                out.bands.push((ti as u32, b0 as u32, b1 as u32));
+            }
+        } else {
+            out.clipped.extend(view.clip_camera(c).into_iter().map(|piece| (piece, ti as u32)));
+        }
+    }
+    out
 }
 
 /// The camera in pixel space, in f32 for the raster's inner loops.
