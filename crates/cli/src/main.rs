@@ -138,6 +138,9 @@ enum Command {
         /// Write the layers only.
         #[arg(long)]
         no_render: bool,
+        /// Denoise the sheet with OpenImageDenoise.
+        #[arg(long)]
+        denoise: bool,
     },
     /// List generators' named parameters with their values in a biome and allowed ranges.
     Params {
@@ -413,7 +416,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Asset { generator, seed, count, out, samples, resolution, no_render } => {
+        Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise } => {
             let generator_check = strata_stage_scatter::find(&generator).map_err(|e| Failure(e, 2))?;
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{}", generator_check.name())));
             let request = asset::AssetRequest { generator: &generator, seed, count, out: out.clone(), resolution };
@@ -431,7 +434,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     device: Device::Cpu,
                     seed: 0,
                     adaptive_threshold: None,
-                    denoise: false,
+                    denoise,
                     frames: None,
                 };
                 strata_render::render(&out, &render)?;

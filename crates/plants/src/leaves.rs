@@ -250,7 +250,11 @@ pub fn palm_frond(frond: &Frond, rng: &mut Rng) -> TriMesh {
 }
 
 /// Base leaf albedo (linear) from summer green to autumn yellow-red.
-pub fn leaf_color(autumn: f32) -> Vec3 {
+pub fn leaf_color(shape: LeafShape, autumn: f32) -> Vec3 {
+    if matches!(shape, LeafShape::Needles | LeafShape::Spray) {
+        // Evergreen needles: dark and blue-green, browning rather than turning.
+        return Vec3::new(0.025, 0.06, 0.035).lerp(Vec3::new(0.14, 0.09, 0.03), autumn);
+    }
     let green = Vec3::new(0.055, 0.13, 0.03);
     let yellow = Vec3::new(0.24, 0.17, 0.025);
     let red = Vec3::new(0.22, 0.05, 0.02);

@@ -186,9 +186,9 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
                 },
                 leaves: LeafParams {
                     leaf_shape: 5,
-                    leaf_size: 0.3,
+                    leaf_size: 0.2,
                     leaf_density: 3.0,
-                    leaf_fold: 0.4,
+                    leaf_fold: 0.15,
                     leaf_curl: 0.2,
                     autumn: 0.0,
                     ..broadleaf_leaves()

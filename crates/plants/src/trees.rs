@@ -90,16 +90,17 @@ pub fn twig_form(p: &TwigParams, height: f32) -> TwigForm {
 }
 
 pub fn leaf_spec(p: &LeafParams, detail: Detail) -> LeafSpec {
+    let shape = LeafShape::from_index(clamp_count(p.leaf_shape, 0..=5));
     LeafSpec {
         form: LeafForm {
-            shape: LeafShape::from_index(clamp_count(p.leaf_shape, 0..=5)),
+            shape,
             length: clamp_real(p.leaf_size, 0.01..=0.4),
             fold: clamp_real(p.leaf_fold, 0.0..=1.2),
             curl: clamp_real(p.leaf_curl, -1.5..=1.5),
             detail,
         },
         density: clamp_real(p.leaf_density, 0.1..=4.0),
-        color: leaves::leaf_color(clamp_real(p.autumn, 0.0..=1.0)),
+        color: leaves::leaf_color(shape, clamp_real(p.autumn, 0.0..=1.0)),
         jitter: clamp_real(p.color_jitter, 0.0..=0.5),
     }
 }
