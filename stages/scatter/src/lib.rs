@@ -126,6 +126,7 @@ impl Stage for ScatterStage {
 
     fn run(&self, inputs: ScatterInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let clock = std::time::Instant::now();
+        // The stage's clock at the end of each step.
         let mut seconds = serde_json::Map::new();
         let mut lap = |what: &str| {
             seconds.insert(what.to_owned(), serde_json::json!(clock.elapsed().as_secs_f64()));
@@ -264,7 +265,7 @@ impl Stage for ScatterStage {
         }
         w.save().map_err(usd)?;
         lap("written");
-        Ok(report.with("prototype_triangles", triangles).with("seconds_at", seconds))
+        Ok(report.with("prototype_triangles", triangles).with("elapsed_seconds", seconds))
     }
 }
 

@@ -15,7 +15,7 @@ use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 use strata_plants::PlantGenerator;
 use strata_scatter::{TILE_FACTOR, poisson_disk};
-use strata_sdf::{Element, TerrainSdf};
+use strata_sdf::{Attributes, Element, TerrainSdf};
 use strata_usd::StageCamera;
 
 use crate::catalogue;
@@ -386,7 +386,7 @@ fn settle(
     {
         return None;
     }
-    let ground = surface_point(p.surface, field, xy)?;
+    let (ground, a) = surface_point(p.surface, field, xy)?;
     let normal = field_normal(field, ground);
     let slope = libm::acosf(normal.z.clamp(-1.0, 1.0)).to_degrees();
     if slope < p.slope_min_deg as f32 || slope > p.slope_max_deg as f32 {
@@ -405,7 +405,6 @@ fn settle(
         // A generator that lives by the water has none to live by.
         return None;
     }
-    let a = field.attributes(ground);
     if a.under_water > 0.0 && p.above_water_min >= 0.0 {
         return None;
     }
@@ -419,37 +418,35 @@ fn settle(
     Some(Placed { id: s.id, variant, position: ground - up * (p.sink as f32 * scale), orientation, scale })
 }
 
-/// The point of the chosen kind of surface at `xy`, if there is one.
-fn surface_point(surface: Surface, field: &TerrainSdf, xy: Vec2) -> Option<Vec3> {
+/// The point of the chosen kind of surface at `xy`, if there is one, with its attributes
+/// (evaluated once: they decide the kind and then the masks).
+fn surface_point(surface: Surface, field: &TerrainSdf, xy: Vec2) -> Option<(Vec3, Attributes)> {
     let on_height_field = |z: f32| {
         let p = Vec3::new(xy.x, xy.y, z);
         // The height field is the surface here only if no 3D element covers or carves it.
         (field.distance(p).abs() < 0.02).then_some(p)
     };
-    match surface {
-        Surface::Ground => {
-            let p = on_height_field(field.height(xy.x, xy.y))?;
-            let e = field.attributes(p).element;
-            (!matches!(e, Element::Rocks | Element::ErodedRocks | Element::Islands | Element::Cave)).then_some(p)
-        }
-        Surface::Rock => {
-            // Rock surfaces: the Voronoi rocks on the height field, or the top of an eroded
-            // mass, found by tracing down from above everything that stands on the ground.
-            let from = Vec3::new(xy.x, xy.y, field.top_ground() + 10.0);
-            let (p, _) = field.floor_below(from).ok()?;
-            let e = field.attributes(p).element;
-            matches!(e, Element::Rocks | Element::ErodedRocks).then_some(p)
-        }
+    let (p, kinds): (Vec3, &[Element]) = match surface {
+        Surface::Ground => (
+            on_height_field(field.height(xy.x, xy.y))?,
+            &[Element::Ground, Element::Mountains, Element::Dunes, Element::Landscape],
+        ),
+        // Rock surfaces: the Voronoi rocks on the height field, or the top of an eroded
+        // mass, found by tracing down from above everything that stands on the ground.
+        Surface::Rock => (
+            field.floor_below(Vec3::new(xy.x, xy.y, field.top_ground() + 10.0)).ok()?.0,
+            &[Element::Rocks, Element::ErodedRocks],
+        ),
         Surface::CaveFloor => {
-            let from = field.camera_anchor();
-            let start = Vec3::new(xy.x, xy.y, from.z);
+            let start = Vec3::new(xy.x, xy.y, field.camera_anchor().z);
             if field.distance(start) <= 0.0 {
                 return None;
             }
-            let (p, _) = field.floor_below(start).ok()?;
-            (field.attributes(p).element == Element::Cave).then_some(p)
+            (field.floor_below(start).ok()?.0, &[Element::Cave])
         }
-    }
+    };
+    let a = field.attributes(p);
+    kinds.contains(&a.element).then_some((p, a))
 }
 
 /// The field's outward unit normal at `p` (central differences of the distance bound).
