@@ -1,0 +1,90 @@
+//! Plant surfaces. Every plant family takes its part's `baseColor`, `roughness` and
+//! `translucency` from the generator (the part's material) and uses the mesh's vertex colours
+//! where it has them (per leaf, per blade), varied per instance. Bump only.
+
+use super::{bands, mottle};
+use crate::graph::{Builder, Outputs, par};
+use crate::{Family, Group, ParamSpec, color, number};
+
+pub fn all() -> Vec<Family> {
+    let thin = |name, doc| surface(name, doc, 40.0, (0.85, 1.1), (0.002, 0.0), 0.5, 0.4);
+    let solid = |name, doc| surface(name, doc, 25.0, (0.85, 1.12), (0.003, 0.0), 0.6, 0.0);
+    vec![
+        bark(),
+        thin("leaf", "leaf blades: fine veins, light let through"),
+        thin("petal", "petals: fine veins, light let through"),
+        thin("moss", "moss cushions"),
+        solid("stem", "green stems and stalks"),
+        solid("cactus", "cactus skin"),
+        solid("spine", "cactus spines"),
+        solid("mushroom", "mushroom caps, gills and stems"),
+    ]
+}
+
+fn part_params(roughness: f32, translucency: f32) -> Vec<ParamSpec> {
+    vec![
+        color("baseColor", [0.2, 0.2, 0.2], 0.0, "albedo where the mesh has no vertex colours"),
+        number("roughness", roughness, (0.0, 1.0), 0.0, "surface roughness"),
+        number("translucency", translucency, (0.0, 1.0), 0.0, "share of light let through"),
+    ]
+}
+
+/// The part's colour: vertex colours or baseColor, varied per instance.
+fn part_color(b: &Builder) -> crate::graph::In {
+    let c = b.vertex_color(par("baseColor"));
+    b.per_instance(c, 0.03, 0.25)
+}
+
+/// A plant surface with blotches of noise frequency `scale` shading within `shade`, and a bump
+/// of `(distance, _)`.
+fn surface(
+    name: &'static str,
+    doc: &'static str,
+    scale: f32,
+    shade: (f32, f32),
+    bump: (f32, f32),
+    roughness: f32,
+    translucency: f32,
+) -> Family {
+    Family::new(name, Group::Plant, doc, 0.25, part_params(roughness, translucency), move |b| {
+        let p = b.position();
+        let n = b.noise(p, scale, 3.5, 0.55);
+        let k = b.add(b.mul(n, shade.1 - shade.0), shade.0);
+        let c = part_color(b);
+        let c = b.tint(c, k);
+        let mut out = Outputs::surface(c, par("roughness")).bump(n, bump.0);
+        out.translucency = par("translucency");
+        out
+    })
+}
+
+fn bark() -> Family {
+    let mut params = part_params(0.85, 0.0);
+    params.push(number("furrow_scale", 0.04, (0.005, 0.5), 0.2, "width of the bark ridges, m"));
+    Family::new(
+        "bark",
+        Group::Plant,
+        "bark with furrows along the stem (st are metres around and along)",
+        0.5,
+        params,
+        |b| {
+            // A noise stretched along the stem (v) makes ridges of one world width on trunk and
+            // twig alike.
+            let uv = b.uv();
+            let across = b.math(crate::graph::MathOp::Divide, 1.0, par("furrow_scale"));
+            let x = b.component(uv, 0);
+            let wobble = b.noise(uv, 3.0, 3.0, 0.5);
+            let x = b.add(x, b.mul(wobble, 0.08));
+            let k = b.mul(across, std::f32::consts::TAU * 0.5);
+            let ridge = bands(b, x, k);
+            let along = b.stretch(uv, [1.0, 0.15, 1.0]);
+            let n = b.noise(along, 12.0, 5.0, 0.6);
+            let r = b.add(b.mul(ridge, 0.6), b.mul(n, 0.4));
+            let furrow = b.add(b.mul(r, 0.55), 0.6);
+            let c = part_color(b);
+            let c = b.tint(c, furrow);
+            let c = mottle(b, c, uv, 2.0, 0.1);
+            Outputs::surface(c, par("roughness")).bump(r, 0.006)
+        },
+    )
+}
