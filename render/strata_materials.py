@@ -1,8 +1,15 @@
-"""Procedural Cycles shaders per StrataMaterialAPI family.
+"""Cycles shaders from Strata's material graphs.
 
-A Material whose family is known here gets its node tree rebuilt; any other keeps the
-importer's UsdPreviewSurface network (the fallback every renderer reads).
+Every library material carries its family's shading graph as JSON
+(strata:material:graph, written by the materials crate) and its parameter values
+(strata:material:params:*). This module turns the graph into Cycles nodes one for one; a
+parameter input reads the composed value, so an override layer's change reaches the shader.
+Materials on one mesh that name a weight primvar (the terrain's regions) are blended into one
+shader by those weights. A material without a graph keeps the importer's UsdPreviewSurface
+network, the fallback every renderer reads; so does every material with --preview-surface.
 """
+
+import json
 
 import bpy
 
@@ -16,10 +23,13 @@ def _seed_offset(seed):
     return tuple(((s >> (16 * k)) & 0xFFFF) / 65535.0 * 2000.0 - 1000.0 for k in range(3))
 
 
+class StrataMaterialError(Exception):
+    pass
+
+
 class _Builder:
-    def __init__(self, mat):
-        self.nt = mat.node_tree
-        self.nt.nodes.clear()
+    def __init__(self, nt):
+        self.nt = nt
         self.x = 0
 
     def node(self, kind, **props):
@@ -36,40 +46,35 @@ class _Builder:
     def link(self, a, b):
         self.nt.links.new(a, b)
 
-    def coords(self, seed):
-        tc = self.node("ShaderNodeTexCoord")
-        mp = self.node("ShaderNodeMapping", inputs={"Location": _seed_offset(seed)})
-        self.link(tc.outputs["Object"], mp.inputs["Vector"])
-        return mp.outputs["Vector"]
-
-    def noise(self, vec, scale, detail=4.0, roughness=0.55):
-        n = self.node("ShaderNodeTexNoise", inputs={"Scale": scale, "Detail": detail,
-                                                     "Roughness": roughness})
-        self.link(vec, n.inputs["Vector"])
-        return n.outputs["Fac"]
-
-    def math(self, op, a, b, clamp=False):
-        n = self.node("ShaderNodeMath", operation=op, use_clamp=clamp)
-        for i, v in enumerate((a, b)):
-            if isinstance(v, (int, float)):
-                n.inputs[i].default_value = v
+    def feed(self, socket, v):
+        """A constant (float or tuple) or a node output into an input socket."""
+        if isinstance(v, (int, float)):
+            if hasattr(socket.default_value, "__len__"):
+                socket.default_value = (float(v),) * len(socket.default_value)
             else:
-                self.link(v, n.inputs[i])
+                socket.default_value = float(v)
+        elif isinstance(v, tuple):
+            if hasattr(socket.default_value, "__len__"):
+                socket.default_value = tuple(v) + (1.0,) * (len(socket.default_value) - len(v))
+            else:  # a colour into a float socket: its luminance, as Cycles converts
+                socket.default_value = 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]
+        else:
+            self.link(v, socket)
+
+    def math(self, op, a, b=0.0, clamp=False):
+        n = self.node("ShaderNodeMath", operation=op, use_clamp=clamp)
+        self.feed(n.inputs[0], a)
+        self.feed(n.inputs[1], b)
         return n.outputs[0]
 
-    def mix(self, fac, a, b, blend="MIX"):
-        n = self.node("ShaderNodeMix", data_type="RGBA", blend_type=blend)
-        for sock, v in ((n.inputs[0], fac), (n.inputs[6], a), (n.inputs[7], b)):
-            if isinstance(v, (int, float)):
-                sock.default_value = v
-            elif isinstance(v, tuple):
-                sock.default_value = tuple(v) + (1.0,) * (4 - len(v))
-            else:
-                self.link(v, sock)
-        return n.outputs[2]
-
-    def attr(self, name):
-        return self.node("ShaderNodeAttribute", attribute_name=name, attribute_type="GEOMETRY")
+    def mix(self, t, a, b, color=True, blend="MIX"):
+        n = self.node("ShaderNodeMix", data_type="RGBA" if color else "FLOAT", blend_type=blend,
+                      clamp_factor=True)
+        ins = (n.inputs[0], n.inputs[6], n.inputs[7]) if color else (n.inputs[0], n.inputs[2],
+                                                                      n.inputs[3])
+        for sock, v in zip(ins, (t, a, b)):
+            self.feed(sock, v)
+        return n.outputs[2] if color else n.outputs[0]
 
     def instance_aov(self):
         """AOV "strata_instance": 1 + the PointInstancer instance's index into its `ids`
@@ -77,184 +82,300 @@ class _Builder:
         a = self.node("ShaderNodeAttribute", attribute_name="strata_instance_index",
                       attribute_type="INSTANCER")
         plus = self.math("ADD", a.outputs["Fac"], 1.0)
-        has = self.node("ShaderNodeAttribute", attribute_name="strata_instance_index",
-                        attribute_type="INSTANCER")
         # Alpha is 1 where the attribute exists, 0 where it does not.
-        val = self.math("MULTIPLY", plus, has.outputs["Alpha"])
+        val = self.math("MULTIPLY", plus, a.outputs["Alpha"])
         aov = self.node("ShaderNodeOutputAOV")
         aov.aov_name = INSTANCE_AOV
         self.link(val, aov.inputs["Value"])
 
-    def feed(self, socket, v):
-        """A constant or a node output into an input socket."""
-        if isinstance(v, (int, float)):
-            socket.default_value = v
-        elif isinstance(v, tuple):
-            socket.default_value = tuple(v) + (1.0,) * (len(socket.default_value) - len(v))
-        else:
-            self.link(v, socket)
 
-    def finish(self, color, roughness, normal, translucency=0.0):
-        """Principled BSDF into the material output; thin parts (translucency > 0) also let
-        light through: a Translucent BSDF of the same colour mixed in by that share."""
-        self.instance_aov()
-        bsdf = self.node("ShaderNodeBsdfPrincipled")
-        self.feed(bsdf.inputs["Base Color"], color)
-        self.feed(bsdf.inputs["Roughness"], roughness)
-        if normal is not None:
-            self.link(normal, bsdf.inputs["Normal"])
-        out = self.node("ShaderNodeOutputMaterial")
-        shader = bsdf.outputs["BSDF"]
-        if translucency > 0.0:
-            thin = self.node("ShaderNodeBsdfTranslucent")
-            self.feed(thin.inputs["Color"], color)
-            mix = self.node("ShaderNodeMixShader", inputs={"Fac": float(translucency)})
-            self.link(shader, mix.inputs[1])
-            self.link(thin.outputs["BSDF"], mix.inputs[2])
-            shader = mix.outputs["Shader"]
-        self.link(shader, out.inputs["Surface"])
-        return bsdf
+_MATH = {"add": "ADD", "subtract": "SUBTRACT", "multiply": "MULTIPLY", "divide": "DIVIDE",
+         "power": "POWER", "minimum": "MINIMUM", "maximum": "MAXIMUM", "absolute": "ABSOLUTE",
+         "sine": "SINE"}
 
-    def per_instance(self, color, hue=0.03, value=0.25):
+
+class _Graph:
+    """One material's graph in a node tree: `outputs()` gives the sockets (or constants) of
+    colour, roughness, height, translucency and emission."""
+
+    def __init__(self, b, spec, where):
+        self.b, self.spec, self.where = b, spec, where
+        try:
+            self.g = json.loads(spec["graph"])
+        except ValueError as e:
+            raise StrataMaterialError("%s: strata:material:graph is not valid JSON: %s" % (where, e))
+        self.values = []
+        self.coords = None
+
+    def param(self, name):
+        if name not in self.spec["params"]:
+            raise StrataMaterialError("%s: the graph reads strata:material:params:%s, which the "
+                                      "prim does not have" % (self.where, name))
+        v = self.spec["params"][name]
+        return tuple(float(x) for x in v) if isinstance(v, tuple) else float(v)
+
+    def get(self, i):
+        if isinstance(i, (int, float)):
+            return float(i)
+        if isinstance(i, list):
+            return tuple(float(x) for x in i)
+        if "param" in i:
+            return self.param(i["param"])
+        out = self.values[i["node"]]
+        return out[i.get("out", 0)]
+
+    def position(self):
+        # Object space offset by the seed: the pattern sticks to the object, and two materials
+        # of one family differ.
+        if self.coords is None:
+            tc = self.b.node("ShaderNodeTexCoord")
+            mp = self.b.node("ShaderNodeMapping", vector_type="POINT",
+                             inputs={"Location": _seed_offset(self.spec["seed"])})
+            self.b.link(tc.outputs["Object"], mp.inputs["Vector"])
+            self.coords = mp.outputs["Vector"]
+        return self.coords
+
+    def build(self):
+        b = self.b
+        for n in self.g["nodes"]:
+            op = n["op"]
+            if op == "position":
+                out = [self.position()]
+            elif op == "uv":
+                out = [b.node("ShaderNodeUVMap", uv_map="st").outputs["UV"]]
+            elif op == "up":
+                geo = b.node("ShaderNodeNewGeometry")
+                # The geometric normal in object space.
+                tr = b.node("ShaderNodeVectorTransform", vector_type="NORMAL",
+                            convert_from="WORLD", convert_to="OBJECT")
+                b.link(geo.outputs["True Normal"], tr.inputs["Vector"])
+                sep = b.node("ShaderNodeSeparateXYZ")
+                b.link(tr.outputs["Vector"], sep.inputs["Vector"])
+                out = [sep.outputs["Z"]]
+            elif op == "attribute":
+                a = b.node("ShaderNodeAttribute", attribute_name=n["name"], attribute_type="GEOMETRY")
+                # Alpha is 1 where the mesh has the attribute.
+                out = [b.mix(a.outputs["Alpha"], float(n["default"]), a.outputs["Fac"], color=False)]
+            elif op == "vertex_color":
+                a = b.node("ShaderNodeAttribute", attribute_name="displayColor", attribute_type="GEOMETRY")
+                out = [b.mix(a.outputs["Alpha"], self.get(n["fallback"]), a.outputs["Color"])]
+            elif op == "stretch":
+                v = b.node("ShaderNodeVectorMath", operation="MULTIPLY")
+                b.feed(v.inputs[0], self.get(n["v"]))
+                v.inputs[1].default_value = n["by"]
+                out = [v.outputs["Vector"]]
+            elif op == "warp":
+                t = b.node("ShaderNodeTexNoise", noise_dimensions="3D", normalize=True,
+                           inputs={"Detail": 2.0, "Roughness": 0.5, "Lacunarity": 2.0})
+                b.feed(t.inputs["Vector"], self.get(n["v"]))
+                b.feed(t.inputs["Scale"], self.get(n["scale"]))
+                centred = b.node("ShaderNodeVectorMath", operation="MULTIPLY_ADD")
+                b.link(t.outputs["Color"], centred.inputs[0])
+                centred.inputs[1].default_value = (2.0, 2.0, 2.0)
+                centred.inputs[2].default_value = (-1.0, -1.0, -1.0)
+                scaled = b.node("ShaderNodeVectorMath", operation="SCALE")
+                b.link(centred.outputs["Vector"], scaled.inputs[0])
+                b.feed(scaled.inputs["Scale"], self.get(n["amount"]))
+                add = b.node("ShaderNodeVectorMath", operation="ADD")
+                b.feed(add.inputs[0], self.get(n["v"]))
+                b.link(scaled.outputs["Vector"], add.inputs[1])
+                out = [add.outputs["Vector"]]
+            elif op == "noise":
+                t = b.node("ShaderNodeTexNoise", noise_dimensions="3D", normalize=True,
+                           inputs={"Detail": float(n["detail"]), "Roughness": float(n["roughness"]),
+                                   "Lacunarity": 2.0, "Distortion": 0.0})
+                b.feed(t.inputs["Vector"], self.get(n["v"]))
+                b.feed(t.inputs["Scale"], self.get(n["scale"]))
+                out = [t.outputs["Fac"]]
+            elif op == "voronoi":
+                feature = {"f1": "F1", "edge": "DISTANCE_TO_EDGE"}[n["feature"]]
+                t = b.node("ShaderNodeTexVoronoi", voronoi_dimensions="3D", feature=feature,
+                           distance="EUCLIDEAN", inputs={"Randomness": float(n["randomness"])})
+                b.feed(t.inputs["Vector"], self.get(n["v"]))
+                b.feed(t.inputs["Scale"], self.get(n["scale"]))
+                if feature == "F1":
+                    sep = b.node("ShaderNodeSeparateColor")
+                    b.link(t.outputs["Color"], sep.inputs["Color"])
+                    out = [t.outputs["Distance"], sep.outputs[0]]
+                else:
+                    # Distance to edge has no cell colour: an F1 twin gives it.
+                    f1 = b.node("ShaderNodeTexVoronoi", voronoi_dimensions="3D", feature="F1",
+                                distance="EUCLIDEAN", inputs={"Randomness": float(n["randomness"])})
+                    b.feed(f1.inputs["Vector"], self.get(n["v"]))
+                    b.feed(f1.inputs["Scale"], self.get(n["scale"]))
+                    sep = b.node("ShaderNodeSeparateColor")
+                    b.link(f1.outputs["Color"], sep.inputs["Color"])
+                    out = [t.outputs["Distance"], sep.outputs[0]]
+            elif op == "component":
+                sep = b.node("ShaderNodeSeparateXYZ")
+                b.feed(sep.inputs["Vector"], self.get(n["v"]))
+                out = [sep.outputs[int(n["axis"])]]
+            elif op == "math":
+                out = [b.math(_MATH[n["f"]], self.get(n["a"]), self.get(n["b"]))]
+            elif op == "ramp":
+                r = b.node("ShaderNodeMapRange", data_type="FLOAT", clamp=True,
+                           interpolation_type="SMOOTHSTEP" if n["smooth"] else "LINEAR",
+                           inputs={"To Min": 0.0, "To Max": 1.0})
+                b.feed(r.inputs["Value"], self.get(n["x"]))
+                b.feed(r.inputs["From Min"], self.get(n["lo"]))
+                b.feed(r.inputs["From Max"], self.get(n["hi"]))
+                out = [r.outputs["Result"]]
+            elif op == "mix":
+                out = [b.mix(self.get(n["t"]), self.get(n["a"]), self.get(n["b"]),
+                             color=n["ty"] != "f")]
+            elif op == "tint":
+                v = b.node("ShaderNodeVectorMath", operation="SCALE")
+                b.feed(v.inputs[0], self.get(n["c"]))
+                b.feed(v.inputs["Scale"], self.get(n["k"]))
+                out = [v.outputs["Vector"]]
+            elif op == "relief":
+                if self.spec.get("relief"):
+                    a = b.node("ShaderNodeAttribute", attribute_name=self.spec["relief"],
+                               attribute_type="GEOMETRY")
+                    out = [a.outputs["Fac"]]
+                else:
+                    out = [self.get(n["of"])]
+            elif op == "per_instance":
+                out = [self.per_instance(self.get(n["c"]), float(n["hue"]), float(n["value"]))]
+            else:
+                raise StrataMaterialError("%s: unknown graph node %r" % (self.where, op))
+            self.values.append(out)
+        o = self.g["outputs"]
+        return {
+            "color": self.get(o["color"]),
+            "roughness": self.get(o["roughness"]),
+            "height": self.get(o["height"]) if o.get("height") is not None else None,
+            "bump_distance": float(o.get("bump_distance", 0.0)),
+            "translucency": self.get(o["translucency"]),
+            "emission": self.get(o["emission"]) if o.get("emission") is not None else None,
+            "emission_strength": float(o.get("emission_strength", 0.0)),
+            "metallic": float(o.get("metallic", 0.0)),
+            "ior": float(o.get("ior", 1.5)),
+        }
+
+    def per_instance(self, color, hue, value):
         """The colour varied per object and per PointInstancer instance (Object Info's random
         number, which Cycles draws per instance): hue by up to +-hue, value by up to +-value."""
-        info = self.node("ShaderNodeObjectInfo")
-        centred = self.math("SUBTRACT", info.outputs["Random"], 0.5)
-        hsv = self.node("ShaderNodeHueSaturation")
-        self.link(self.math("ADD", self.math("MULTIPLY", centred, 2.0 * hue), 0.5), hsv.inputs["Hue"])
-        self.link(self.math("ADD", self.math("MULTIPLY", centred, 2.0 * value), 1.0), hsv.inputs["Value"])
-        self.feed(hsv.inputs["Color"], color)
+        b = self.b
+        info = b.node("ShaderNodeObjectInfo")
+        centred = b.math("SUBTRACT", info.outputs["Random"], 0.5)
+        hsv = b.node("ShaderNodeHueSaturation")
+        b.link(b.math("ADD", b.math("MULTIPLY", centred, 2.0 * hue), 0.5), hsv.inputs["Hue"])
+        b.link(b.math("ADD", b.math("MULTIPLY", centred, 2.0 * value), 1.0), hsv.inputs["Value"])
+        b.feed(hsv.inputs["Color"], color)
         return hsv.outputs["Color"]
 
 
-def build_terrain_ground(mat, spec):
-    """terrainGround: the terrain's vertex colour (displayColor, grass/earth from the
-    generator), pulled toward the family's grass/earth colours by large-scale noise and varied
-    in brightness by fine noise; noise-varied roughness and a fine noise bump."""
-    p = spec["params"]
-    grass = tuple(p.get("grassColor", (0.16, 0.22, 0.07)))[:3]
-    earth = tuple(p.get("earthColor", (0.24, 0.18, 0.12)))[:3]
-    b = _Builder(mat)
-    vec = b.coords(spec["seed"])
-    patches = b.noise(vec, 0.08, 3.0, 0.5)
-    fine = b.noise(vec, 6.0, 6.0, 0.6)
-    patch_mask = b.node("ShaderNodeMapRange", inputs={"From Min": 0.42, "From Max": 0.62})
-    b.link(patches, patch_mask.inputs["Value"])
-    family = b.mix(patch_mask.outputs["Result"], grass, earth)
-    vcol = b.attr("displayColor").outputs["Color"]
-    base = b.mix(0.3, vcol, family)
-    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.8, "To Max": 1.2})
-    b.link(fine, shade.inputs["Value"])
-    color = b.mix(1.0, base, shade.outputs["Result"], blend="MULTIPLY")
-    rough = b.node("ShaderNodeMapRange", inputs={"To Min": 0.82, "To Max": 0.98})
-    b.link(fine, rough.inputs["Value"])
-    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.35, "Distance": 0.02})
-    b.link(b.noise(vec, 24.0, 4.0, 0.6), bump.inputs["Height"])
-    return b.finish(color, rough.outputs["Result"], bump.outputs["Normal"])
+def _weighted(b, parts, key, color):
+    """Sum of weight x part[key] over parts [(weight socket or None, outputs)]."""
+    total = None
+    for w, o in parts:
+        v = o[key]
+        if v is None:
+            v = 0.0
+        term = v if w is None else (b.mix(1.0, v, w, blend="MULTIPLY") if color
+                                    else b.math("MULTIPLY", v, w))
+        total = term if total is None else (b.mix(1.0, total, term, blend="ADD") if color
+                                            else b.math("ADD", total, term))
+    return total
 
 
-def build_stone(mat, spec):
-    """stone: vertex colour darkened by the cavity attribute (params:cavityMask names it,
-    default "cavity"), varied by noise; a voronoi + noise bump; noise-varied roughness."""
-    p = spec["params"]
-    cavity_name = str(p.get("cavityMask", "cavity"))
-    b = _Builder(mat)
-    vec = b.coords(spec["seed"])
-    vcol = b.attr("displayColor").outputs["Color"]
-    cav = b.attr(cavity_name).outputs["Fac"]
-    darken = b.node("ShaderNodeMapRange", inputs={"To Min": 1.0, "To Max": 0.35})
-    b.link(cav, darken.inputs["Value"])
-    fine = b.noise(vec, 9.0, 5.0, 0.6)
-    shade = b.node("ShaderNodeMapRange", inputs={"To Min": 0.8, "To Max": 1.2})
-    b.link(fine, shade.inputs["Value"])
-    c1 = b.mix(1.0, vcol, darken.outputs["Result"], blend="MULTIPLY")
-    color = b.mix(1.0, c1, shade.outputs["Result"], blend="MULTIPLY")
-    vor = b.node("ShaderNodeTexVoronoi", inputs={"Scale": 3.5})
-    vor.feature = "F1"
-    b.link(vec, vor.inputs["Vector"])
-    height = b.math("ADD", vor.outputs["Distance"], b.math("MULTIPLY", fine, 0.5))
-    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.4, "Distance": 0.03})
-    b.link(height, bump.inputs["Height"])
-    rough = b.node("ShaderNodeMapRange", inputs={"To Min": 0.65, "To Max": 0.9})
-    b.link(fine, rough.inputs["Value"])
-    return b.finish(color, rough.outputs["Result"], bump.outputs["Normal"])
+def _surface(b, parts):
+    """One Principled BSDF from the (weighted) graphs' outputs, into the material output."""
+    b.instance_aov()
+    bsdf = b.node("ShaderNodeBsdfPrincipled")
+    color = _weighted(b, parts, "color", True)
+    b.feed(bsdf.inputs["Base Color"], color)
+    b.feed(bsdf.inputs["Roughness"], _weighted(b, parts, "roughness", False))
+    bsdf.inputs["Metallic"].default_value = max(o["metallic"] for _, o in parts)
+    bsdf.inputs["IOR"].default_value = parts[0][1]["ior"]
+    bumped = [(w, dict(o, height_m=(b.math("MULTIPLY", o["height"], o["bump_distance"])
+                                    if o["height"] is not None else 0.0))) for w, o in parts]
+    if any(o["height"] is not None for _, o in parts):
+        bump = b.node("ShaderNodeBump", inputs={"Strength": 1.0, "Distance": 1.0})
+        b.feed(bump.inputs["Height"], _weighted(b, bumped, "height_m", False))
+        b.link(bump.outputs["Normal"], bsdf.inputs["Normal"])
+    if any(o["emission"] is not None for _, o in parts):
+        b.feed(bsdf.inputs["Emission Color"], _weighted(b, parts, "emission", True))
+        bsdf.inputs["Emission Strength"].default_value = max(o["emission_strength"] for _, o in parts)
+    out = b.node("ShaderNodeOutputMaterial")
+    shader = bsdf.outputs["BSDF"]
+    translucency = [o["translucency"] for _, o in parts]
+    if any(t != 0.0 for t in translucency):
+        thin = b.node("ShaderNodeBsdfTranslucent")
+        b.feed(thin.inputs["Color"], color)
+        mix = b.node("ShaderNodeMixShader")
+        b.feed(mix.inputs["Fac"], _weighted(b, parts, "translucency", False))
+        b.link(shader, mix.inputs[1])
+        b.link(thin.outputs["BSDF"], mix.inputs[2])
+        shader = mix.outputs["Shader"]
+    b.link(shader, out.inputs["Surface"])
+    return bsdf
 
 
-def _plant_color(b, spec):
-    """A plant part's albedo: its vertex colours (displayColor, per leaf or blade) where the
-    mesh has them, else the family's baseColor; varied per instance."""
-    base = tuple(spec["params"].get("baseColor", (0.2, 0.2, 0.2)))[:3]
-    vcol = b.attr("displayColor")
-    # Alpha is 1 where the mesh carries the attribute.
-    color = b.mix(vcol.outputs["Alpha"], base, vcol.outputs["Color"])
-    return b.per_instance(color)
+def build_material(mat, specs):
+    """Rebuilds `mat`'s node tree from [(prim path, spec)]: one graph, or several blended by
+    their weight primvars."""
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    b = _Builder(nt)
+    parts = []
+    weights = []
+    for path, spec in specs:
+        outputs = _Graph(b, spec, path).build()
+        w = None
+        if len(specs) > 1:
+            a = b.node("ShaderNodeAttribute", attribute_name=spec["weight"], attribute_type="GEOMETRY")
+            w = a.outputs["Fac"]
+            weights.append(w)
+        parts.append((w, outputs))
+    if weights:
+        # Normalised, so that interpolation across a triangle never dims the blend.
+        total = weights[0]
+        for w in weights[1:]:
+            total = b.math("ADD", total, w)
+        total = b.math("MAXIMUM", total, 1e-4)
+        parts = [(b.math("DIVIDE", w, total), o) for (w, o) in parts]
+    _surface(b, parts)
 
 
-def _plant_surface(mat, spec, scale, shade, bump, roughness):
-    """A plant part's vertex colour varied per instance and by noise of `scale` (veins,
-    blotches) within `shade` (low, high), a bump of (strength, distance), the family's
-    roughness and, where it says so, light let through (params:translucency)."""
-    p = spec["params"]
-    b = _Builder(mat)
-    vec = b.coords(spec["seed"])
-    fine = b.noise(vec, scale, 3.5, 0.55)
-    shaded = b.node("ShaderNodeMapRange", inputs={"To Min": shade[0], "To Max": shade[1]})
-    b.link(fine, shaded.inputs["Value"])
-    color = b.mix(1.0, _plant_color(b, spec), shaded.outputs["Result"], blend="MULTIPLY")
-    bumped = b.node("ShaderNodeBump", inputs={"Strength": bump[0], "Distance": bump[1]})
-    b.link(fine, bumped.inputs["Height"])
-    return b.finish(color, float(p.get("roughness", roughness)), bumped.outputs["Normal"],
-                    float(p.get("translucency", 0.0)))
-
-
-def build_thin(mat, spec):
-    """leaf, petal, moss: thin, translucent surfaces with fine veins and a faint bump."""
-    return _plant_surface(mat, spec, 40.0, (0.85, 1.1), (0.15, 0.002), 0.5)
-
-
-def build_solid(mat, spec):
-    """stem, cactus, spine, mushroom: closed plant bodies with coarser blotches and bump."""
-    return _plant_surface(mat, spec, 25.0, (0.85, 1.12), (0.25, 0.003), 0.6)
-
-
-def build_bark(mat, spec):
-    """bark: vertex colour with furrows along the stem. The mesh's st are metres around and
-    along each branch, so a noise stretched along v makes ridges of one world scale on trunk
-    and twig alike; the ridges darken the colour and drive a bump."""
-    p = spec["params"]
-    b = _Builder(mat)
-    uv = b.node("ShaderNodeUVMap", uv_map="st")
-    scale = b.node("ShaderNodeMapping", inputs={"Scale": (1.0 / max(float(p.get("furrow_scale", 0.04)), 1e-3),
-                                                          1.0 / max(4.0 * float(p.get("furrow_scale", 0.04)), 1e-3),
-                                                          1.0)})
-    b.link(uv.outputs["UV"], scale.inputs["Vector"])
-    ridges = b.noise(scale.outputs["Vector"], 1.0, 6.0, 0.6)
-    furrow = b.node("ShaderNodeMapRange", inputs={"From Min": 0.35, "From Max": 0.65, "To Min": 0.55, "To Max": 1.1})
-    b.link(ridges, furrow.inputs["Value"])
-    color = b.mix(1.0, _plant_color(b, spec), furrow.outputs["Result"], blend="MULTIPLY")
-    bump = b.node("ShaderNodeBump", inputs={"Strength": 0.6, "Distance": 0.01})
-    b.link(ridges, bump.inputs["Height"])
-    return b.finish(color, float(p.get("roughness", 0.85)), bump.outputs["Normal"])
-
-
-FAMILIES = {"terrainGround": build_terrain_ground, "stone": build_stone, "bark": build_bark,
-            "leaf": build_thin, "petal": build_thin, "moss": build_thin, "stem": build_solid,
-            "cactus": build_solid, "spine": build_solid, "mushroom": build_solid}
-
-
-def build_materials(ctx):
-    """Rebuild each imported Material whose StrataMaterialAPI family is known. Returns
-    {prim path: (material name, family, "procedural" | "preview-surface fallback")}."""
+def build_materials(ctx, preview_surface=False):
+    """Rebuild each imported Material that has a graph; with `preview_surface`, keep every
+    importer network (the fallback) as a renderer without Strata's hook would. Materials on one
+    object that name weight primvars become one blend on all of that object's slots. Returns
+    {prim path: (material name, family, "procedural" | "preview-surface fallback" | reason)}."""
     done = {}
+    by_name = {}
     for path, spec in sorted(ctx["info"]["materials"].items()):
         for idb in ctx["prim_map"].get(path, []):
-            if not isinstance(idb, bpy.types.Material):
-                continue
-            build = FAMILIES.get(spec["family"])
-            if build is None:
-                done[path] = (idb.name, spec["family"], "preview-surface fallback")
-                continue
-            build(idb, spec)
-            idb["strata_material_family"] = spec["family"]
-            done[path] = (idb.name, spec["family"], "procedural")
+            if isinstance(idb, bpy.types.Material):
+                by_name[idb.name] = (path, spec, idb)
+                if preview_surface:
+                    done[path] = (idb.name, spec["family"], "preview-surface fallback (asked)")
+                elif not spec.get("graph"):
+                    done[path] = (idb.name, spec["family"], "preview-surface fallback (no graph)")
+    if preview_surface:
+        return done
+    blended = set()
+    for obj in bpy.data.objects:
+        slots = [s.material for s in getattr(obj, "material_slots", []) if s.material]
+        members = [by_name[m.name] for m in slots if m.name in by_name and by_name[m.name][1].get("weight")]
+        if len(members) < 2:
+            continue
+        key = tuple(sorted(p for p, _, _ in members))
+        mat = bpy.data.materials.new("strata_blend")
+        build_material(mat, [(p, s) for p, s, _ in sorted(members, key=lambda m: m[0])])
+        for slot in obj.material_slots:
+            if slot.material and slot.material.name in by_name and by_name[slot.material.name][1].get("weight"):
+                slot.material = mat
+        for p, s, idb in members:
+            done[p] = (mat.name, s["family"], "procedural (blended: %s)" % ", ".join(key))
+            blended.add(p)
+    for name, (path, spec, idb) in sorted(by_name.items()):
+        if path in blended or not spec.get("graph") or path in done:
+            continue
+        build_material(idb, [(path, spec)])
+        idb["strata_material_family"] = spec["family"]
+        done[path] = (idb.name, spec["family"], "procedural")
     return done

@@ -153,7 +153,10 @@ def read_stage(stage):
                 info["sky"] = sky
         if prim.HasAPI("StrataMaterialAPI"):
             mat = {"family": str(_val(prim, "strata:material:family", "")),
-                   "seed": int(_val(prim, "strata:material:seed", 0)), "params": {}}
+                   "seed": int(_val(prim, "strata:material:seed", 0)), "params": {},
+                   "graph": str(_val(prim, "strata:material:graph", "") or ""),
+                   "weight": str(_val(prim, "strata:material:weightPrimvar", "") or ""),
+                   "relief": str(_val(prim, "strata:material:reliefPrimvar", "") or "")}
             for a in prim.GetAttributes():
                 n = a.GetName()
                 if n.startswith("strata:material:params:") and a.HasValue():
@@ -460,6 +463,97 @@ def sky_disc_irradiance(sky, size=48):
         bpy.data.worlds.remove(world)
 
 
+GREY_CARD = 0.18
+
+
+def meter_grey_card(scene, lamp, samples=64, size=12):
+    """Linear luminance of a Lambertian card of albedo GREY_CARD facing the sun, lit by the
+    scene's world and its sun lamp in open air (an incident-light meter): a side scene with
+    the same world and lamp, the card filling an orthographic camera."""
+    import tempfile
+    from mathutils import Vector
+    sc = bpy.data.scenes.new("strata_grey_card")
+    mesh = bpy.data.meshes.new("strata_grey_card")
+    mesh.from_pydata([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [], [(0, 1, 2, 3)])
+    card = bpy.data.objects.new("strata_grey_card", mesh)
+    mat = bpy.data.materials.new("strata_grey_card")
+    cam_data = bpy.data.cameras.new("strata_grey_card")
+    cam = bpy.data.objects.new("strata_grey_card_camera", cam_data)
+    sun = bpy.data.objects.new("strata_grey_card_sun", lamp.data)
+    path = None
+    try:
+        sc.world = scene.world
+        mat.use_nodes = True
+        bsdf = mat.node_tree.nodes.new("ShaderNodeBsdfDiffuse")
+        bsdf.inputs["Color"].default_value = (GREY_CARD, GREY_CARD, GREY_CARD, 1.0)
+        out = [n for n in mat.node_tree.nodes if n.type == "OUTPUT_MATERIAL"][0]
+        mat.node_tree.links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
+        mesh.materials.append(mat)
+        d = lamp.matrix_world.to_quaternion() @ Vector((0.0, 0.0, 1.0))   # towards the sun
+        card.rotation_mode = "QUATERNION"
+        card.rotation_quaternion = d.to_track_quat("Z", "Y")
+        cam.rotation_mode = "QUATERNION"
+        cam.rotation_quaternion = (-d).to_track_quat("-Z", "Y")
+        cam.location = d * 3.0
+        cam_data.type = "ORTHO"
+        cam_data.ortho_scale = 1.0
+        cam_data.clip_start, cam_data.clip_end = 0.01, 10.0
+        sun.matrix_world = lamp.matrix_world
+        for o in (card, cam, sun):
+            sc.collection.objects.link(o)
+        sc.camera = cam
+        sc.render.engine = "CYCLES"
+        sc.cycles.device = "CPU"
+        sc.cycles.samples = samples
+        sc.cycles.use_adaptive_sampling = False
+        sc.cycles.use_denoising = False
+        sc.render.resolution_x = sc.render.resolution_y = size
+        sc.render.resolution_percentage = 100
+        sc.view_settings.view_transform = "Standard"
+        bpy.ops.render.render(scene=sc.name)
+        fd, path = tempfile.mkstemp(suffix=".exr", prefix="strata_card_")
+        os.close(fd)
+        s = sc.render.image_settings
+        s.media_type = "IMAGE"
+        s.file_format = "OPEN_EXR"
+        s.color_depth = "32"
+        bpy.data.images["Render Result"].save_render(path, scene=sc)
+        img = bpy.data.images.load(path)
+        px = list(img.pixels[:])
+        bpy.data.images.remove(img)
+        n = len(px) // 4
+        return sum(0.2126 * px[4 * i] + 0.7152 * px[4 * i + 1] + 0.0722 * px[4 * i + 2]
+                   for i in range(n)) / n
+    finally:
+        if path and os.path.exists(path):
+            os.remove(path)
+        for o in (card, cam, sun):
+            bpy.data.objects.remove(o)
+        bpy.data.meshes.remove(mesh)
+        bpy.data.materials.remove(mat)
+        bpy.data.cameras.remove(cam_data)
+        bpy.data.scenes.remove(sc)
+
+
+def fix_exposure(scene, ctx):
+    """The default exposure: Cycles' film exposure set so that a grey card of albedo 0.18
+    facing the sun renders at 0.18 (scene-linear, in the EXR and before the view transform),
+    as a photographer exposes with an incident-light meter. Scenes without a sun lamp (caves)
+    keep exposure 1. Returns {"film_exposure", "grey_card_unexposed"}."""
+    sky = ctx["info"].get("sky")
+    lamp = None
+    if sky and sky.get("sun"):
+        objs = _objects_of(ctx, sky["sun"], {"LIGHT"})
+        lamp = objs[0] if objs else None
+    if lamp is None or lamp.data.type != "SUN" or lamp.data.energy <= 0:
+        scene.cycles.film_exposure = 1.0
+        return {"film_exposure": 1.0, "grey_card_unexposed": None}
+    measured = meter_grey_card(scene, lamp)
+    k = GREY_CARD / measured if measured > 1e-9 else 1.0
+    scene.cycles.film_exposure = k
+    return {"film_exposure": k, "grey_card_unexposed": measured}
+
+
 def fix_sky(scene, ctx):
     """StrataSkyAPI on the dome light becomes Cycles' physical sky, replacing the importer's
     world (a flat Background). Where the sky names a sun lamp, that lamp lights the scene and
@@ -617,7 +711,7 @@ def fix_semantics(scene, ctx):
 # The whole import.
 # --------------------------------------------------------------------------------------------
 
-def import_stage(path, resolution=None, fixes=None, progress=None):
+def import_stage(path, resolution=None, fixes=None, progress=None, preview_surface=False):
     """Factory-empty scene, import `path`, apply the fixes. `fixes` = names of fix_* functions
     to skip ({"-fix_lights"}) for tests that show each trap. Returns ctx (info, prim_map, ...).
     """
@@ -648,13 +742,14 @@ def import_stage(path, resolution=None, fixes=None, progress=None):
         if obj.data is not None:
             users.setdefault(obj.data.as_pointer(), []).append(obj)
     ctx = {"info": _CAPTURE["info"], "prim_map": _CAPTURE["prim_map"], "scene": scene,
-           "users": users}
+           "users": users, "preview_surface": preview_surface}
     if progress:
         progress(0.1, "imported")
     steps = [("fix_scene_camera", fix_scene_camera), ("fix_camera_units", fix_camera_units),
              ("fix_resolution", lambda s, c: fix_resolution(s, c, resolution)),
              ("fix_fps_and_frames", fix_fps_and_frames), ("fix_lights", fix_lights),
-             ("fix_sky", fix_sky), ("fix_semantics", fix_semantics),
+             ("fix_sky", fix_sky), ("fix_exposure", fix_exposure),
+             ("fix_semantics", fix_semantics),
              ("fix_materials", _fix_materials)]
     ctx["fixed"] = {}
     ctx["timings"] = {"import": time.time() - t0}
@@ -671,4 +766,4 @@ def import_stage(path, resolution=None, fixes=None, progress=None):
 
 def _fix_materials(scene, ctx):
     import strata_materials
-    return strata_materials.build_materials(ctx)
+    return strata_materials.build_materials(ctx, ctx.get("preview_surface", False))

@@ -2,7 +2,7 @@
 
     .venv-blender/bin/python render/strata_render.py SCENE_USDA --out DIR --resolution WxH
         --samples N [--adaptive-threshold F] [--denoiser none|oidn] [--device cpu|cuda|optix]
-        [--seed N] [--frames START:END]
+        [--seed N] [--frames START:END] [--preview-surface]
 
 Writes DIR/preview.png (AgX view, 8-bit sRGB), DIR/passes.exr (multilayer EXR: Blender's own
 beauty and passes) and DIR/render.json; with several frames, preview_NNNN.png and
@@ -71,6 +71,8 @@ def parse_args(argv):
     p.add_argument("--device", choices=["cpu", "cuda", "optix"], default="cpu")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--frames", type=_frames, default=None)
+    p.add_argument("--preview-surface", action="store_true",
+                   help="keep every material's UsdPreviewSurface network (Strata's shaders off)")
     a = p.parse_args(argv)
     if a.adaptive_threshold < 0:
         fail("bad arguments: --adaptive-threshold must be >= 0, got %g" % a.adaptive_threshold)
@@ -220,7 +222,8 @@ def main(argv):
     except OSError as e:
         fail("cannot create --out %s: %s" % (out, e.strerror))
     try:
-        ctx = sp.import_stage(args.scene, resolution=args.resolution)
+        ctx = sp.import_stage(args.scene, resolution=args.resolution,
+                              preview_surface=args.preview_surface)
     except sp.StrataError as e:
         fail(e)
     # import = factory reset + Blender's USD import; setup = the fixes (sky calibration too)
@@ -287,6 +290,9 @@ def main(argv):
         "passes_note": "The EXR's passes are Blender's own render passes (layer 'ViewLayer'), "
                        "not Strata ground truth: Depth is one-sample planar depth, Normal is the "
                        "shading normal, IndexOB the object pass_index. Ground truth is gt/.",
+        "exposure": dict(ctx["fixed"].get("fix_exposure") or {}, note="Cycles film exposure "
+                         "such that a 0.18 grey card facing the sun renders at 0.18 "
+                         "(strata_pipeline.fix_exposure)"),
         "sky": {"scale": ctx.get("sky_scale"),
                 "disc_irradiance_sky_units": ctx.get("sky_disc_irradiance"),
                 "note": "world strength = dome intensity x scale, scale = sun lamp irradiance "

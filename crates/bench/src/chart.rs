@@ -1,4 +1,4 @@
-//! Log-log charts of cost against error, several panels side by side sharing the x axis,
+//! Log-log charts of cost against error, one or more panels side by side sharing the x axis,
 //! drawn to PNG with an embedded font (no system fonts needed).
 
 use std::path::Path;
@@ -8,20 +8,20 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 /// One measured curve: points of (x, one y per panel).
-pub struct Series {
+pub struct Series<const N: usize = 3> {
     pub label: String,
     /// Series of a group share a colour.
     pub group: String,
     /// Series of a style share a marker.
     pub style: &'static str,
-    pub points: Vec<(f64, [f64; 3])>,
+    pub points: Vec<(f64, [f64; N])>,
 }
 
-pub struct Chart {
+pub struct Chart<const N: usize = 3> {
     pub title: &'static str,
     pub x_label: &'static str,
-    pub panels: [&'static str; 3],
-    pub series: Vec<Series>,
+    pub panels: [&'static str; N],
+    pub series: Vec<Series<N>>,
 }
 
 const COLOURS: [RGBColor; 6] = [
@@ -66,11 +66,13 @@ fn short(v: f64) -> String {
     }
 }
 
-impl Chart {
+impl<const N: usize> Chart<N> {
     pub fn draw(&self, path: &Path) -> Result<(), String> {
         register_font();
         let err = |e: &dyn std::fmt::Display| format!("chart {}: {e}", path.display());
-        let root = BitMapBackend::new(path, (1800, 640)).into_drawing_area();
+        // 600 px a panel, but no narrower than a legend of several series needs.
+        let width = (600 * N as u32).max(1000);
+        let root = BitMapBackend::new(path, (width, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root.titled(self.title, ("sans-serif", 26)).map_err(|e| err(&e))?;
         let groups: Vec<&String> = self.series.iter().map(|s| &s.group).fold(Vec::new(), |mut g, x| {
@@ -86,7 +88,7 @@ impl Chart {
             g
         });
         let x_range = log_range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-        for (panel, area) in root.split_evenly((1, 3)).iter().enumerate() {
+        for (panel, area) in root.split_evenly((1, N)).iter().enumerate() {
             let y_range = log_range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1[panel])));
             let mut chart = ChartBuilder::on(area)
                 .caption(self.panels[panel], ("sans-serif", 20))

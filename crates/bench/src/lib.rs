@@ -1,6 +1,17 @@
 //! The benchmarks behind `strata bench`: each measures one capability end to end on the
 //! built-in biomes and writes its figures as CSV with a PNG chart beside it.
 
+use std::path::Path;
+
 pub mod chart;
 pub mod plants;
+pub mod render;
 pub mod terrain;
+
+/// Written beside the target and renamed, so an interrupted run leaves the old figures whole.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -18,6 +18,7 @@ use strata_stage_camera::{place, view_frame};
 use strata_stage_terrain::mesh_terrain;
 
 use crate::chart::{Chart, Series};
+use crate::write_atomic;
 
 pub struct TerrainBenchOptions {
     pub biomes: Vec<String>,
@@ -214,13 +215,6 @@ fn csv_text(rows: &[Row], eval_rates: &[(String, f64)]) -> String {
         let _ = writeln!(out, "{biome},field,evaluations_per_second_per_core,,,,,{rate:.0},,,,,");
     }
     out
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn draw(rows: &[Row], path: &Path) -> Result<(), String> {

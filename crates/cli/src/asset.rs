@@ -46,7 +46,9 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
         let (lo, hi) = plant.bounds().ok_or_else(|| format!("{}: seed {} made no geometry", g.name(), seed.0))?;
         let layer = format!("assets/{}_{}.usdc", g.name(), seed.0);
         let w = LayerWriter::new(&req.out.join(&layer), 24.0).map_err(fail)?;
-        strata_stage_scatter::write_plant_asset(&w, g.as_ref(), &plant, seed).map_err(fail)?;
+        let files = (req.out.as_path(), std::path::Path::new(&layer));
+        let mut bakes = strata_pipeline::looks::BakeStats::default();
+        strata_stage_scatter::write_plant_asset(&w, files, g.as_ref(), &plant, seed, None, &mut bakes)?;
         w.save().map_err(fail)?;
         made.push(Made { layer, triangles: plant.triangle_count(), seconds, height: hi.z - lo.z });
         boxes.push((lo, hi));
@@ -80,7 +82,13 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
     let ground = strata_mesh::height_grid((-extent, -extent), (2.0 * extent, 2.0 * extent), (1, 1), |_, _| 0.0);
     w.mesh("/World/Ground", &ground).map_err(fail)?;
     w.semantic_label("/World/Ground", "terrain").map_err(fail)?;
-    let grey = PreviewMaterial { diffuse: Vec3::splat(0.18), roughness: 0.9, metallic: 0.0, color_primvar: None };
+    let grey = PreviewMaterial {
+        diffuse: Vec3::splat(0.18),
+        roughness: 0.9,
+        metallic: 0.0,
+        color_primvar: None,
+        textures: None,
+    };
     w.define("/World/Looks", "Scope", None).map_err(fail)?;
     w.preview_material("/World/Looks/Grey", &grey).map_err(fail)?;
     w.bind_material("/World/Ground", "/World/Looks/Grey").map_err(fail)?;

@@ -79,6 +79,10 @@ enum Command {
         /// Frames START:END [default: the stage's time range].
         #[arg(long, value_parser = parse_frames)]
         frames: Option<(i64, i64)>,
+        /// Render through the UsdPreviewSurface fallback only (Strata's shaders off), as a
+        /// renderer that does not know Strata sees the stage; into DIR/render-preview-surface.
+        #[arg(long)]
+        preview_surface: bool,
     },
     /// Exact ground truth from a scene folder or any USD stage with a camera.
     Gt {
@@ -185,12 +189,41 @@ enum BenchCommand {
         #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
         threads: Option<u16>,
     },
+    /// Cycles' render time against noise on one light scene: samples x adaptive threshold x
+    /// denoiser, each against a many-sample reference; names the fastest setting under a
+    /// noise level (render defaults are not changed).
+    Render {
+        /// Output folder for render.csv, render.png and render_choice.txt.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        #[arg(long, default_value = "desert")]
+        biome: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Image size WxH.
+        #[arg(long, value_parser = parse_resolution, default_value = "320x180")]
+        resolution: (u32, u32),
+        /// Samples of the reference (adaptive sampling off, no denoiser); the grid keeps to
+        /// fewer.
+        #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
+        reference_samples: u32,
+        /// The relative RMSE the chosen setting must stay under.
+        #[arg(long, default_value_t = 0.03, value_parser = parse_noise_level)]
+        noise_level: f64,
+    },
 }
 
 fn parse_distance(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(d) if (1.0..=100_000.0).contains(&d) => Ok(d),
         _ => Err(format!("`{s}` is not a distance in 1..=100000 m")),
+    }
+}
+
+fn parse_noise_level(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("`{s}` is not a relative RMSE above 0 (e.g. 0.03)")),
     }
 }
 
@@ -285,6 +318,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     adaptive_threshold: None,
                     denoise: false,
                     frames: None,
+                    preview_surface: false,
                 };
                 render_scene(&dir, &render)?;
             }
@@ -318,7 +352,17 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             ground_truth(&target, &out, &options)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Render { dir, samples, resolution, device, render_seed, adaptive_threshold, denoise, frames } => {
+        Command::Render {
+            dir,
+            samples,
+            resolution,
+            device,
+            render_seed,
+            adaptive_threshold,
+            denoise,
+            frames,
+            preview_surface,
+        } => {
             if let Some(t) = adaptive_threshold.filter(|t| !(t.is_finite() && (0.0..=1.0).contains(t))) {
                 return Err(Failure(format!("--adaptive-threshold {t}: must be in 0 ..= 1"), 2));
             }
@@ -330,6 +374,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 adaptive_threshold,
                 denoise,
                 frames,
+                preview_surface,
             };
             render_scene(&dir, &options)?;
             Ok(ExitCode::SUCCESS)
@@ -416,6 +461,47 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
+        Command::Bench {
+            what: BenchCommand::Render { out, biome, seed, resolution: (w, h), reference_samples, noise_level },
+        } => {
+            let fewest = strata_bench::render::SAMPLES[0];
+            if reference_samples <= fewest {
+                let message =
+                    format!("--reference-samples {reference_samples}: must be above {fewest}, the grid's fewest");
+                return Err(Failure(message, 2));
+            }
+            let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
+            preset.camera.width = i64::from(w);
+            preset.camera.height = i64::from(h);
+            if let Err(v) = preset.validate() {
+                let (field, message) = &v.0[0];
+                return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
+            }
+            let biome_name = Path::new(&biome).file_stem().map_or(biome.clone(), |s| s.to_string_lossy().into_owned());
+            // The scene of `strata generate --no-render --no-gt`.
+            let generate = |dir: &Path| {
+                generate_scene(dir, Seed(seed), &biome_name, &preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
+            };
+            let options = strata_bench::render::RenderBenchOptions {
+                resolution: (w, h),
+                reference_samples,
+                noise_level,
+                scene_label: format!("{biome_name} seed {seed}"),
+                out_dir: out,
+            };
+            let bench = strata_bench::render::run(&options, generate, &mut |line| eprintln!("{line}"))?;
+            match &bench.choice {
+                Some(r) => println!(
+                    "fastest under relative RMSE {noise_level}: {}, {:.2} s, relative RMSE {:.4}",
+                    r.setting.describe(),
+                    r.seconds,
+                    r.rel_rmse
+                ),
+                None => println!("no setting is under relative RMSE {noise_level}"),
+            }
+            println!("wrote {}, {} and {}", bench.csv.display(), bench.chart.display(), bench.choice_file.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise } => {
             let generator_check = strata_stage_scatter::find(&generator).map_err(|e| Failure(e, 2))?;
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{}", generator_check.name())));
@@ -436,6 +522,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     adaptive_threshold: None,
                     denoise,
                     frames: None,
+                    preview_surface: false,
                 };
                 strata_render::render(&out, &render)?;
                 let sheet = asset::sheet_path(&out, &generator);

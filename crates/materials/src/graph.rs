@@ -135,6 +135,13 @@ pub enum Op {
         c: In,
         k: In,
     },
+    /// The family's own displacement `of` (metres), for colours that must follow the relief:
+    /// where the terrain was displaced, the render side reads it from the mesh's relief
+    /// primvar (the very values the vertices moved by), since its noise is Blender's and would
+    /// put cracks and ripples elsewhere.
+    Relief {
+        of: In,
+    },
     /// The colour's hue turned by up to +-hue and its value scaled by up to +-value per object
     /// and per instance (Cycles' Object Info random). Identity where there are no instances
     /// (bakes).
@@ -290,6 +297,9 @@ impl<'a> Builder<'a> {
     pub fn tint(&self, c: impl Into<In>, k: impl Into<In>) -> In {
         self.push(Op::Tint { c: c.into(), k: k.into() }, Ty::Color)
     }
+    pub fn relief(&self, of: In) -> In {
+        self.push(Op::Relief { of }, Ty::Float)
+    }
     pub fn per_instance(&self, c: In, hue: f32, value: f32) -> In {
         self.push(Op::PerInstance { c, hue, value }, Ty::Color)
     }
@@ -424,6 +434,7 @@ impl Graph {
                 }
                 Op::Tint { c, k } => one(Val::V(g(*c).v() * g(*k).f())),
                 Op::PerInstance { c, .. } => one(Val::V(g(*c).v())),
+                Op::Relief { of } => one(Val::F(g(*of).f())),
             };
             scratch.push(out);
         }
@@ -435,6 +446,40 @@ impl Graph {
             height: o.height.map_or(0.0, |h| g(h).f()),
             displacement: o.displacement.map_or(0.0, |d| g(d).f()),
         }
+    }
+
+    /// The graph with every parameter input replaced by its value: evaluation then looks
+    /// nothing up.
+    pub fn resolved(&self, param: &dyn Fn(&str) -> Val) -> Graph {
+        let fix = |i: In| match i {
+            In::Param { param: name } => match param(name) {
+                Val::F(v) => In::Num(v),
+                Val::V(c) => In::Rgb(c.to_array()),
+            },
+            other => other,
+        };
+        let mut g = self.clone();
+        for n in &mut g.nodes {
+            match &mut n.op {
+                Op::Position | Op::Uv | Op::Up | Op::Attribute { .. } => {}
+                Op::VertexColor { fallback } => *fallback = fix(*fallback),
+                Op::Stretch { v, .. } | Op::Component { v, .. } => *v = fix(*v),
+                Op::Warp { v, scale, amount } => (*v, *scale, *amount) = (fix(*v), fix(*scale), fix(*amount)),
+                Op::Noise { v, scale, .. } | Op::Voronoi { v, scale, .. } => (*v, *scale) = (fix(*v), fix(*scale)),
+                Op::Math { a, b, .. } => (*a, *b) = (fix(*a), fix(*b)),
+                Op::Ramp { x, lo, hi, .. } => (*x, *lo, *hi) = (fix(*x), fix(*lo), fix(*hi)),
+                Op::Mix { t, a, b } => (*t, *a, *b) = (fix(*t), fix(*a), fix(*b)),
+                Op::Tint { c, k } => (*c, *k) = (fix(*c), fix(*k)),
+                Op::PerInstance { c, .. } => *c = fix(*c),
+                Op::Relief { of } => *of = fix(*of),
+            }
+        }
+        let o = &mut g.outputs;
+        (o.color, o.roughness, o.translucency) = (fix(o.color), fix(o.roughness), fix(o.translucency));
+        o.height = o.height.map(fix);
+        o.displacement = o.displacement.map(fix);
+        o.emission = o.emission.map(fix);
+        g
     }
 
     /// The graph as the JSON the render side reads.

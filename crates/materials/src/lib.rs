@@ -155,6 +155,8 @@ pub struct Material {
     pub values: BTreeMap<&'static str, ParamValue>,
     /// The seed the variation was drawn from; the render side offsets its noise by it.
     pub seed: Seed,
+    /// The family's graph with these values in place of its parameters.
+    resolved: Graph,
 }
 
 impl Material {
@@ -221,7 +223,9 @@ impl Material {
             }
             values.insert(spec.name, v);
         }
-        Ok(Material { family, values, seed })
+        let lookup = |n: &str| values.get(n).map_or(Val::F(0.0), |v: &ParamValue| v.val());
+        let resolved = family.graph.resolved(&lookup);
+        Ok(Material { family, values, seed, resolved })
     }
 
     pub fn value(&self, name: &str) -> Val {
@@ -233,7 +237,7 @@ impl Material {
         thread_local! {
             static SCRATCH: std::cell::RefCell<Vec<[Val; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
         }
-        SCRATCH.with(|s| self.family.graph.eval(at, &|n| self.value(n), &mut s.borrow_mut()))
+        SCRATCH.with(|s| self.resolved.eval(at, &|n| self.value(n), &mut s.borrow_mut()))
     }
 
     /// Geometry displacement at a world point with this geometric normal z, metres; 0 for a

@@ -163,6 +163,26 @@ impl TriMesh {
 /// A regular grid of `nx` by `ny` cells over `[x0, x0 + width] x [y0, y0 + depth]`, each cell
 /// split into two triangles, with heights from `height(x, y)`. Rows are y-major so the
 /// vertex order is fixed by the arguments alone.
+/// Texture coordinates in metres by box projection: each vertex takes the two coordinates
+/// across its normal's dominant axis (x and y where there are no normals). Seams where the
+/// axis changes are the price of needing no unwrap.
+pub fn box_uvs(positions: &[Vec3], normals: &[Vec3]) -> Vec<Vec2> {
+    positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let n = normals.get(i).copied().unwrap_or(Vec3::Z).abs();
+            if n.z >= n.x && n.z >= n.y {
+                Vec2::new(p.x, p.y)
+            } else if n.x >= n.y {
+                Vec2::new(p.y, p.z)
+            } else {
+                Vec2::new(p.x, p.z)
+            }
+        })
+        .collect()
+}
+
 pub fn height_grid(
     origin: (f32, f32),
     size: (f32, f32),

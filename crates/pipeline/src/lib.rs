@@ -7,6 +7,8 @@ mod run;
 mod stack;
 mod stage;
 
+pub mod looks;
+
 pub use manifest::{Manifest, StageRecord, StageStatus};
 pub use provenance::provenance;
 pub use run::{GenerateError, RunOptions, SceneSpec, generate, stage_seed};

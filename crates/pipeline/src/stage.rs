@@ -85,6 +85,11 @@ impl StageContext {
         ComposedStage::open_stack(&self.below).map_err(|e| self.error(e))
     }
 
+    /// This stage's layer file, relative to the scene directory.
+    pub fn layer_file(&self) -> &Path {
+        self.layer.strip_prefix(&self.scene_dir).unwrap_or(&self.layer)
+    }
+
     /// A writer for this stage's layer.
     pub fn layer_writer(&mut self) -> Result<LayerWriter, StageError> {
         let path = self.layer.clone();

@@ -40,6 +40,9 @@ pub struct RenderOptions {
     pub denoise: bool,
     /// Frame range; `None`: the stage's.
     pub frames: Option<(i64, i64)>,
+    /// Render through the UsdPreviewSurface fallback only, with Strata's shaders off, as a
+    /// renderer that does not know Strata sees the stage; written to `render-preview-surface/`.
+    pub preview_surface: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -73,7 +76,7 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     if !scene.is_file() {
         return Err(RenderError::Failed(format!("{}: no such scene", scene.display())));
     }
-    let out = scene_dir.join("render");
+    let out = scene_dir.join(if options.preview_surface { "render-preview-surface" } else { "render" });
     let mut cmd = Command::new(&python);
     cmd.arg(&program).arg(&scene).arg("--out").arg(&out);
     cmd.args(["--device", options.device.name(), "--seed", &options.seed.to_string()]);
@@ -89,6 +92,9 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     cmd.args(["--denoiser", if options.denoise { "oidn" } else { "none" }]);
     if let Some((a, b)) = options.frames {
         cmd.args(["--frames", &format!("{a}:{b}")]);
+    }
+    if options.preview_surface {
+        cmd.arg("--preview-surface");
     }
     let mut child = cmd
         .stdout(Stdio::piped())

@@ -169,14 +169,17 @@ class LayerWriter:
         labels = UsdSemantics.LabelsAPI.Apply(self.prim(path), "class")
         labels.CreateLabelsAttr([label])
 
-    def preview_material(self, path, diffuse, roughness, metallic, color_primvar):
+    def preview_material(self, path, diffuse, roughness, metallic, color_primvar, textures=None):
         material = UsdShade.Material.Define(self.stage, path)
         surface = UsdShade.Shader.Define(self.stage, path + "/PreviewSurface")
         surface.CreateIdAttr("UsdPreviewSurface")
-        surface.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(roughness)
         surface.CreateInput("metallic", Sdf.ValueTypeNames.Float).Set(metallic)
         diffuse_input = surface.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f)
-        if color_primvar:
+        rough_input = surface.CreateInput("roughness", Sdf.ValueTypeNames.Float)
+        if textures:
+            self._textured(path, surface, diffuse_input, rough_input, diffuse, roughness, *textures)
+        elif color_primvar:
+            rough_input.Set(roughness)
             reader = UsdShade.Shader.Define(self.stage, path + "/ColorReader")
             reader.CreateIdAttr("UsdPrimvarReader_float3")
             reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set(color_primvar)
@@ -184,8 +187,51 @@ class LayerWriter:
             diffuse_input.ConnectToSource(reader.ConnectableAPI(), "result", UsdShade.AttributeType.Output,
                                           Sdf.ValueTypeNames.Float3)
         else:
+            rough_input.Set(roughness)
             diffuse_input.Set(Gf.Vec3f(*diffuse))
         material.CreateSurfaceOutput().ConnectToSource(surface.ConnectableAPI(), "surface")
+
+    def _textured(self, path, surface, diffuse_input, rough_input, diffuse, roughness, diffuse_file,
+                  rough_file, normal_file, tile):
+        """st -> UsdTransform2d (1 / tile) -> three UsdUVTextures: diffuse (sRGB), roughness
+        and a tangent-space normal map (raw, scale 2 bias -1, as the spec has it)."""
+        st = UsdShade.Shader.Define(self.stage, path + "/StReader")
+        st.CreateIdAttr("UsdPrimvarReader_float2")
+        st.CreateInput("varname", Sdf.ValueTypeNames.String).Set("st")
+        st_out = st.CreateOutput("result", Sdf.ValueTypeNames.Float2)
+        scale = UsdShade.Shader.Define(self.stage, path + "/Tile")
+        scale.CreateIdAttr("UsdTransform2d")
+        scale.CreateInput("in", Sdf.ValueTypeNames.Float2).ConnectToSource(st_out)
+        scale.CreateInput("scale", Sdf.ValueTypeNames.Float2).Set(Gf.Vec2f(1.0 / tile, 1.0 / tile))
+        uv = scale.CreateOutput("result", Sdf.ValueTypeNames.Float2)
+
+        def texture(name, file, color_space, fallback):
+            t = UsdShade.Shader.Define(self.stage, path + "/" + name)
+            t.CreateIdAttr("UsdUVTexture")
+            t.CreateInput("file", Sdf.ValueTypeNames.Asset).Set(Sdf.AssetPath(file))
+            t.CreateInput("st", Sdf.ValueTypeNames.Float2).ConnectToSource(uv)
+            t.CreateInput("wrapS", Sdf.ValueTypeNames.Token).Set("repeat")
+            t.CreateInput("wrapT", Sdf.ValueTypeNames.Token).Set("repeat")
+            t.CreateInput("sourceColorSpace", Sdf.ValueTypeNames.Token).Set(color_space)
+            t.CreateInput("fallback", Sdf.ValueTypeNames.Float4).Set(Gf.Vec4f(*fallback))
+            return t
+
+        d = texture("DiffuseTexture", diffuse_file, "sRGB", tuple(diffuse) + (1.0,))
+        diffuse_input.ConnectToSource(d.CreateOutput("rgb", Sdf.ValueTypeNames.Float3))
+        r = texture("RoughnessTexture", rough_file, "raw", (roughness,) * 3 + (1.0,))
+        rough_input.ConnectToSource(r.CreateOutput("r", Sdf.ValueTypeNames.Float))
+        n = texture("NormalTexture", normal_file, "raw", (0.5, 0.5, 1.0, 1.0))
+        n.CreateInput("scale", Sdf.ValueTypeNames.Float4).Set(Gf.Vec4f(2.0, 2.0, 2.0, 1.0))
+        n.CreateInput("bias", Sdf.ValueTypeNames.Float4).Set(Gf.Vec4f(-1.0, -1.0, -1.0, 0.0))
+        surface.CreateInput("normal", Sdf.ValueTypeNames.Normal3f).ConnectToSource(
+            n.CreateOutput("rgb", Sdf.ValueTypeNames.Float3))
+
+    def material_subset(self, mesh_path, name, faces, material_path):
+        mesh = UsdGeom.Mesh(self.prim(mesh_path))
+        subset = UsdGeom.Subset.CreateGeomSubset(mesh, name, UsdGeom.Tokens.face,
+                                                 Vt.IntArray.FromNumpy(faces.astype(np.int32)),
+                                                 UsdShade.Tokens.materialBind, UsdGeom.Tokens.nonOverlapping)
+        UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(UsdShade.Material(self.prim(material_path)))
 
     def bind_material(self, path, material_path):
         prim = self.prim(path)

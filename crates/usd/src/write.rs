@@ -56,6 +56,18 @@ pub struct PreviewMaterial {
     pub metallic: f32,
     /// Vertex-colour primvar that drives the diffuse colour (e.g. `displayColor`).
     pub color_primvar: Option<String>,
+    /// Baked textures, which replace the constant (and the primvar) where present.
+    pub textures: Option<PreviewTextures>,
+}
+
+/// Baked UsdPreviewSurface textures: asset paths relative to the layer that names them, one
+/// tile of `tile` metres in the mesh's `st` (a UsdTransform2d scales st by 1 / tile).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreviewTextures {
+    pub diffuse: String,
+    pub roughness: String,
+    pub normal: String,
+    pub tile: f32,
 }
 
 /// A typed attribute value for API-schema and custom attributes.
@@ -270,8 +282,16 @@ impl LayerWriter {
 
     pub fn preview_material(&self, path: &str, material: &PreviewMaterial) -> Result<(), UsdError> {
         let m = material.clone();
+        let textures = m.textures.map(|t| (t.diffuse, t.roughness, t.normal, t.tile));
         self.call("preview_material", |py| {
-            (path, m.diffuse.to_array(), m.roughness, m.metallic, m.color_primvar).into_pyobject(py)
+            (path, m.diffuse.to_array(), m.roughness, m.metallic, m.color_primvar, textures).into_pyobject(py)
+        })
+    }
+
+    /// A `UsdGeom.Subset` of the mesh's faces (family `materialBind`), bound to a material.
+    pub fn material_subset(&self, mesh: &str, name: &str, faces: &[i32], material_path: &str) -> Result<(), UsdError> {
+        self.call("material_subset", |py| {
+            (mesh, name, PyArray1::from_slice(py, faces), material_path).into_pyobject(py)
         })
     }
 

@@ -27,6 +27,7 @@ fn write_scene(dir: &std::path::Path) -> std::path::PathBuf {
         roughness: 0.9,
         metallic: 0.0,
         color_primvar: Some("displayColor".into()),
+        textures: None,
     };
     w.preview_material("/World/Looks/Ground", &look).unwrap();
     w.apply_api(

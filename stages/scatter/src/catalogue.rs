@@ -34,8 +34,10 @@ fn boulder_plant(params: &BoulderParams, seed: Seed, detail: Detail) -> Plant {
         Detail::Near => params.clone(),
         Detail::Far => BoulderParams { detail: (params.detail - 2).max(1), ..params.clone() },
     };
+    // One of the rock families per variant; a preset's `material` may choose instead.
+    const STONES: [&str; 4] = ["granite", "limestone", "basalt", "slate"];
     let stone = Material {
-        family: "stone",
+        family: STONES[(seed.child("stone").0 % STONES.len() as u64) as usize],
         base_color: Vec3::new(0.32, 0.30, 0.28),
         roughness: 0.8,
         translucency: 0.0,

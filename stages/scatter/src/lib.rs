@@ -14,12 +14,14 @@ pub use placement::{Placed, Placement, Surface};
 pub use write::write_plant_asset;
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 
 use glam::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
+use strata_pipeline::looks::BakeStats;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_plants::{Detail, Plant, PlantGenerator};
 use strata_sdf::{TerrainSdf, TerrainShape};
@@ -211,12 +213,17 @@ impl Stage for ScatterStage {
         let assets: Vec<Plant> =
             jobs.par_iter().map(|&(n, v, d)| generators[n].generate(variant_seed(seed, n, v), d)).collect();
         let mut triangles = 0usize;
+        let mut bakes = BakeStats::default();
+        let scene_dir = ctx.scene_dir().to_owned();
         for (&(name, variant, detail), plant) in jobs.iter().zip(&assets) {
             triangles += plant.triangle_count();
             let g = &generators[name];
-            let w = ctx.asset_writer(&asset_file(name, variant, detail))?;
-            write_plant_asset(&w, g.as_ref(), plant, variant_seed(seed, name, variant))
-                .and_then(|_| w.save().map(|_| ()))
+            let file = asset_file(name, variant, detail);
+            let w = ctx.asset_writer(&file)?;
+            let family = entries[name].material.as_deref();
+            let seed = variant_seed(seed, name, variant);
+            write_plant_asset(&w, (&scene_dir, Path::new(&file)), g.as_ref(), plant, seed, family, &mut bakes)
+                .and_then(|_| w.save().map(|_| ()).map_err(|e| e.to_string()))
                 .map_err(|e| ctx.error(e))?;
         }
 
@@ -265,7 +272,12 @@ impl Stage for ScatterStage {
         }
         w.save().map_err(usd)?;
         lap("written");
-        Ok(report.with("prototype_triangles", triangles).with("elapsed_seconds", seconds))
+        Ok(report
+            .with("prototype_triangles", triangles)
+            .with("textures_baked", bakes.baked)
+            .with("textures_reused", bakes.reused)
+            .with("bake_seconds", bakes.seconds)
+            .with("elapsed_seconds", seconds))
     }
 }
 

@@ -68,6 +68,9 @@ pub struct Placement {
     pub far_pixels: f64,
     /// The generator's parameters to change from its defaults.
     pub shape: toml::Table,
+    /// A library material family for every part instead of the generator's own (boulders of
+    /// sandstone in a desert).
+    pub material: Option<String>,
 }
 
 /// `Placement` as written, with defaults; resolved and checked into a [`Placement`].
@@ -128,6 +131,8 @@ struct RawPlacement {
     far_pixels: f64,
     #[serde(default)]
     shape: toml::Table,
+    #[serde(default)]
+    material: Option<String>,
 }
 
 fn one() -> f64 {
@@ -176,6 +181,9 @@ impl TryFrom<RawPlacement> for Placement {
     fn try_from(r: RawPlacement) -> Result<Placement, String> {
         // The generator must exist and take the overrides; ranges are checked by `visit`.
         catalogue::find(&r.generator)?.with_overrides(&r.shape).map_err(|e| format!("shape.{e}"))?;
+        if let Some(family) = &r.material {
+            strata_materials::find(family).map_err(|e| format!("material: {e}"))?;
+        }
         Ok(Placement {
             generator: r.generator,
             min_distance: r.min_distance,
@@ -205,6 +213,7 @@ impl TryFrom<RawPlacement> for Placement {
             near_radius: r.near_radius,
             far_pixels: r.far_pixels,
             shape: r.shape,
+            material: r.material,
         })
     }
 }

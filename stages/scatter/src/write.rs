@@ -1,46 +1,68 @@
 //! One prototype as its own asset layer: the plant's parts as meshes, each bound to a
-//! material that every renderer reads (UsdPreviewSurface, tinted by the mesh's vertex
-//! colours) and that names its procedural family for Strata's render side (StrataMaterialAPI).
+//! library material (UsdPreviewSurface over baked textures, which every renderer reads, and
+//! StrataMaterialAPI, from which Strata's render side builds the Cycles shader).
+
+use std::path::Path;
 
 use strata_core::Seed;
+use strata_materials::{Material, ParamValue};
+use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
 use strata_pipeline::provenance;
-use strata_plants::{Plant, PlantGenerator};
-use strata_usd::{LayerWriter, PreviewMaterial, UsdError, Value};
+use strata_plants::{Part, Plant, PlantGenerator};
+use strata_usd::LayerWriter;
 
-/// Writes `plant` into `w` under a root prim named after the generator (the default prim,
-/// so a reference needs no prim path), with its class and provenance.
-pub fn write_plant_asset(w: &LayerWriter, g: &dyn PlantGenerator, plant: &Plant, seed: Seed) -> Result<(), UsdError> {
+/// Writes `plant` into `w` (an asset layer at `layer_file`, relative to `scene_dir`) under a
+/// root prim named after the generator (the default prim, so a reference needs no prim path),
+/// with its class and provenance. `family` replaces every part's material family (a preset's
+/// `material`).
+pub fn write_plant_asset(
+    w: &LayerWriter,
+    (scene_dir, layer_file): (&Path, &Path),
+    g: &dyn PlantGenerator,
+    plant: &Plant,
+    seed: Seed,
+    family: Option<&str>,
+    stats: &mut BakeStats,
+) -> Result<(), String> {
+    let usd = |e: strata_usd::UsdError| e.to_string();
     let root = format!("/{}", g.name());
-    w.define(&root, "Xform", Some("component"))?;
-    w.set_default_prim(g.name())?;
-    w.semantic_label(&root, g.class())?;
-    provenance(w, &root, g.name(), 1, seed, g.params())?;
-    w.define(&format!("{root}/Looks"), "Scope", None)?;
+    w.define(&root, "Xform", Some("component")).map_err(usd)?;
+    w.set_default_prim(g.name()).map_err(usd)?;
+    w.semantic_label(&root, g.class()).map_err(usd)?;
+    provenance(w, &root, g.name(), 1, seed, g.params()).map_err(usd)?;
+    w.define(&format!("{root}/Looks"), "Scope", None).map_err(usd)?;
     for (k, part) in plant.parts.iter().enumerate() {
         let mesh_path = format!("{root}/{}", part.name);
-        w.mesh(&mesh_path, &part.mesh)?;
-        if part.double_sided {
-            w.double_sided(&mesh_path)?;
+        let mut mesh = part.mesh.clone();
+        if mesh.uvs.is_empty() {
+            // Every baked texture reads st; parts without their own get metres on the box
+            // projection.
+            mesh.uvs = strata_mesh::box_uvs(&mesh.positions, &mesh.normals);
         }
-        let m = &part.material;
+        w.mesh(&mesh_path, &mesh).map_err(usd)?;
+        if part.double_sided {
+            w.double_sided(&mesh_path).map_err(usd)?;
+        }
         let look = format!("{root}/Looks/{}", part.name);
-        let preview = PreviewMaterial {
-            diffuse: m.base_color,
-            roughness: m.roughness,
-            metallic: 0.0,
-            color_primvar: (!part.mesh.colors.is_empty()).then(|| "displayColor".to_owned()),
-        };
-        w.preview_material(&look, &preview)?;
-        let mut family = vec![
-            ("strata:material:family".to_owned(), Value::Token(m.family.to_owned())),
-            ("strata:material:seed".to_owned(), Value::UInt64(seed.child("material").index(k as u64).0)),
-            ("strata:material:params:baseColor".to_owned(), Value::Color3(m.base_color)),
-            ("strata:material:params:roughness".to_owned(), Value::Float(m.roughness)),
-            ("strata:material:params:translucency".to_owned(), Value::Float(m.translucency)),
-        ];
-        family.extend(m.params.iter().map(|(n, v)| (format!("strata:material:params:{n}"), Value::Float(*v))));
-        w.apply_api(&look, "StrataMaterialAPI", &family, &[])?;
-        w.bind_material(&mesh_path, &look)?;
+        let material = part_material(part, family, seed.child("material").index(k as u64))
+            .map_err(|e| format!("{} part {}: {e}", g.name(), part.name))?;
+        write_look(scene_dir, w, layer_file, &look, &material, &LookOptions::default(), stats)?;
+        w.bind_material(&mesh_path, &look).map_err(usd)?;
     }
     Ok(())
+}
+
+/// A part's library material: its family (or `family`), with the part's colour, roughness,
+/// translucency and extra values wherever the family has such a parameter.
+pub fn part_material(part: &Part, family: Option<&str>, seed: Seed) -> Result<Material, String> {
+    let m = &part.material;
+    let f = strata_materials::find(family.unwrap_or(m.family))?;
+    let mut given = vec![
+        ("baseColor", ParamValue::Color(m.base_color)),
+        ("roughness", ParamValue::Number(m.roughness)),
+        ("translucency", ParamValue::Number(m.translucency)),
+    ];
+    given.extend(m.params.iter().map(|(n, v)| (*n, ParamValue::Number(*v))));
+    given.retain(|(n, _)| f.param(n).is_some());
+    Material::with_values(f, &given, seed)
 }

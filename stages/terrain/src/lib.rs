@@ -10,14 +10,18 @@ use strata_core::preset::{Params, Visitor};
 use strata_mesh::marching::{UniformGrid, mesh_blocks};
 use strata_mesh::spherical::in_view_domain;
 use strata_mesh::{Meshed, SphericalSettings, TriMesh, View, spherical_marching_cubes};
+use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
-use strata_sdf::{Element, TerrainSdf, TerrainShape};
-use strata_usd::{PreviewMaterial, StageCamera, Value};
+use strata_sdf::{Attributes, TerrainSdf, TerrainShape};
+use strata_usd::StageCamera;
+
+mod looks;
+pub use looks::{REGIONS, TerrainMaterials};
 
 pub const TERRAIN_PATH: &str = "/World/Terrain";
 pub const GROUND_PATH: &str = "/World/Terrain/Ground";
 pub const WATER_PATH: &str = "/World/Terrain/Water";
-const LOOK_PATH: &str = "/World/Looks/TerrainGround";
+const LOOKS_PATH: &str = "/World/Looks/Terrain";
 const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,6 +29,9 @@ const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 pub struct TerrainParams {
     pub shape: TerrainShape,
     pub mesh: MeshParams,
+    /// Which family each region shows, and its parameters (`[terrain.materials.<region>]`).
+    #[serde(default)]
+    pub materials: TerrainMaterials,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -87,13 +94,6 @@ impl Params for MeshParams {
     }
 }
 
-/// Ground colours for the vertex-colour primvar.
-const GRASS: Vec3 = Vec3::new(0.16, 0.22, 0.07);
-const EARTH: Vec3 = Vec3::new(0.24, 0.18, 0.12);
-const ROCK: Vec3 = Vec3::new(0.30, 0.29, 0.27);
-const SAND: Vec3 = Vec3::new(0.62, 0.50, 0.33);
-const WATER: Vec3 = Vec3::new(0.05, 0.12, 0.14);
-
 pub struct TerrainStage {
     pub params: TerrainParams,
 }
@@ -116,7 +116,7 @@ impl Stage for TerrainStage {
     }
 
     fn version(&self) -> u32 {
-        2
+        3
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<TerrainInputs, StageError> {
@@ -142,8 +142,25 @@ impl Stage for TerrainStage {
             inputs.views.iter().map(|c| view_of(c, inputs.resolution, &p.mesh)).collect();
         let (mut mesh, report) = mesh_terrain(&field, &views, &p.mesh).map_err(|e| ctx.error(e))?;
         mesh.compute_normals();
-        attribute(&field, &mut mesh);
+        let attrs: Vec<Attributes> = mesh.positions.par_iter().map(|&q| field.attributes(q)).collect();
+        let regions =
+            looks::assign(&p.materials, &attrs, &mesh.normals, field.water_level(), ctx.seed().child("materials"))
+                .map_err(|e| ctx.error(e))?;
+        let (relief, reliefs) = regions.displace(&mut mesh);
+        mesh.compute_normals();
+        attribute(&field, &attrs, &mut mesh);
+        mesh.colors = regions.display_colors(mesh.positions.len());
+        // Texture coordinates are the ground plane in metres; each material scales them to
+        // its tile.
+        mesh.uvs = mesh.positions.iter().map(|q| q.truncate()).collect();
+        for (((k, _), w), r) in regions.used.iter().zip(&regions.weights).zip(&reliefs) {
+            mesh.attributes.push((weight_primvar(*k), w.clone()));
+            if let Some(r) = r {
+                mesh.attributes.push((relief_primvar(*k), r.clone()));
+            }
+        }
 
+        let (layer_file, scene_dir) = (ctx.layer_file().to_owned(), ctx.scene_dir().to_owned());
         let w = ctx.layer_writer()?;
         let usd = |e| ctx.error(e);
         w.define("/World", "Xform", None).map_err(usd)?;
@@ -152,38 +169,67 @@ impl Stage for TerrainStage {
         provenance(&w, TERRAIN_PATH, "terrain_sdf", self.version(), ctx.seed(), p).map_err(usd)?;
         w.mesh(GROUND_PATH, &mesh).map_err(usd)?;
         w.define("/World/Looks", "Scope", None).map_err(usd)?;
-        let look = PreviewMaterial {
-            diffuse: GRASS,
-            roughness: 0.95,
-            metallic: 0.0,
-            color_primvar: Some("displayColor".into()),
-        };
-        w.preview_material(LOOK_PATH, &look).map_err(usd)?;
-        let family = [
-            ("strata:material:family".to_owned(), Value::Token("terrainGround".into())),
-            ("strata:material:seed".to_owned(), Value::UInt64(ctx.seed().child("ground_material").0)),
-            ("strata:material:params:grassColor".to_owned(), Value::Color3(GRASS)),
-            ("strata:material:params:earthColor".to_owned(), Value::Color3(EARTH)),
-        ];
-        w.apply_api(LOOK_PATH, "StrataMaterialAPI", &family, &[]).map_err(usd)?;
-        w.bind_material(GROUND_PATH, LOOK_PATH).map_err(usd)?;
+        w.define(LOOKS_PATH, "Scope", None).map_err(usd)?;
+        let mut stats = BakeStats::default();
+        let faces = regions.faces(&mesh);
+        let mut largest = (0, String::new());
+        for (((k, material), faces), r) in regions.used.iter().zip(&faces).zip(&reliefs) {
+            let name = REGIONS[*k].0;
+            let look = format!("{LOOKS_PATH}/{}", title(name));
+            let options = LookOptions {
+                weight_primvar: Some(weight_primvar(*k)),
+                relief_primvar: r.as_ref().map(|_| relief_primvar(*k)),
+            };
+            write_look(&scene_dir, &w, &layer_file, &look, material, &options, &mut stats).map_err(|e| ctx.error(e))?;
+            if !faces.is_empty() {
+                w.material_subset(GROUND_PATH, name, faces, &look).map_err(usd)?;
+            }
+            if faces.len() > largest.0 {
+                largest = (faces.len(), look);
+            }
+        }
+        // Renderers that ignore subsets see the mesh bound to its largest region.
+        if !largest.1.is_empty() {
+            w.bind_material(GROUND_PATH, &largest.1).map_err(usd)?;
+        }
         if let (Some(level), Some((lo, hi))) = (field.water_level(), mesh.bounds()) {
             let mut water = strata_mesh::height_grid((lo.x, lo.y), (hi.x - lo.x, hi.y - lo.y), (8, 8), |_, _| level);
-            water.colors = vec![WATER; water.positions.len()];
+            water.uvs = water.positions.iter().map(|q| q.truncate()).collect();
+            let material = p.materials.water(ctx.seed().child("water_material")).map_err(|e| ctx.error(e))?;
+            water.colors = vec![material.mean_color(); water.positions.len()];
             w.mesh(WATER_PATH, &water).map_err(usd)?;
             w.semantic_label(WATER_PATH, "water").map_err(usd)?;
-            let look = PreviewMaterial { diffuse: WATER, roughness: 0.05, metallic: 0.0, color_primvar: None };
-            w.preview_material(WATER_LOOK_PATH, &look).map_err(usd)?;
-            let family = [
-                ("strata:material:family".to_owned(), Value::Token("water".into())),
-                ("strata:material:seed".to_owned(), Value::UInt64(ctx.seed().child("water_material").0)),
-            ];
-            w.apply_api(WATER_LOOK_PATH, "StrataMaterialAPI", &family, &[]).map_err(usd)?;
+            write_look(&scene_dir, &w, &layer_file, WATER_LOOK_PATH, &material, &LookOptions::default(), &mut stats)
+                .map_err(|e| ctx.error(e))?;
             w.bind_material(WATER_PATH, WATER_LOOK_PATH).map_err(usd)?;
         }
         w.save().map_err(usd)?;
-        Ok(report.with("triangles", mesh.triangle_count()))
+        let families: Vec<String> =
+            regions.used.iter().map(|(k, m)| format!("{}={}", REGIONS[*k].0, m.family.name)).collect();
+        Ok(report
+            .with("triangles", mesh.triangle_count())
+            .with("materials", families)
+            .with("relief_max_m", f64::from(relief))
+            .with("textures_baked", stats.baked)
+            .with("textures_reused", stats.reused)
+            .with("bake_seconds", stats.seconds))
     }
+}
+
+/// The vertex primvar that weighs region `k`.
+fn weight_primvar(k: usize) -> String {
+    format!("weight_{}", REGIONS[k].0)
+}
+
+/// The vertex primvar holding region `k`'s relief, m.
+fn relief_primvar(k: usize) -> String {
+    format!("relief_{}", REGIONS[k].0)
+}
+
+/// `shore` -> `Shore`: a region's material prim name.
+fn title(name: &str) -> String {
+    let mut c = name.chars();
+    c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
 }
 
 /// The mesher's view of a stage camera at the render resolution.
@@ -338,32 +384,8 @@ fn horizon_ring(field: &TerrainSdf, (view, settings): &(View, SphericalSettings)
     mesh
 }
 
-/// Colours and float primvars from the field's attributes at each vertex.
-fn attribute(field: &TerrainSdf, mesh: &mut TriMesh) {
-    /// Colours of the newer elements: pale weathered sandstone, grey rubble, island turf.
-    const SANDSTONE: Vec3 = Vec3::new(0.55, 0.36, 0.24);
-    const RUBBLE: Vec3 = Vec3::new(0.38, 0.37, 0.35);
-    const SNOW: Vec3 = Vec3::new(0.86, 0.88, 0.92);
-    const BEACH: Vec3 = Vec3::new(0.72, 0.64, 0.48);
-    let attrs: Vec<_> = mesh.positions.par_iter().map(|&p| field.attributes(p)).collect();
-    mesh.colors = attrs
-        .iter()
-        .zip(&mesh.normals)
-        .map(|(a, n)| {
-            let flat = ((n.z - 0.75) / 0.2).clamp(0.0, 1.0);
-            let base = match a.element {
-                Element::Ground => EARTH.lerp(GRASS, flat),
-                Element::Mountains => ROCK.lerp(EARTH, flat * 0.5),
-                Element::Dunes => SAND,
-                Element::Cave => ROCK * 0.8,
-                Element::Rocks => RUBBLE,
-                Element::ErodedRocks => SANDSTONE.lerp(SAND, flat * 0.4),
-                Element::Islands => ROCK.lerp(GRASS, flat),
-                Element::Landscape => ROCK.lerp(EARTH.lerp(GRASS, 0.5), flat),
-            };
-            base.lerp(BEACH, a.beach).lerp(SNOW, a.snow)
-        })
-        .collect();
+/// Float primvars from the field's attributes at each vertex.
+fn attribute(field: &TerrainSdf, attrs: &[Attributes], mesh: &mut TriMesh) {
     mesh.attributes.push(("altitude".into(), attrs.iter().map(|a| a.altitude).collect()));
     mesh.attributes.push(("element".into(), attrs.iter().map(|a| f32::from(a.element as u8)).collect()));
     mesh.attributes.push(("cave".into(), attrs.iter().map(|a| a.cave).collect()));

@@ -11,7 +11,7 @@ const TILE: f32 = 4.0;
 
 pub fn all() -> Vec<Family> {
     vec![
-        sand("sand", "dry sand with wind ripples that displace the ground", [0.44, 0.35, 0.23], 0.012, 0.92),
+        sand("sand", "dry sand with wind ripples that displace the ground", [0.42, 0.32, 0.19], 0.012, 0.92),
         sand("wet_sand", "sand at the water's edge: darker, glossy, low ripples", [0.22, 0.18, 0.12], 0.004, 0.35),
         dirt(),
         mud(),
@@ -60,6 +60,8 @@ fn sand(name: &'static str, doc: &'static str, rgb: [f32; 3], ripple_height: f32
         let wave = b.mul(centred, patches);
         let metres = b.mul(wave, par("ripple_height"));
         let base = mottle(b, par("color"), p, 1.5, 0.12);
+        let relief = b.relief(metres);
+        let wave = b.math(crate::graph::MathOp::Divide, relief, par("ripple_height"));
         let crest = b.mul(wave, 0.15);
         let crest = b.add(crest, 1.0);
         let c = b.tint(base, crest);
@@ -168,12 +170,14 @@ fn cracked_ground() -> Family {
         let scale = b.math(crate::graph::MathOp::Divide, 1.0, par("plate_size"));
         let (edge, v) = b.voronoi(wavy, scale, 1.0, Feature::Edge);
         let plate = b.smooth(edge, 0.0, par("crack_width"));
+        let depth = b.sub(plate, 1.0);
+        let metres = b.mul(depth, par("crack_depth"));
+        let relief = b.relief(metres);
+        let plate = b.add(1.0, b.math(crate::graph::MathOp::Divide, relief, par("crack_depth")));
         let shade = b.add(b.mul(v, 0.2), 0.9);
         let top = mottle(b, par("color"), p, 5.0, 0.1);
         let top = b.tint(top, shade);
         let c = b.mix(plate, par("crack_color"), top);
-        let depth = b.sub(plate, 1.0);
-        let metres = b.mul(depth, par("crack_depth"));
         let g = grain(b, p, 50.0);
         Outputs::surface(c, 0.9).bump(g, 0.001).displace(metres)
     })
@@ -190,14 +194,15 @@ fn cobblestone() -> Family {
     Family::new("cobblestone", Group::Terrain, "rounded stones set in earth", TILE, params, |b| {
         let p = b.position();
         let scale = b.math(crate::graph::MathOp::Divide, 1.0, par("stone_size"));
-        let (edge, v) = b.voronoi(p, scale, 0.85, Feature::Edge);
+        let (edge, _) = b.voronoi(p, scale, 0.85, Feature::Edge);
         let crown = b.smooth(edge, 0.0, b.add(par("gap"), 0.25));
-        let stone = b.smooth(edge, 0.0, par("gap"));
-        let shade = b.add(b.mul(v, 0.5), 0.75);
-        let sc = mottle(b, par("color"), p, 12.0, 0.15);
-        let sc = b.tint(sc, shade);
-        let c = b.mix(stone, par("mortar_color"), sc);
         let metres = b.mul(crown, par("height"));
+        let relief = b.relief(metres);
+        let crown = b.math(crate::graph::MathOp::Divide, relief, par("height"));
+        let stone = b.smooth(crown, 0.1, 0.4);
+        let sc = mottle(b, par("color"), p, 12.0, 0.15);
+        let sc = mottle(b, sc, p, 3.0, 0.2);
+        let c = b.mix(stone, par("mortar_color"), sc);
         let g = grain(b, p, 60.0);
         Outputs::surface(c, 0.8).bump(g, 0.0015).displace(metres)
     })
@@ -238,11 +243,13 @@ fn sandstone() -> Family {
         let bed = bands(b, z, k);
         let fine_k = b.mul(k, 4.7);
         let fine = bands(b, z, fine_k);
-        let t = b.add(b.mul(bed, 0.75), b.mul(fine, 0.25));
-        let c = b.mix(t, par("color"), par("pale_color"));
-        let c = mottle(b, c, p, 3.0, 0.12);
         let hard = b.smooth(bed, 0.55, 0.75);
         let metres = b.mul(hard, par("ledge_height"));
+        let relief = b.relief(metres);
+        let hard = b.math(crate::graph::MathOp::Divide, relief, par("ledge_height"));
+        let t = b.add(b.mul(hard, 0.7), b.mul(fine, 0.3));
+        let c = b.mix(t, par("color"), par("pale_color"));
+        let c = mottle(b, c, p, 3.0, 0.12);
         let g = grain(b, p, 40.0);
         Outputs::surface(c, 0.9).bump(g, 0.002).displace(metres)
     })
@@ -260,15 +267,15 @@ fn mountain_rock() -> Family {
         let p = b.position();
         let wavy = b.warp(p, 0.4, 0.3);
         let scale = b.math(crate::graph::MathOp::Divide, 1.0, par("fracture_size"));
-        let (edge, v) = b.voronoi(wavy, scale, 1.0, Feature::Edge);
+        let (edge, _) = b.voronoi(wavy, scale, 1.0, Feature::Edge);
         let block = b.smooth(edge, 0.0, 0.12);
+        let metres = b.mul(b.sub(block, 1.0), par("relief"));
+        let relief = b.relief(metres);
+        let block = b.add(1.0, b.math(crate::graph::MathOp::Divide, relief, par("relief")));
         let n = b.noise(p, 2.0, 5.0, 0.6);
         let t = b.mul(block, b.smooth(n, 0.3, 0.6));
         let c = b.mix(t, par("dark_color"), par("color"));
-        let shade = b.add(b.mul(v, 0.3), 0.85);
-        let c = b.tint(c, shade);
         let c = mottle(b, c, p, 10.0, 0.1);
-        let metres = b.mul(b.sub(block, 1.0), par("relief"));
         let g = grain(b, p, 20.0);
         Outputs::surface(c, 0.85).bump(g, 0.006).displace(metres)
     })
@@ -283,15 +290,17 @@ fn chunky_rock() -> Family {
     Family::new("chunky_rock", Group::Terrain, "rock broken into blocky chunks of varied tone", TILE, params, |b| {
         let p = b.position();
         let scale = b.math(crate::graph::MathOp::Divide, 1.0, par("chunk_size"));
-        let (d, v) = b.voronoi(p, scale, 1.0, Feature::F1);
+        let (d, _) = b.voronoi(p, scale, 1.0, Feature::F1);
         let (edge, _) = b.voronoi(p, scale, 1.0, Feature::Edge);
         let top = b.smooth(edge, 0.0, 0.2);
-        let shade = b.add(b.mul(v, 0.6), 0.7);
-        let c = b.tint(par("color"), shade);
-        let c = mottle(b, c, p, 8.0, 0.12);
         let crown = b.sub(1.0, b.mul(d, 0.5));
         let h = b.mul(top, crown);
         let metres = b.mul(h, par("relief"));
+        let relief = b.relief(metres);
+        let h = b.math(crate::graph::MathOp::Divide, relief, par("relief"));
+        let shade = b.add(b.mul(h, 0.5), 0.7);
+        let c = b.tint(par("color"), shade);
+        let c = mottle(b, c, p, 8.0, 0.12);
         let g = grain(b, p, 30.0);
         Outputs::surface(c, 0.85).bump(g, 0.004).displace(metres)
     })

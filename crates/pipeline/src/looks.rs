@@ -1,0 +1,116 @@
+//! A library material as a stage writes it: the Material prim with its UsdPreviewSurface
+//! network over baked textures (what every renderer reads) and StrataMaterialAPI (the family,
+//! its parameters and its graph as JSON, which Strata's render side turns into Cycles nodes).
+//! Textures are named by the material's digest under `textures/`, so equal materials share
+//! one bake and a rerun finds it already there.
+
+use std::path::Path;
+use std::time::Instant;
+
+use strata_materials::{Group, Material, ParamValue, bake};
+use strata_usd::{LayerWriter, PreviewMaterial, PreviewTextures, Value};
+
+/// Where baked textures go, relative to the scene.
+pub const TEXTURE_DIR: &str = "textures";
+
+/// Texels along a baked tile: terrain fills the frame (4 m tiles, 8 mm texels), the rest are
+/// small on screen (1 m rock tiles, 4 mm texels; plant parts).
+pub fn texture_size(group: Group) -> usize {
+    match group {
+        Group::Terrain => 512,
+        Group::Rock | Group::Creature => 256,
+        Group::Plant => 128,
+    }
+}
+
+/// What writing looks cost, for a stage's report.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BakeStats {
+    pub baked: usize,
+    pub reused: usize,
+    pub seconds: f64,
+}
+
+/// Extra StrataMaterialAPI attributes beyond the family's own.
+#[derive(Clone, Debug, Default)]
+pub struct LookOptions {
+    /// The vertex primvar that weighs this material where several blend on one mesh.
+    pub weight_primvar: Option<String>,
+    /// The vertex primvar holding this family's displacement where it moved the mesh.
+    pub relief_primvar: Option<String>,
+}
+
+/// Writes `material` at `path` in `w` (a layer at `layer_file`, relative to `scene_dir`),
+/// baking its textures unless they exist.
+pub fn write_look(
+    scene_dir: &Path,
+    w: &LayerWriter,
+    layer_file: &Path,
+    path: &str,
+    material: &Material,
+    options: &LookOptions,
+    stats: &mut BakeStats,
+) -> Result<(), String> {
+    let family = material.family;
+    let stem = format!("{}_{}", family.name, material.digest());
+    let names = ["diffuse", "roughness", "normal"].map(|k| format!("{TEXTURE_DIR}/{stem}_{k}.png"));
+    let files = names.clone().map(|n| scene_dir.join(n));
+    if files.iter().all(|f| f.is_file()) {
+        stats.reused += 1;
+    } else {
+        let started = Instant::now();
+        let size = texture_size(family.group);
+        let baked = bake::bake(material, size);
+        let (diffuse, roughness, normal) = baked.images();
+        for (file, (pixels, channels)) in files.iter().zip([(&diffuse, 3), (&roughness, 1), (&normal, 3)]) {
+            strata_usd::write_png(file, size, size, channels, pixels).map_err(|e| e.to_string())?;
+        }
+        stats.baked += 1;
+        stats.seconds += started.elapsed().as_secs_f64();
+    }
+    // Asset paths are relative to the layer that holds them.
+    let up = layer_file.parent().map_or(0, |p| p.components().count());
+    let relative = |n: &String| format!("{}{n}", "../".repeat(up));
+    let mean = material.mean_color();
+    let preview = PreviewMaterial {
+        diffuse: mean,
+        roughness: material.values.get("roughness").map_or(0.8, |v| match v {
+            ParamValue::Number(r) => *r,
+            ParamValue::Color(_) => 0.8,
+        }),
+        metallic: family.graph.outputs.metallic,
+        color_primvar: None,
+        textures: Some(PreviewTextures {
+            diffuse: relative(&names[0]),
+            roughness: relative(&names[1]),
+            normal: relative(&names[2]),
+            tile: family.tile,
+        }),
+    };
+    let usd = |e: strata_usd::UsdError| e.to_string();
+    w.preview_material(path, &preview).map_err(usd)?;
+    let mut attrs = vec![
+        ("strata:material:family".to_owned(), Value::Token(family.name.to_owned())),
+        ("strata:material:seed".to_owned(), Value::UInt64(material.seed.0)),
+        ("strata:material:graph".to_owned(), Value::Str(family.graph.to_json())),
+        ("strata:material:tileSize".to_owned(), Value::Float(family.tile)),
+        (
+            "strata:material:displacement".to_owned(),
+            Value::Token(if family.displaces() { "geometry" } else { "bump" }.to_owned()),
+        ),
+    ];
+    if let Some(weight) = &options.weight_primvar {
+        attrs.push(("strata:material:weightPrimvar".to_owned(), Value::Token(weight.clone())));
+    }
+    if let Some(relief) = &options.relief_primvar {
+        attrs.push(("strata:material:reliefPrimvar".to_owned(), Value::Token(relief.clone())));
+    }
+    for (name, v) in &material.values {
+        let value = match v {
+            ParamValue::Number(x) => Value::Float(*x),
+            ParamValue::Color(c) => Value::Color3(*c),
+        };
+        attrs.push((format!("strata:material:params:{name}"), value));
+    }
+    w.apply_api(path, "StrataMaterialAPI", &attrs, &[]).map_err(usd)
+}
