@@ -98,8 +98,11 @@ class _Graph:
     """One material's graph in a node tree: `outputs()` gives the sockets (or constants) of
     colour, roughness, height, translucency and emission."""
 
-    def __init__(self, b, spec, where):
+    def __init__(self, b, spec, where, attributes):
         self.b, self.spec, self.where = b, spec, where
+        # Attribute names every mesh using the material has: a missing attribute reads as
+        # black with alpha 1 in Cycles, so the graph's fallback is used outright instead.
+        self.attributes = attributes
         try:
             self.g = json.loads(spec["graph"])
         except ValueError as e:
@@ -153,12 +156,18 @@ class _Graph:
                 b.link(tr.outputs["Vector"], sep.inputs["Vector"])
                 out = [sep.outputs["Z"]]
             elif op == "attribute":
-                a = b.node("ShaderNodeAttribute", attribute_name=n["name"], attribute_type="GEOMETRY")
-                # Alpha is 1 where the mesh has the attribute.
-                out = [b.mix(a.outputs["Alpha"], float(n["default"]), a.outputs["Fac"], color=False)]
+                if n["name"] in self.attributes:
+                    a = b.node("ShaderNodeAttribute", attribute_name=n["name"], attribute_type="GEOMETRY")
+                    out = [a.outputs["Fac"]]
+                else:
+                    out = [float(n["default"])]
             elif op == "vertex_color":
-                a = b.node("ShaderNodeAttribute", attribute_name="displayColor", attribute_type="GEOMETRY")
-                out = [b.mix(a.outputs["Alpha"], self.get(n["fallback"]), a.outputs["Color"])]
+                if "displayColor" in self.attributes:
+                    a = b.node("ShaderNodeAttribute", attribute_name="displayColor",
+                               attribute_type="GEOMETRY")
+                    out = [a.outputs["Color"]]
+                else:
+                    out = [self.get(n["fallback"])]
             elif op == "stretch":
                 v = b.node("ShaderNodeVectorMath", operation="MULTIPLY")
                 b.feed(v.inputs[0], self.get(n["v"]))
@@ -229,7 +238,7 @@ class _Graph:
                 b.feed(v.inputs["Scale"], self.get(n["k"]))
                 out = [v.outputs["Vector"]]
             elif op == "relief":
-                if self.spec.get("relief"):
+                if self.spec.get("relief") and self.spec["relief"] in self.attributes:
                     a = b.node("ShaderNodeAttribute", attribute_name=self.spec["relief"],
                                attribute_type="GEOMETRY")
                     out = [a.outputs["Fac"]]
@@ -280,6 +289,16 @@ def _weighted(b, parts, key, color):
     return total
 
 
+def _grey(b, v):
+    """A float (socket or constant) as a grey colour."""
+    if isinstance(v, (int, float)):
+        return (float(v),) * 3
+    c = b.node("ShaderNodeCombineColor")
+    for k in range(3):
+        b.link(v, c.inputs[k])
+    return c.outputs["Color"]
+
+
 def _surface(b, parts):
     """One Principled BSDF from the (weighted) graphs' outputs, into the material output."""
     b.instance_aov()
@@ -302,20 +321,38 @@ def _surface(b, parts):
     shader = bsdf.outputs["BSDF"]
     translucency = [o["translucency"] for _, o in parts]
     if any(t != 0.0 for t in translucency):
+        # A thin part lets the share t of the light through and diffusely reflects the rest;
+        # its gloss is the surface's and stays whole: Principled of colour (1 - t) plus a
+        # Translucent BSDF of colour t (the baked fallback's diffuse is the reflected share).
+        t = _weighted(b, parts, "translucency", False)
+        keep = b.math("SUBTRACT", 1.0, t)
+        b.feed(bsdf.inputs["Base Color"], b.mix(1.0, color, _grey(b, keep), blend="MULTIPLY"))
         thin = b.node("ShaderNodeBsdfTranslucent")
-        b.feed(thin.inputs["Color"], color)
-        mix = b.node("ShaderNodeMixShader")
-        b.feed(mix.inputs["Fac"], _weighted(b, parts, "translucency", False))
-        b.link(shader, mix.inputs[1])
-        b.link(thin.outputs["BSDF"], mix.inputs[2])
-        shader = mix.outputs["Shader"]
+        b.feed(thin.inputs["Color"], b.mix(1.0, color, _grey(b, t), blend="MULTIPLY"))
+        add = b.node("ShaderNodeAddShader")
+        b.link(shader, add.inputs[0])
+        b.link(thin.outputs["BSDF"], add.inputs[1])
+        shader = add.outputs["Shader"]
     b.link(shader, out.inputs["Surface"])
     return bsdf
 
 
-def build_material(mat, specs):
+def _attributes_of(mat):
+    """Attribute names that every mesh object using `mat` has (none if no mesh uses it)."""
+    names = None
+    for obj in bpy.data.objects:
+        if obj.type != "MESH" or not any(s.material == mat for s in obj.material_slots):
+            continue
+        have = {a.name for a in obj.data.attributes}
+        names = have if names is None else names & have
+    return names or set()
+
+
+def build_material(mat, specs, attributes=None):
     """Rebuilds `mat`'s node tree from [(prim path, spec)]: one graph, or several blended by
     their weight primvars."""
+    if attributes is None:
+        attributes = _attributes_of(mat)
     mat.use_nodes = True
     nt = mat.node_tree
     nt.nodes.clear()
@@ -323,7 +360,7 @@ def build_material(mat, specs):
     parts = []
     weights = []
     for path, spec in specs:
-        outputs = _Graph(b, spec, path).build()
+        outputs = _Graph(b, spec, path, attributes).build()
         w = None
         if len(specs) > 1:
             a = b.node("ShaderNodeAttribute", attribute_name=spec["weight"], attribute_type="GEOMETRY")
@@ -340,7 +377,7 @@ def build_material(mat, specs):
     _surface(b, parts)
 
 
-def build_materials(ctx, preview_surface=False):
+def build_materials(ctx, preview_surface=False, fallback=()):
     """Rebuild each imported Material that has a graph; with `preview_surface`, keep every
     importer network (the fallback) as a renderer without Strata's hook would. Materials on one
     object that name weight primvars become one blend on all of that object's slots. Returns
@@ -353,6 +390,9 @@ def build_materials(ctx, preview_surface=False):
                 by_name[idb.name] = (path, spec, idb)
                 if preview_surface:
                     done[path] = (idb.name, spec["family"], "preview-surface fallback (asked)")
+                elif path in fallback:
+                    done[path] = (idb.name, spec["family"],
+                                  "preview-surface fallback (the library rejects it)")
                 elif not spec.get("graph"):
                     done[path] = (idb.name, spec["family"], "preview-surface fallback (no graph)")
     if preview_surface:
@@ -360,12 +400,14 @@ def build_materials(ctx, preview_surface=False):
     blended = set()
     for obj in bpy.data.objects:
         slots = [s.material for s in getattr(obj, "material_slots", []) if s.material]
-        members = [by_name[m.name] for m in slots if m.name in by_name and by_name[m.name][1].get("weight")]
+        members = [by_name[m.name] for m in slots if m.name in by_name and by_name[m.name][1].get("weight")
+                   and by_name[m.name][0] not in done]
         if len(members) < 2:
             continue
         key = tuple(sorted(p for p, _, _ in members))
         mat = bpy.data.materials.new("strata_blend")
-        build_material(mat, [(p, s) for p, s, _ in sorted(members, key=lambda m: m[0])])
+        build_material(mat, [(p, s) for p, s, _ in sorted(members, key=lambda m: m[0])],
+                       {a.name for a in obj.data.attributes})
         for slot in obj.material_slots:
             if slot.material and slot.material.name in by_name and by_name[slot.material.name][1].get("weight"):
                 slot.material = mat

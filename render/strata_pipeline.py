@@ -711,7 +711,8 @@ def fix_semantics(scene, ctx):
 # The whole import.
 # --------------------------------------------------------------------------------------------
 
-def import_stage(path, resolution=None, fixes=None, progress=None, preview_surface=False):
+def import_stage(path, resolution=None, fixes=None, progress=None, preview_surface=False,
+                 fallback=()):
     """Factory-empty scene, import `path`, apply the fixes. `fixes` = names of fix_* functions
     to skip ({"-fix_lights"}) for tests that show each trap. Returns ctx (info, prim_map, ...).
     """
@@ -742,7 +743,7 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
         if obj.data is not None:
             users.setdefault(obj.data.as_pointer(), []).append(obj)
     ctx = {"info": _CAPTURE["info"], "prim_map": _CAPTURE["prim_map"], "scene": scene,
-           "users": users, "preview_surface": preview_surface}
+           "users": users, "preview_surface": preview_surface, "fallback": set(fallback)}
     if progress:
         progress(0.1, "imported")
     steps = [("fix_scene_camera", fix_scene_camera), ("fix_camera_units", fix_camera_units),
@@ -766,4 +767,5 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
 
 def _fix_materials(scene, ctx):
     import strata_materials
-    return strata_materials.build_materials(ctx, ctx.get("preview_surface", False))
+    return strata_materials.build_materials(ctx, ctx.get("preview_surface", False),
+                                            ctx.get("fallback", set()))

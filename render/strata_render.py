@@ -73,6 +73,8 @@ def parse_args(argv):
     p.add_argument("--frames", type=_frames, default=None)
     p.add_argument("--preview-surface", action="store_true",
                    help="keep every material's UsdPreviewSurface network (Strata's shaders off)")
+    p.add_argument("--fallback", action="append", default=[],
+                   help="a material prim to keep as its UsdPreviewSurface network")
     a = p.parse_args(argv)
     if a.adaptive_threshold < 0:
         fail("bad arguments: --adaptive-threshold must be >= 0, got %g" % a.adaptive_threshold)
@@ -223,7 +225,7 @@ def main(argv):
         fail("cannot create --out %s: %s" % (out, e.strerror))
     try:
         ctx = sp.import_stage(args.scene, resolution=args.resolution,
-                              preview_surface=args.preview_surface)
+                              preview_surface=args.preview_surface, fallback=args.fallback)
     except sp.StrataError as e:
         fail(e)
     # import = factory reset + Blender's USD import; setup = the fixes (sky calibration too)

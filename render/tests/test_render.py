@@ -189,9 +189,11 @@ class SemanticsTest(unittest.TestCase):
         plain = [o.pass_index for p, o in objs.items() if "/Prototypes/" not in p]
         self.assertEqual(len(plain), len(set(plain)))
         self.assertNotIn(0, plain)
-        # Materials: every family procedural, the terrain's and the stones' among them.
-        fams = {v[1]: v[2] for v in ctx["fixed"]["fix_materials"].values()}
-        self.assertLessEqual({"terrainGround", "stone"}, set(fams))
+        # Materials: every family procedural (the terrain's regions blended into one), the
+        # terrain's soil and the boulders' stones among them.
+        fams = {v[1]: v[2].split(" (")[0] for v in ctx["fixed"]["fix_materials"].values()}
+        self.assertIn("soil", fams)
+        self.assertTrue({"granite", "limestone", "basalt", "slate"} & set(fams), fams)
         self.assertEqual(set(fams.values()), {"procedural"}, fams)
 
 

@@ -149,6 +149,7 @@ fn render_once(scene: &Path, setting: &Setting, resolution: (u32, u32), seed: u6
         denoise: setting.denoise,
         frames: None,
         preview_surface: false,
+        fallback_materials: Vec::new(),
     };
     let report = strata_render::render(scene, &options).map_err(|e| format!("{}: {e}", setting.describe()))?;
     let seconds = report

@@ -11,9 +11,9 @@ use strata_core::Seed;
 use strata_plants::Detail;
 use strata_usd::{CameraSpec, LayerWriter, PreviewMaterial, Value, Xform};
 
-const STUDIO: &str = "layers/studio.usda";
+pub const STUDIO: &str = "layers/studio.usda";
 const CAMERA: &str = "/World/Camera";
-const SETTINGS: &str = "/Render/Settings";
+pub const SETTINGS: &str = "/Render/Settings";
 
 pub struct AssetRequest<'a> {
     pub generator: &'a str,
@@ -77,9 +77,21 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
         w.xform(&path, &Xform { translate: at, rotate_xyz_deg: Vec3::ZERO, scale: None }).map_err(fail)?;
         w.reference(&path, &format!("../{}", m.layer), false).map_err(fail)?;
     }
-    // Far past the frame, so the camera sees no edge (and no sky below the horizon).
-    let extent = (columns.max(rows) as f32 + 2.0) * cell * 40.0;
-    let ground = strata_mesh::height_grid((-extent, -extent), (2.0 * extent, 2.0 * extent), (1, 1), |_, _| 0.0);
+    studio_ground(&w, (columns.max(rows) as f32 + 2.0) * cell * 40.0)?;
+
+    let span = (columns as f32 * cell, rows as f32 * cell);
+    studio_view(&w, span, tallest, req.resolution, 25.0)?;
+    w.save().map_err(fail)?;
+    strata_usd::write_root(&req.out.join("scene.usda"), &[STUDIO.to_owned()], 24.0, (0.0, 0.0), Some(SETTINGS))
+        .map_err(fail)?;
+    Ok(made)
+}
+
+/// Neutral grey ground (albedo 0.18) `extent` metres each way: far past the frame, so the
+/// camera sees no edge (and no sky below the horizon).
+pub fn studio_ground(w: &LayerWriter, extent: f32) -> Result<(), String> {
+    let fail = |e: strata_usd::UsdError| e.to_string();
+    let ground = strata_mesh::height_grid((-extent, -extent), (2.0 * extent, 2.0 * extent), (1, 1), |_, _| -0.01);
     w.mesh("/World/Ground", &ground).map_err(fail)?;
     w.semantic_label("/World/Ground", "terrain").map_err(fail)?;
     let grey = PreviewMaterial {
@@ -91,15 +103,24 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
     };
     w.define("/World/Looks", "Scope", None).map_err(fail)?;
     w.preview_material("/World/Looks/Grey", &grey).map_err(fail)?;
-    w.bind_material("/World/Ground", "/World/Looks/Grey").map_err(fail)?;
+    w.bind_material("/World/Ground", "/World/Looks/Grey").map_err(fail)
+}
 
-    // The camera frames the grid from the south, 25 degrees down, with a 40 degree lens.
-    let (width, height) = req.resolution;
+/// The studio's camera (framing `span` metres of ground and `tallest` metres of height from
+/// the south, `pitch_deg` down, a 40 degree lens), its render settings, and a sun from the
+/// south-west 40 degrees up under a physical sky that agrees with it.
+pub fn studio_view(
+    w: &LayerWriter,
+    span: (f32, f32),
+    tallest: f32,
+    (width, height): (u32, u32),
+    pitch_deg: f64,
+) -> Result<(), String> {
+    let fail = |e: strata_usd::UsdError| e.to_string();
     let hfov = 40f64.to_radians();
     let vfov = 2.0 * ((0.5 * hfov).tan() * f64::from(height) / f64::from(width)).atan();
-    let pitch = 25f64.to_radians();
-    let span_x = f64::from(columns as f32 * cell);
-    let span_y = f64::from(rows as f32 * cell);
+    let pitch = pitch_deg.to_radians();
+    let (span_x, span_y) = (f64::from(span.0), f64::from(span.1));
     let fit_w = 0.5 * span_x / (0.5 * hfov).tan();
     let fit_h = 0.5 * (f64::from(tallest) * pitch.cos() + span_y * pitch.sin()) / (0.5 * vfov).tan();
     let distance = 1.15 * fit_w.max(fit_h) + 0.5 * span_y;
@@ -116,12 +137,11 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
     };
     w.define(CAMERA, "Camera", None).map_err(fail)?;
     w.camera(CAMERA, &camera).map_err(fail)?;
-    let rotate = Vec3::new(90.0 - 25.0, 0.0, 0.0);
+    let rotate = Vec3::new(90.0 - pitch_deg as f32, 0.0, 0.0);
     w.xform(CAMERA, &Xform { translate: eye, rotate_xyz_deg: rotate, scale: None }).map_err(fail)?;
     w.define("/Render", "Scope", None).map_err(fail)?;
     w.render_settings(SETTINGS, CAMERA, width, height).map_err(fail)?;
 
-    // Sun from the south-west, 40 degrees up; a physical sky that agrees with it.
     let (elevation, azimuth) = (40.0f32, 240.0f32);
     let sun = "/World/Sun";
     w.define(sun, "DistantLight", None).map_err(fail)?;
@@ -139,11 +159,7 @@ pub fn write_studio(req: &AssetRequest) -> Result<Vec<Made>, String> {
         ("strata:sky:sunIntensity".to_owned(), Value::Float(1.0)),
         ("strata:sky:sunDisc".to_owned(), Value::Bool(false)),
     ];
-    w.apply_api(sky_path, "StrataSkyAPI", &sky, &[("strata:sky:sun", sun)]).map_err(fail)?;
-    w.save().map_err(fail)?;
-    strata_usd::write_root(&req.out.join("scene.usda"), &[STUDIO.to_owned()], 24.0, (0.0, 0.0), Some(SETTINGS))
-        .map_err(fail)?;
-    Ok(made)
+    w.apply_api(sky_path, "StrataSkyAPI", &sky, &[("strata:sky:sun", sun)]).map_err(fail)
 }
 
 /// Where the contact sheet ends up.

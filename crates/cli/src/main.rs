@@ -1,6 +1,7 @@
 //! `strata`: seed in, OpenUSD layer stack out. See DESIGN.md, "CLI contract".
 
 mod asset;
+mod materials;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -146,6 +147,23 @@ enum Command {
         #[arg(long)]
         denoise: bool,
     },
+    /// List the material families: group, relief (geometry or bump only), tile, and every
+    /// parameter's default, range and variation per seed. `--sheet DIR` renders every family
+    /// on a tile of ground into DIR/materials.png.
+    Materials {
+        family: Option<String>,
+        #[arg(long)]
+        sheet: Option<PathBuf>,
+        /// Contact sheet size WxH.
+        #[arg(long, value_parser = parse_resolution, default_value = "1600x900")]
+        resolution: (u32, u32),
+        /// Cycles samples per pixel for the sheet.
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=65536))]
+        samples: u32,
+        /// Denoise the sheet with OpenImageDenoise.
+        #[arg(long)]
+        denoise: bool,
+    },
     /// List generators' named parameters with their values in a biome and allowed ranges.
     Params {
         generator: Option<String>,
@@ -156,6 +174,16 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Every material family's texture bake time at a size, and its baked against its graph's
+    /// mean albedo.
+    Materials {
+        /// Output folder for materials.csv.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Texels along a tile.
+        #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=8192))]
+        size: u32,
+    },
     /// Every scatter generator's time per asset and triangles, at each level of detail.
     Plants {
         /// Output folder for plants.csv and plants.png.
@@ -319,6 +347,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     denoise: false,
                     frames: None,
                     preview_surface: false,
+                    fallback_materials: Vec::new(),
                 };
                 render_scene(&dir, &render)?;
             }
@@ -375,13 +404,17 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 denoise,
                 frames,
                 preview_surface,
+                fallback_materials: Vec::new(),
             };
             render_scene(&dir, &options)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { path } => {
             let target = if path.is_dir() { path.join(&contract().root) } else { path };
-            let findings = strata_usd::validate(&target)?;
+            let mut findings = strata_usd::validate(&target)?;
+            for (prim, problem) in material_problems(&target)? {
+                findings.push(strata_usd::Finding { severity: "Error".into(), message: format!("{prim}: {problem}") });
+            }
             for f in &findings {
                 println!("{}: {}", f.severity, f.message);
             }
@@ -404,6 +437,20 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             for (name, description) in strata_biomes::builtin() {
                 println!("{name:<12} {description}");
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what: BenchCommand::Materials { out, size } } => {
+            let bench = strata_bench::materials::run(&out, size as usize, &mut |line| println!("{line}"))?;
+            let mut times: Vec<f64> = bench.rows.iter().map(|r| r.seconds).collect();
+            times.sort_by(f64::total_cmp);
+            println!(
+                "bake      {} families at {size}x{size}: median {:.3} s, {:.3} .. {:.3} s",
+                times.len(),
+                times[times.len() / 2],
+                times[0],
+                times[times.len() - 1]
+            );
+            println!("csv       {}", bench.csv.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { what: BenchCommand::Plants { out, seeds } } => {
@@ -523,12 +570,37 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     denoise,
                     frames: None,
                     preview_surface: false,
+                    fallback_materials: Vec::new(),
                 };
                 strata_render::render(&out, &render)?;
                 let sheet = asset::sheet_path(&out, &generator);
                 std::fs::copy(out.join("render/preview.png"), &sheet)?;
                 println!("sheet     {}", sheet.display());
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Materials { family, sheet, resolution, samples, denoise } => {
+            let Some(out) = sheet else {
+                print!("{}", materials::list(family.as_deref()).map_err(|e| Failure(e, 2))?);
+                return Ok(ExitCode::SUCCESS);
+            };
+            let stats = materials::write_sheet(&out, resolution).map_err(|e| Failure(e, 1))?;
+            println!("baked     {} materials in {:.2} s ({} reused)", stats.baked, stats.seconds, stats.reused);
+            let render = RenderOptions {
+                samples: Some(samples),
+                resolution: Some(resolution),
+                device: Device::Cpu,
+                seed: 0,
+                adaptive_threshold: None,
+                denoise,
+                frames: None,
+                preview_surface: false,
+                fallback_materials: Vec::new(),
+            };
+            strata_render::render(&out, &render)?;
+            let png = out.join("materials.png");
+            std::fs::copy(out.join("render/preview.png"), &png)?;
+            println!("sheet     {}", png.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Params { generator, biome } => {
@@ -556,6 +628,15 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// Materials whose authored family or parameters the library does not accept (a bad edit in
+/// an override layer): (prim path, the field and what is wrong).
+fn material_problems(stage: &Path) -> Result<Vec<(String, String)>, strata_usd::UsdError> {
+    Ok(strata_usd::material_specs(stage)?
+        .into_iter()
+        .filter_map(|m| strata_materials::check_authored(&m.family, &m.params).err().map(|e| (m.path, e)))
+        .collect())
 }
 
 fn skip_step(dir: &Path, step: &str, reason: &str) -> Result<(), Failure> {
@@ -616,6 +697,10 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
         })?;
         options.resolution = Some((settings.width, settings.height));
     }
+    for (prim, problem) in material_problems(&dir.join(&contract().root))? {
+        eprintln!("strata: warning: {prim}: {problem}; rendering its UsdPreviewSurface fallback");
+        options.fallback_materials.push(prim);
+    }
     let report = strata_render::render(dir, &options)?;
     let seconds = |key: &str| report.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
     let peak = report.get("peak_memory_bytes").and_then(|v| v.as_u64());
@@ -626,10 +711,11 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
         seconds("render_seconds"),
         megabytes(peak)
     );
-    println!("image     {}", dir.join("render/preview.png").display());
+    let step = if options.preview_surface { "render-preview-surface" } else { "render" };
+    println!("image     {}", dir.join(step).join("preview.png").display());
     let mut entry = serde_json::json!({ "status": "ran" });
     entry["report"] = report;
-    Manifest::record_step(dir, "render", entry)?;
+    Manifest::record_step(dir, step, entry)?;
     Ok(())
 }
 

@@ -1,8 +1,11 @@
 //! Bakes a material's graph into the three textures a UsdPreviewSurface reads: diffuse
 //! colour (sRGB), roughness and a tangent-space normal map, one tile of `family.tile`
-//! metres. The graph's noise does not repeat, so each texel blends the graph at the texel and
-//! at its copies one tile away, with weights that make opposite edges equal (and smooth),
-//! and rescales the blend's deviation from the mean so its contrast stays the graph's.
+//! metres. The graph's noise does not repeat, so texels within a quarter tile of the left or
+//! bottom edge blend the graph at the texel with its copy one tile away, with weights that
+//! make opposite edges equal (and smooth); the blend's deviation from the mean is rescaled so
+//! its contrast stays the graph's. The rest of the tile is the graph itself. A thin part that
+//! lets a share of the light through reflects only the rest: UsdPreviewSurface has no
+//! translucency, so its diffuse colour is the reflected share.
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -35,43 +38,49 @@ fn smoothstep(t: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
+/// Share of the tile, from its left and bottom edges, over which the copies fade in.
+const BLEND: f32 = 0.25;
+
+/// Weight of the texel itself (not its copy one tile on) along one axis: 0 at the edge, 1 from
+/// BLEND on, smooth at both ends.
+fn own_weight(t: f32) -> f32 {
+    smoothstep((t / BLEND).min(1.0))
+}
+
 pub fn bake(m: &Material, size: usize) -> Bake {
     let tile = m.family.tile;
     let texel = |k: usize| (Vec2::new((k % size) as f32, (k / size) as f32) + 0.5) / size as f32;
-    // The graph at each texel and at its copies one tile to the right, above, and both.
-    let copies: Vec<[Sample; 4]> = (0..size * size)
+    // The graph at each texel and, where it blends, at its copies one tile right, up and both:
+    // (weight, sample) pairs.
+    let copies: Vec<Vec<(f32, Sample)>> = (0..size * size)
         .into_par_iter()
         .map(|k| {
             let uv = texel(k);
-            [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
-                .map(|(du, dv)| m.sample(&point_on(m.family.plane, (uv + Vec2::new(du, dv)) * tile)))
+            let (a, b) = (own_weight(uv.x), own_weight(uv.y));
+            [(0.0, 0.0, a * b), (1.0, 0.0, (1.0 - a) * b), (0.0, 1.0, a * (1.0 - b)), (1.0, 1.0, (1.0 - a) * (1.0 - b))]
+                .into_iter()
+                .filter(|&(_, _, w)| w > 0.0)
+                .map(|(du, dv, w)| (w, m.sample(&point_on(m.family.plane, (uv + Vec2::new(du, dv)) * tile))))
+                .collect()
         })
         .collect();
-    let n = (copies.len() * 4) as f32;
-    let mean = copies.iter().flatten().fold(
-        Sample { color: Vec3::ZERO, roughness: 0.0, height: 0.0, displacement: 0.0 },
-        |a, s| Sample {
-            color: a.color + s.color / n,
-            roughness: a.roughness + s.roughness / n,
-            height: a.height + s.height / n,
-            displacement: 0.0,
-        },
-    );
+    let n = copies.iter().map(Vec::len).sum::<usize>() as f32;
+    let zero = Sample { color: Vec3::ZERO, roughness: 0.0, height: 0.0, displacement: 0.0, translucency: 0.0 };
+    let mean = copies.iter().flatten().fold(zero, |a, (_, s)| Sample {
+        color: a.color + s.color * (1.0 - s.translucency) / n,
+        roughness: a.roughness + s.roughness / n,
+        height: a.height + s.height / n,
+        ..zero
+    });
     let blended: Vec<Sample> = copies
         .par_iter()
-        .enumerate()
-        .map(|(k, c)| {
-            let uv = texel(k);
-            // Weight of the texel itself grows from 0 at u = 0 to 1 at u = 1; its copy one tile
-            // right takes the rest, so u = 0 and u = 1 both show the graph at one tile.
-            let (a, b) = (smoothstep(uv.x), smoothstep(uv.y));
-            let w = [a * b, (1.0 - a) * b, a * (1.0 - b), (1.0 - a) * (1.0 - b)];
-            let norm = w.iter().map(|x| x * x).sum::<f32>().sqrt();
-            let mut s = Sample { color: mean.color, roughness: mean.roughness, height: mean.height, displacement: 0.0 };
-            for (wk, ck) in w.iter().zip(c) {
-                s.color += (ck.color - mean.color) * wk / norm;
-                s.roughness += (ck.roughness - mean.roughness) * wk / norm;
-                s.height += (ck.height - mean.height) * wk / norm;
+        .map(|c| {
+            let norm = c.iter().map(|(w, _)| w * w).sum::<f32>().sqrt();
+            let mut s = mean;
+            for (w, ck) in c {
+                s.color += (ck.color * (1.0 - ck.translucency) - mean.color) * *w / norm;
+                s.roughness += (ck.roughness - mean.roughness) * *w / norm;
+                s.height += (ck.height - mean.height) * *w / norm;
             }
             s
         })

@@ -383,6 +383,8 @@ pub struct Sample {
     pub roughness: f32,
     pub height: f32,
     pub displacement: f32,
+    /// Share of light let through (thin parts).
+    pub translucency: f32,
 }
 
 impl Graph {
@@ -445,6 +447,7 @@ impl Graph {
             roughness: g(o.roughness).f(),
             height: o.height.map_or(0.0, |h| g(h).f()),
             displacement: o.displacement.map_or(0.0, |d| g(d).f()),
+            translucency: g(o.translucency).f(),
         }
     }
 

@@ -276,6 +276,29 @@ impl Material {
     }
 }
 
+/// Checks a material as a stage holds it (family name, parameter values as one float or three)
+/// against the catalogue. The error names the attribute: `strata:material:family: ...` or
+/// `strata:material:params:<name>: ...`.
+pub fn check_authored(family: &str, params: &[(String, Vec<f64>)]) -> Result<(), String> {
+    let f = find(family).map_err(|e| format!("strata:material:family: {e}"))?;
+    for (name, values) in params {
+        let field = format!("strata:material:params:{name}");
+        let spec = f.param(name).ok_or_else(|| format!("{field}: not a parameter of material family `{family}`"))?;
+        let (lo, hi) = spec.range;
+        let want = match spec.default {
+            ParamValue::Number(_) => 1,
+            ParamValue::Color(_) => 3,
+        };
+        if values.len() != want {
+            return Err(format!("{field}: {} values, the parameter takes {want}", values.len()));
+        }
+        if let Some(v) = values.iter().find(|v| !(f64::from(lo)..=f64::from(hi)).contains(*v)) {
+            return Err(format!("{field}: {v} is outside {lo}..={hi}"));
+        }
+    }
+    Ok(())
+}
+
 fn show(v: ParamValue) -> String {
     match v {
         ParamValue::Number(x) => format!("{x}"),

@@ -98,3 +98,18 @@ fn the_graph_json_names_its_parameters_and_every_node_type() {
     assert!(f.graph.to_json().contains("\"param\":\"band_spacing\""));
     assert!(json["outputs"]["displacement"].is_object());
 }
+
+#[test]
+fn authored_materials_are_checked_field_by_field() {
+    let p = |n: &str, v: &[f64]| (n.to_owned(), v.to_vec());
+    assert!(check_authored("sand", &[p("ripple_height", &[0.01]), p("color", &[0.4, 0.3, 0.2])]).is_ok());
+    for (family, params, says) in [
+        ("sandd", vec![], "strata:material:family: unknown material family `sandd`"),
+        ("sand", vec![p("ripple_height", &[0.5])], "strata:material:params:ripple_height: 0.5 is outside"),
+        ("sand", vec![p("ripples", &[0.5])], "strata:material:params:ripples: not a parameter"),
+        ("sand", vec![p("color", &[0.5])], "strata:material:params:color: 1 values"),
+    ] {
+        let e = check_authored(family, &params).unwrap_err();
+        assert!(e.starts_with(says), "{e}");
+    }
+}

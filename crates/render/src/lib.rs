@@ -43,6 +43,9 @@ pub struct RenderOptions {
     /// Render through the UsdPreviewSurface fallback only, with Strata's shaders off, as a
     /// renderer that does not know Strata sees the stage; written to `render-preview-surface/`.
     pub preview_surface: bool,
+    /// Materials (prim paths) to render through their UsdPreviewSurface fallback: those the
+    /// library rejects.
+    pub fallback_materials: Vec<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -95,6 +98,9 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     }
     if options.preview_surface {
         cmd.arg("--preview-surface");
+    }
+    for prim in &options.fallback_materials {
+        cmd.args(["--fallback", prim]);
     }
     let mut child = cmd
         .stdout(Stdio::piped())

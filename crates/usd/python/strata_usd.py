@@ -661,7 +661,50 @@ def validate(path):
         raise IOError(f"cannot open {path}")
     registry = UsdValidation.ValidationRegistry()
     context = UsdValidation.ValidationContext(registry.GetOrLoadAllValidators())
-    return [(str(e.GetType()).rsplit(".", 1)[-1], e.GetErrorAsString()) for e in context.Validate(stage)]
+    found = [(str(e.GetType()).rsplit(".", 1)[-1], e.GetErrorAsString()) for e in context.Validate(stage)]
+    return found + _missing_textures(stage)
+
+
+def _missing_textures(stage):
+    """An error for every UsdUVTexture whose file does not resolve (a renderer would show its
+    fallback colour and say nothing)."""
+    out = []
+    for prim in stage.Traverse():
+        if prim.GetTypeName() != "Shader":
+            continue
+        shader = UsdShade.Shader(prim)
+        if shader.GetIdAttr().Get() != "UsdUVTexture":
+            continue
+        attr = prim.GetAttribute("inputs:file")
+        value = attr.Get() if attr else None
+        if value is None or not value.path:
+            out.append(("Error", f"{prim.GetPath()}: UsdUVTexture has no inputs:file"))
+        elif not value.resolvedPath or not os.path.isfile(value.resolvedPath):
+            layer = attr.GetPropertyStack()[0].layer.identifier if attr.GetPropertyStack() else "?"
+            out.append(("Error", f"{prim.GetPath()}: texture {value.path} (from {os.path.basename(layer)}) is missing"))
+    return out
+
+
+def material_specs(path):
+    """Every StrataMaterialAPI prim of the composed stage: (path, family, [(parameter, values)])
+    with each value as a list of floats (one for a number, three for a colour)."""
+    stage = Usd.Stage.Open(path)
+    if stage is None:
+        raise IOError(f"cannot open {path}")
+    out = []
+    for prim in stage.Traverse():
+        if not prim.HasAPI("StrataMaterialAPI"):
+            continue
+        family = prim.GetAttribute("strata:material:family")
+        params = []
+        for a in prim.GetAttributes():
+            n = a.GetName()
+            if n.startswith("strata:material:params:") and a.HasValue():
+                v = a.Get()
+                values = [float(x) for x in v] if hasattr(v, "__len__") else [float(v)]
+                params.append((n[len("strata:material:params:"):], values))
+        out.append((str(prim.GetPath()), str(family.Get() if family else ""), params))
+    return out
 
 
 def cat(path):

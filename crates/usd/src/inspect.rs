@@ -29,6 +29,25 @@ pub fn validate(path: &Path) -> Result<Vec<Finding>, UsdError> {
     })
 }
 
+/// A StrataMaterialAPI prim as the composed stage has it: its path, family and parameter
+/// values (one float for a number, three for a colour).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialSpec {
+    pub path: String,
+    pub family: String,
+    pub params: Vec<(String, Vec<f64>)>,
+}
+
+/// Every StrataMaterialAPI prim of the composed stage at `path`.
+pub fn material_specs(path: &Path) -> Result<Vec<MaterialSpec>, UsdError> {
+    readable(path)?;
+    with_module(|_, m| {
+        type Row = (String, String, Vec<(String, Vec<f64>)>);
+        let rows: Vec<Row> = m.getattr("material_specs")?.call1((path.display().to_string(),))?.extract()?;
+        Ok(rows.into_iter().map(|(path, family, params)| MaterialSpec { path, family, params }).collect())
+    })
+}
+
 /// The text form of any layer, `.usda` or `.usdc`, as `usdcat` prints it.
 pub fn cat(path: &Path) -> Result<String, UsdError> {
     readable(path)?;

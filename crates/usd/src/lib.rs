@@ -10,7 +10,7 @@ mod write;
 
 pub use env::{UsdError, environment, environment_ready};
 pub use image::{ImagePart, Pixels, read_image, write_exr, write_npy, write_npz, write_png};
-pub use inspect::{Finding, cat, diff_text, validate};
+pub use inspect::{Finding, MaterialSpec, cat, diff_text, material_specs, validate};
 pub use read::{ComposedStage, InstancerGeometry, RenderResolution, SphereGeometry, StageCamera, WorldMesh};
 pub use write::{
     CameraSpec, Instances, LayerWriter, PreviewMaterial, PreviewTextures, Value, Xform, write_empty_overrides,

@@ -53,12 +53,16 @@ pub fn write_plant_asset(
 }
 
 /// A part's library material: its family (or `family`), with the part's colour, roughness,
-/// translucency and extra values wherever the family has such a parameter.
+/// translucency and extra values wherever the family has such a parameter. A part with vertex
+/// colours gets their mean as its base colour: Cycles reads the vertex colours themselves, and
+/// the baked fallback then shows what they average to.
 pub fn part_material(part: &Part, family: Option<&str>, seed: Seed) -> Result<Material, String> {
     let m = &part.material;
     let f = strata_materials::find(family.unwrap_or(m.family))?;
+    let colors = &part.mesh.colors;
+    let base = if colors.is_empty() { m.base_color } else { colors.iter().sum::<glam::Vec3>() / colors.len() as f32 };
     let mut given = vec![
-        ("baseColor", ParamValue::Color(m.base_color)),
+        ("baseColor", ParamValue::Color(base.clamp(glam::Vec3::splat(0.02), glam::Vec3::splat(0.9)))),
         ("roughness", ParamValue::Number(m.roughness)),
         ("translucency", ParamValue::Number(m.translucency)),
     ];

@@ -7,23 +7,25 @@ use crate::graph::{Builder, Outputs, par};
 use crate::{Family, Group, ParamSpec, color, number};
 
 pub fn all() -> Vec<Family> {
-    let thin = |name, doc| surface(name, doc, 40.0, (0.85, 1.1), (0.002, 0.0), 0.5, 0.4);
-    let solid = |name, doc| surface(name, doc, 25.0, (0.85, 1.12), (0.003, 0.0), 0.6, 0.0);
+    let thin = |name, doc, rgb| surface(name, doc, rgb, 40.0, (0.85, 1.1), 0.002, 0.5, 0.4);
+    let solid = |name, doc, rgb| surface(name, doc, rgb, 25.0, (0.85, 1.12), 0.003, 0.6, 0.0);
     vec![
         bark(),
-        thin("leaf", "leaf blades: fine veins, light let through"),
-        thin("petal", "petals: fine veins, light let through"),
-        thin("moss", "moss cushions"),
-        solid("stem", "green stems and stalks"),
-        solid("cactus", "cactus skin"),
-        solid("spine", "cactus spines"),
-        solid("mushroom", "mushroom caps, gills and stems"),
+        thin("leaf", "leaf blades: fine veins, light let through", [0.08, 0.16, 0.04]),
+        thin("petal", "petals: fine veins, light let through", [0.55, 0.25, 0.35]),
+        thin("moss", "moss cushions", [0.10, 0.17, 0.04]),
+        solid("stem", "green stems and stalks", [0.12, 0.20, 0.06]),
+        solid("cactus", "cactus skin", [0.10, 0.18, 0.08]),
+        solid("spine", "cactus spines", [0.55, 0.50, 0.40]),
+        solid("mushroom", "mushroom caps, gills and stems", [0.45, 0.33, 0.22]),
     ]
 }
 
-fn part_params(roughness: f32, translucency: f32) -> Vec<ParamSpec> {
+/// The parameters every plant part sets; the defaults show a typical part (the contact
+/// sheet), the generators give their own.
+fn part_params(rgb: [f32; 3], roughness: f32, translucency: f32) -> Vec<ParamSpec> {
     vec![
-        color("baseColor", [0.2, 0.2, 0.2], 0.0, "albedo where the mesh has no vertex colours"),
+        color("baseColor", rgb, 0.0, "albedo where the mesh has no vertex colours"),
         number("roughness", roughness, (0.0, 1.0), 0.0, "surface roughness"),
         number("translucency", translucency, (0.0, 1.0), 0.0, "share of light let through"),
     ]
@@ -36,30 +38,32 @@ fn part_color(b: &Builder) -> crate::graph::In {
 }
 
 /// A plant surface with blotches of noise frequency `scale` shading within `shade`, and a bump
-/// of `(distance, _)`.
+/// of `bump` metres.
+#[allow(clippy::too_many_arguments)]
 fn surface(
     name: &'static str,
     doc: &'static str,
+    rgb: [f32; 3],
     scale: f32,
     shade: (f32, f32),
-    bump: (f32, f32),
+    bump: f32,
     roughness: f32,
     translucency: f32,
 ) -> Family {
-    Family::new(name, Group::Plant, doc, 0.25, part_params(roughness, translucency), move |b| {
+    Family::new(name, Group::Plant, doc, 0.25, part_params(rgb, roughness, translucency), move |b| {
         let p = b.position();
         let n = b.noise(p, scale, 3.5, 0.55);
         let k = b.add(b.mul(n, shade.1 - shade.0), shade.0);
         let c = part_color(b);
         let c = b.tint(c, k);
-        let mut out = Outputs::surface(c, par("roughness")).bump(n, bump.0);
+        let mut out = Outputs::surface(c, par("roughness")).bump(n, bump);
         out.translucency = par("translucency");
         out
     })
 }
 
 fn bark() -> Family {
-    let mut params = part_params(0.85, 0.0);
+    let mut params = part_params([0.16, 0.11, 0.07], 0.85, 0.0);
     params.push(number("furrow_scale", 0.04, (0.005, 0.5), 0.2, "width of the bark ridges, m"));
     Family::new(
         "bark",

@@ -65,7 +65,6 @@ fn sand(name: &'static str, doc: &'static str, rgb: [f32; 3], ripple_height: f32
         let crest = b.mul(wave, 0.15);
         let crest = b.add(crest, 1.0);
         let c = b.tint(base, crest);
-        let c = b.per_instance(c, 0.01, 0.05);
         let g = grain(b, p, 90.0);
         Outputs::surface(c, par("roughness")).bump(g, 0.0015).displace(metres)
     })
@@ -149,7 +148,6 @@ fn soil() -> Family {
         let pebble = b.mul(inside, has);
         let pc = mottle(b, par("pebble_color"), p, 30.0, 0.2);
         let c = b.mix(pebble, c, pc);
-        let c = b.per_instance(c, 0.02, 0.08);
         let grain = grain(b, p, 30.0);
         let h = b.add(b.mul(pebble, 2.0), grain);
         Outputs::surface(c, par("roughness")).bump(h, 0.006)

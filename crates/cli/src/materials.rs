@@ -1,0 +1,91 @@
+//! `strata materials`: the library's families with their parameters, and with `--sheet` a
+//! contact sheet of every family, each on a tile of ground under the studio's sun and sky.
+//! Tiles are meshes in world coordinates (so a graph's object space is the world, as on the
+//! terrain) and carry the family's relief as geometry where it has one, like the terrain.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use glam::Vec3;
+use strata_core::Seed;
+use strata_materials::{Family, Material, ParamValue, catalogue};
+use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
+use strata_usd::LayerWriter;
+
+use crate::asset::{SETTINGS, STUDIO, studio_ground, studio_view};
+
+/// The listing: every family (or the one named) with its group, whether it displaces geometry
+/// or only bumps, its tile, and each parameter's default, range, variation per seed and
+/// meaning.
+pub fn list(only: Option<&str>) -> Result<String, String> {
+    let families: Vec<&Family> = match only {
+        Some(name) => vec![strata_materials::find(name)?],
+        None => catalogue().iter().collect(),
+    };
+    let mut out = String::new();
+    for f in families {
+        let relief = if f.displaces() { "displaces geometry" } else { "bump only" };
+        let _ = writeln!(out, "{} ({}, {relief}, tile {} m): {}", f.name, f.group.name(), f.tile, f.doc);
+        for p in &f.params {
+            let value = match p.default {
+                ParamValue::Number(v) => format!("{v}"),
+                ParamValue::Color(c) => format!("[{}, {}, {}]", c.x, c.y, c.z),
+            };
+            let (lo, hi) = p.range;
+            let vary = format!("+-{:.0}%", 100.0 * p.jitter);
+            let _ = writeln!(out, "  {:<20} {:>22}  [{lo} ..= {hi}]  {vary:>6}  {}", p.name, value, p.doc);
+        }
+    }
+    Ok(out)
+}
+
+/// Cells along a tile's side, and its size (m).
+const TILE_CELLS: u32 = 96;
+const TILE_SIZE: f32 = 1.6;
+
+/// Writes the contact sheet's scene into `out`: one tile per family, in catalogue order, rows
+/// from the back (north) to the front, left to right.
+pub fn write_sheet(out: &Path, resolution: (u32, u32)) -> Result<BakeStats, String> {
+    let fail = |e: strata_usd::UsdError| e.to_string();
+    let families = catalogue();
+    let columns = 8usize;
+    let rows = families.len().div_ceil(columns);
+    let pitch = TILE_SIZE * 1.12;
+    let w = LayerWriter::new(&out.join(STUDIO), 24.0).map_err(fail)?;
+    w.define("/World", "Xform", None).map_err(fail)?;
+    w.define("/World/Tiles", "Xform", None).map_err(fail)?;
+    studio_ground(&w, columns as f32 * pitch * 40.0)?;
+    let mut stats = BakeStats::default();
+    for (k, f) in families.iter().enumerate() {
+        let (col, row) = (k % columns, rows - 1 - k / columns);
+        let origin = (
+            (col as f32 - 0.5 * (columns - 1) as f32) * pitch - 0.5 * TILE_SIZE,
+            (row as f32 - 0.5 * (rows - 1) as f32) * pitch - 0.5 * TILE_SIZE,
+        );
+        let material = Material::with_values(f, &[], Seed(1).child(f.name))?;
+        let mut tile = strata_mesh::height_grid(origin, (TILE_SIZE, TILE_SIZE), (TILE_CELLS, TILE_CELLS), |_, _| 0.0);
+        tile.compute_normals();
+        let relief: Vec<f32> = tile.positions.iter().map(|p| material.displacement(*p, 1.0)).collect();
+        for (p, d) in tile.positions.iter_mut().zip(&relief) {
+            *p += Vec3::Z * *d;
+        }
+        tile.compute_normals();
+        tile.uvs = tile.positions.iter().map(|p| p.truncate()).collect();
+        let relief_primvar = f.displaces().then(|| "relief".to_owned());
+        if relief_primvar.is_some() {
+            tile.attributes.push(("relief".into(), relief));
+        }
+        let (mesh, look) = (format!("/World/Tiles/{}", f.name), format!("/World/Looks/{}", f.name));
+        w.mesh(&mesh, &tile).map_err(fail)?;
+        w.semantic_label(&mesh, f.group.name()).map_err(fail)?;
+        let options = LookOptions { weight_primvar: None, relief_primvar };
+        write_look(out, &w, Path::new(STUDIO), &look, &material, &options, &mut stats)?;
+        w.bind_material(&mesh, &look).map_err(fail)?;
+    }
+    let span = (columns as f32 * pitch, rows as f32 * pitch);
+    studio_view(&w, span, 0.1, resolution, 55.0)?;
+    w.save().map_err(fail)?;
+    strata_usd::write_root(&out.join("scene.usda"), &[STUDIO.to_owned()], 24.0, (0.0, 0.0), Some(SETTINGS))
+        .map_err(fail)?;
+    Ok(stats)
+}
