@@ -102,8 +102,9 @@ pub fn weights(a: &Attributes, normal: Vec3, water_level: Option<f32>) -> [f32; 
             put("ground", flat);
             put("slope", 1.0 - flat);
         }
+        // Gentle parts of mountains and islands hold soil; their steep faces are bare rock.
         Element::Mountains | Element::Landscape | Element::Islands => {
-            put("rock", flat);
+            put("ground", flat);
             put("cliff", 1.0 - flat);
         }
         Element::Rocks => put("rock", 1.0),
@@ -245,6 +246,7 @@ mod tests {
         let (flat, wall) = (Vec3::Z, Vec3::new(1.0, 0.0, 0.1).normalize());
         let mountain = attrs(Element::Mountains);
         assert_eq!(main_region(&weights(&mountain, wall, None)), "cliff");
+        assert_eq!(main_region(&weights(&mountain, flat, None)), "ground");
         assert_eq!(main_region(&weights(&Attributes { snow: 0.9, ..mountain }, flat, None)), "snow");
         assert_eq!(main_region(&weights(&attrs(Element::ErodedRocks), wall, None)), "banded");
         let beach = Attributes { beach: 1.0, altitude: 2.5, ..attrs(Element::Ground) };

@@ -208,8 +208,8 @@ fn cobblestone() -> Family {
 
 fn stone() -> Family {
     let params = vec![
-        color("color", [0.30, 0.29, 0.27], 0.15, "rock albedo"),
-        color("dark_color", [0.17, 0.165, 0.155], 0.15, "weathered and shaded parts"),
+        color("color", [0.22, 0.21, 0.19], 0.15, "rock albedo"),
+        color("dark_color", [0.12, 0.115, 0.105], 0.15, "weathered and shaded parts"),
         number("roughness", 0.8, (0.2, 1.0), 0.08, "surface roughness"),
     ];
     Family::new("stone", Group::Terrain, "flat weathered rock ground (bump only)", TILE, params, |b| {
@@ -227,9 +227,10 @@ fn stone() -> Family {
 
 fn sandstone() -> Family {
     let params = vec![
-        color("color", [0.52, 0.31, 0.18], 0.12, "albedo of the redder beds"),
-        color("pale_color", [0.60, 0.45, 0.30], 0.12, "albedo of the paler beds"),
+        color("color", [0.45, 0.22, 0.11], 0.12, "albedo of the redder beds"),
+        color("pale_color", [0.58, 0.38, 0.22], 0.12, "albedo of the paler beds"),
         number("band_spacing", 0.8, (0.1, 10.0), 0.3, "thickness of one bed, m"),
+        number("formation_spacing", 9.0, (1.0, 100.0), 0.3, "thickness of one formation (a stack of beds of one tone), m"),
         number("band_waviness", 0.25, (0.0, 2.0), 0.3, "how much the beds wander, m"),
         number("ledge_height", 0.04, (0.0, 0.15), 0.3, "how far harder beds stand out, m (geometry)"),
     ];
@@ -245,7 +246,13 @@ fn sandstone() -> Family {
         let metres = b.mul(hard, par("ledge_height"));
         let relief = b.relief(metres);
         let hard = b.math(crate::graph::MathOp::Divide, relief, par("ledge_height"));
-        let t = b.add(b.mul(hard, 0.7), b.mul(fine, 0.3));
+        // Formations tens of metres thick set the tone seen from afar; the beds within them
+        // and their ledges, close up.
+        let formation_k = wavenumber(b, par("formation_spacing"));
+        let formation = bands(b, z, formation_k);
+        let formation = b.smooth(formation, 0.3, 0.7);
+        let beds = b.add(b.mul(hard, 0.7), b.mul(fine, 0.3));
+        let t = b.add(b.mul(formation, 0.6), b.mul(beds, 0.4));
         let c = b.mix(t, par("color"), par("pale_color"));
         let c = mottle(b, c, p, 3.0, 0.12);
         let g = grain(b, p, 40.0);
@@ -256,8 +263,8 @@ fn sandstone() -> Family {
 
 fn mountain_rock() -> Family {
     let params = vec![
-        color("color", [0.24, 0.23, 0.21], 0.15, "rock albedo"),
-        color("dark_color", [0.11, 0.105, 0.10], 0.15, "fracture and shadowed faces"),
+        color("color", [0.19, 0.175, 0.155], 0.15, "rock albedo"),
+        color("dark_color", [0.08, 0.075, 0.07], 0.15, "fracture and shadowed faces"),
         number("fracture_size", 1.2, (0.2, 10.0), 0.3, "size of the fractured blocks, m"),
         number("relief", 0.06, (0.0, 0.3), 0.3, "depth of the fractures, m (geometry)"),
     ];
