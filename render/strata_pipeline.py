@@ -392,18 +392,45 @@ def sun_vector(elevation_deg, azimuth_deg):
     return Vector((math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)))
 
 
+def _side_render(sc, samples, size):
+    """Renders the side scene `sc` (a square image of `size` pixels, CPU, no adaptive sampling
+    or denoising, the Standard view) and returns its scene-linear RGBA pixels, flat."""
+    import tempfile
+    sc.render.engine = "CYCLES"
+    sc.cycles.device = "CPU"
+    sc.cycles.samples = samples
+    sc.cycles.use_adaptive_sampling = False
+    sc.cycles.use_denoising = False
+    sc.render.resolution_x = sc.render.resolution_y = size
+    sc.render.resolution_percentage = 100
+    sc.view_settings.view_transform = "Standard"
+    bpy.ops.render.render(scene=sc.name)
+    fd, path = tempfile.mkstemp(suffix=".exr", prefix="strata_side_")
+    os.close(fd)
+    try:
+        s = sc.render.image_settings
+        s.media_type = "IMAGE"
+        s.file_format = "OPEN_EXR"
+        s.color_depth = "32"
+        bpy.data.images["Render Result"].save_render(path, scene=sc)
+        img = bpy.data.images.load(path)
+        px = list(img.pixels[:])
+        bpy.data.images.remove(img)
+        return px
+    finally:
+        os.remove(path)
+
+
 def sky_disc_irradiance(sky, size=48):
     """Irradiance (at normal incidence) from the physical sky's sun disc at sunIntensity 1, in
     the sky texture's own units: a tiny side render looks straight at the sun through a lens
     whose field is 3 sun diameters, with a world of (sky with disc - sky without), and sums
     radiance x pixel solid angle. Camera rays only, so it is exact up to pixel filtering."""
     from mathutils import Vector  # noqa: F401
-    import tempfile
     sc = bpy.data.scenes.new("strata_sky_calibration")
     world = bpy.data.worlds.new("strata_sky_calibration")
     cam_data = bpy.data.cameras.new("strata_sky_calibration")
     cam = bpy.data.objects.new("strata_sky_calibration", cam_data)
-    path = None
     try:
         sc.world = world
         nt = world.node_tree
@@ -429,25 +456,7 @@ def sky_disc_irradiance(sky, size=48):
         cam.rotation_quaternion = d.to_track_quat("-Z", "Y")
         sc.collection.objects.link(cam)
         sc.camera = cam
-        sc.render.engine = "CYCLES"
-        sc.cycles.device = "CPU"
-        sc.cycles.samples = 4
-        sc.cycles.use_adaptive_sampling = False
-        sc.cycles.use_denoising = False
-        sc.render.resolution_x = sc.render.resolution_y = size
-        sc.render.resolution_percentage = 100
-        sc.view_settings.view_transform = "Standard"
-        bpy.ops.render.render(scene=sc.name)
-        fd, path = tempfile.mkstemp(suffix=".exr", prefix="strata_sky_")
-        os.close(fd)
-        s = sc.render.image_settings
-        s.media_type = "IMAGE"
-        s.file_format = "OPEN_EXR"
-        s.color_depth = "32"
-        bpy.data.images["Render Result"].save_render(path, scene=sc)
-        img = bpy.data.images.load(path)
-        px = list(img.pixels[:])
-        bpy.data.images.remove(img)
+        px = _side_render(sc, samples=4, size=size)
         # Luminance-weighted sum (Rec.709/sRGB primaries, Blender's scene linear).
         total = 0.0
         for i in range(0, len(px), 4):
@@ -455,8 +464,6 @@ def sky_disc_irradiance(sky, size=48):
         pixel = 36.0 / size / cam_data.lens     # pixel edge / focal length (small angles)
         return total * pixel * pixel
     finally:
-        if path and os.path.exists(path):
-            os.remove(path)
         bpy.data.objects.remove(cam)
         bpy.data.cameras.remove(cam_data)
         bpy.data.scenes.remove(sc)
@@ -470,7 +477,6 @@ def meter_grey_card(scene, lamp, samples=64, size=12):
     """Linear luminance of a Lambertian card of albedo GREY_CARD facing the sun, lit by the
     scene's world and its sun lamp in open air (an incident-light meter): a side scene with
     the same world and lamp, the card filling an orthographic camera."""
-    import tempfile
     from mathutils import Vector
     sc = bpy.data.scenes.new("strata_grey_card")
     mesh = bpy.data.meshes.new("strata_grey_card")
@@ -480,7 +486,6 @@ def meter_grey_card(scene, lamp, samples=64, size=12):
     cam_data = bpy.data.cameras.new("strata_grey_card")
     cam = bpy.data.objects.new("strata_grey_card_camera", cam_data)
     sun = bpy.data.objects.new("strata_grey_card_sun", lamp.data)
-    path = None
     try:
         sc.world = scene.world
         mat.use_nodes = True
@@ -502,31 +507,11 @@ def meter_grey_card(scene, lamp, samples=64, size=12):
         for o in (card, cam, sun):
             sc.collection.objects.link(o)
         sc.camera = cam
-        sc.render.engine = "CYCLES"
-        sc.cycles.device = "CPU"
-        sc.cycles.samples = samples
-        sc.cycles.use_adaptive_sampling = False
-        sc.cycles.use_denoising = False
-        sc.render.resolution_x = sc.render.resolution_y = size
-        sc.render.resolution_percentage = 100
-        sc.view_settings.view_transform = "Standard"
-        bpy.ops.render.render(scene=sc.name)
-        fd, path = tempfile.mkstemp(suffix=".exr", prefix="strata_card_")
-        os.close(fd)
-        s = sc.render.image_settings
-        s.media_type = "IMAGE"
-        s.file_format = "OPEN_EXR"
-        s.color_depth = "32"
-        bpy.data.images["Render Result"].save_render(path, scene=sc)
-        img = bpy.data.images.load(path)
-        px = list(img.pixels[:])
-        bpy.data.images.remove(img)
+        px = _side_render(sc, samples=samples, size=size)
         n = len(px) // 4
         return sum(0.2126 * px[4 * i] + 0.7152 * px[4 * i + 1] + 0.0722 * px[4 * i + 2]
                    for i in range(n)) / n
     finally:
-        if path and os.path.exists(path):
-            os.remove(path)
         for o in (card, cam, sun):
             bpy.data.objects.remove(o)
         bpy.data.meshes.remove(mesh)

@@ -23,6 +23,12 @@ fn channel(path: &Path, name: &str) -> Vec<f64> {
     parts.iter().find_map(|p| p.channel(name)).unwrap_or_else(|| panic!("{name} in {}", path.display()))
 }
 
+/// A scene of `biome`, seed 1, at 160x90, layers only.
+fn generate(dir: &Path, biome: &str) {
+    let d = dir.to_str().unwrap();
+    ok(&["generate", "--seed", "1", "--biome", biome, "--out", d, "--resolution", "160x90", "--no-render", "--no-gt"]);
+}
+
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -154,7 +160,7 @@ fn the_preview_surface_fallback_and_the_full_shaders_agree_per_class() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
-    ok(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render", "--no-gt"]);
+    generate(&dir, "plain");
     ok(&["render", d, "--samples", "16"]);
     ok(&["render", d, "--samples", "16", "--preview-surface"]);
     let fallback = json(&dir.join("render-preview-surface/render.json"));
@@ -231,7 +237,7 @@ fn a_sunlit_grey_card_renders_at_its_albedo() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
-    ok(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render", "--no-gt"]);
+    generate(&dir, "plain");
     let python = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
     let run = Command::new(python)
         .args(["-c", GREY_CARD, dir.join("scene.usda").to_str().unwrap(), dir.join("overrides.usda").to_str().unwrap()])
@@ -258,19 +264,7 @@ fn ground_truth_agrees_with_cycles_on_displaced_terrain() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("desert");
     let d = dir.to_str().unwrap();
-    ok(&[
-        "generate",
-        "--seed",
-        "1",
-        "--biome",
-        "desert",
-        "--out",
-        d,
-        "--resolution",
-        "160x90",
-        "--no-render",
-        "--no-gt",
-    ]);
+    generate(&dir, "desert");
     let relief = json(&dir.join("manifest.json"))["stages"]["terrain"]["report"]["relief_max_m"].as_f64().unwrap();
     assert!(relief > 1e-3, "the desert's sand did not move the ground ({relief} m)");
     ok(&["render", d, "--samples", "2"]);
@@ -318,19 +312,7 @@ fn a_bad_material_override_is_named_and_the_render_falls_back() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("desert");
     let d = dir.to_str().unwrap();
-    ok(&[
-        "generate",
-        "--seed",
-        "1",
-        "--biome",
-        "desert",
-        "--out",
-        d,
-        "--resolution",
-        "160x90",
-        "--no-render",
-        "--no-gt",
-    ]);
+    generate(&dir, "desert");
     assert!(strata(&["validate", d]).status.success());
     std::fs::write(dir.join("overrides.usda"), BAD_SAND).unwrap();
     let validate = strata(&["validate", d]);

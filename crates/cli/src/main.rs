@@ -561,18 +561,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 );
             }
             if !no_render {
-                let render = RenderOptions {
-                    samples: Some(samples),
-                    resolution: Some(resolution),
-                    device: Device::Cpu,
-                    seed: 0,
-                    adaptive_threshold: None,
-                    denoise,
-                    frames: None,
-                    preview_surface: false,
-                    fallback_materials: Vec::new(),
-                };
-                strata_render::render(&out, &render)?;
+                strata_render::render(&out, &studio_render(samples, resolution, denoise))?;
                 let sheet = asset::sheet_path(&out, &generator);
                 std::fs::copy(out.join("render/preview.png"), &sheet)?;
                 println!("sheet     {}", sheet.display());
@@ -586,18 +575,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             };
             let stats = materials::write_sheet(&out, resolution).map_err(|e| Failure(e, 1))?;
             println!("baked     {} materials in {:.2} s ({} reused)", stats.baked, stats.seconds, stats.reused);
-            let render = RenderOptions {
-                samples: Some(samples),
-                resolution: Some(resolution),
-                device: Device::Cpu,
-                seed: 0,
-                adaptive_threshold: None,
-                denoise,
-                frames: None,
-                preview_surface: false,
-                fallback_materials: Vec::new(),
-            };
-            strata_render::render(&out, &render)?;
+            strata_render::render(&out, &studio_render(samples, resolution, denoise))?;
             let png = out.join("materials.png");
             std::fs::copy(out.join("render/preview.png"), &png)?;
             println!("sheet     {}", png.display());
@@ -627,6 +605,22 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             }
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// How a studio scene (an asset or a material contact sheet) is rendered: on the CPU, the
+/// render program's sampling defaults otherwise.
+fn studio_render(samples: u32, resolution: (u32, u32), denoise: bool) -> RenderOptions {
+    RenderOptions {
+        samples: Some(samples),
+        resolution: Some(resolution),
+        device: Device::Cpu,
+        seed: 0,
+        adaptive_threshold: None,
+        denoise,
+        frames: None,
+        preview_surface: false,
+        fallback_materials: Vec::new(),
     }
 }
 

@@ -1,16 +1,18 @@
 //! `strata materials`: the library's families with their parameters, and with `--sheet` a
 //! contact sheet of every family, each on a tile of ground under the studio's sun and sky.
-//! Tiles are meshes in world coordinates (so a graph's object space is the world, as on the
-//! terrain) and carry the family's relief as geometry where it has one, like the terrain.
+//! Each tile's mesh spans the size a family is seen at (1.6 m of terrain, 60 cm of rock,
+//! 25 cm of a plant or a creature's skin) in its own coordinates, the graph's object space,
+//! scaled to one size on the sheet; it carries the family's relief as geometry where it has
+//! one, like the terrain.
 
 use std::fmt::Write;
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use strata_core::Seed;
-use strata_materials::{Family, Material, ParamValue, catalogue};
+use strata_materials::{Family, Group, Material, ParamValue, catalogue};
 use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
-use strata_usd::LayerWriter;
+use strata_usd::{LayerWriter, Xform};
 
 use crate::asset::{SETTINGS, STUDIO, studio_ground, studio_view};
 
@@ -39,9 +41,18 @@ pub fn list(only: Option<&str>) -> Result<String, String> {
     Ok(out)
 }
 
-/// Cells along a tile's side, and its size (m).
+/// Cells along a tile's side, and its size on the sheet (m).
 const TILE_CELLS: u32 = 96;
 const TILE_SIZE: f32 = 1.6;
+
+/// How much of a family one tile shows, m.
+fn sample_size(group: Group) -> f32 {
+    match group {
+        Group::Terrain => 1.6,
+        Group::Rock => 0.6,
+        Group::Plant | Group::Creature => 0.25,
+    }
+}
 
 /// Writes the contact sheet's scene into `out`: one tile per family, in catalogue order, rows
 /// from the back (north) to the front, left to right.
@@ -58,12 +69,16 @@ pub fn write_sheet(out: &Path, resolution: (u32, u32)) -> Result<BakeStats, Stri
     let mut stats = BakeStats::default();
     for (k, f) in families.iter().enumerate() {
         let (col, row) = (k % columns, rows - 1 - k / columns);
-        let origin = (
-            (col as f32 - 0.5 * (columns - 1) as f32) * pitch - 0.5 * TILE_SIZE,
-            (row as f32 - 0.5 * (rows - 1) as f32) * pitch - 0.5 * TILE_SIZE,
+        let centre = DVec3::new(
+            f64::from((col as f32 - 0.5 * (columns - 1) as f32) * pitch),
+            f64::from((row as f32 - 0.5 * (rows - 1) as f32) * pitch),
+            // Above the ground, so that deep relief never dips through it.
+            0.15,
         );
         let material = Material::with_values(f, &[], Seed(1).child(f.name))?;
-        let mut tile = strata_mesh::height_grid(origin, (TILE_SIZE, TILE_SIZE), (TILE_CELLS, TILE_CELLS), |_, _| 0.0);
+        let size = sample_size(f.group);
+        let mut tile =
+            strata_mesh::height_grid((-0.5 * size, -0.5 * size), (size, size), (TILE_CELLS, TILE_CELLS), |_, _| 0.0);
         tile.compute_normals();
         let relief: Vec<f32> = tile.positions.iter().map(|p| material.displacement(*p, 1.0)).collect();
         for (p, d) in tile.positions.iter_mut().zip(&relief) {
@@ -77,6 +92,8 @@ pub fn write_sheet(out: &Path, resolution: (u32, u32)) -> Result<BakeStats, Stri
         }
         let (mesh, look) = (format!("/World/Tiles/{}", f.name), format!("/World/Looks/{}", f.name));
         w.mesh(&mesh, &tile).map_err(fail)?;
+        let scale = Some(Vec3::splat(TILE_SIZE / size));
+        w.xform(&mesh, &Xform { translate: centre, rotate_xyz_deg: Vec3::ZERO, scale }).map_err(fail)?;
         w.semantic_label(&mesh, f.group.name()).map_err(fail)?;
         let options = LookOptions { weight_primvar: None, relief_primvar };
         write_look(out, &w, Path::new(STUDIO), &look, &material, &options, &mut stats)?;

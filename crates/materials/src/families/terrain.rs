@@ -230,7 +230,13 @@ fn sandstone() -> Family {
         color("color", [0.45, 0.22, 0.11], 0.12, "albedo of the redder beds"),
         color("pale_color", [0.58, 0.38, 0.22], 0.12, "albedo of the paler beds"),
         number("band_spacing", 0.8, (0.1, 10.0), 0.3, "thickness of one bed, m"),
-        number("formation_spacing", 9.0, (1.0, 100.0), 0.3, "thickness of one formation (a stack of beds of one tone), m"),
+        number(
+            "formation_spacing",
+            9.0,
+            (1.0, 100.0),
+            0.3,
+            "thickness of one formation (a stack of beds of one tone), m",
+        ),
         number("band_waviness", 0.25, (0.0, 2.0), 0.3, "how much the beds wander, m"),
         number("ledge_height", 0.04, (0.0, 0.15), 0.3, "how far harder beds stand out, m (geometry)"),
     ];
