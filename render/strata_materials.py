@@ -263,11 +263,22 @@ class _Graph:
         }
 
     def per_instance(self, color, hue, value):
-        """The colour varied per object and per PointInstancer instance (Object Info's random
-        number, which Cycles draws per instance): hue by up to +-hue, value by up to +-value."""
+        """The colour varied per object and per PointInstancer instance: hue by up to +-hue,
+        value by up to +-value. The random number is white noise of (instance index, object
+        pass index, material seed), all set by Strata, not Object Info's random, which hashes
+        Blender's object names and so follows the order the importer happened to name them
+        in. All parts of one plant instance vary alike."""
         b = self.b
+        inst = b.node("ShaderNodeAttribute", attribute_name="strata_instance_index",
+                      attribute_type="INSTANCER")
         info = b.node("ShaderNodeObjectInfo")
-        centred = b.math("SUBTRACT", info.outputs["Random"], 0.5)
+        key = b.node("ShaderNodeCombineXYZ")
+        b.link(inst.outputs["Fac"], key.inputs["X"])
+        b.link(info.outputs["Object Index"], key.inputs["Y"])
+        key.inputs["Z"].default_value = (int(self.spec["seed"]) % 65521) / 65521.0
+        noise = b.node("ShaderNodeTexWhiteNoise", noise_dimensions="3D")
+        b.link(key.outputs["Vector"], noise.inputs["Vector"])
+        centred = b.math("SUBTRACT", noise.outputs["Value"], 0.5)
         hsv = b.node("ShaderNodeHueSaturation")
         b.link(b.math("ADD", b.math("MULTIPLY", centred, 2.0 * hue), 0.5), hsv.inputs["Hue"])
         b.link(b.math("ADD", b.math("MULTIPLY", centred, 2.0 * value), 1.0), hsv.inputs["Value"])

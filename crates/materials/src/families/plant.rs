@@ -7,8 +7,8 @@ use crate::graph::{Builder, Outputs, par};
 use crate::{Family, Group, ParamSpec, color, number};
 
 pub fn all() -> Vec<Family> {
-    let thin = |name, doc, rgb| surface(name, doc, rgb, 40.0, (0.85, 1.1), 0.002, 0.5, 0.4);
-    let solid = |name, doc, rgb| surface(name, doc, rgb, 25.0, (0.85, 1.12), 0.003, 0.6, 0.0);
+    let thin = |name, doc, rgb| surface(name, doc, rgb, 40.0, (0.7, 1.2), 0.002, 0.5, 0.4);
+    let solid = |name, doc, rgb| surface(name, doc, rgb, 25.0, (0.75, 1.2), 0.003, 0.6, 0.0);
     vec![
         bark(),
         thin("leaf", "leaf blades: fine veins, light let through", [0.08, 0.16, 0.04]),
