@@ -28,6 +28,11 @@ EXPECTED = {
     "StrataMaterialAPI": {
         "strata:material:family": ("token", U, None),
         "strata:material:seed": ("uint64", U, None),
+        "strata:material:graph": ("string", U, None),
+        "strata:material:tileSize": ("float", U, None),
+        "strata:material:displacement": ("token", U, "bump"),
+        "strata:material:weightPrimvar": ("token", U, None),
+        "strata:material:reliefPrimvar": ("token", U, None),
     },
     "StrataSkyAPI": {
         "strata:sky:model": ("token", U, "multipleScattering"),
