@@ -1,6 +1,7 @@
 //! `strata bench materials`: the time to bake every material family's UsdPreviewSurface
 //! textures (diffuse, roughness, normal) at a given size, all threads, and the baked mean
-//! albedo beside the graph's own (the two must agree: the fallback's colour is the shader's).
+//! albedo beside the graph's own. The two agree except on thin parts (leaf, petal, moss, fin),
+//! whose bake is the reflected share, (1 - translucency) of the albedo.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -37,7 +37,7 @@ enum Command {
         /// Image size WxH, overriding the preset's camera.
         #[arg(long, value_parser = parse_resolution)]
         resolution: Option<(u32, u32)>,
-        /// Cycles samples per pixel (for the render step).
+        /// Cycles samples per pixel (for the render step) [default: 16, denoised].
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
         samples: Option<u32>,
         /// Run only this stage, even if its inputs are unchanged.
@@ -60,7 +60,8 @@ enum Command {
     /// Render a generated scene with Blender Cycles into DIR/render/.
     Render {
         dir: PathBuf,
-        /// Cycles samples per pixel.
+        /// Cycles samples per pixel [default: 16, denoised; given samples are not denoised
+        /// unless --denoise is given too].
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
         samples: Option<u32>,
         /// Image size WxH [default: the stage's render settings].
@@ -236,7 +237,7 @@ enum BenchCommand {
         #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=65536))]
         reference_samples: u32,
         /// The relative RMSE the chosen setting must stay under.
-        #[arg(long, default_value_t = 0.03, value_parser = parse_noise_level)]
+        #[arg(long, default_value_t = 0.02, value_parser = parse_noise_level)]
         noise_level: f64,
     },
 }
@@ -678,12 +679,19 @@ fn parse_frames(text: &str) -> Result<(i64, i64), String> {
     Ok((a, b))
 }
 
-/// Samples per pixel when none are asked for.
-const DEFAULT_SAMPLES: u32 = 64;
+/// The default render setting, used when no `--samples` are given: the cheapest setting of
+/// `strata bench render` under 2% relative RMSE (docs/bench/render.csv, render_choice.txt):
+/// 16 samples denoised with OpenImageDenoise. Asking for samples renders them undenoised
+/// unless `--denoise` is given too.
+const DEFAULT_SAMPLES: u32 = 16;
+const DEFAULT_DENOISE: bool = true;
 
 fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
     let mut options = options.clone();
-    options.samples = options.samples.or(Some(DEFAULT_SAMPLES));
+    if options.samples.is_none() {
+        options.samples = Some(DEFAULT_SAMPLES);
+        options.denoise |= DEFAULT_DENOISE;
+    }
     if options.resolution.is_none() {
         let stage = strata_usd::ComposedStage::open(&dir.join(&contract().root))?;
         let settings = stage.render_resolution()?.ok_or_else(|| {
