@@ -18,6 +18,35 @@ fn channel(path: &Path, name: &str) -> Vec<f64> {
     parts.iter().find_map(|p| p.channel(name)).unwrap_or_else(|| panic!("{name} in {}", path.display()))
 }
 
+/// Pixels whose 3x3 neighbourhood sees one instance: away from every edge.
+fn interior(instance: &[f64], w: usize, h: usize) -> Vec<bool> {
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            x > 0
+                && y > 0
+                && x + 1 < w
+                && y + 1 < h
+                && (0..9).all(|k| instance[(y + k / 3 - 1) * w + x + k % 3 - 1] == instance[i])
+        })
+        .collect()
+}
+
+/// The median over `interior` pixels of |Blender's Z - the ground truth's depth| / depth, in
+/// a scene rendered and ground-truthed at frame 1.
+fn median_relative_depth_difference(dir: &Path, interior: &[bool]) -> f64 {
+    let blender_z = channel(&dir.join("render/passes.exr"), "ViewLayer.Depth.Z");
+    let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
+    let mut rel: Vec<f64> = (0..depth.len())
+        .filter(|&i| interior[i] && depth[i].is_finite())
+        .map(|i| (blender_z[i] - depth[i]).abs() / depth[i])
+        .collect();
+    // At 160x90 the grass leaves few pixels away from every edge; a thousand give a firm median.
+    assert!(rel.len() > 1000, "{} interior pixels", rel.len());
+    rel.sort_by(f64::total_cmp);
+    rel[rel.len() / 2]
+}
+
 #[test]
 fn depth_and_object_masks_agree_with_blenders_passes() {
     let tmp = tempfile::tempdir().unwrap();
@@ -28,7 +57,6 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     strata(&["gt", d]);
 
     let (w, h) = (160, 90);
-    let blender_z = channel(&dir.join("render/passes.exr"), "ViewLayer.Depth.Z");
     let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
     let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
     let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
@@ -37,26 +65,8 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     let flow_x = channel(&dir.join("gt/camera_0/flow_0001.exr"), "flow.X");
     let moving = (0..w * h).filter(|&i| depth[i].is_finite() && flow_x[i] != 0.0).count();
     assert_eq!(moving, 0, "pixels with flow in a static scene");
-
-    // Pixels whose 3x3 neighbourhood sees one instance: away from every edge.
-    let interior: Vec<bool> = (0..w * h)
-        .map(|i| {
-            let (x, y) = (i % w, i / w);
-            x > 0
-                && y > 0
-                && x + 1 < w
-                && y + 1 < h
-                && (0..9).all(|k| instance[(y + k / 3 - 1) * w + x + k % 3 - 1] == instance[i])
-        })
-        .collect();
-    let mut rel: Vec<f64> = (0..w * h)
-        .filter(|&i| interior[i] && depth[i].is_finite())
-        .map(|i| (blender_z[i] - depth[i]).abs() / depth[i])
-        .collect();
-    // At 160x90 the grass leaves few pixels away from every edge; a thousand give a firm median.
-    assert!(rel.len() > 1000, "{} interior pixels", rel.len());
-    rel.sort_by(f64::total_cmp);
-    let median = rel[rel.len() / 2];
+    let interior = interior(&instance, w, h);
+    let median = median_relative_depth_difference(&dir, &interior);
     assert!(median < 1e-4, "median relative depth difference {median}");
 
     // Instance id -> prim path (objects.json), prim path -> pass index (render.json).
@@ -91,6 +101,37 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
         compared += 1;
     }
     assert!(compared >= 2, "terrain and boulders both compared");
+}
+
+/// The desert's sand ripples and sandstone ledges move the terrain mesh itself, so the ground
+/// truth still sees what Cycles renders.
+#[test]
+fn ground_truth_agrees_with_cycles_on_displaced_terrain() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("desert");
+    let d = dir.to_str().unwrap();
+    strata(&[
+        "generate",
+        "--seed",
+        "1",
+        "--biome",
+        "desert",
+        "--out",
+        d,
+        "--resolution",
+        "160x90",
+        "--no-render",
+        "--no-gt",
+    ]);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let relief = manifest["stages"]["terrain"]["report"]["relief_max_m"].as_f64().unwrap();
+    assert!(relief > 1e-3, "the desert's sand did not move the ground ({relief} m)");
+    strata(&["render", d, "--samples", "2"]);
+    strata(&["gt", d]);
+    let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
+    let median = median_relative_depth_difference(&dir, &interior(&instance, 160, 90));
+    assert!(median < 1e-4, "median relative depth difference {median}");
 }
 
 /// Thin geometry close up: a grass tuft and fallen leaves in `strata asset` studio scenes. On pixels

@@ -1,6 +1,7 @@
 //! The material library end to end: the listing, every family built by the render side and
 //! rendered on the contact sheet, baked fallback textures, the fallback against the full
-//! shaders, the grey-card exposure, and ground truth on displaced terrain.
+//! shaders, the grey-card exposure, bad material overrides and missing textures. (Ground truth
+//! on displaced terrain is in gt_vs_cycles.rs.)
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -257,37 +258,6 @@ fn a_sunlit_grey_card_renders_at_its_albedo() {
     let lum =
         px.iter().map(|&i| 0.2126 * rgb[0][i] + 0.7152 * rgb[1][i] + 0.0722 * rgb[2][i]).sum::<f64>() / px.len() as f64;
     assert!((lum - 0.18).abs() / 0.18 < 0.05, "the grey card renders at {lum}");
-}
-
-#[test]
-fn ground_truth_agrees_with_cycles_on_displaced_terrain() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("desert");
-    let d = dir.to_str().unwrap();
-    generate(&dir, "desert");
-    let relief = json(&dir.join("manifest.json"))["stages"]["terrain"]["report"]["relief_max_m"].as_f64().unwrap();
-    assert!(relief > 1e-3, "the desert's sand did not move the ground ({relief} m)");
-    ok(&["render", d, "--samples", "2"]);
-    ok(&["gt", d]);
-    let (w, h) = (160, 90);
-    let blender_z = channel(&dir.join("render/passes.exr"), "ViewLayer.Depth.Z");
-    let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
-    let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
-    let interior = |i: usize| {
-        let (x, y) = (i % w, i / w);
-        x > 0
-            && y > 0
-            && x + 1 < w
-            && y + 1 < h
-            && (0..9).all(|k| instance[(y + k / 3 - 1) * w + x + k % 3 - 1] == instance[i])
-    };
-    let mut rel: Vec<f64> = (0..w * h)
-        .filter(|&i| interior(i) && depth[i].is_finite())
-        .map(|i| (blender_z[i] - depth[i]).abs() / depth[i])
-        .collect();
-    assert!(rel.len() > 1000, "{} interior pixels", rel.len());
-    rel.sort_by(f64::total_cmp);
-    assert!(rel[rel.len() / 2] < 1e-4, "median relative depth difference {}", rel[rel.len() / 2]);
 }
 
 const BAD_SAND: &str = r#"#usda 1.0
