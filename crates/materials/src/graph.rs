@@ -388,14 +388,14 @@ pub struct Sample {
 }
 
 impl Graph {
-    /// Evaluates the graph with parameter values from `param` (resolved by the caller).
+    /// Evaluates a [`Graph::resolved`] graph (its parameters replaced by values).
     /// `scratch` is reused between calls to spare allocations.
-    pub fn eval(&self, at: &Point, param: &dyn Fn(&str) -> Val, scratch: &mut Vec<[Val; 2]>) -> Sample {
+    pub fn eval(&self, at: &Point, scratch: &mut Vec<[Val; 2]>) -> Sample {
         scratch.clear();
         let get = |i: In, s: &Vec<[Val; 2]>| match i {
             In::Num(v) => Val::F(v),
             In::Rgb(c) => Val::V(Vec3::from_array(c)),
-            In::Param { param: name } => param(name),
+            In::Param { param } => unreachable!("`{param}` in a graph not resolved before evaluation"),
             In::Node { node, out } => s[node][out as usize],
         };
         for n in &self.nodes {

@@ -228,16 +228,12 @@ impl Material {
         Ok(Material { family, values, seed, resolved })
     }
 
-    pub fn value(&self, name: &str) -> Val {
-        self.values.get(name).map_or(Val::F(0.0), |v| v.val())
-    }
-
     /// The graph at one point, in the graph's own space.
     pub fn sample(&self, at: &Point) -> Sample {
         thread_local! {
             static SCRATCH: std::cell::RefCell<Vec<[Val; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
         }
-        SCRATCH.with(|s| self.resolved.eval(at, &|n| self.value(n), &mut s.borrow_mut()))
+        SCRATCH.with(|s| self.resolved.eval(at, &mut s.borrow_mut()))
     }
 
     /// Geometry displacement at a world point with this geometric normal z, metres; 0 for a
