@@ -948,12 +948,45 @@ def precipitation_material(kind):
     return mat
 
 
+# The shutter, in frames, the weather stage sized precipitation for: a particle's streak is its
+# speed x PRECIPITATION_SHUTTER / fps long, centred on where the frame puts it.
+PRECIPITATION_SHUTTER = 0.5
+# The point-cloud attribute Cycles turns into motion steps (the importer's name for `velocities`).
+VELOCITY_ATTR = "velocity"
+
+
+def _blur_precipitation(scene, objects):
+    """Motion blur for the precipitation point clouds only. Measured on bpy 5.0.1
+    (render/tests/test_weather.py, PrecipitationBlurTest): with scene motion blur on and the
+    object's own flag on, Cycles moves each point from P - v s / (2 fps) to P + v s / (2 fps)
+    across the shutter (s frames, centred), v = its `velocity` attribute in scene units (m) per
+    second, which the importer copies from `velocities` unchanged. A still (one time sample)
+    blurs alike. A point cloud with `velocity` never gets the MeshSequenceCache's deformation
+    motion (positions re-read at sub-frames: held past the first and last sample, and dropped
+    by Cycles where the point count changes), even where velocity is 0. Every other object, the
+    camera included, keeps its blur off: weather changes only the weather, and a weather scene
+    still compares with its clear twin pixel for pixel."""
+    r = scene.render
+    r.use_motion_blur = True
+    r.motion_blur_shutter = PRECIPITATION_SHUTTER
+    r.motion_blur_position = "CENTER"
+    blurred = {o.as_pointer() for o in objects}
+    for obj in bpy.data.objects:
+        on = obj.as_pointer() in blurred
+        obj.cycles.use_motion_blur = on
+        if on:
+            obj.cycles.use_deform_motion = True
+
+
 def fix_precipitation(scene, ctx):
     """Precipitation Points (strata:precipitation:kind rain | snow | dust) import as point
-    clouds (radius = width / 2; time-sampled points through a MeshSequenceCache modifier that
-    re-reads the stage each frame, keeping the data's materials) without a shader: each gets
-    its kind's material."""
-    done = {}
+    clouds (radius = width / 2, `velocities` -> the `velocity` attribute in m/s; time-sampled
+    points through a MeshSequenceCache modifier that re-reads the stage each frame, keeping the
+    data's materials) without a shader and, Cycles' motion blur being off, as sharp dots: each
+    gets its kind's material, and Cycles blurs them over a PRECIPITATION_SHUTTER-frame shutter
+    from their velocities (_blur_precipitation). Points without velocities get a warning: their
+    blur then comes from the time samples alone (none in a still)."""
+    done, blurred = {}, []
     for path, kind in sorted(ctx["info"]["precipitation"].items()):
         if kind not in PRECIPITATION_LOOKS:
             raise StrataError("%s: strata:precipitation:kind %r is not one of %s"
@@ -961,7 +994,15 @@ def fix_precipitation(scene, ctx):
         for obj in _objects_of(ctx, path, {"POINTCLOUD"}):
             obj.data.materials.clear()
             obj.data.materials.append(precipitation_material(kind))
+            velocity = obj.data.attributes.get(VELOCITY_ATTR)
+            if velocity is None or (velocity.data_type, velocity.domain) != ("FLOAT_VECTOR",
+                                                                             "POINT"):
+                print("render: warning: %s has no velocities: it blurs only between its time "
+                      "samples" % path, file=sys.stderr)
             done[path] = obj
+            blurred.append(obj)
+    if blurred:
+        _blur_precipitation(scene, blurred)
     return done
 
 

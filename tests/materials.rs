@@ -64,7 +64,7 @@ fn mean_std(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 fn the_listing_names_every_family_its_relief_and_rejects_unknown_ones() {
     let all = ok(&["materials"]);
     let heads: Vec<&str> = all.lines().filter(|l| !l.starts_with(' ')).collect();
-    assert!(heads.len() >= 38, "{} families", heads.len());
+    assert!(heads.len() >= 39, "{} families", heads.len());
     for f in [
         "sand",
         "wet_sand",

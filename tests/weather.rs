@@ -360,3 +360,85 @@ fn a_camera_under_water_sees_the_waves_from_below() {
     let objects = std::fs::read_to_string(below.join("gt/objects.json")).unwrap();
     assert!(objects.contains("\"prim_path\": \"/World/Weather/Ocean\""), "the waves are an object");
 }
+
+const LEAVES: &str = r#"
+[weather]
+frames = 2
+
+[weather.wind]
+speed = 5.0
+speed_jitter = 0.0
+
+[weather.precipitation]
+chance = 1.0
+
+[weather.precipitation.params]
+kind = "leaves"
+density = 2.0
+max_particles = 3000
+"#;
+
+#[test]
+fn windy_leaves_are_instanced_surfaces_that_ground_truth_keeps_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let preset = preset_with(tmp.path(), "leaves", "plain", LEAVES);
+    let dir = tmp.path().join("leaves");
+    generate(&dir, &preset, &["--no-gt"]);
+    let stage = stage(&dir);
+    assert!(stage.instancers_at("/World/Weather", Some(1.0)).unwrap().is_empty(), "leaves are not scenery");
+    let at = |t: f64| stage.precipitation_instancers_at("/World/Weather", Some(t)).unwrap().remove(0);
+    let (a, b) = (at(1.0), at(2.0));
+    assert_eq!(a.class, "leaves");
+    assert_eq!(a.prototypes.len(), 4, "a few leaf shapes");
+    assert!(a.prototypes.iter().all(|(_, parts)| !parts.is_empty() && parts[0].triangles.len() > 4));
+    assert!(a.ids.len() > 50, "{} leaves", a.ids.len());
+    // A leaf seen at both frames keeps its id and prototype, and falls and turns.
+    let (mut common, mut turned) = (0, 0);
+    for (k, id) in a.ids.iter().enumerate() {
+        let Some(j) = b.ids.iter().position(|x| x == id) else { continue };
+        assert_eq!(a.proto_indices[k], b.proto_indices[j]);
+        let (ma, mb) = (a.transforms[k], b.transforms[j]);
+        assert!(mb.w_axis.z < ma.w_axis.z, "falls");
+        // The instance's rotation, its uniform scale divided out.
+        let rotation = |m: glam::Mat4| {
+            let axes = [m.x_axis, m.y_axis, m.z_axis].map(|a| a.truncate().normalize());
+            glam::Quat::from_mat3(&glam::Mat3::from_cols(axes[0], axes[1], axes[2]))
+        };
+        let (qa, qb) = (rotation(ma), rotation(mb));
+        turned += usize::from(qa.angle_between(qb) > 0.01);
+        common += 1;
+    }
+    assert!(common > 20, "{common} leaves seen at both frames");
+    assert!(turned > common / 2, "leaves tumble: {turned} of {common} turned");
+    // As particles: their centres and sizes (5 cm +-25 %).
+    let particles = stage.points_at("/World/Weather", Some(1.0)).unwrap().remove(0);
+    assert_eq!(particles.positions.len(), a.ids.len());
+    assert!(particles.widths.iter().all(|&w| (0.03..0.07).contains(&w)), "{:?}", &particles.widths[..5]);
+
+    // Ground truth leaves them out of the objects, marks them in the mask, and with
+    // --particles has each leaf as its own surface.
+    let out = strata(&["gt", dir.to_str().unwrap(), "--frames", "1:1"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let objects = std::fs::read_to_string(dir.join("gt/objects.json")).unwrap();
+    assert!(!objects.contains("\"class\": \"leaves\""), "no leaves among the objects by default");
+    let mask = channel(&dir.join("gt/camera_0/media_0001.exr"), "precipitation");
+    assert!(mask.iter().any(|&m| m > 0.0), "the leaves are in the precipitation mask");
+    let with = tmp.path().join("with");
+    let out = strata(&["gt", dir.to_str().unwrap(), "--particles", "--frames", "1:1", "--out", with.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let objects = std::fs::read_to_string(with.join("objects.json")).unwrap();
+    assert!(objects.contains("\"class\": \"leaves\""), "leaves among the objects with --particles");
+}
+
+#[test]
+fn the_waves_carry_foam_for_the_water_material() {
+    let dir = storm();
+    let out = strata(&["cat", dir.join("layers/weather.usdc").to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let layer = text(&out.stdout);
+    let line = layer.lines().find(|l| l.contains("primvars:foam.timeSamples")).expect("foam sampled per frame");
+    assert!(line.contains("float[]"), "{}", &line[..line.len().min(200)]);
+    // The water family reads it.
+    let water = strata_materials::find("water").unwrap();
+    assert!(water.param("foam_color").is_some());
+}

@@ -64,6 +64,18 @@ def Xform "World"
             uniform token[] xformOpOrder = ["xformOp:translate"]
         }
 
+        def SphereLight "Torch" (
+            prepend apiSchemas = ["ShapingAPI"]
+        )
+        {
+            float inputs:intensity = 40
+            float inputs:radius = 0.02
+            float inputs:shaping:cone:angle = 22
+            float inputs:shaping:cone:softness = 0.35
+            double3 xformOp:translate = (0, 0, 4)
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+        }
+
         def DomeLight "Fill"
         {
             color3f inputs:color = (0.5, 0.6, 0.7)
@@ -289,6 +301,17 @@ class LightTest(_Stage):
         self.assertAlmostEqual(bulb.energy, sp.IMPORTER_LOCAL_WATTS_PER_INTENSITY * 10.0,
                                delta=TOL)
         self.assertFalse(bulb.normalize)
+
+    def test_a_shaped_sphere_light_is_a_spot_with_its_cone(self):
+        """A SphereLight with a ShapingAPI cone (the camera's flashlight): the importer makes a
+        spot of twice the cone's half-angle with its softness as the blend (measured); its
+        power is the whole sphere's, as for any sphere light."""
+        self.load()
+        torch = self.obj("Torch").data
+        self.assertEqual(torch.type, "SPOT")
+        self.assertAlmostEqual(torch.spot_size, math.radians(44.0), delta=1e-5)
+        self.assertAlmostEqual(torch.spot_blend, 0.35, delta=1e-5)
+        self.assertAlmostEqual(torch.energy, 40.0 * math.pi * 4.0 * math.pi * 0.02 ** 2, delta=TOL)
 
     def test_light_energy_conventions(self):
         k = {"intensity": 2.0, "exposure": 1.0, "normalize": False}

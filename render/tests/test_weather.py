@@ -4,6 +4,8 @@ with Blender's bundled pxr, rendered at 160x90 with few samples and judged by im
 statistics. A stage without /World/Weather imports as before.
 """
 
+import contextlib
+import io
 import json
 import math
 import os
@@ -140,15 +142,19 @@ def _add_fog(stage, fog):
     _colour_attr(prim, "strata:fog:albedo", fog["albedo"])
 
 
+FALL = (0.0, 0.0, -5.0)      # m/s, the velocity of a point row that names none
+
+
 def _add_points(stage, kind, frames):
-    """Points `kind` with time samples {frame: [(x, y, z, width)]}."""
+    """Points `kind` with time samples {frame: [(x, y, z, width[, vx, vy, vz])]} (velocities in
+    m/s, FALL where a row has none)."""
     from pxr import Gf, Sdf, UsdGeom, Vt
     points = UsdGeom.Points.Define(stage, "/World/Weather/Precipitation/" + kind.title())
     for frame, rows in frames.items():
         points.CreatePointsAttr().Set(Vt.Vec3fArray([Gf.Vec3f(*r[:3]) for r in rows]), frame)
         points.CreateWidthsAttr().Set(Vt.FloatArray([r[3] for r in rows]), frame)
-        points.CreateVelocitiesAttr().Set(Vt.Vec3fArray([Gf.Vec3f(0, 0, -5)] * len(rows)),
-                                          frame)
+        points.CreateVelocitiesAttr().Set(
+            Vt.Vec3fArray([Gf.Vec3f(*(r[4:7] if len(r) > 4 else FALL)) for r in rows]), frame)
         points.CreateIdsAttr().Set(Vt.Int64Array(list(range(100, 100 + len(rows)))), frame)
     points.GetPrim().CreateAttribute("strata:precipitation:kind",
                                      Sdf.ValueTypeNames.Token).Set(kind)
@@ -470,6 +476,13 @@ def _point_rows(kind, z):
 
 
 POINTS = {kind: {1: _point_rows(kind, 3.0), 2: _point_rows(kind, 2.3)} for kind in XS}
+# Two large drops against the sky in frame 2 (frame 1 has fewer rain points: a count change),
+# one flying sideways at STREAK_SPEED m/s, one at rest; both in the "points" render.
+STREAK_SPEED = 40.0
+MOVING_DROP = (-1.0, POINT_DISTANCE, 3.5)
+STILL_DROP = (1.5, POINT_DISTANCE, 3.5)
+STREAK_DROPS = [MOVING_DROP + (0.3, STREAK_SPEED, 0.0, 0.0), STILL_DROP + (0.3, 0.0, 0.0, 0.0)]
+POINTS["rain"][2] = POINTS["rain"][2] + STREAK_DROPS
 LEAVES = {1: [(-1.2, 4.0, 0.4)], 2: [(-1.2, 4.0, 0.8), (1.2, 4.0, 0.8)]}
 
 
@@ -517,6 +530,92 @@ class PrecipitationTest(unittest.TestCase):
         obj = sp._objects_of(ctx, "/World/Weather/Precipitation/Leaves", {"POINTCLOUD"})[0]
         self.assertEqual([n.inputs["Collection"].default_value
                           for n in sp._collection_info_nodes(obj)], [None])
+
+
+def point_spread(diff, centre, half_rows=10, half_cols=25):
+    """(mean column, x variance, y variance), in pixels and pixels^2, of |difference| in a
+    window around where `centre` projects: where one point's change lies and how far it
+    spreads."""
+    row, col = (int(round(v)) for v in pixel_of(centre))
+    window = diff[row - half_rows:row + half_rows + 1, col - half_cols:col + half_cols + 1]
+    out = []
+    for axis, lo in ((0, col - half_cols), (1, row - half_rows)):
+        weight = window.sum(axis=axis)
+        at = np.arange(len(weight)) + lo + 0.5
+        mean = (weight * at).sum() / weight.sum()
+        out.append((float(mean), float((weight * (at - mean) ** 2).sum() / weight.sum())))
+    return out[0][0], out[0][1], out[1][1]
+
+
+class PrecipitationBlurTest(unittest.TestCase):
+    """Cycles blurs the precipitation point clouds from their `velocity` attribute over a
+    half-frame shutter centred on the frame: a drop's streak is speed x 0.5 / fps long (the
+    weather stage's assumption); a drop at rest stays round."""
+
+    def test_a_moving_drop_streaks_along_its_velocity_and_a_still_one_does_not(self):
+        plain, _ = render("plain", boxes=BOXES)
+        pts, report = render("points", frame=2, boxes=BOXES, points=POINTS, leaves=LEAVES)
+        diff = np.abs(pts - plain).mean(axis=-1)
+        fps = report["settings"]["fps"]
+        self.assertEqual(fps, 24.0)
+        expected = STREAK_SPEED * 0.5 / fps * (LENS_MM / SENSOR_MM * W) / POINT_DISTANCE
+        mean_x, moving_x, moving_y = point_spread(diff, MOVING_DROP)
+        _, still_x, still_y = point_spread(diff, STILL_DROP)
+        # A drop swept over L pixels is the still drop convolved with a box L wide: its x
+        # variance grows by L^2 / 12 (the two drops differ only in their velocity).
+        length = math.sqrt(12.0 * max(moving_x - still_x, 0.0))
+        self.assertAlmostEqual(length, expected, delta=0.25 * expected,
+                               msg="streak %.1f px, %.1f px expected" % (length, expected))
+        self.assertGreater(moving_x, 5.0 * moving_y, "the moving drop is not a streak")
+        self.assertLess(still_x, 2.0 * still_y, "the drop at rest was smeared")
+        # Sideways motion leaves the drop's height alone; the shutter is centred on the frame.
+        self.assertLess(abs(math.sqrt(moving_y) - math.sqrt(still_y)), 1.0,
+                        (moving_y, still_y))
+        self.assertAlmostEqual(mean_x, pixel_of(MOVING_DROP)[1], delta=0.1 * expected)
+
+    def _stage(self, name):
+        """A still: the two drops (one time sample), boxes and a leaf."""
+        return build_stage(os.path.join(_tmp(), name), boxes=BOXES,
+                           points={"rain": {1: STREAK_DROPS}}, leaves={1: LEAVES[1]})
+
+    def test_motion_blur_is_on_for_precipitation_only_with_velocities_in_m_per_s(self):
+        ctx = import_only(self._stage("blur-import"))
+        scene = ctx["scene"]
+        r = scene.render
+        self.assertEqual((r.use_motion_blur, r.motion_blur_shutter, r.motion_blur_position),
+                         (True, 0.5, "CENTER"))
+        rain = ctx["fixed"]["fix_precipitation"]["/World/Weather/Precipitation/Rain"]
+        velocity = rain.data.attributes[sp.VELOCITY_ATTR]
+        self.assertEqual((velocity.data_type, velocity.domain), ("FLOAT_VECTOR", "POINT"))
+        self.assertEqual([tuple(v.vector) for v in velocity.data],
+                         [(STREAK_SPEED, 0.0, 0.0), (0.0, 0.0, 0.0)])
+        blurred = sorted(o.name for o in bpy.data.objects if o.cycles.use_motion_blur)
+        self.assertEqual(blurred, [rain.name])          # not the camera, boxes or leaves
+        self.assertTrue(rain.cycles.use_deform_motion)
+        ctx = import_only(build_stage(os.path.join(_tmp(), "blur-none"), boxes=BOXES))
+        self.assertFalse(ctx["scene"].render.use_motion_blur)
+
+    def test_trap_importer_copies_velocities_but_leaves_motion_blur_off(self):
+        ctx = import_only(self._stage("blur-raw"), "fix_precipitation")
+        self.assertFalse(ctx["scene"].render.use_motion_blur)
+        rain = sp._objects_of(ctx, "/World/Weather/Precipitation/Rain", {"POINTCLOUD"})[0]
+        self.assertEqual([tuple(v.vector) for v in rain.data.attributes["velocity"].data],
+                         [(STREAK_SPEED, 0.0, 0.0), (0.0, 0.0, 0.0)])
+
+    def test_points_without_velocities_get_a_warning(self):
+        from pxr import Usd
+        folder = os.path.join(_tmp(), "blur-no-velocities")
+        scene = self._stage("blur-no-velocities")
+        stage = Usd.Stage.Open(os.path.join(folder, "layers", "weather.usda"))
+        stage.GetPrimAtPath("/World/Weather/Precipitation/Rain").GetAttribute(
+            "velocities").Clear()
+        stage.GetRootLayer().Save()
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            ctx = import_only(scene)
+        self.assertIn("render: warning: /World/Weather/Precipitation/Rain has no velocities",
+                      err.getvalue())
+        self.assertTrue(ctx["scene"].render.use_motion_blur)
 
 
 def _retype(folder, path, type_name=None, kind=None):

@@ -80,7 +80,16 @@ impl Scene {
             let object = scene.add_object(s.path, None, s.class, s.generator);
             scene.spheres.push(SphereObject { object, to_world: s.to_world, radius: s.radius });
         }
-        for inst in stage.instancers_at("/", Some(time))? {
+        let mut instancers = stage.instancers_at("/", Some(time))?;
+        // Windy leaves are particles drawn as their own surfaces: with `particles` they come
+        // in as instancers, not as spheres.
+        let mut leaves = Vec::new();
+        if particles {
+            let found = stage.precipitation_instancers_at("/", Some(time))?;
+            leaves = found.iter().map(|i| i.path.clone()).collect();
+            instancers.extend(found);
+        }
+        for inst in instancers {
             let prototypes = inst.prototypes.into_iter().map(|(_, parts)| Prototype::merge(parts)).collect();
             let mut instances = Vec::with_capacity(inst.ids.len());
             for ((&proto, &transform), &id) in inst.proto_indices.iter().zip(&inst.transforms).zip(&inst.ids) {
@@ -90,7 +99,7 @@ impl Scene {
             scene.instancers.push(InstancerObject { prototypes, instances });
         }
         if particles {
-            for set in stage.points_at("/", Some(time))? {
+            for set in stage.points_at("/", Some(time))?.into_iter().filter(|s| !leaves.contains(&s.path)) {
                 for ((&p, &w), &id) in set.positions.iter().zip(&set.widths).zip(&set.ids) {
                     let object = scene.add_object(set.path.clone(), Some(id), set.class.clone(), String::new());
                     let to_world = DMat4::from_translation(p.as_dvec3());

@@ -113,3 +113,34 @@ fn authored_materials_are_checked_field_by_field() {
         assert!(e.starts_with(says), "{e}");
     }
 }
+
+/// The parameters an input of a graph's JSON depends on, through the nodes it reads.
+fn params_behind(input: &serde_json::Value, nodes: &serde_json::Value, out: &mut Vec<String>) {
+    match input {
+        serde_json::Value::Object(m) => {
+            if let Some(name) = m.get("param").and_then(|p| p.as_str()) {
+                out.push(name.to_owned());
+            } else if let Some(node) = m.get("node").and_then(|n| n.as_u64()) {
+                params_behind(&nodes[node as usize], nodes, out);
+            } else {
+                m.values().for_each(|v| params_behind(v, nodes, out));
+            }
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|v| params_behind(v, nodes, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn the_emissive_families_glow_by_a_parameter() {
+    let emissive: Vec<&Family> = catalogue().iter().filter(|f| f.graph.outputs.emission.is_some()).collect();
+    let names: Vec<&str> = emissive.iter().map(|f| f.name).collect();
+    assert_eq!(names, ["lava", "crystal"]);
+    for f in emissive {
+        // An override of `glow` reaches the Cycles shader only if the emission depends on it.
+        let json: serde_json::Value = serde_json::from_str(&f.graph.to_json()).unwrap();
+        let mut behind = Vec::new();
+        params_behind(&json["outputs"]["emission"], &json["nodes"], &mut behind);
+        assert!(behind.iter().any(|p| p == "glow"), "{}: emission depends on {behind:?}", f.name);
+    }
+}

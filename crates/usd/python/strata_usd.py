@@ -123,6 +123,20 @@ class LayerWriter:
         if len(invisible_ids):
             pi.CreateInvisibleIdsAttr(Vt.Int64Array.FromNumpy(invisible_ids))
 
+    def point_instancer_samples(self, path, prototypes, samples):
+        """An animated instancer: [(time, (proto indices, positions, orientations (x, y, z, w),
+        scales, velocities, ids))]; the first sample is also the default value."""
+        pi = UsdGeom.PointInstancer.Define(self.stage, path)
+        pi.CreatePrototypesRel().SetTargets([Sdf.Path(p) for p in prototypes])
+        attrs = (pi.CreateProtoIndicesAttr(), pi.CreatePositionsAttr(), pi.CreateOrientationsAttr(),
+                 pi.CreateScalesAttr(), pi.CreateVelocitiesAttr(), pi.CreateIdsAttr())
+        rows = []
+        for time, (indices, positions, orientations, scales, velocities, ids) in samples:
+            rows.append((time, (Vt.IntArray.FromNumpy(indices), Vt.Vec3fArray.FromNumpy(positions),
+                                Vt.QuathArray.FromNumpy(orientations.astype(np.float16)), Vt.Vec3fArray.FromNumpy(scales),
+                                Vt.Vec3fArray.FromNumpy(velocities), Vt.Int64Array.FromNumpy(ids))))
+        _set_samples(attrs, rows)
+
     def points(self, path, samples):
         """Particles: [(time, (positions, widths, velocities, ids))]; the first sample is also
         the default value."""
@@ -138,13 +152,21 @@ class LayerWriter:
         _set_samples(attrs, rows)
 
     def mesh_point_samples(self, path, samples):
-        """An animated mesh surface: [(time, points, normals)], the first also as default."""
+        """An animated mesh surface: [(time, points, normals, primvar names, their values)],
+        the first also as default."""
         mesh = UsdGeom.Mesh(self.prim(path))
-        attrs = (mesh.GetPointsAttr(), mesh.GetNormalsAttr(), mesh.GetExtentAttr())
+        primvars = UsdGeom.PrimvarsAPI(mesh)
+        names = samples[0][3] if samples else []
+        attrs = [mesh.GetPointsAttr(), mesh.GetNormalsAttr(), mesh.GetExtentAttr()]
+        attrs += [primvars.CreatePrimvar(n, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex).GetAttr()
+                  for n in names]
         rows = []
-        for time, points, normals in samples:
+        for time, points, normals, sample_names, values in samples:
+            if list(sample_names) != list(names):
+                raise ValueError(f"{path} at {time}: primvars {list(sample_names)} differ from {list(names)}")
             p = Vt.Vec3fArray.FromNumpy(points)
-            rows.append((time, (p, Vt.Vec3fArray.FromNumpy(normals), UsdGeom.PointBased.ComputeExtent(p))))
+            rows.append((time, (p, Vt.Vec3fArray.FromNumpy(normals), UsdGeom.PointBased.ComputeExtent(p),
+                                *(Vt.FloatArray.FromNumpy(v) for v in values))))
         _set_samples(attrs, rows)
 
     def volume(self, path, fields):
@@ -729,8 +751,8 @@ def spheres(stage, root, time=None):
 
 
 def points(stage, root, time=None):
-    """Particles (UsdGeom.Points) under `root`: (path, world points (n,3) float32, widths (n,)
-    float32, ids (n,) int64, class)."""
+    """Particles under `root`, UsdGeom.Points and precipitation instancers (windy leaves):
+    (path, world points (n,3) float32, widths (n,) float32, ids (n,) int64, class)."""
     t = _time(time)
     cache = UsdGeom.XformCache(t)
     out = []
@@ -747,7 +769,7 @@ def points(stage, root, time=None):
             else np.arange(len(positions), dtype=np.int64)
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
         out.append((str(prim.GetPath()), _world(positions, m).astype(np.float32), widths, ids, _labels(prim)[0]))
-    return out
+    return out + _instanced_particles(stage, root, time)
 
 
 def volumes(stage, root, time=None):
@@ -790,11 +812,17 @@ def fogs(stage, root):
     return out
 
 
-def instancers(stage, root, time=None):
+def _is_precipitation(prim):
+    """Particles the weather layer writes (rain, snow, dust, windy leaves)."""
+    return prim.HasAttribute("strata:precipitation:kind")
+
+
+def instancers(stage, root, time=None, precipitation=False):
     """PointInstancers under `root`: prototype meshes in prototype space plus instance
     transforms (world, row-major, row-vector convention like USD), ids and proto indices;
     instances hidden through invisibleIds are left out. Also the instancer's class and
-    generator."""
+    generator. Precipitation instancers (windy leaves) only with `precipitation`, and then
+    only they: they are particles, which ground truth leaves out unless asked."""
     t = _time(time)
     out = []
     start = stage.GetPrimAtPath(root)
@@ -803,6 +831,8 @@ def instancers(stage, root, time=None):
     cache = UsdGeom.XformCache(t)
     for prim in Usd.PrimRange(start):
         if not prim.IsA(UsdGeom.PointInstancer) or not _is_rendered(prim, t):
+            continue
+        if _is_precipitation(prim) != precipitation:
             continue
         pi = UsdGeom.PointInstancer(prim)
         protos = []
@@ -825,6 +855,20 @@ def instancers(stage, root, time=None):
         world = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
         mats = np.array(xforms, dtype=np.float64).reshape(-1, 4, 4) @ world
         out.append((str(prim.GetPath()), protos, indices[mask], mats.reshape(-1, 16), ids[mask]) + _labels(prim))
+    return out
+
+
+def _instanced_particles(stage, root, time):
+    """Precipitation instancers as particles: (path, world centres, widths, ids, class), a
+    particle's width being its prototype's largest side times its scale."""
+    out = []
+    for path, protos, indices, mats, ids, cls, _ in instancers(stage, root, time, precipitation=True):
+        sizes = np.array([max((np.ptp(p, axis=0).max() for p, _ in parts), default=0.0) for _, parts in protos]
+                         + [0.0], dtype=np.float64)
+        m = mats.reshape(-1, 4, 4)
+        scale = np.linalg.norm(m[:, 0, :3], axis=1)
+        widths = (scale * sizes[np.clip(indices, -1, len(protos) - 1)]).astype(np.float32)
+        out.append((path, m[:, 3, :3].astype(np.float32), widths, ids, cls))
     return out
 
 

@@ -24,6 +24,6 @@ pub use read::{
 };
 pub use why::{GeneratorInfo, InstanceWhy, Opinion, PrimOpinion, PropertyOpinions, Why, why};
 pub use write::{
-    CameraSpec, Instances, LayerWriter, PointsSample, PreviewMaterial, PreviewTextures, Value, Xform,
+    CameraSpec, Instances, InstancesSample, LayerWriter, PointsSample, PreviewMaterial, PreviewTextures, Value, Xform,
     write_empty_overrides, write_root,
 };

@@ -241,7 +241,8 @@ impl ComposedStage {
         })
     }
 
-    /// Particles (`UsdGeom.Points`) at a time code, in world space.
+    /// Particles at a time code, in world space: `UsdGeom.Points`, and the weather's
+    /// precipitation instancers (windy leaves) as their centres and sizes.
     pub fn points_at(&self, root: &str, time: Option<f64>) -> Result<Vec<PointsGeometry>, UsdError> {
         with_module(|py, m| {
             let rows = m.getattr("points")?.call1((self.obj.bind(py), root, time))?;
@@ -296,9 +297,29 @@ impl ComposedStage {
         self.instancers_at(root, None)
     }
 
+    /// Instancers at `time`, without the weather's precipitation (windy leaves), which are
+    /// particles: `precipitation_instancers_at` has them.
     pub fn instancers_at(&self, root: &str, time: Option<f64>) -> Result<Vec<InstancerGeometry>, UsdError> {
+        self.instancers_where(root, time, false)
+    }
+
+    /// Only the precipitation instancers (windy leaves), as surfaces.
+    pub fn precipitation_instancers_at(
+        &self,
+        root: &str,
+        time: Option<f64>,
+    ) -> Result<Vec<InstancerGeometry>, UsdError> {
+        self.instancers_where(root, time, true)
+    }
+
+    fn instancers_where(
+        &self,
+        root: &str,
+        time: Option<f64>,
+        precipitation: bool,
+    ) -> Result<Vec<InstancerGeometry>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root, time))?;
+            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root, time, precipitation))?;
             let mut out = Vec::new();
             for item in found.try_iter()? {
                 let (path, protos, indices, mats, ids, class, generator): InstancerRow<'_> = item?.extract()?;

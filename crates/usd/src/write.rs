@@ -70,6 +70,20 @@ pub struct PreviewTextures {
     pub tile: f32,
 }
 
+/// One time sample of an animated instancer ([`LayerWriter::point_instancer_samples`]).
+#[derive(Clone, Copy, Debug)]
+pub struct InstancesSample<'a> {
+    pub time: f64,
+    pub proto_indices: &'a [i32],
+    pub positions: &'a [Vec3],
+    pub orientations: &'a [Quat],
+    pub scales: &'a [Vec3],
+    /// m/s.
+    pub velocities: &'a [Vec3],
+    /// Stable across samples: an instance keeps its id while it lives.
+    pub ids: &'a [i64],
+}
+
 /// One time sample of a particle set ([`LayerWriter::points`]).
 #[derive(Clone, Copy, Debug)]
 pub struct PointsSample<'a> {
@@ -274,13 +288,53 @@ impl LayerWriter {
         })
     }
 
-    /// Time samples of a mesh's points and normals (an animated surface whose topology stays);
-    /// the first sample is also the default value.
-    pub fn mesh_point_samples(&self, path: &str, samples: &[(f64, &[Vec3], &[Vec3])]) -> Result<(), UsdError> {
+    /// An animated `UsdGeom.PointInstancer` of `prototypes` (absolute prim paths): each
+    /// sample's per-instance arrays at its time code, the first also as the default value.
+    pub fn point_instancer_samples(
+        &self,
+        path: &str,
+        prototypes: &[String],
+        samples: &[InstancesSample],
+    ) -> Result<(), UsdError> {
+        for s in samples {
+            let n = s.positions.len();
+            let lengths =
+                [s.proto_indices.len(), s.orientations.len(), s.scales.len(), s.velocities.len(), s.ids.len()];
+            if lengths.iter().any(|&l| l != n) {
+                return Err(UsdError::Python(format!("instancer {path} at {}: arrays differ in length", s.time)));
+            }
+        }
+        self.call("point_instancer_samples", |py| {
+            let rows = samples
+                .iter()
+                .map(|s| {
+                    let quats: Vec<f32> = s.orientations.iter().flat_map(|q| q.to_array()).collect();
+                    let arrays = (
+                        PyArray1::from_slice(py, s.proto_indices),
+                        vec3_array(py, s.positions)?,
+                        PyArray1::from_vec(py, quats).reshape([s.orientations.len(), 4])?,
+                        vec3_array(py, s.scales)?,
+                        vec3_array(py, s.velocities)?,
+                        PyArray1::from_slice(py, s.ids),
+                    );
+                    (s.time, arrays).into_pyobject(py)
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            (path, prototypes.to_vec(), rows).into_pyobject(py)
+        })
+    }
+
+    /// Time samples of a mesh's points, normals and float primvars (an animated surface whose
+    /// topology stays, written before by `mesh`); the first sample is also the default value.
+    pub fn mesh_point_samples(&self, path: &str, samples: &[(f64, &TriMesh)]) -> Result<(), UsdError> {
         self.call("mesh_point_samples", |py| {
             let rows = samples
                 .iter()
-                .map(|(t, p, n)| (*t, vec3_array(py, p)?, vec3_array(py, n)?).into_pyobject(py))
+                .map(|(t, m)| {
+                    let names = PyList::new(py, m.attributes.iter().map(|(n, _)| n.as_str()))?;
+                    let values = PyList::new(py, m.attributes.iter().map(|(_, v)| PyArray1::from_slice(py, v)))?;
+                    (*t, vec3_array(py, &m.positions)?, vec3_array(py, &m.normals)?, names, values).into_pyobject(py)
+                })
                 .collect::<PyResult<Vec<_>>>()?;
             (path, rows).into_pyobject(py)
         })

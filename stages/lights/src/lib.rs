@@ -13,7 +13,11 @@ pub const SUN_PATH: &str = "/World/Lights/Sun";
 pub const SKY_PATH: &str = "/World/Lights/Sky";
 /// The lamp is the camera's child, so it follows the camera wherever a later layer moves it.
 pub const LAMP_NAME: &str = "Lamp";
+/// The flashlight is the camera's child too: a spot that looks where the lens looks.
+pub const FLASHLIGHT_NAME: &str = "Flashlight";
 const LAMP_RADIUS: f32 = 0.05;
+/// A torch's reflector: a few centimetres across.
+const FLASHLIGHT_RADIUS: f32 = 0.02;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -32,6 +36,35 @@ pub struct LightsParams {
     /// Power of a small lamp carried above the camera, W (0: none); lights a cave.
     #[serde(default)]
     pub lamp_power: f64,
+    /// A flashlight held beside the camera, shining where it looks (Infinigen's camera light).
+    #[serde(default)]
+    pub flashlight: Flashlight,
+}
+
+/// A spot light at the camera: a SphereLight with UsdLux's ShapingAPI cone.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Flashlight {
+    /// W, as if it shone in every direction (UsdLux's cone only masks; 0: none).
+    pub power: f64,
+    /// Half-angle of the beam, degrees.
+    pub cone_deg: f64,
+    /// Share of the cone over which the beam fades out at its edge.
+    pub softness: f64,
+}
+
+impl Default for Flashlight {
+    fn default() -> Self {
+        Flashlight { power: 0.0, cone_deg: 25.0, softness: 0.3 }
+    }
+}
+
+impl Params for Flashlight {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("power", self.power, 0.0..=100_000.0, "flashlight beside the camera, W over the sphere (0: none)");
+        v.number("cone_deg", self.cone_deg, 1.0..=90.0, "half-angle of its beam, degrees");
+        v.number("softness", self.softness, 0.0..=1.0, "share of the cone over which the beam fades at its edge");
+    }
 }
 
 impl Params for LightsParams {
@@ -68,6 +101,7 @@ impl Params for LightsParams {
         v.number("dust_density", self.dust_density, 0.0..=10.0, "dust (Mie) density relative to Earth's");
         v.number("ozone_density", self.ozone_density, 0.0..=10.0, "ozone density relative to Earth's");
         v.number("lamp_power", self.lamp_power, 0.0..=100_000.0, "lamp carried above the camera, W (0: none)");
+        v.section("flashlight", &self.flashlight);
     }
 }
 
@@ -83,7 +117,7 @@ impl Stage for LightsStage {
     }
 
     fn version(&self) -> u32 {
-        3
+        4
     }
 
     /// The sun's direction is absolute (from the preset and seed), so nothing is read from
@@ -137,6 +171,25 @@ impl Stage for LightsStage {
             // A hand's width above the lens (camera space: +Y is up).
             let lift = Xform { translate: DVec3::new(0.0, 0.15, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None };
             w.xform(&lamp, &lift).map_err(usd)?;
+        }
+        let torch = &p.flashlight;
+        if torch.power > 0.0 {
+            let path = format!("{CAMERA_PATH}/{FLASHLIGHT_NAME}");
+            w.over(CAMERA_PATH).map_err(usd)?;
+            w.define(&path, "SphereLight", None).map_err(usd)?;
+            let area = 4.0 * std::f64::consts::PI * f64::from(FLASHLIGHT_RADIUS).powi(2);
+            let radiance = torch.power / (std::f64::consts::PI * area);
+            // A white LED, a little cool.
+            w.sphere_light(&path, radiance as f32, FLASHLIGHT_RADIUS, Vec3::new(0.95, 0.97, 1.0)).map_err(usd)?;
+            // The cone's axis is the light's -Z, which is where the camera looks.
+            let cone = [
+                ("inputs:shaping:cone:angle".to_owned(), Value::Float(torch.cone_deg.clamp(1.0, 90.0) as f32)),
+                ("inputs:shaping:cone:softness".to_owned(), Value::Float(torch.softness.clamp(0.0, 1.0) as f32)),
+            ];
+            w.apply_api(&path, "ShapingAPI", &cone, &[]).map_err(usd)?;
+            // Held at the right hand, below the lens: shadows fall visibly beside what it lights.
+            let hand = Xform { translate: DVec3::new(0.2, -0.1, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None };
+            w.xform(&path, &hand).map_err(usd)?;
         }
         w.save().map_err(usd)?;
         Ok(StageReport::default().with("sun_elevation_deg", elevation).with("sun_azimuth_deg", azimuth))

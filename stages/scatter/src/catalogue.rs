@@ -1,20 +1,30 @@
-//! Every generator the scatter stage can place, by name: boulders and the plants of both
-//! plant crates. The one place that knows them all (`strata params`, `strata asset`).
+//! Every generator the scatter stage can place, by name: boulders, crystal clusters and the
+//! plants of both plant crates. The one place that knows them all (`strata params`,
+//! `strata asset`).
 
 use glam::Vec3;
-use strata_assets::{BoulderParams, boulder};
+use strata_assets::{BoulderParams, CrystalParams, boulder, crystal};
 use strata_core::Seed;
 use strata_plants::{Detail, Material, Part, Plant, PlantGenerator, Species};
 
-/// All generators in a fixed order: boulders, trees and litter, then ground plants.
+/// All generators in a fixed order: boulders, crystals, trees and litter, then ground plants.
 pub fn catalogue() -> Vec<Box<dyn PlantGenerator>> {
-    let mut all: Vec<Box<dyn PlantGenerator>> = vec![Box::new(Species {
-        name: "boulder",
-        class: "boulder",
-        description: "a faceted, noise-displaced stone of radius 1 resting on its flat base",
-        params: BoulderParams::default(),
-        build: boulder_plant,
-    })];
+    let mut all: Vec<Box<dyn PlantGenerator>> = vec![
+        Box::new(Species {
+            name: "boulder",
+            class: "boulder",
+            description: "a faceted, noise-displaced stone of radius 1 resting on its flat base",
+            params: BoulderParams::default(),
+            build: boulder_plant,
+        }),
+        Box::new(Species {
+            name: "crystal",
+            class: "crystal",
+            description: "a cluster of glowing hexagonal crystals with pointed tips, a cave's light",
+            params: CrystalParams::default(),
+            build: crystal_plant,
+        }),
+    ];
     all.extend(strata_plants::generators());
     all.extend(strata_groundplants::generators());
     all
@@ -44,4 +54,23 @@ fn boulder_plant(params: &BoulderParams, seed: Seed, detail: Detail) -> Plant {
         params: Vec::new(),
     };
     Plant { parts: vec![Part { name: "Mesh", material: stone, double_sided: false, mesh: boulder(&params, seed) }] }
+}
+
+/// A crystal cluster as a one-part plant; far away its edges are not bevelled (a quarter of
+/// the triangles).
+fn crystal_plant(params: &CrystalParams, seed: Seed, detail: Detail) -> Plant {
+    let params = match detail {
+        Detail::Near => params.clone(),
+        Detail::Far => CrystalParams { bevel: 0.0, ..params.clone() },
+    };
+    // The family's own colour and glow vary per seed (it has no `baseColor`, so the part's
+    // colour only names the default); it takes the part's roughness as given.
+    let glass = Material {
+        family: "crystal",
+        base_color: Vec3::new(0.26, 0.10, 0.58),
+        roughness: 0.08,
+        translucency: 0.0,
+        params: Vec::new(),
+    };
+    Plant { parts: vec![Part { name: "Mesh", material: glass, double_sided: false, mesh: crystal(&params, seed) }] }
 }

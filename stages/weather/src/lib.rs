@@ -4,6 +4,7 @@
 //! `layers/weather.usdc` and `assets/weather/*.vdb`.
 
 mod clouds;
+mod leaves;
 pub mod ocean;
 mod params;
 pub mod particles;
@@ -174,8 +175,10 @@ impl Stage for WeatherStage {
             w.semantic_label(FOG_PATH, "fog").map_err(usd)?;
         }
         if draw.precipitation {
-            let counts = particles::author(&w, &p.precipitation.params, &wind, seed, camera, inputs.height_px, &frames)
-                .map_err(usd)?;
+            let files = leaves::LayerFiles { scene_dir: ctx.scene_dir(), layer_file: ctx.layer_file() };
+            let counts =
+                particles::author(&w, &files, &p.precipitation.params, &wind, seed, camera, inputs.height_px, &frames)
+                    .map_err(|e| ctx.error(e))?;
             report = report.with("particles_per_frame", counts);
         }
         if let (true, Some(water)) = (draw.ocean, &inputs.water) {

@@ -13,6 +13,8 @@ use strata_weather::{OceanSpectrum, OceanTile, Wind};
 use crate::{Frames, OceanChoice, Water};
 
 pub const OCEAN_PATH: &str = "/World/Weather/Ocean";
+/// The float primvar the water material whitens by (whitecaps where the surface folds).
+pub const FOAM_PRIMVAR: &str = "foam";
 
 /// The innermost ring's radius, m: cells start a few centimetres wide under the camera.
 const INNER_RADIUS: f32 = 0.5;
@@ -96,6 +98,12 @@ pub fn surface(rest: &[Vec2], fades: &[f32], tile: &OceanTile, level: f32) -> Ve
         .collect()
 }
 
+/// Foam (0..1) at each vertex: the tile's, faded with the displacement, so flat far water
+/// has none.
+pub fn foam(rest: &[Vec2], fades: &[f32], tile: &OceanTile) -> Vec<f32> {
+    rest.par_iter().zip(fades).map(|(&p, &f)| if f == 0.0 { 0.0 } else { f * tile.foam_at(p.x, p.y) }).collect()
+}
+
 /// Authors the ocean mesh (points and normals sampled per frame) and hides the flat water.
 /// Returns the vertex count.
 pub fn author(
@@ -120,9 +128,11 @@ pub fn author(
 
     let mut samples = Vec::new();
     for &code in &frames.codes {
+        let tile = spectrum.tile(frames.seconds(code));
         let mut mesh = TriMesh {
-            positions: surface(&rest, &fades, &spectrum.tile(frames.seconds(code)), water.level),
+            positions: surface(&rest, &fades, &tile, water.level),
             triangles: triangles.clone(),
+            attributes: vec![(FOAM_PRIMVAR.to_owned(), foam(&rest, &fades, &tile))],
             ..TriMesh::default()
         };
         mesh.compute_normals();
@@ -134,8 +144,7 @@ pub fn author(
     first.uvs = rest.clone();
     w.mesh(OCEAN_PATH, &first).map_err(usd)?;
     if samples.len() > 1 {
-        let rows: Vec<(f64, &[Vec3], &[Vec3])> =
-            samples.iter().map(|(t, m)| (*t, m.positions.as_slice(), m.normals.as_slice())).collect();
+        let rows: Vec<(f64, &TriMesh)> = samples.iter().map(|(t, m)| (*t, m)).collect();
         w.mesh_point_samples(OCEAN_PATH, &rows).map_err(usd)?;
     }
     w.semantic_label(OCEAN_PATH, "water").map_err(usd)?;
@@ -171,6 +180,22 @@ mod tests {
         }
         let flat = super::surface(&rest, &vec![0.0; rest.len()], &tile, -2.0);
         assert!(flat.iter().all(|p| p.z == -2.0), "a faded cell is the flat water");
+    }
+
+    #[test]
+    fn foam_marks_the_folding_crests_and_fades_with_the_waves() {
+        // A gale over a long fetch: crests fold somewhere on the tile.
+        let wind = Wind { speed: 18.0, direction_deg: 0.0 };
+        let spectrum = OceanSpectrum::new(&OceanParams::default(), &wind, Seed(5));
+        let tile = spectrum.tile(0.0);
+        let step = spectrum.size() / spectrum.resolution() as f32;
+        let rest: Vec<Vec2> = (0..4096).map(|k| Vec2::new((k % 64) as f32, (k / 64) as f32) * step).collect();
+        let full = foam(&rest, &vec![1.0; rest.len()], &tile);
+        assert!(full.iter().all(|f| (0.0..=1.0).contains(f)), "foam is a share");
+        let foaming = full.iter().filter(|&&f| f > 0.0).count();
+        assert!(foaming > 0 && foaming < rest.len() / 2, "foam on some crests only: {foaming} of {}", rest.len());
+        let faded = foam(&rest, &vec![0.0; rest.len()], &tile);
+        assert!(faded.iter().all(|&f| f == 0.0), "flat far water has none");
     }
 
     #[test]

@@ -1,11 +1,13 @@
-//! Rain, snow and dust as one `UsdGeom.Points` per kind, sampled at each frame inside the
-//! camera's view volume out to where a particle is smaller than a pixel.
+//! Rain, snow and dust as one `UsdGeom.Points` per kind (windy leaves as a PointInstancer of
+//! leaf surfaces), sampled at each frame inside the camera's view volume out to where a
+//! particle is smaller than a pixel.
 
 use strata_core::Seed;
 use strata_usd::{LayerWriter, PointsSample, StageCamera, UsdError};
-use strata_weather::{Precipitation, PrecipitationParams, ViewVolume, Wind};
+use strata_weather::{Precipitation, PrecipitationKind, PrecipitationParams, ViewVolume, Wind};
 
 use crate::Frames;
+use crate::leaves::{self, LayerFiles};
 
 pub const PRECIPITATION_PATH: &str = "/World/Weather/Precipitation";
 
@@ -53,37 +55,46 @@ fn within_budget(precipitation: &Precipitation, view: ViewVolume, params: &Preci
 }
 
 /// Authors the particles at each frame and returns the count per frame.
+#[allow(clippy::too_many_arguments)]
 pub fn author(
     w: &LayerWriter,
+    files: &LayerFiles,
     params: &PrecipitationParams,
     wind: &Wind,
     seed: Seed,
     camera: &StageCamera,
     height_px: u32,
     frames: &Frames,
-) -> Result<Vec<usize>, UsdError> {
+) -> Result<Vec<usize>, String> {
+    let usd = |e: UsdError| e.to_string();
     let precipitation = Precipitation::new(params, wind, seed.child("precipitation"));
     let view = within_budget(&precipitation, particle_view(camera, params, wind, height_px, frames.fps), params);
     let made: Vec<_> = frames.codes.iter().map(|&f| precipitation.frame(frames.seconds(f), &view)).collect();
-    let ids: Vec<Vec<i64>> = made.iter().map(|m| m.ids.iter().map(|&id| id as i64).collect()).collect();
-    let samples: Vec<PointsSample> = made
-        .iter()
-        .zip(&frames.codes)
-        .zip(&ids)
-        .map(|((m, &time), ids)| PointsSample {
-            time,
-            positions: &m.positions,
-            widths: &m.widths,
-            velocities: &m.velocities,
-            ids,
-        })
-        .collect();
     let kind = params.kind.to_string();
     let path = format!("{PRECIPITATION_PATH}/{}", capitalised(&kind));
-    w.define(PRECIPITATION_PATH, "Scope", None)?;
-    w.points(&path, &samples)?;
-    w.set_attrs(&path, &[("strata:precipitation:kind".to_owned(), strata_usd::Value::Token(kind.clone()))])?;
-    w.semantic_label(&path, &kind)?;
+    w.define(PRECIPITATION_PATH, "Scope", None).map_err(usd)?;
+    if params.kind == PrecipitationKind::Leaves {
+        let rows: Vec<_> = frames.codes.iter().copied().zip(&made).collect();
+        leaves::author(w, files, &path, &rows, seed.child("leaves"))?;
+    } else {
+        let ids: Vec<Vec<i64>> = made.iter().map(|m| m.ids.iter().map(|&id| id as i64).collect()).collect();
+        let samples: Vec<PointsSample> = made
+            .iter()
+            .zip(&frames.codes)
+            .zip(&ids)
+            .map(|((m, &time), ids)| PointsSample {
+                time,
+                positions: &m.positions,
+                widths: &m.widths,
+                velocities: &m.velocities,
+                ids,
+            })
+            .collect();
+        w.points(&path, &samples).map_err(usd)?;
+    }
+    w.set_attrs(&path, &[("strata:precipitation:kind".to_owned(), strata_usd::Value::Token(kind.clone()))])
+        .map_err(usd)?;
+    w.semantic_label(&path, &kind).map_err(usd)?;
     Ok(made.iter().map(|m| m.positions.len()).collect())
 }
 

@@ -1,6 +1,7 @@
 //! Stone types for boulders and rock faces, each with a lichen or moss cover that favours the
-//! upward-facing parts. Bump only: boulders are instanced, so their geometry is shared.
-//! Tiles are 1 m (boulders carry box-projected texture coordinates in metres).
+//! upward-facing parts, and the glowing crystal of cave clusters. Bump only: boulders are
+//! instanced, so their geometry is shared. Tiles are 1 m (boulders carry box-projected
+//! texture coordinates in metres).
 
 use super::mottle;
 use crate::graph::{Builder, In, Outputs, par};
@@ -10,7 +11,7 @@ use crate::{Family, Group, ParamSpec, color, number};
 const TILE: f32 = 1.0;
 
 pub fn all() -> Vec<Family> {
-    vec![granite(), basalt(), limestone(), slate()]
+    vec![granite(), basalt(), limestone(), slate(), crystal()]
 }
 
 fn cover_params(cover: f32, rgb: [f32; 3]) -> [ParamSpec; 2] {
@@ -117,5 +118,33 @@ fn slate() -> Family {
         let c = b.tint(par("color"), b.add(b.mul(layer, 0.25), 0.85));
         let c = mottle(b, c, p, 3.0, 0.1);
         finish(b, c, p, layer, 0.6)
+    })
+}
+
+/// Quartz or amethyst lit from within, Infinigen's glowing rocks: a cave's light source. The
+/// glow is the crystal's own colour, so a preset recolours both at once. Cloudy inclusions
+/// make it brighter and dimmer in patches a few centimetres wide, and faces turned up (the
+/// tips) glow more than the sides, so that the facets read against each other.
+fn crystal() -> Family {
+    let params = vec![
+        color("color", [0.26, 0.10, 0.58], 0.15, "crystal albedo; it tints the glow too"),
+        number("glow", 6.0, (0.0, 50.0), 0.3, "emitted radiance: the colour times this"),
+        // The crystal generator gives its part's roughness, as plant parts do: no variation.
+        number("roughness", 0.08, (0.0, 1.0), 0.0, "surface roughness"),
+    ];
+    let doc = "glowing quartz or amethyst: glossy, translucent, lit from within (no relief)";
+    Family::new("crystal", Group::Rock, doc, TILE, params, |b| {
+        let p = b.position();
+        let c = mottle(b, par("color"), p, 8.0, 0.15);
+        let c = b.per_instance(c, 0.04, 0.1);
+        let cloud = b.ramp(b.noise(p, 12.0, 3.0, 0.5), 0.3, 0.7);
+        let facing = b.add(b.mul(b.up(), 0.5), 0.75);
+        let strength = b.mul(b.mul(par("glow"), b.add(cloud, 0.5)), facing);
+        let mut out = Outputs::surface(c, par("roughness"));
+        out.translucency = In::Num(0.5);
+        out.ior = 1.54;
+        out.emission = Some(b.tint(c, strength));
+        out.emission_strength = 1.0;
+        out
     })
 }

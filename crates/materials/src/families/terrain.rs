@@ -387,18 +387,25 @@ fn water() -> Family {
         color("color", [0.02, 0.05, 0.05], 0.2, "body colour seen through the surface"),
         number("wave_scale", 0.6, (0.05, 10.0), 0.3, "size of the small waves, m"),
         number("roughness", 0.03, (0.0, 0.3), 0.3, "surface roughness"),
+        color("foam_color", [0.8, 0.82, 0.82], 0.05, "whitecaps, where the surface's foam primvar is 1"),
     ];
     Family::new(
         "water",
         Group::Terrain,
-        "a water surface: dark body, sharp reflections, small waves (bump only)",
+        "a water surface: dark body, sharp reflections, small waves (bump only), white foam where waves break",
         TILE,
         params,
         |b| {
             let p = b.position();
             let scale = b.math(crate::graph::MathOp::Divide, 1.0, par("wave_scale"));
             let waves = b.noise(p, scale, 4.0, 0.5);
-            let mut out = Outputs::surface(par("color"), par("roughness")).bump(waves, 0.02);
+            // The weather layer's waves carry a `foam` primvar (0 on still water); foam is
+            // broken into patches by a finer noise so it does not follow the mesh's cells.
+            let patches = b.noise(p, b.mul(scale, 4.0), 3.0, 0.6);
+            let foam = b.smooth(b.sub(b.attribute("foam", 0.0), b.mul(patches, 0.5)), 0.0, 0.3);
+            let color = b.mix(foam, par("color"), par("foam_color"));
+            let roughness = b.mix(foam, par("roughness"), 0.7);
+            let mut out = Outputs::surface(color, roughness).bump(waves, 0.02);
             out.ior = 1.33;
             out
         },
