@@ -299,7 +299,7 @@ fn bad_input_is_one_line_and_writes_nothing() {
         &["asset", "nonesuch", "--out", o],
         &[],
         &out,
-        "unknown generator `nonesuch` (one of boulder, broadleaf",
+        "unknown generator `nonesuch` (one of boulder, crystal, broadleaf",
     );
     let plant = tmp.path().join("plant.toml");
     std::fs::write(&plant, plain.replace("generator = \"grass\"", "generator = \"grasss\"")).unwrap();
@@ -405,6 +405,11 @@ fn every_biome_generates_renders_and_sees_its_classes() {
         let lights =
             String::from_utf8(strata(&["cat", dir.join("layers/lights.usda").to_str().unwrap()]).stdout).unwrap();
         assert_eq!(lights.contains("def SphereLight \"Lamp\""), name == "cave", "{name}: lamp in\n{lights}");
+        // The cave's explorer also carries a flashlight: a sphere light with a cone.
+        assert_eq!(lights.contains("def SphereLight \"Flashlight\""), name == "cave", "{name}: flashlight");
+        if name == "cave" {
+            assert!(lights.contains("inputs:shaping:cone:angle = 22"), "{name}: the flashlight's cone in\n{lights}");
+        }
 
         let image = strata_usd::read_image(&dir.join("render/preview.png")).unwrap();
         let red = image[0].channel("R").unwrap();

@@ -25,6 +25,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("forest", include_str!("../forest.toml")),
     ("snowy_forest", include_str!("../snowy_forest.toml")),
     ("tropical", include_str!("../tropical.toml")),
+    ("volcanic", include_str!("../volcanic.toml")),
 ];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,7 +128,7 @@ mod tests {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic; or give the path of a .toml preset)"
         );
     }
 

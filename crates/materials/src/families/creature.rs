@@ -231,7 +231,7 @@ fn horn() -> Family {
         number("ring_spacing", 0.01, (0.002, 0.1), 0.25, "distance between growth rings, m"),
         number("length", 0.3, (0.02, 2.0), 0.2, "base to tip, m (along z)"),
     ];
-    Family::new("horn", Group::Creature, "growth-ringed horn darkening to the tip", TILE, params, |b| {
+    Family::new("horn", Group::Creature, "growth-ringed, fibrous horn darkening to the tip", TILE, params, |b| {
         let p = b.position();
         let z = b.component(p, 2);
         let tip = b.ramp(z, 0.0, par("length"));
@@ -239,7 +239,10 @@ fn horn() -> Family {
         let k = wavenumber(b, par("ring_spacing"));
         let ring = bands(b, z, k);
         let c = b.tint(c, b.add(b.mul(ring, 0.15), 0.92));
-        Outputs::surface(c, 0.45).bump(ring, 0.0005)
+        // Keratin fibres run base to tip: fine streaks across, long along z.
+        let fibres = b.noise(b.stretch(p, [120.0, 120.0, 6.0]), 1.0, 3.0, 0.5);
+        let c = b.tint(c, b.add(b.mul(fibres, 0.3), 0.85));
+        Outputs::surface(c, 0.45).bump(b.add(ring, b.mul(fibres, 0.5)), 0.0005)
     })
 }
 
