@@ -99,6 +99,7 @@ pub fn studio_ground(w: &LayerWriter, extent: f32) -> Result<(), String> {
         diffuse: Vec3::splat(0.18),
         roughness: 0.9,
         metallic: 0.0,
+        emissive: Vec3::ZERO,
         color_primvar: None,
         textures: None,
     };

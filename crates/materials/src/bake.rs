@@ -65,7 +65,14 @@ pub fn bake(m: &Material, size: usize) -> Bake {
         })
         .collect();
     let n = copies.iter().map(Vec::len).sum::<usize>() as f32;
-    let zero = Sample { color: Vec3::ZERO, roughness: 0.0, height: 0.0, displacement: 0.0, translucency: 0.0 };
+    let zero = Sample {
+        color: Vec3::ZERO,
+        roughness: 0.0,
+        height: 0.0,
+        displacement: 0.0,
+        translucency: 0.0,
+        emission: Vec3::ZERO,
+    };
     let mean = copies.iter().flatten().fold(zero, |a, (_, s)| Sample {
         color: a.color + s.color * (1.0 - s.translucency) / n,
         roughness: a.roughness + s.roughness / n,

@@ -385,6 +385,8 @@ pub struct Sample {
     pub displacement: f32,
     /// Share of light let through (thin parts).
     pub translucency: f32,
+    /// Emitted radiance (lava, crystals); zero for most.
+    pub emission: Vec3,
 }
 
 impl Graph {
@@ -448,6 +450,7 @@ impl Graph {
             height: o.height.map_or(0.0, |h| g(h).f()),
             displacement: o.displacement.map_or(0.0, |d| g(d).f()),
             translucency: g(o.translucency).f(),
+            emission: o.emission.map_or(Vec3::ZERO, |e| g(e).v() * o.emission_strength),
         }
     }
 

@@ -247,12 +247,22 @@ impl Material {
 
     /// The mean albedo over one tile (for displayColor, a viewer's last resort).
     pub fn mean_color(&self) -> Vec3 {
+        self.mean_of(|s| s.color)
+    }
+
+    /// The emitted radiance averaged over one tile (zero for families that do not glow): what
+    /// a renderer without the graph can show as a constant emissive colour.
+    pub fn mean_emission(&self) -> Vec3 {
+        self.mean_of(|s| s.emission)
+    }
+
+    fn mean_of(&self, f: impl Fn(&Sample) -> Vec3) -> Vec3 {
         let n = 24;
         let tile = self.family.tile;
         let sum: Vec3 = (0..n * n)
             .map(|k| {
                 let uv = Vec2::new((k % n) as f32 + 0.5, (k / n) as f32 + 0.5) / n as f32;
-                self.sample(&bake::point_on(self.family.plane, uv * tile)).color
+                f(&self.sample(&bake::point_on(self.family.plane, uv * tile)))
             })
             .sum();
         sum / (n * n) as f32

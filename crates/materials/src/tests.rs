@@ -144,3 +144,17 @@ fn the_emissive_families_glow_by_a_parameter() {
         assert!(behind.iter().any(|p| p == "glow"), "{}: emission depends on {behind:?}", f.name);
     }
 }
+
+#[test]
+fn only_glowing_families_have_a_mean_emission_and_it_follows_glow() {
+    for f in catalogue() {
+        let m = Material::with_values(f, &[], Seed(1)).unwrap();
+        let glow = m.mean_emission();
+        assert_eq!(glow.max_element() > 0.0, f.graph.outputs.emission.is_some(), "{}: {glow}", f.name);
+        if f.param("glow").is_some() {
+            let dim = Material::with_values(f, &[("glow", ParamValue::Number(1.0))], Seed(1)).unwrap();
+            let bright = Material::with_values(f, &[("glow", ParamValue::Number(10.0))], Seed(1)).unwrap();
+            assert!(bright.mean_emission().max_element() > 5.0 * dim.mean_emission().max_element(), "{}", f.name);
+        }
+    }
+}

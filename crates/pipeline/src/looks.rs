@@ -79,6 +79,8 @@ pub fn write_look(
             ParamValue::Color(_) => 0.8,
         }),
         metallic: family.graph.outputs.metallic,
+        // A constant glow: renderers without the graph still see lava and crystals light up.
+        emissive: material.mean_emission(),
         color_primvar: None,
         textures: Some(PreviewTextures {
             diffuse: relative(&names[0]),

@@ -233,11 +233,13 @@ class LayerWriter:
         labels = UsdSemantics.LabelsAPI.Apply(self.prim(path), "class")
         labels.CreateLabelsAttr([label])
 
-    def preview_material(self, path, diffuse, roughness, metallic, color_primvar, textures=None):
+    def preview_material(self, path, diffuse, roughness, metallic, emissive, color_primvar, textures=None):
         material = UsdShade.Material.Define(self.stage, path)
         surface = UsdShade.Shader.Define(self.stage, path + "/PreviewSurface")
         surface.CreateIdAttr("UsdPreviewSurface")
         surface.CreateInput("metallic", Sdf.ValueTypeNames.Float).Set(metallic)
+        if any(emissive):
+            surface.CreateInput("emissiveColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(*emissive))
         diffuse_input = surface.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f)
         rough_input = surface.CreateInput("roughness", Sdf.ValueTypeNames.Float)
         if textures:

@@ -54,6 +54,8 @@ pub struct PreviewMaterial {
     pub diffuse: Vec3,
     pub roughness: f32,
     pub metallic: f32,
+    /// Emitted radiance (`emissiveColor`); zero for surfaces that do not glow.
+    pub emissive: Vec3,
     /// Vertex-colour primvar that drives the diffuse colour (e.g. `displayColor`).
     pub color_primvar: Option<String>,
     /// Baked textures, which replace the constant (and the primvar) where present.
@@ -403,7 +405,8 @@ impl LayerWriter {
         let m = material.clone();
         let textures = m.textures.map(|t| (t.diffuse, t.roughness, t.normal, t.tile));
         self.call("preview_material", |py| {
-            (path, m.diffuse.to_array(), m.roughness, m.metallic, m.color_primvar, textures).into_pyobject(py)
+            (path, m.diffuse.to_array(), m.roughness, m.metallic, m.emissive.to_array(), m.color_primvar, textures)
+                .into_pyobject(py)
         })
     }
 

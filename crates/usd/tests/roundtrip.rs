@@ -26,6 +26,7 @@ fn write_scene(dir: &std::path::Path) -> std::path::PathBuf {
         diffuse: Vec3::splat(0.5),
         roughness: 0.9,
         metallic: 0.0,
+        emissive: Vec3::ZERO,
         color_primvar: Some("displayColor".into()),
         textures: None,
     };
