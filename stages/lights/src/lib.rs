@@ -161,37 +161,57 @@ impl Stage for LightsStage {
         ];
         w.apply_api(SKY_PATH, "StrataSkyAPI", &sky, &[("strata:sky:sun", SUN_PATH)]).map_err(usd)?;
         if p.lamp_power > 0.0 {
-            let lamp = format!("{CAMERA_PATH}/{LAMP_NAME}");
-            w.over(CAMERA_PATH).map_err(usd)?;
-            w.define(&lamp, "SphereLight", None).map_err(usd)?;
-            // UsdLux intensity is radiance: a sphere of area A at radiance L emits pi * A * L.
-            let area = 4.0 * std::f64::consts::PI * f64::from(LAMP_RADIUS).powi(2);
-            let radiance = p.lamp_power / (std::f64::consts::PI * area);
-            w.sphere_light(&lamp, radiance as f32, LAMP_RADIUS, Vec3::new(1.0, 0.9, 0.8)).map_err(usd)?;
             // A hand's width above the lens (camera space: +Y is up).
-            let lift = Xform { translate: DVec3::new(0.0, 0.15, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None };
-            w.xform(&lamp, &lift).map_err(usd)?;
+            let lamp = CameraLamp {
+                name: LAMP_NAME,
+                radius: LAMP_RADIUS,
+                color: Vec3::new(1.0, 0.9, 0.8),
+                at: DVec3::Y * 0.15,
+            };
+            lamp.author(&w, p.lamp_power).map_err(usd)?;
         }
         let torch = &p.flashlight;
         if torch.power > 0.0 {
-            let path = format!("{CAMERA_PATH}/{FLASHLIGHT_NAME}");
-            w.over(CAMERA_PATH).map_err(usd)?;
-            w.define(&path, "SphereLight", None).map_err(usd)?;
-            let area = 4.0 * std::f64::consts::PI * f64::from(FLASHLIGHT_RADIUS).powi(2);
-            let radiance = torch.power / (std::f64::consts::PI * area);
-            // A white LED, a little cool.
-            w.sphere_light(&path, radiance as f32, FLASHLIGHT_RADIUS, Vec3::new(0.95, 0.97, 1.0)).map_err(usd)?;
+            // A white LED, a little cool, held at the right hand below the lens: its shadows
+            // fall visibly beside what it lights.
+            let light = CameraLamp {
+                name: FLASHLIGHT_NAME,
+                radius: FLASHLIGHT_RADIUS,
+                color: Vec3::new(0.95, 0.97, 1.0),
+                at: DVec3::new(0.2, -0.1, 0.0),
+            };
+            let path = light.author(&w, torch.power).map_err(usd)?;
             // The cone's axis is the light's -Z, which is where the camera looks.
             let cone = [
                 ("inputs:shaping:cone:angle".to_owned(), Value::Float(torch.cone_deg.clamp(1.0, 90.0) as f32)),
                 ("inputs:shaping:cone:softness".to_owned(), Value::Float(torch.softness.clamp(0.0, 1.0) as f32)),
             ];
             w.apply_api(&path, "ShapingAPI", &cone, &[]).map_err(usd)?;
-            // Held at the right hand, below the lens: shadows fall visibly beside what it lights.
-            let hand = Xform { translate: DVec3::new(0.2, -0.1, 0.0), rotate_xyz_deg: Vec3::ZERO, scale: None };
-            w.xform(&path, &hand).map_err(usd)?;
         }
         w.save().map_err(usd)?;
         Ok(StageReport::default().with("sun_elevation_deg", elevation).with("sun_azimuth_deg", azimuth))
+    }
+}
+
+/// A small sphere light that rides with the camera (its child), `at` in camera space.
+struct CameraLamp {
+    name: &'static str,
+    radius: f32,
+    color: Vec3,
+    at: DVec3,
+}
+
+impl CameraLamp {
+    /// Authors the lamp emitting `power` watts; returns its path.
+    fn author(&self, w: &strata_usd::LayerWriter, power: f64) -> Result<String, strata_usd::UsdError> {
+        let path = format!("{CAMERA_PATH}/{}", self.name);
+        w.over(CAMERA_PATH)?;
+        w.define(&path, "SphereLight", None)?;
+        // UsdLux intensity is radiance: a sphere of area A at radiance L emits pi * A * L.
+        let area = 4.0 * std::f64::consts::PI * f64::from(self.radius).powi(2);
+        let radiance = power / (std::f64::consts::PI * area);
+        w.sphere_light(&path, radiance as f32, self.radius, self.color)?;
+        w.xform(&path, &Xform { translate: self.at, rotate_xyz_deg: Vec3::ZERO, scale: None })?;
+        Ok(path)
     }
 }
