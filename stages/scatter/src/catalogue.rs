@@ -7,7 +7,7 @@ use strata_assets::{BoulderParams, CrystalParams, boulder, crystal};
 use strata_core::Seed;
 use strata_plants::{Detail, Material, Part, Plant, PlantGenerator, Species};
 
-/// All generators in a fixed order: boulders, crystals, trees and litter, then ground plants.
+/// All generators in a fixed order: boulders, crystals, trees and litter, then ground plants, corals and the other sea life.
 pub fn catalogue() -> Vec<Box<dyn PlantGenerator>> {
     let mut all: Vec<Box<dyn PlantGenerator>> = vec![
         Box::new(Species {
@@ -27,6 +27,8 @@ pub fn catalogue() -> Vec<Box<dyn PlantGenerator>> {
     ];
     all.extend(strata_plants::generators());
     all.extend(strata_groundplants::generators());
+    all.extend(strata_corals::generators());
+    all.extend(strata_marine::generators());
     all
 }
 
