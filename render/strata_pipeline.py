@@ -28,6 +28,7 @@ def _set_plugin_path():
 _set_plugin_path()
 
 import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
+import strata_water  # noqa: E402
 
 BUNDLED_PXR = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib",
                            "python%d.%d" % sys.version_info[:2], "site-packages")
@@ -75,7 +76,7 @@ def read_stage(stage):
     """Everything the fixes need, as plain Python data (the stage is gone after import)."""
     from pxr import Usd, UsdGeom, UsdLux, UsdRender  # Blender's bundled USD
     info = {"lights": {}, "materials": {}, "labels": {}, "instancers": {}, "cameras": [],
-            "sky": None, "volumes": {}, "fog": None, "precipitation": {}}
+            "sky": None, "volumes": {}, "fog": None, "precipitation": {}, "water": None}
     info["fps"] = stage.GetFramesPerSecond() if stage.HasAuthoredMetadata("framesPerSecond") \
         else stage.GetTimeCodesPerSecond()
     info["time_codes_per_second"] = stage.GetTimeCodesPerSecond()
@@ -170,6 +171,8 @@ def read_stage(stage):
                     mat["params"][n[len("strata:material:params:"):]] = v
             info["materials"][path] = mat
         _read_weather(prim, path, t, info)
+        if info["water"] is None:
+            info["water"] = strata_water.read(prim, t, _read_attrs)
         if prim.IsA(UsdGeom.PointInstancer):
             pi = UsdGeom.PointInstancer(prim)
             ids = pi.GetIdsAttr().Get(t)
@@ -1053,7 +1056,8 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
              ("fix_semantics", fix_semantics),
              ("fix_materials", _fix_materials),
              ("fix_clouds", fix_clouds), ("fix_fog", fix_fog),
-             ("fix_precipitation", fix_precipitation)]
+             ("fix_precipitation", fix_precipitation),
+             ("fix_water", lambda s, c: strata_water.fix_water(s, c, _objects_of, _node_material))]
     ctx["fixed"] = {}
     ctx["timings"] = {"import": time.time() - t0}
     t1 = time.time()

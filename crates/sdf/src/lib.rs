@@ -6,9 +6,11 @@
 //! sphere tracing and the mesher's block pruning are safe.
 
 pub mod caves;
+pub mod cliff;
 pub mod eroded;
 pub mod islands;
 pub mod kernels;
+pub mod river;
 pub mod rocks;
 pub mod tiles;
 
@@ -19,9 +21,11 @@ use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 
 pub use caves::{CaveParams, Caves};
+pub use cliff::{Cliff, CliffParams};
 pub use eroded::{ErodedRockParams, ErodedRocks};
 pub use islands::{IslandParams, Islands};
 use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, smooth_max, smooth_min, smoothstep};
+pub use river::{River, RiverParams};
 pub use rocks::{VoronoiRockParams, VoronoiRocks};
 pub use tiles::{TileParams, Tiles};
 
@@ -48,6 +52,10 @@ pub struct TerrainShape {
     pub islands: Option<IslandParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub snow: Option<SnowParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cliff: Option<CliffParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub river: Option<RiverParams>,
 }
 
 impl TerrainShape {
@@ -64,6 +72,8 @@ impl TerrainShape {
             eroded_rocks: None,
             islands: None,
             snow: None,
+            cliff: None,
+            river: None,
         }
     }
 }
@@ -97,6 +107,13 @@ impl Params for TerrainShape {
         }
         if let Some(s) = &self.snow {
             v.section("snow", s);
+        }
+        if let Some(c) = &self.cliff {
+            v.section("cliff", c);
+        }
+        if let Some(r) = &self.river {
+            v.section("river", r);
+            v.rule("river", self.water.is_some(), "a river needs [terrain.shape.water] for its level");
         }
     }
 }
@@ -234,6 +251,7 @@ pub enum Element {
     Islands = 6,
     /// The tiled landscape.
     Landscape = 7,
+    Cliff = 8,
 }
 
 /// Per-point terrain attributes, for primvars (masks for materials and scattering).
@@ -284,6 +302,8 @@ pub struct TerrainSdf {
     eroded: Option<ErodedRocks>,
     islands: Option<Islands>,
     snow: Option<SnowParams>,
+    cliff: Option<Cliff>,
+    river: Option<River>,
     /// Upper bound of |grad h| of the combined height field (without the Voronoi rocks).
     lipschitz: f32,
     /// 1 / sqrt(1 + lipschitz^2): the height field's distance scale.
@@ -374,6 +394,12 @@ impl TerrainSdf {
             tiles
         });
         let mut lipschitz = base_slope;
+        let river = shape.river.as_ref().map(|r| {
+            let level = shape.water.as_ref().map_or(0.0, |w| w.level as f32);
+            let river = River::new(r, seed.child("river"), level);
+            lipschitz = lipschitz.max(f64::from(river.lipschitz));
+            river
+        });
         let mountains = shape.mountains.as_ref().map(|m| {
             let noise = fractal(seed.child("mountains"), FractalType::Ridged, m.num_scales, 2.0, 0.5, m.frequency);
             // Ridged octaves double the slope of |n|; mapping to 0..1 halves it again.
@@ -416,6 +442,8 @@ impl TerrainSdf {
             eroded,
             islands,
             snow: shape.snow.clone(),
+            cliff: None,
+            river,
             lipschitz: lipschitz as f32,
             bare_scale: (1.0 / bare) as f32,
             rock_scale: rock_scale as f32,
@@ -424,6 +452,12 @@ impl TerrainSdf {
             top: top_all as f32,
             cave_camera: shape.caves.as_ref().is_some_and(|c| c.camera_inside == 1),
         };
+        if let Some(c) = &shape.cliff {
+            let cliff = Cliff::new(c, seed.child("cliff"), |x, y| field.base_height(x, y));
+            field.top_ground = field.top_ground.max(cliff.top());
+            field.top = field.top.max(cliff.top());
+            field.cliff = Some(cliff);
+        }
         if let Some(c) = &shape.caves {
             let caves = Caves::new(c, seed.child("caves"), |x, y| f64::from(field.height(x as f32, y as f32)));
             field.caves = Some(caves);
@@ -455,10 +489,11 @@ impl TerrainSdf {
     /// dunes, mountains) at (x, y); `lipschitz`-Lipschitz.
     pub fn base_height(&self, x: f32, y: f32) -> f32 {
         let base = self.ground_height(x, y) + self.dune_height(x, y);
-        match (self.mountain_height(x, y), &self.mountains) {
+        let land = match (self.mountain_height(x, y), &self.mountains) {
             (Some(m), Some(mp)) => smooth_max(base, m, mp.blend),
             _ => base,
-        }
+        };
+        self.river.as_ref().map_or(land, |r| r.carve(land, x, y))
     }
 
     /// Height of the open-sky height field (the base with the Voronoi rocks and grains on it)
@@ -536,10 +571,21 @@ impl TerrainSdf {
         {
             d = smooth_min(d, e.distance(p), e.blend);
         }
+        if let Some(c) = &self.cliff {
+            d = smooth_min(d, c.distance(p), c.blend);
+        }
         if let Some(i) = &self.islands {
             d = i.union(p, d).0;
         }
         d
+    }
+
+    pub fn cliff(&self) -> Option<&Cliff> {
+        self.cliff.as_ref()
+    }
+
+    pub fn river(&self) -> Option<&River> {
+        self.river.as_ref()
     }
 
     pub fn caves(&self) -> Option<&Caves> {
@@ -577,13 +623,16 @@ impl TerrainSdf {
         let rock = rocks.is_some_and(|r| r.1);
         let eroded = self.eroded.as_ref().map_or(f32::INFINITY, |e| e.distance(p));
         let island = self.islands.as_ref().map_or(f32::INFINITY, |i| i.union(p, f32::INFINITY).0);
-        let open = smooth_min(field, eroded, self.eroded.as_ref().map_or(0.0, |e| e.blend)).min(island);
+        let cliff = self.cliff.as_ref().map_or(f32::INFINITY, |c| c.distance(p));
+        let open = smooth_min(field, eroded, self.eroded.as_ref().map_or(0.0, |e| e.blend)).min(island).min(cliff);
         let carved = self.caves.as_ref().map_or(f32::NEG_INFINITY, |c| -c.distance(p));
         let in_cave = carved > open;
         let element = if in_cave {
             Element::Cave
         } else if island < field.min(eroded) {
             Element::Islands
+        } else if cliff < field.min(eroded) {
+            Element::Cliff
         } else if eroded < field {
             Element::ErodedRocks
         } else if rock {

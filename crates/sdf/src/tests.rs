@@ -26,6 +26,37 @@ fn full() -> TerrainShape {
         eroded_rocks: Some(eroded_params()),
         islands: Some(island_params()),
         snow: Some(SnowParams { line: 40.0, fade: 10.0, max_slope: 0.8 }),
+        cliff: None,
+        river: None,
+    }
+}
+
+pub(crate) fn cliff_params() -> CliffParams {
+    CliffParams {
+        heading_deg: 30.0,
+        distance: 80.0,
+        height: 50.0,
+        ledge_height: 0.4,
+        ledge_width: 10.0,
+        lean: 0.1,
+        roughness: 3.0,
+        roughness_frequency: 0.04,
+        layering: 2.5,
+        blend: 5.0,
+    }
+}
+
+pub(crate) fn river_params() -> RiverParams {
+    RiverParams {
+        heading_deg: 0.0,
+        distance: 20.0,
+        width: 16.0,
+        depth: 2.0,
+        bank_height: 3.0,
+        bank_width: 8.0,
+        meander_amplitude: 20.0,
+        meander_wavelength: 150.0,
+        blend: 3.0,
     }
 }
 
@@ -176,6 +207,22 @@ fn each_new_element_is_lipschitz_safe() {
             Element::Islands,
             Vec3::new(-150.0, -150.0, 40.0),
             Vec3::new(150.0, 150.0, 120.0),
+        ),
+        (
+            TerrainShape { cliff: Some(cliff_params()), ..base() },
+            Element::Cliff,
+            Vec3::new(0.0, 0.0, -15.0),
+            Vec3::new(150.0, 150.0, 70.0),
+        ),
+        (
+            TerrainShape {
+                water: Some(WaterParams { level: -8.0, beach_height: 0.5 }),
+                river: Some(river_params()),
+                ..base()
+            },
+            Element::Ground,
+            Vec3::new(-40.0, -150.0, -20.0),
+            Vec3::new(80.0, 150.0, 20.0),
         ),
     ];
     for (shape, element, lo, hi) in cases {
@@ -547,4 +594,64 @@ fn skipping_by_bounds_changes_nothing() {
         d = d.max(-field.caves().unwrap().distance(p));
         assert_eq!(field.distance(p), d, "at {p}");
     }
+}
+
+#[test]
+fn a_river_channel_holds_water_and_its_banks_rise_above_it() {
+    let level = -6.0;
+    let shape = TerrainShape {
+        water: Some(WaterParams { level: f64::from(level), beach_height: 0.5 }),
+        river: Some(river_params()),
+        ..TerrainShape::ground_only(GroundParams { amplitude: 3.0, ..ground() })
+    };
+    let field = TerrainSdf::new(&shape, Seed(4));
+    let river = field.river().expect("a river");
+    // Along the river, the centre line lies below the level and the land 40 m off it above.
+    let (mut wet, mut dry) = (0, 0);
+    for k in 0..40 {
+        let y = k as f32 * 10.0 - 200.0;
+        // Find the centre line at this y by scanning across.
+        let x = (0..400)
+            .map(|i| i as f32 * 0.25 - 30.0)
+            .min_by(|a, b| river.offset(*a, y).total_cmp(&river.offset(*b, y)))
+            .unwrap();
+        if field.height(x, y) < level - 1.0 {
+            wet += 1;
+        }
+        if field.height(x + 45.0, y) > level && field.height(x - 45.0, y) > level {
+            dry += 1;
+        }
+    }
+    assert_eq!((wet, dry), (40, 40), "bed below the water and banks above it");
+    // The channel is carved, never raised: nowhere higher than the land without it.
+    let bare = TerrainSdf::new(&TerrainShape { river: None, ..shape.clone() }, Seed(4));
+    for k in 0..200 {
+        let (x, y) = ((k % 20) as f32 * 7.0 - 60.0, (k / 20) as f32 * 9.0 - 45.0);
+        assert!(field.height(x, y) <= bare.height(x, y) + 1e-4);
+    }
+}
+
+#[test]
+fn a_cliff_stands_ahead_with_a_ledge_and_is_labelled() {
+    let c = CliffParams { heading_deg: 0.0, roughness: 0.0, lean: 0.0, ..cliff_params() };
+    let shape = TerrainShape {
+        cliff: Some(c.clone()),
+        ..TerrainShape::ground_only(GroundParams { amplitude: 1.0, ..ground() })
+    };
+    let field = TerrainSdf::new(&shape, Seed(2));
+    let base = field.height(c.distance as f32, 0.0);
+    let top_of = |x: f32| {
+        let from = Vec3::new(x, 0.0, base + 200.0);
+        from.z - field.trace(from, -Vec3::Z, 400.0).unwrap().unwrap()
+    };
+    // Before the foot, the ground; on the ledge, its height; behind it, the top.
+    let ledge = base + (c.height * c.ledge_height) as f32;
+    assert!(top_of(c.distance as f32 - 20.0) < base + 5.0);
+    assert!((top_of(c.distance as f32 + 0.5 * c.ledge_width as f32) - ledge).abs() < 1.0);
+    assert!((top_of(c.distance as f32 + c.ledge_width as f32 + 20.0) - (base + c.height as f32)).abs() < 1.0);
+    // A horizontal ray towards the wall hits its face, which is Element::Cliff.
+    let eye = Vec3::new(0.0, 0.0, base + 10.0);
+    let t = field.trace(eye, Vec3::X, 500.0).unwrap().expect("the wall");
+    assert!((t - c.distance as f32).abs() < 3.0, "{t}");
+    assert_eq!(field.attributes(eye + Vec3::X * t).element, Element::Cliff);
 }

@@ -26,6 +26,9 @@ const BUILTIN: &[(&str, &str)] = &[
     ("snowy_forest", include_str!("../snowy_forest.toml")),
     ("tropical", include_str!("../tropical.toml")),
     ("volcanic", include_str!("../volcanic.toml")),
+    ("cliff", include_str!("../cliff.toml")),
+    ("river", include_str!("../river.toml")),
+    ("under_water", include_str!("../under_water.toml")),
 ];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -128,7 +131,7 @@ mod tests {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic, cliff, river, under_water; or give the path of a .toml preset)"
         );
     }
 

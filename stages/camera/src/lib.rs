@@ -36,7 +36,16 @@ pub struct CameraParams {
     pub height: i64,
     pub near: f64,
     pub far: f64,
+    /// Stand below the water surface, between it and the floor (under-water scenes).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub under_water: bool,
+    /// Keep the heading that sees the most water (a river, a lake) rather than the most open.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub aim_at_water: bool,
 }
+
+/// The camera stays this far below the water surface and above the floor, m.
+pub const UNDER_WATER_MARGIN: f64 = 0.5;
 
 impl Params for CameraParams {
     fn visit(&self, v: &mut dyn Visitor) {
@@ -52,6 +61,8 @@ impl Params for CameraParams {
         v.number("near", self.near, 0.001..=100.0, "near clipping distance, m");
         v.number("far", self.far, 1.0..=1_000_000.0, "far clipping distance, m");
         v.rule("far", self.near < self.far, "near < far");
+        v.flag("under_water", self.under_water, "stand below the water surface, above the floor");
+        v.flag("aim_at_water", self.aim_at_water, "keep the heading that sees the most water");
     }
 }
 
@@ -136,12 +147,27 @@ pub fn place(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Placeme
     let (floor, headroom) = field
         .floor_below(field.camera_anchor())
         .map_err(|u| format!("no open ground under the camera: {} m into rock", u.depth))?;
-    let lift = p.height_above_ground.min(0.5 * f64::from(headroom));
+    let mut lift = p.height_above_ground.min(0.5 * f64::from(headroom));
+    let level = field.water_level().map(f64::from);
+    if p.under_water {
+        let level = level.ok_or("camera.under_water needs water: the preset has no [terrain.shape.water]")?;
+        let room = level - f64::from(floor.z);
+        if room < 3.0 * UNDER_WATER_MARGIN {
+            return Err(format!(
+                "camera.under_water: the floor under the camera is {room:.2} m below the water level (at least {} m needed)",
+                3.0 * UNDER_WATER_MARGIN
+            ));
+        }
+        lift = lift.min(room - UNDER_WATER_MARGIN);
+    }
     let position = floor.as_dvec3() + DVec3::Z * lift;
     let mut rng = seed.child("heading").rng();
     let candidates: Vec<f64> =
         (0..p.view_candidates).map(|_| p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0)).collect();
-    let scores: Vec<f32> = candidates.iter().map(|&yaw| openness(field, position, yaw, p)).collect();
+    let water = if p.aim_at_water { level } else { None };
+    let views: Vec<View> = candidates.iter().map(|&yaw| view(field, position, yaw, p, water)).collect();
+    // The water seen first when asked for it, then the openness.
+    let scores: Vec<f32> = views.iter().map(|v| v.water * 100.0 + v.openness).collect();
     // The first best, so ties resolve the same way everywhere.
     let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
     let yaw_deg = candidates[best];
@@ -149,7 +175,7 @@ pub fn place(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Placeme
         .trace(position.as_vec3(), view_frame(p.pitch_deg, yaw_deg).0.as_vec3(), p.far as f32)
         .map_err(|u| format!("camera is {} m under the ground", u.depth))?
         .map_or(0.0, f64::from);
-    Ok(Placement { position, yaw_deg, lift, openness: scores[best], focus_distance })
+    Ok(Placement { position, yaw_deg, lift, openness: views[best].openness, focus_distance })
 }
 
 /// The camera's unit forward, right and up for a pitch above the horizon and a heading from
@@ -162,16 +188,22 @@ pub fn view_frame(pitch_deg: f64, yaw_deg: f64) -> (DVec3, DVec3, DVec3) {
     (forward, right, right.cross(forward))
 }
 
-/// How open a view is: the mean log distance to the ground over a grid of rays through the
-/// frame (rays that reach the sky count as far away), so a heading facing a dune wall or a
-/// cliff scores low and one over open land scores high.
-fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
+/// What a heading sees, over a grid of rays through the frame.
+struct View {
+    /// Mean log distance to the ground (rays that reach the sky count as far away): a heading
+    /// facing a dune wall or a cliff scores low, one over open land high.
+    openness: f32,
+    /// Share of the rays that meet the water surface (at `level`) before the ground.
+    water: f32,
+}
+
+fn view(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams, level: Option<f64>) -> View {
     const FAR: f32 = 1000.0;
     let (forward, right, up) = view_frame(p.pitch_deg, yaw_deg);
     let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
     let half_h = half_w * p.height as f64 / p.width as f64;
     let (nx, ny) = (7, 5);
-    let mut total = 0.0f32;
+    let (mut total, mut wet) = (0.0f32, 0u32);
     for j in 0..ny {
         for i in 0..nx {
             let u = (2.0 * i as f64 / (nx - 1) as f64 - 1.0) * half_w;
@@ -179,9 +211,22 @@ fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams)
             let dir = (forward + right * u + up * v).normalize();
             let hit = field.trace(position.as_vec3(), dir.as_vec3(), FAR).ok().flatten().unwrap_or(FAR);
             total += libm::logf(hit.clamp(1.0, FAR));
+            if let Some(level) = level
+                && dir.z < 0.0
+                && position.z > level
+                && (level - position.z) / dir.z < f64::from(hit)
+            {
+                wet += 1;
+            }
         }
     }
-    total / (nx * ny) as f32
+    let rays = (nx * ny) as f32;
+    View { openness: total / rays, water: wet as f32 / rays }
+}
+
+#[cfg(test)]
+fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
+    view(field, position, yaw_deg, p, None).openness
 }
 
 #[cfg(test)]
@@ -202,6 +247,8 @@ mod tests {
             height: 180,
             near: 0.1,
             far: 5000.0,
+            under_water: false,
+            aim_at_water: false,
         }
     }
 

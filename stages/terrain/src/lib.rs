@@ -16,7 +16,9 @@ use strata_sdf::{Attributes, TerrainSdf, TerrainShape};
 use strata_usd::StageCamera;
 
 mod looks;
+mod medium;
 pub use looks::{REGIONS, TerrainMaterials};
+pub use medium::WaterMedium;
 
 pub const TERRAIN_PATH: &str = "/World/Terrain";
 pub const GROUND_PATH: &str = "/World/Terrain/Ground";
@@ -32,6 +34,9 @@ pub struct TerrainParams {
     /// Which family each region shows, and its parameters (`[terrain.materials.<region>]`).
     #[serde(default)]
     pub materials: TerrainMaterials,
+    /// The water as a medium; clear (no volume) when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub medium: Option<WaterMedium>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,6 +73,10 @@ impl Params for TerrainParams {
     fn visit(&self, v: &mut dyn Visitor) {
         v.section("shape", &self.shape);
         v.section("mesh", &self.mesh);
+        if let Some(m) = &self.medium {
+            v.section("medium", m);
+            v.rule("medium", self.shape.water.is_some(), "a water medium needs [terrain.shape.water]");
+        }
     }
 }
 
@@ -199,6 +208,9 @@ impl Stage for TerrainStage {
             water.colors = vec![material.mean_color(); water.positions.len()];
             w.mesh(WATER_PATH, &water).map_err(usd)?;
             w.semantic_label(WATER_PATH, "water").map_err(usd)?;
+            if let Some(medium) = &p.medium {
+                w.set_attrs(WATER_PATH, &medium.attributes()).map_err(usd)?;
+            }
             write_look(&scene_dir, &w, &layer_file, WATER_LOOK_PATH, &material, &LookOptions::default(), &mut stats)
                 .map_err(|e| ctx.error(e))?;
             w.bind_material(WATER_PATH, WATER_LOOK_PATH).map_err(usd)?;

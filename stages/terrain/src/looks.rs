@@ -103,7 +103,7 @@ pub fn weights(a: &Attributes, normal: Vec3, water_level: Option<f32>) -> [f32; 
             put("slope", 1.0 - flat);
         }
         // Gentle parts of mountains and islands hold soil; their steep faces are bare rock.
-        Element::Mountains | Element::Landscape | Element::Islands => {
+        Element::Mountains | Element::Landscape | Element::Islands | Element::Cliff => {
             put("ground", flat);
             put("cliff", 1.0 - flat);
         }
