@@ -1,14 +1,15 @@
 //! What ground truth makes of participating media and particles. Depth, normals and
 //! segmentation see surfaces only; two channels say what lies in front of them:
 //! - optical depth: ∫ extinction along each pixel's centre ray up to its surface (or out to
-//!   `SKY_RANGE` through the sky), from height fog (closed form) and cloud volumes (their
-//!   OpenVDB density, marched at half a voxel);
+//!   `SKY_RANGE` through the sky), from height fog (closed form), cloud volumes (their
+//!   OpenVDB density, marched at half a voxel) and water below its level (closed form, the
+//!   channels' mean extinction);
 //! - the precipitation mask: 1 where a particle's disc covers the pixel centre in front of the
 //!   surface.
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
-use strata_usd::{ComposedStage, PointsGeometry};
+use strata_usd::{ComposedStage, PointsGeometry, WaterMedium};
 use strata_weather::{FogParams, HeightFog};
 
 use crate::GtError;
@@ -85,6 +86,7 @@ fn slab(o: DVec3, d: DVec3, (lo, hi): (DVec3, DVec3)) -> Option<(f64, f64)> {
 pub struct Media {
     pub fogs: Vec<HeightFog>,
     pub clouds: Vec<DensityGrid>,
+    pub waters: Vec<WaterMedium>,
     pub particles: Vec<PointsGeometry>,
 }
 
@@ -115,12 +117,13 @@ impl Media {
                 scale: v.params.get("density").copied().unwrap_or(1.0),
             });
         }
+        let waters = stage.waters("/")?;
         let particles = stage.points_at("/", Some(time))?;
-        Ok(Media { fogs, clouds, particles })
+        Ok(Media { fogs, clouds, waters, particles })
     }
 
     pub fn has_volumes(&self) -> bool {
-        !self.fogs.is_empty() || !self.clouds.is_empty()
+        !self.fogs.is_empty() || !self.clouds.is_empty() || !self.waters.is_empty()
     }
 
     /// Per pixel, the optical depth in front of the surface (`range`: distance to it, +inf
@@ -137,7 +140,8 @@ impl Media {
                 let fog: f64 =
                     self.fogs.iter().map(|f| f64::from(f.optical_depth(origin.as_vec3(), end.as_vec3()))).sum();
                 let clouds: f64 = self.clouds.iter().map(|c| c.optical_depth(origin, d, t_max)).sum();
-                (fog + clouds) as f32
+                let water: f64 = self.waters.iter().map(|w| w.optical_depth(origin, end)).sum();
+                (fog + clouds + water) as f32
             })
             .collect()
     }
@@ -183,6 +187,24 @@ mod tests {
 
     fn grid() -> DensityGrid {
         DensityGrid { origin: DVec3::ZERO, voxel: 1.0, dims: [10, 10, 10], values: vec![1.0; 1000], scale: 0.5 }
+    }
+
+    #[test]
+    fn water_counts_only_the_length_below_its_surface() {
+        let w = WaterMedium {
+            path: "/W".into(),
+            level: 10.0,
+            absorption: [0.3, 0.06, 0.03],
+            scattering: [0.03, 0.03, 0.03],
+        };
+        let k = w.extinction();
+        assert!((k - 0.16).abs() < 1e-12);
+        let at = |x: f64, z: f64| DVec3::new(x, 0.0, z);
+        assert!((w.optical_depth(at(0.0, 2.0), at(10.0, 2.0)) - 10.0 * k).abs() < 1e-12, "all below");
+        assert_eq!(w.optical_depth(at(0.0, 12.0), at(10.0, 14.0)), 0.0, "all above");
+        // From 2 m below to 2 m above along a 4 m rise: half of its length is under water.
+        let half = w.optical_depth(at(0.0, 8.0), at(3.0, 12.0));
+        assert!((half - 0.5 * 5.0 * k).abs() < 1e-12, "{half}");
     }
 
     #[test]

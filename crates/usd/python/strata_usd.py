@@ -814,6 +814,29 @@ def fogs(stage, root):
     return out
 
 
+def waters(stage, root):
+    """Prims carrying a water medium (`strata:water:*`), shown or not (waves may hide the
+    flat water whose medium they share): (path, level, absorption rgb, scattering rgb), the
+    level being the highest point of the prim in world space."""
+    out = []
+    start = stage.GetPrimAtPath(root)
+    cache = UsdGeom.XformCache()
+    for prim in (Usd.PrimRange(start) if start else []):
+        absorption = prim.GetAttribute("strata:water:absorption")
+        if not (absorption and absorption.HasValue()):
+            continue
+        scattering = prim.GetAttribute("strata:water:scattering")
+        points = UsdGeom.PointBased(prim).GetPointsAttr().Get() if prim.IsA(UsdGeom.PointBased) else None
+        if not points:
+            continue
+        m = cache.GetLocalToWorldTransform(prim)
+        level = max(m.Transform(p)[2] for p in points)
+        out.append((str(prim.GetPath()), float(level), tuple(float(c) for c in absorption.Get()),
+                    tuple(float(c) for c in scattering.Get()) if scattering and scattering.HasValue()
+                    else (0.0, 0.0, 0.0)))
+    return out
+
+
 def _is_precipitation(prim):
     """Particles the weather layer writes (rain, snow, dust, windy leaves)."""
     return prim.HasAttribute("strata:precipitation:kind")

@@ -20,7 +20,7 @@ pub use inspect::{
 };
 pub use read::{
     ComposedStage, InstancerGeometry, PointsGeometry, RenderResolution, SphereGeometry, StageCamera, VolumeField,
-    VolumeGeometry, WorldMesh,
+    VolumeGeometry, WaterMedium, WorldMesh,
 };
 pub use why::{GeneratorInfo, InstanceWhy, Opinion, PrimOpinion, PropertyOpinions, Why, why};
 pub use write::{

@@ -87,6 +87,39 @@ pub struct InstancerGeometry {
     pub generator: String,
 }
 
+/// Water as a medium below its surface (the terrain's `strata:water:*`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WaterMedium {
+    pub path: String,
+    /// Height of the surface, m: the medium fills everything below it.
+    pub level: f64,
+    /// Per channel (red, green, blue), 1/m.
+    pub absorption: [f64; 3],
+    pub scattering: [f64; 3],
+}
+
+impl WaterMedium {
+    /// Extinction averaged over the channels, 1/m: what the optical-depth channel integrates.
+    pub fn extinction(&self) -> f64 {
+        (0..3).map(|k| self.absorption[k] + self.scattering[k]).sum::<f64>() / 3.0
+    }
+
+    /// ∫ extinction along the segment from `a` to `b` (its length below the level).
+    pub fn optical_depth(&self, a: glam::DVec3, b: glam::DVec3) -> f64 {
+        let (za, zb) = (a.z - self.level, b.z - self.level);
+        let length = (b - a).length();
+        let below = if za <= 0.0 && zb <= 0.0 {
+            1.0
+        } else if za >= 0.0 && zb >= 0.0 {
+            0.0
+        } else {
+            // It crosses the surface: the share below is the depth of its lower end over its rise.
+            -za.min(zb) / (za - zb).abs()
+        };
+        self.extinction() * length * below
+    }
+}
+
 /// Particles: positions in world space, diameters, stable ids.
 #[derive(Clone, Debug)]
 pub struct PointsGeometry {
@@ -291,6 +324,19 @@ impl ComposedStage {
     /// height m, base altitude m).
     pub fn fogs(&self, root: &str) -> Result<Vec<(String, f64, f64, f64)>, UsdError> {
         with_module(|py, m| Ok(m.getattr("fogs")?.call1((self.obj.bind(py), root))?.extract()?))
+    }
+
+    /// Water media (`strata:water:*` on any prim, shown or not): (path, surface level m,
+    /// absorption and scattering per channel 1/m).
+    pub fn waters(&self, root: &str) -> Result<Vec<WaterMedium>, UsdError> {
+        with_module(|py, m| {
+            let rows: Vec<(String, f64, [f64; 3], [f64; 3])> =
+                m.getattr("waters")?.call1((self.obj.bind(py), root))?.extract()?;
+            Ok(rows
+                .into_iter()
+                .map(|(path, level, absorption, scattering)| WaterMedium { path, level, absorption, scattering })
+                .collect())
+        })
     }
 
     pub fn instancers(&self, root: &str) -> Result<Vec<InstancerGeometry>, UsdError> {

@@ -85,7 +85,7 @@ impl Stage for CameraStage {
     }
 
     fn version(&self) -> u32 {
-        2
+        3
     }
 
     fn gather(&self, _ctx: &StageContext) -> Result<CameraInputs, StageError> {

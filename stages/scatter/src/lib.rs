@@ -110,7 +110,7 @@ impl Stage for ScatterStage {
     }
 
     fn version(&self) -> u32 {
-        3
+        4
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<ScatterInputs, StageError> {

@@ -45,6 +45,10 @@ pub struct Placement {
     pub scale_min: f64,
     pub scale_max: f64,
     pub sink: f64,
+    /// Height above the ground floating instances (jellyfish, fish) are lifted to, drawn
+    /// between these, m; under water, never above the surface.
+    pub float_min: f64,
+    pub float_max: f64,
     pub max_tilt_deg: f64,
     pub align: f64,
     pub max_distance: f64,
@@ -89,6 +93,10 @@ struct RawPlacement {
     scale_max: f64,
     #[serde(default = "default_sink")]
     sink: f64,
+    #[serde(default)]
+    float_min: f64,
+    #[serde(default)]
+    float_max: f64,
     #[serde(default)]
     max_tilt_deg: f64,
     #[serde(default)]
@@ -192,6 +200,8 @@ impl TryFrom<RawPlacement> for Placement {
             scale_min: r.scale_min,
             scale_max: r.scale_max,
             sink: r.sink,
+            float_min: r.float_min,
+            float_max: r.float_max,
             max_tilt_deg: r.max_tilt_deg,
             align: r.align,
             max_distance: r.max_distance,
@@ -236,6 +246,9 @@ impl Params for Placement {
         v.number("scale_max", self.scale_max, 0.01..=100.0, "largest scale (log-uniform between)");
         v.rule("scale_max", self.scale_min <= self.scale_max, "scale_min <= scale_max");
         v.number("sink", self.sink, 0.0..=0.9, "sunk into the ground by this times the scale, m");
+        v.number("float_min", self.float_min, 0.0..=1000.0, "floating: lowest height above the ground, m");
+        v.number("float_max", self.float_max, 0.0..=1000.0, "floating: highest height above the ground, m");
+        v.rule("float_max", self.float_min <= self.float_max, "float_min <= float_max");
         v.number("max_tilt_deg", self.max_tilt_deg, 0.0..=90.0, "largest random tilt, degrees");
         v.number("align", self.align, 0.0..=1.0, "0 stands upright, 1 along the ground's normal");
         v.number("max_distance", self.max_distance, 1.0..=100_000.0, "none farther from every camera, m");
@@ -370,6 +383,7 @@ fn settle(
     let spin = rng.random::<f32>() * std::f32::consts::TAU;
     let tilt_axis = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, 0.0).normalize_or(Vec3::X);
     let tilt = (p.max_tilt_deg as f32).to_radians() * rng.random::<f32>();
+    let float = p.float_min + (p.float_max - p.float_min) * rng.random::<f64>();
 
     if keep >= p.keep_fraction {
         return None;
@@ -424,7 +438,13 @@ fn settle(
     let up = Vec3::Z.lerp(normal, p.align as f32).normalize_or(Vec3::Z);
     let stand = Quat::from_rotation_arc(Vec3::Z, up);
     let orientation = (stand * Quat::from_axis_angle(tilt_axis, tilt) * Quat::from_rotation_z(spin)).normalize();
-    Some(Placed { id: s.id, variant, position: ground - up * (p.sink as f32 * scale), orientation, scale })
+    let mut position = ground - up * (p.sink as f32 * scale);
+    if float > 0.0 {
+        // Under water, a floating instance stays a body's size below the surface.
+        let ceiling = field.water_level().filter(|&w| w > ground.z).map_or(f32::INFINITY, |w| w - ground.z - scale);
+        position.z += (float as f32).min(ceiling.max(0.0));
+    }
+    Some(Placed { id: s.id, variant, position, orientation, scale })
 }
 
 /// The point of the chosen kind of surface at `xy`, if there is one, with its attributes
