@@ -12,6 +12,7 @@
 mod built;
 mod simulated;
 
+pub use built::tentacles::{TentacleParams, tentacles};
 use strata_plants::PlantGenerator;
 
 /// Every coral generator, in a fixed order.

@@ -801,11 +801,16 @@ def volumes(stage, root, time=None):
     return out
 
 
+def _prims_below(start):
+    """The prims from `start` down, the pseudo-root left out (it has no properties to ask for)."""
+    return [p for p in (Usd.PrimRange(start) if start else []) if not p.IsPseudoRoot()]
+
+
 def fogs(stage, root):
     """Prims carrying height fog (`strata:fog:*`): (path, density, falloffHeight, baseAltitude)."""
     out = []
     start = stage.GetPrimAtPath(root)
-    for prim in (Usd.PrimRange(start) if start else []):
+    for prim in _prims_below(start):
         density = prim.GetAttribute("strata:fog:density")
         if density and density.HasValue() and _is_rendered(prim):
             falloff, base = (prim.GetAttribute(f"strata:fog:{n}") for n in ("falloffHeight", "baseAltitude"))
@@ -821,7 +826,7 @@ def waters(stage, root):
     out = []
     start = stage.GetPrimAtPath(root)
     cache = UsdGeom.XformCache()
-    for prim in (Usd.PrimRange(start) if start else []):
+    for prim in _prims_below(start):
         absorption = prim.GetAttribute("strata:water:absorption")
         if not (absorption and absorption.HasValue()):
             continue

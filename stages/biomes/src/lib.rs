@@ -126,6 +126,34 @@ mod tests {
         }
     }
 
+    /// Under-water scenes: the camera stands below the water surface and above the floor, as
+    /// the camera stage places it, for a few scene seeds.
+    #[test]
+    fn under_water_cameras_are_between_the_surface_and_the_floor() {
+        use strata_sdf::TerrainSdf;
+        let mut checked = 0;
+        for (name, _) in BUILTIN {
+            let preset = load(name).unwrap();
+            if !preset.camera.under_water {
+                continue;
+            }
+            for seed in 0..4 {
+                let scene = strata_core::Seed(seed);
+                let field = TerrainSdf::for_scene(&preset.terrain.shape, scene);
+                let placed =
+                    strata_stage_camera::place(&preset.camera, &field, strata_pipeline::stage_seed(scene, "camera"))
+                        .unwrap_or_else(|e| panic!("{name} {seed}: {e}"));
+                let eye = placed.position.as_vec3();
+                let level = field.water_level().expect("water");
+                let (floor, _) = field.floor_below(eye).unwrap();
+                assert!(eye.z < level - 0.4, "{name} {seed}: camera at {} under a surface at {level}", eye.z);
+                assert!(eye.z > floor.z + 0.4, "{name} {seed}: camera at {} over a floor at {}", eye.z, floor.z);
+                checked += 1;
+            }
+        }
+        assert!(checked >= 12, "three under-water biomes, four seeds each: {checked}");
+    }
+
     #[test]
     fn unknown_biome_is_named() {
         let e = load("tundra").unwrap_err().to_string();

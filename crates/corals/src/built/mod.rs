@@ -1,5 +1,17 @@
+//! Corals built by construction: tree corals by three levels of branching (bush, twig), tube
+//! corals by extruding faces of a lumpy base into hollow tubes, and tentacles (polyps)
+//! scattered over any coral's body.
+
+mod look;
+mod poly;
+mod sweep;
+pub mod tentacles;
+mod tree;
+mod tube;
+
 use strata_plants::PlantGenerator;
 
+/// The built corals, in a fixed order.
 pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
-    Vec::new()
+    vec![Box::new(tree::bush_coral()), Box::new(tree::twig_coral()), Box::new(tube::tube_coral())]
 }

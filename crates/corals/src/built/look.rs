@@ -1,0 +1,95 @@
+//! What the built corals share: the palette and material, small random draws, and the
+//! assembly of a body (with its optional tentacles) into a plant of realistic size.
+
+use glam::Vec3;
+use rand::RngExt;
+use strata_core::{Rng, Seed};
+use strata_mesh::TriMesh;
+use strata_plants::{Detail, Material, Part, Plant};
+
+use super::tentacles::{TentacleParams, tentacles};
+
+/// The material family of coral bodies and tentacles.
+pub const FAMILY: &str = "coral";
+
+/// Living coral colours (linear albedo): pink, orange, purple, tan, yellow-green.
+pub const PALETTE: [Vec3; 5] = [
+    Vec3::new(0.55, 0.16, 0.22),
+    Vec3::new(0.62, 0.24, 0.07),
+    Vec3::new(0.26, 0.08, 0.31),
+    Vec3::new(0.46, 0.34, 0.2),
+    Vec3::new(0.36, 0.42, 0.1),
+];
+
+/// Corals stay within real sizes: their largest extent, in metres.
+pub const SIZE: (f32, f32) = (0.1, 1.0);
+
+pub fn coral_material(color: Vec3, translucency: f32) -> Material {
+    Material { family: FAMILY, base_color: color, roughness: 0.75, translucency, params: Vec::new() }
+}
+
+/// Uniform in 0..1.
+pub fn unit(rng: &mut Rng) -> f32 {
+    rng.random::<f32>()
+}
+
+/// Uniform in -1..1.
+pub fn signed(rng: &mut Rng) -> f32 {
+    2.0 * rng.random::<f32>() - 1.0
+}
+
+/// Uniform in lo..hi.
+pub fn between(rng: &mut Rng, lo: f32, hi: f32) -> f32 {
+    lo + (hi - lo) * rng.random::<f32>()
+}
+
+/// One of the palette's colours, picked by the seed.
+pub fn pick_color(seed: Seed) -> Vec3 {
+    let mut rng = seed.child("color").rng();
+    PALETTE[rng.random_range(0..PALETTE.len() as u32) as usize]
+}
+
+/// Unit vector at `azimuth` around z, `tilt` radians from straight up.
+pub fn heading(azimuth: f32, tilt: f32) -> Vec3 {
+    let (sa, ca) = libm::sincosf(azimuth);
+    let (st, ct) = libm::sincosf(tilt);
+    Vec3::new(st * ca, st * sa, ct)
+}
+
+/// `body` scaled about the origin (uniformly) so that its largest extent lies within [`SIZE`],
+/// and lifted so that it rests on z = 0.
+pub fn fit_size(body: &mut TriMesh) {
+    let Some((lo, hi)) = body.bounds() else { return };
+    let extent = (hi - lo).max_element();
+    let scale = if extent > 0.0 { extent.clamp(SIZE.0, SIZE.1) / extent } else { 1.0 };
+    for p in &mut body.positions {
+        *p = (*p - Vec3::Z * lo.z) * scale;
+    }
+}
+
+/// The coral of `body` (already sized, coloured and with normals) and, unless their density
+/// is zero, the tentacles grown over it.
+pub fn coral(body: TriMesh, color: Vec3, tentacle: &TentacleParams, seed: Seed, detail: Detail) -> Plant {
+    let polyps = tentacles(&body, tentacle, seed.child("tentacles"), detail);
+    let mut parts = vec![Part { name: "Body", material: coral_material(color, 0.1), double_sided: false, mesh: body }];
+    if polyps.triangle_count() > 0 {
+        let tint = polyps.colors.first().copied().unwrap_or(color);
+        parts.push(Part { name: "Tentacles", material: coral_material(tint, 0.35), double_sided: false, mesh: polyps });
+    }
+    Plant { parts }
+}
+
+/// `color` varied per vertex: a little darker low down, paler toward the top (as living
+/// tissue thins toward growing tips), by each vertex's height over `top`.
+pub fn shade_by_height(mesh: &mut TriMesh, color: Vec3, paleness: f32) {
+    let top = mesh.bounds().map_or(1.0, |(_, hi)| hi.z.max(1e-4));
+    let pale = color.lerp(Vec3::splat(0.75), 0.6);
+    mesh.colors = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let h = (p.z / top).clamp(0.0, 1.0);
+            (color * (0.8 + 0.2 * h)).lerp(pale, paleness * h * h).clamp(Vec3::ZERO, Vec3::ONE)
+        })
+        .collect();
+}

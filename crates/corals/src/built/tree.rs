@@ -1,0 +1,260 @@
+//! Tree corals by branching, after Infinigen's Tree Coral: primary branches rise from the
+//! base, each carries secondary branches, each secondary tertiary ones, every branch a
+//! closed tube thinning toward its tip. Bush coral (Acropora, staghorn) grows tall and
+//! upward; twig coral (Oculina) spreads low and wanders.
+
+use std::f32::consts::TAU;
+use std::ops::RangeInclusive;
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::{Rng, Seed};
+use strata_mesh::{TriMesh, box_uvs};
+use strata_plants::skeleton::{random_unit, turned};
+use strata_plants::{Detail, Plant, Species, geom};
+
+use super::look::{between, coral, fit_size, heading, pick_color, shade_by_height, signed, unit};
+use super::sweep::closed_tube;
+use super::tentacles::TentacleParams;
+
+const BRANCH_COUNT: RangeInclusive<i64> = 1..=10;
+const SECONDARY_BRANCH_COUNT: RangeInclusive<i64> = 0..=6;
+const TERTIARY_BRANCH_COUNT: RangeInclusive<i64> = 0..=5;
+const HORIZONTAL_SPAN: RangeInclusive<f64> = 0.0..=2.5;
+const LENGTH: RangeInclusive<f64> = 0.05..=0.6;
+const SECONDARY_LENGTH: RangeInclusive<f64> = 0.1..=1.0;
+const TERTIARY_LENGTH: RangeInclusive<f64> = 0.1..=1.0;
+const BASE_RADIUS: RangeInclusive<f64> = 0.003..=0.04;
+const RADIUS_DECAY_RATIO: RangeInclusive<f64> = 0.3..=0.95;
+const UPWARD_PULL: RangeInclusive<f64> = 0.0..=1.0;
+const WANDER: RangeInclusive<f64> = 0.0..=0.8;
+
+/// Path points of a branch at each level, before detail thins them (the same curves at
+/// Near and Far); Far keeps every `FAR_STRIDE`-th.
+const STEPS: [usize; 3] = [12, 8, 6];
+const FAR_STRIDE: [usize; 3] = [3, 4, 3];
+const NEAR_SIDES: [u32; 3] = [10, 8, 7];
+const FAR_SIDES: [u32; 3] = [5, 4, 3];
+/// No branch is thinner than this (metres): coral tips stay blunt.
+const THINNEST: f32 = 0.0015;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TreeCoralParams {
+    pub branch_count: i64,
+    pub secondary_branch_count: i64,
+    pub tertiary_branch_count: i64,
+    pub horizontal_span: f64,
+    pub length: f64,
+    pub secondary_length: f64,
+    pub tertiary_length: f64,
+    pub base_radius: f64,
+    pub radius_decay_ratio: f64,
+    pub upward_pull: f64,
+    pub wander: f64,
+    pub tentacles: TentacleParams,
+}
+
+impl Params for TreeCoralParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.integer("branch_count", self.branch_count, BRANCH_COUNT, "primary branches rising from the base");
+        v.integer(
+            "secondary_branch_count",
+            self.secondary_branch_count,
+            SECONDARY_BRANCH_COUNT,
+            "secondary branches on each primary",
+        );
+        v.integer(
+            "tertiary_branch_count",
+            self.tertiary_branch_count,
+            TERTIARY_BRANCH_COUNT,
+            "tertiary branches on each secondary",
+        );
+        v.number(
+            "horizontal_span",
+            self.horizontal_span,
+            HORIZONTAL_SPAN,
+            "horizontal run of a primary branch per unit of rise as it leaves the base",
+        );
+        v.number("length", self.length, LENGTH, "length of a primary branch, metres");
+        v.number(
+            "secondary_length",
+            self.secondary_length,
+            SECONDARY_LENGTH,
+            "secondary branch length over its parent's",
+        );
+        v.number("tertiary_length", self.tertiary_length, TERTIARY_LENGTH, "tertiary branch length over its parent's");
+        v.number("base_radius", self.base_radius, BASE_RADIUS, "radius of a primary branch at the base, metres");
+        v.number(
+            "radius_decay_ratio",
+            self.radius_decay_ratio,
+            RADIUS_DECAY_RATIO,
+            "radius at a branch's tip, and of a child at its fork, over the parent's",
+        );
+        v.number("upward_pull", self.upward_pull, UPWARD_PULL, "how strongly branches turn toward straight up");
+        v.number("wander", self.wander, WANDER, "random bending of branches as they grow");
+        v.section("tentacles", &self.tentacles);
+    }
+}
+
+pub fn bush_coral() -> Species<TreeCoralParams> {
+    Species {
+        name: "bush_coral",
+        class: "coral",
+        description: "a staghorn-like bush coral (Acropora): tall, upward-reaching branches in three levels",
+        params: TreeCoralParams {
+            branch_count: 5,
+            secondary_branch_count: 3,
+            tertiary_branch_count: 2,
+            horizontal_span: 0.55,
+            length: 0.3,
+            secondary_length: 0.55,
+            tertiary_length: 0.5,
+            base_radius: 0.014,
+            radius_decay_ratio: 0.75,
+            upward_pull: 0.5,
+            wander: 0.15,
+            tentacles: TentacleParams { density: 700.0, ..TentacleParams::default() },
+        },
+        build,
+    }
+}
+
+pub fn twig_coral() -> Species<TreeCoralParams> {
+    Species {
+        name: "twig_coral",
+        class: "coral",
+        description: "a low, spreading twig coral (Oculina): thin branches wandering in three levels",
+        params: TreeCoralParams {
+            branch_count: 7,
+            secondary_branch_count: 4,
+            tertiary_branch_count: 3,
+            horizontal_span: 1.6,
+            length: 0.16,
+            secondary_length: 0.6,
+            tertiary_length: 0.55,
+            base_radius: 0.011,
+            radius_decay_ratio: 0.7,
+            upward_pull: 0.08,
+            wander: 0.45,
+            tentacles: TentacleParams {
+                density: 1200.0,
+                min_distance: 0.009,
+                branch_length: 0.006,
+                color: 1,
+                ..TentacleParams::default()
+            },
+        },
+        build,
+    }
+}
+
+/// One branch at full resolution: its level (0 primary), path and radii.
+struct Branch {
+    level: usize,
+    path: Vec<Vec3>,
+    radii: Vec<f32>,
+}
+
+/// How every branch of one coral grows.
+struct Growth {
+    upward: f32,
+    wander: f32,
+    decay: f32,
+}
+
+impl Growth {
+    /// A branch of `length` from `start` toward `dir`, bending toward up and at random,
+    /// never into the ground; its radius falls from `radius` to `radius * decay` at the tip.
+    fn branch(&self, rng: &mut Rng, level: usize, start: Vec3, mut dir: Vec3, length: f32, radius: f32) -> Branch {
+        let steps = STEPS[level];
+        let step = length / steps as f32;
+        let mut path = vec![start];
+        for _ in 0..steps {
+            let bend = random_unit(rng) * self.wander + Vec3::Z * 0.35 * self.upward;
+            dir = (dir + bend * 0.5).try_normalize().unwrap_or(dir);
+            let mut next = *path.last().unwrap() + dir * step;
+            if next.z < radius {
+                next.z = radius;
+                dir.z = dir.z.abs();
+            }
+            path.push(next);
+        }
+        let radii = (0..=steps)
+            .map(|i| (radius * (1.0 - (1.0 - self.decay) * i as f32 / steps as f32)).max(THINNEST))
+            .collect();
+        Branch { level, path, radii }
+    }
+
+    /// `count` children along `parent`, spread from a third of the way up to near its tip,
+    /// each `ratio` of the parent's length (shorter toward the tip) and turned out from it.
+    fn children(&self, rng: &mut Rng, parent: &Branch, count: u32, ratio: f32) -> Vec<Branch> {
+        let length = parent.path.windows(2).map(|w| w[0].distance(w[1])).sum::<f32>();
+        let last = parent.path.len() - 1;
+        let mut azimuth = TAU * unit(rng);
+        (0..count)
+            .map(|c| {
+                let t = 0.3 + 0.62 * (c as f32 + unit(rng)) / count as f32;
+                let i = ((t * last as f32) as usize).clamp(1, last - 1);
+                let along = (parent.path[i + 1] - parent.path[i - 1]).normalize_or(Vec3::Z);
+                azimuth += 2.4 + 0.5 * signed(rng);
+                let dir = turned(along, between(rng, 0.5, 0.9), azimuth);
+                let child_length = length * ratio * between(rng, 0.75, 1.2) * (1.0 - 0.35 * t);
+                let radius = parent.radii[i] * self.decay;
+                self.branch(rng, parent.level + 1, parent.path[i], dir, child_length, radius)
+            })
+            .collect()
+    }
+}
+
+fn build(p: &TreeCoralParams, seed: Seed, detail: Detail) -> Plant {
+    let primaries = count(p.branch_count, BRANCH_COUNT);
+    let secondaries = count(p.secondary_branch_count, SECONDARY_BRANCH_COUNT);
+    let tertiaries = count(p.tertiary_branch_count, TERTIARY_BRANCH_COUNT);
+    let span = real(p.horizontal_span, HORIZONTAL_SPAN);
+    let length = real(p.length, LENGTH);
+    let (secondary_length, tertiary_length) =
+        (real(p.secondary_length, SECONDARY_LENGTH), real(p.tertiary_length, TERTIARY_LENGTH));
+    let base_radius = real(p.base_radius, BASE_RADIUS);
+    let growth = Growth {
+        upward: real(p.upward_pull, UPWARD_PULL),
+        wander: real(p.wander, WANDER),
+        decay: real(p.radius_decay_ratio, RADIUS_DECAY_RATIO),
+    };
+
+    let mut rng = seed.child("branches").rng();
+    let mut branches = Vec::new();
+    let offset = TAU * unit(&mut rng);
+    for b in 0..primaries {
+        // Primaries fan out evenly around the base, each leaning by about `span`.
+        let azimuth = offset + TAU * (b as f32 + 0.6 * signed(&mut rng)) / primaries as f32;
+        let lean = libm::atanf(span * between(&mut rng, 0.7, 1.3));
+        let foot = heading(azimuth, std::f32::consts::FRAC_PI_2) * base_radius * 1.5 * unit(&mut rng);
+        let primary_length = length * between(&mut rng, 0.8, 1.2);
+        let primary = growth.branch(&mut rng, 0, foot, heading(azimuth, lean), primary_length, base_radius);
+        for secondary in growth.children(&mut rng, &primary, secondaries, secondary_length) {
+            branches.extend(growth.children(&mut rng, &secondary, tertiaries, tertiary_length));
+            branches.push(secondary);
+        }
+        branches.push(primary);
+    }
+
+    let mut body = TriMesh::default();
+    for branch in &branches {
+        let (stride, sides) = match detail {
+            Detail::Near => (1, NEAR_SIDES[branch.level]),
+            Detail::Far => (FAR_STRIDE[branch.level], FAR_SIDES[branch.level]),
+        };
+        let last = branch.path.len() - 1;
+        let kept: Vec<usize> = (0..=last).filter(|&i| i % stride == 0 || i == last).collect();
+        let path: Vec<Vec3> = kept.iter().map(|&i| branch.path[i]).collect();
+        let radii: Vec<f32> = kept.iter().map(|&i| branch.radii[i]).collect();
+        geom::append(&mut body, &closed_tube(&path, &radii, sides));
+    }
+    fit_size(&mut body);
+    body.uvs = box_uvs(&body.positions, &body.normals);
+    let color = pick_color(seed);
+    shade_by_height(&mut body, color, 0.5);
+    coral(body, color, &p.tentacles, seed, detail)
+}

@@ -1,0 +1,197 @@
+//! Contract tests over the built corals (bush, twig, tube): determinism, valid closed
+//! geometry for random in-range parameters, every named parameter mattering, Far lighter
+//! than Near, real sizes, coral materials.
+
+use proptest::prelude::*;
+use strata_corals::generators;
+use strata_core::Seed;
+use strata_core::preset::{ParamInfo, describe};
+use strata_plants::{Detail, Plant, PlantGenerator};
+
+const BUILT: [&str; 3] = ["bush_coral", "twig_coral", "tube_coral"];
+
+/// Most triangles a built coral may emit at Near.
+const BUDGET: usize = 50_000;
+
+fn built() -> Vec<Box<dyn PlantGenerator>> {
+    let all: Vec<_> = generators().into_iter().filter(|g| BUILT.contains(&g.name())).collect();
+    assert_eq!(all.len(), BUILT.len(), "every built coral is listed");
+    all
+}
+
+/// A TOML table setting one (dotted) parameter.
+fn set(info: &ParamInfo, value: f64) -> toml::Table {
+    let leaf = if info.integer { toml::Value::Integer(value.round() as i64) } else { toml::Value::Float(value) };
+    let mut keys: Vec<&str> = info.path.split('.').collect();
+    let last = keys.pop().unwrap();
+    let mut table = toml::Table::new();
+    table.insert(last.to_owned(), leaf);
+    for key in keys.into_iter().rev() {
+        let mut outer = toml::Table::new();
+        outer.insert(key.to_owned(), toml::Value::Table(table));
+        table = outer;
+    }
+    table
+}
+
+fn merge(into: &mut toml::Table, from: toml::Table) {
+    for (k, v) in from {
+        match (into.get_mut(&k), v) {
+            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
+            (_, v) => {
+                into.insert(k, v);
+            }
+        }
+    }
+}
+
+fn range(info: &ParamInfo) -> (f64, f64) {
+    let (lo, hi) = info.range.split_once(" ..= ").unwrap();
+    (lo.parse().unwrap(), hi.parse().unwrap())
+}
+
+/// Checks every promise a coral makes; returns what is wrong.
+fn validate(name: &str, plant: &Plant, detail: Detail) -> Result<(), String> {
+    let names: Vec<&str> = plant.parts.iter().map(|p| p.name).collect();
+    if names.first() != Some(&"Body") || names.iter().skip(1).any(|&n| n != "Tentacles") {
+        return Err(format!("{name}: parts {names:?}"));
+    }
+    for part in &plant.parts {
+        let (m, what) = (&part.mesh, format!("{name} {detail:?} {}", part.name));
+        m.check().map_err(|e| format!("{what}: {e}"))?;
+        m.check_manifold().map_err(|e| format!("{what}: {e}"))?;
+        if m.triangles.is_empty() || m.open_edge_count() != 0 {
+            return Err(format!("{what}: empty or not closed"));
+        }
+        if m.colors.len() != m.positions.len() || m.normals.len() != m.positions.len() {
+            return Err(format!("{what}: colours or normals missing"));
+        }
+        if part.material.family != "coral" || part.double_sided {
+            return Err(format!("{what}: material {} double-sided {}", part.material.family, part.double_sided));
+        }
+        let c = part.material.base_color;
+        if c.min_element() < 0.0 || c.max_element() > 0.85 || m.colors.iter().any(|c| c.max_element() > 1.0) {
+            return Err(format!("{what}: colour {c}"));
+        }
+    }
+    let (lo, hi) = plant.parts[0].mesh.bounds().unwrap();
+    let extent = (hi - lo).max_element();
+    if !(0.099..=1.001).contains(&extent) || lo.z.abs() > 1e-4 {
+        return Err(format!("{name} {detail:?}: extent {extent} from z {}", lo.z));
+    }
+    if detail == Detail::Near && plant.triangle_count() > BUDGET {
+        return Err(format!("{name}: {} triangles over budget", plant.triangle_count()));
+    }
+    Ok(())
+}
+
+#[test]
+fn defaults_are_valid_and_deterministic() {
+    for g in built() {
+        assert_eq!(g.class(), "coral");
+        for detail in Detail::ALL {
+            let a = g.generate(Seed(11), detail);
+            validate(g.name(), &a, detail).unwrap();
+            assert!(a == g.generate(Seed(11), detail), "{} not deterministic", g.name());
+            assert!(a != g.generate(Seed(12), detail), "{}: seeds do not matter", g.name());
+        }
+    }
+}
+
+#[test]
+fn tree_corals_carry_tentacles_and_the_sponge_does_not() {
+    for g in built() {
+        let parts = g.generate(Seed(3), Detail::Near).parts.len();
+        assert_eq!(parts, if g.name() == "tube_coral" { 1 } else { 2 }, "{}", g.name());
+    }
+}
+
+#[test]
+fn bush_coral_is_taller_than_twig_coral_is() {
+    let shape = |name: &str| {
+        let g = built().into_iter().find(|g| g.name() == name).unwrap();
+        let (lo, hi) = g.generate(Seed(2), Detail::Near).bounds().unwrap();
+        hi.z / (hi.x - lo.x).max(hi.y - lo.y)
+    };
+    let (bush, twig) = (shape("bush_coral"), shape("twig_coral"));
+    assert!(bush > 1.5 * twig, "height over width: bush {bush}, twig {twig}");
+}
+
+#[test]
+fn far_is_at_most_a_quarter_of_near() {
+    for g in built() {
+        for seed in 0..4 {
+            let near = g.generate(Seed(seed), Detail::Near).triangle_count();
+            let far = g.generate(Seed(seed), Detail::Far).triangle_count();
+            assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
+        }
+    }
+}
+
+#[test]
+fn every_named_parameter_changes_the_output() {
+    for g in built() {
+        // Tentacle parameters only show where there are tentacles.
+        let with_tentacles = g.with_overrides(&toml::toml! { [tentacles] density = 900.0 }).unwrap();
+        let base = with_tentacles.generate(Seed(5), Detail::Near);
+        for info in describe(g.params()) {
+            let (lo, hi) = range(&info);
+            let value: f64 = info.value.parse().unwrap();
+            let value = if info.path == "tentacles.density" { 900.0 } else { value };
+            let other = if info.integer {
+                if value > lo { value - 1.0 } else { value + 1.0 }
+            } else if hi - value > value - lo {
+                value + 0.5 * (hi - value)
+            } else {
+                value - 0.5 * (value - lo)
+            };
+            let changed = with_tentacles.with_overrides(&set(&info, other)).unwrap();
+            let plant = changed.generate(Seed(5), Detail::Near);
+            assert!(plant != base, "{}: {} = {other} changes nothing", g.name(), info.path);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(8),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn random_parameters_give_valid_corals(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 24)) {
+        for g in built() {
+            let mut overrides = toml::Table::new();
+            for (info, t) in describe(g.params()).iter().zip(draws.iter().cycle()) {
+                let (lo, hi) = range(info);
+                merge(&mut overrides, set(info, lo + t * (hi - lo)));
+            }
+            let g = g.with_overrides(&overrides).unwrap();
+            let mut triangles = Vec::new();
+            for detail in Detail::ALL {
+                let plant = g.generate(Seed(seed), detail);
+                if let Err(e) = validate(g.name(), &plant, detail) {
+                    return Err(TestCaseError::fail(format!("{e} with {overrides}")));
+                }
+                triangles.push(plant.triangle_count());
+            }
+            prop_assert!(triangles[1] * 4 <= triangles[0], "{}: far {triangles:?} with {overrides}", g.name());
+        }
+    }
+}
+
+/// Release timings and triangle counts at the defaults:
+/// `cargo test -p strata-corals --release --test built -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn report_timings() {
+    for g in built() {
+        for detail in Detail::ALL {
+            let runs = 10;
+            let start = std::time::Instant::now();
+            let triangles: usize = (0..runs).map(|s| g.generate(Seed(s), detail).triangle_count()).sum();
+            let ms = start.elapsed().as_secs_f64() * 1e3 / runs as f64;
+            println!("{:12} {:5} {ms:7.2} ms {:7} triangles", g.name(), detail.name(), triangles / runs as usize);
+        }
+    }
+}
