@@ -312,6 +312,7 @@ def main(argv):
                 "note": "world strength = dome intensity x scale, scale = sun lamp irradiance "
                         "/ the sky's own sun-disc irradiance (strata_pipeline.fix_sky)"},
         "weather": weather_report(ctx, scene),
+        "water": ctx["fixed"].get("fix_water"),
         "materials": {k: {"material": v[0], "family": v[1], "shader": v[2]}
                       for k, v in ctx["fixed"].get("fix_materials", {}).items()},
         "objects": {p: {"object": o.name, "class": o.get("strata_class", ""),

@@ -25,6 +25,8 @@ NEGLIGIBLE_TRANSMITTANCE = 1e-4
 GOBO_DEPTH = 0.02
 # How far the caustic network drifts per frame, in cells (the waves move it).
 CAUSTIC_DRIFT_PER_FRAME = 0.04
+# The mean of the caustic lines over the plane (measured: render/tests/test_water.py).
+CAUSTIC_LINES_MEAN = 0.32
 # Luminance weights (Rec. 709), for the exposure's single extinction.
 LUMINANCE = (0.2126, 0.7152, 0.0722)
 
@@ -92,10 +94,9 @@ def _medium_material(water, node_material):
     return mat
 
 
-def _caustic_material(water, frame, node_material):
-    """A Transparent BSDF whose colour is the caustic network: 1 + contrast x (lines - mean),
-    lines = 1 on Voronoi cell edges fading over a tenth of a cell, two octaves."""
-    mat, b = node_material("strata_water_caustics")
+def _caustic_lines(b, water, frame):
+    """The caustic network, 0..1: 1 on Voronoi cell edges, fading over a twentieth of a cell (two
+    octaves, drifting with the frame)."""
     coords = b.node("ShaderNodeTexCoord")
     lines = None
     for octave, (scale, weight) in enumerate(((1.0, 0.65), (2.3, 0.35))):
@@ -103,15 +104,19 @@ def _caustic_material(water, frame, node_material):
         vor.inputs["Scale"].default_value = scale / water["causticScale"]
         vor.inputs["W"].default_value = frame * CAUSTIC_DRIFT_PER_FRAME * (1.0 + octave) + 17.0 * octave
         b.link(coords.outputs["Object"], vor.inputs["Vector"])
-        # exp(-edge / 0.1): 1 on the edge, e^-1 a tenth of a cell away.
-        edge = b.math("EXPONENT", b.math("MULTIPLY", vor.outputs["Distance"], -10.0))
+        edge = b.math("EXPONENT", b.math("MULTIPLY", vor.outputs["Distance"], -20.0))
         term = b.math("MULTIPLY", edge, weight)
         lines = term if lines is None else b.math("ADD", lines, term)
-    # Over a Voronoi cell, exp(-10 d) averages about 0.2 (d: distance to the nearest edge).
-    mean = 0.2
-    gain = b.math("MULTIPLY", b.math("SUBTRACT", lines, mean), 4.0 * water["caustics"])
-    transmit = b.math("ADD", gain, 1.0)
-    transmit = b.math("MAXIMUM", transmit, 0.0)
+    return lines
+
+
+def _caustic_material(water, frame, node_material):
+    """A Transparent BSDF of colour 1 - caustics + caustics x lines / CAUSTIC_LINES_MEAN: at
+    least 1 - caustics anywhere, and 1 on average."""
+    mat, b = node_material("strata_water_caustics")
+    lines = _caustic_lines(b, water, frame)
+    c = water["caustics"]
+    transmit = b.math("ADD", b.math("MULTIPLY", lines, c / CAUSTIC_LINES_MEAN), 1.0 - c)
     bsdf = b.node("ShaderNodeBsdfTransparent")
     b.link(transmit, bsdf.inputs["Color"])
     out = b.node("ShaderNodeOutputMaterial")
@@ -141,7 +146,8 @@ def fix_water(scene, ctx, objects_of, node_material):
     clearest = min(sigma)
     reach = -math.log(NEGLIGIBLE_TRANSMITTANCE) / clearest if clearest > 0 else math.inf
     reach = min(reach, scene.camera.data.clip_end, 5000.0)
-    report = {"level": level, "reach": reach, "extinction": sigma, "caustics": water["caustics"]}
+    report = {"path": water["path"], "level": level, "reach_m": reach, "extinction": list(sigma),
+              "caustics": water["caustics"], "exposure_gain": 1.0}
     if max(sigma) > 0.0:
         box = _box("strata_water_medium", (cam.x - reach, cam.y - reach, level - reach),
                    (cam.x + reach, cam.y + reach, level))
