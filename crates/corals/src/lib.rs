@@ -10,6 +10,7 @@
 //! Every coral stands on the origin, z up, metres; a pure function of (parameters, seed, detail).
 
 mod built;
+mod palette;
 mod simulated;
 
 pub use built::tentacles::{TentacleParams, tentacles};

@@ -9,23 +9,13 @@ use strata_plants::{Detail, Material, Part, Plant};
 
 use super::tentacles::{TentacleParams, tentacles};
 
-/// The material family of coral bodies and tentacles.
-pub const FAMILY: &str = "coral";
-
-/// Living coral colours (linear albedo): pink, orange, purple, tan, yellow-green.
-pub const PALETTE: [Vec3; 5] = [
-    Vec3::new(0.55, 0.16, 0.22),
-    Vec3::new(0.62, 0.24, 0.07),
-    Vec3::new(0.26, 0.08, 0.31),
-    Vec3::new(0.46, 0.34, 0.2),
-    Vec3::new(0.36, 0.42, 0.1),
-];
+use crate::palette::PALETTE;
 
 /// Corals stay within real sizes: their largest extent, in metres.
 pub const SIZE: (f32, f32) = (0.1, 1.0);
 
 pub fn coral_material(color: Vec3, translucency: f32) -> Material {
-    Material { family: FAMILY, base_color: color, roughness: 0.75, translucency, params: Vec::new() }
+    crate::palette::material(color, 0.75, translucency)
 }
 
 /// Uniform in 0..1.
