@@ -91,12 +91,12 @@ class _Builder:
 
 _MATH = {"add": "ADD", "subtract": "SUBTRACT", "multiply": "MULTIPLY", "divide": "DIVIDE",
          "power": "POWER", "minimum": "MINIMUM", "maximum": "MAXIMUM", "absolute": "ABSOLUTE",
-         "sine": "SINE"}
+         "sine": "SINE", "fract": "FRACT"}
 
 
 class _Graph:
     """One material's graph in a node tree: `outputs()` gives the sockets (or constants) of
-    colour, roughness, height, translucency and emission."""
+    colour, roughness, height, translucency, emission and transmission."""
 
     def __init__(self, b, spec, where, attributes):
         self.b, self.spec, self.where = b, spec, where
@@ -155,6 +155,10 @@ class _Graph:
                 sep = b.node("ShaderNodeSeparateXYZ")
                 b.link(tr.outputs["Vector"], sep.inputs["Vector"])
                 out = [sep.outputs["Z"]]
+            elif op == "facing":
+                # Blend 0.5: 1 - |cos| of the angle between the shading normal and the view.
+                lw = b.node("ShaderNodeLayerWeight", inputs={"Blend": 0.5})
+                out = [lw.outputs["Facing"]]
             elif op == "attribute":
                 if n["name"] in self.attributes:
                     a = b.node("ShaderNodeAttribute", attribute_name=n["name"], attribute_type="GEOMETRY")
@@ -260,6 +264,7 @@ class _Graph:
             "emission_strength": float(o.get("emission_strength", 0.0)),
             "metallic": float(o.get("metallic", 0.0)),
             "ior": float(o.get("ior", 1.5)),
+            "transmission": self.get(o["transmission"]) if o.get("transmission") is not None else None,
         }
 
     def per_instance(self, color, hue, value):
@@ -344,6 +349,20 @@ def _surface(b, parts):
         b.link(shader, add.inputs[0])
         b.link(thin.outputs["BSDF"], add.inputs[1])
         shader = add.outputs["Shader"]
+    if any(o["transmission"] is not None for _, o in parts):
+        # A see-through film (the supplement's jellyfish): the share t passes straight through
+        # a Transparent BSDF tinted by the colour, and the rest is the surface, refracting
+        # that share too, so that the body reads glassy rather than milky. The graph has made
+        # t smaller edge-on (its Fresnel), where the film shows.
+        t = _weighted(b, parts, "transmission", False)
+        b.feed(bsdf.inputs["Transmission Weight"], t)
+        clear = b.node("ShaderNodeBsdfTransparent")
+        b.feed(clear.inputs["Color"], b.mix(0.5, (1.0, 1.0, 1.0), color))
+        through = b.node("ShaderNodeMixShader")
+        b.feed(through.inputs["Fac"], t)
+        b.link(shader, through.inputs[1])
+        b.link(clear.outputs["BSDF"], through.inputs[2])
+        shader = through.outputs["Shader"]
     b.link(shader, out.inputs["Surface"])
     return bsdf
 

@@ -64,7 +64,7 @@ fn mean_std(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 fn the_listing_names_every_family_its_relief_and_rejects_unknown_ones() {
     let all = ok(&["materials"]);
     let heads: Vec<&str> = all.lines().filter(|l| !l.starts_with(' ')).collect();
-    assert!(heads.len() >= 39, "{} families", heads.len());
+    assert!(heads.len() >= 44, "{} families", heads.len());
     for f in [
         "sand",
         "wet_sand",
@@ -77,11 +77,17 @@ fn the_listing_names_every_family_its_relief_and_rejects_unknown_ones() {
         "tiger",
         "giraffe",
         "bone",
+        "coral",
+        "shell",
+        "urchin",
+        "kelp",
+        "jellyfish",
     ] {
         assert!(heads.iter().any(|h| h.starts_with(&format!("{f} ("))), "no {f}");
     }
     assert!(heads.iter().any(|h| h.starts_with("sand (terrain, displaces geometry")));
     assert!(heads.iter().any(|h| h.starts_with("granite (rock, bump only")));
+    assert!(heads.iter().any(|h| h.starts_with("jellyfish (marine, bump only")));
     let bad = strata(&["materials", "sandd"]);
     let err = String::from_utf8_lossy(&bad.stderr);
     assert_eq!(bad.status.code(), Some(2));

@@ -1,9 +1,9 @@
 //! `strata materials`: the library's families with their parameters, and with `--sheet` a
 //! contact sheet of every family, each on a tile of ground under the studio's sun and sky.
 //! Each tile's mesh spans the size a family is seen at (1.6 m of terrain, 60 cm of rock,
-//! 25 cm of a plant or a creature's skin) in its own coordinates, the graph's object space,
-//! scaled to one size on the sheet; it carries the family's relief as geometry where it has
-//! one, like the terrain.
+//! 25 cm of a plant, a creature's skin or sea life) in its own coordinates, the graph's
+//! object space, scaled to one size on the sheet; it carries the family's relief as geometry
+//! where it has one, like the terrain.
 
 use std::fmt::Write;
 use std::path::Path;
@@ -50,7 +50,7 @@ fn sample_size(group: Group) -> f32 {
     match group {
         Group::Terrain => 1.6,
         Group::Rock => 0.6,
-        Group::Plant | Group::Creature => 0.25,
+        Group::Plant | Group::Creature | Group::Marine => 0.25,
     }
 }
 

@@ -72,6 +72,7 @@ pub fn bake(m: &Material, size: usize) -> Bake {
         displacement: 0.0,
         translucency: 0.0,
         emission: Vec3::ZERO,
+        transmission: 0.0,
     };
     let mean = copies.iter().flatten().fold(zero, |a, (_, s)| Sample {
         color: a.color + s.color * (1.0 - s.translucency) / n,

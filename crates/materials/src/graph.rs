@@ -62,6 +62,8 @@ pub enum MathOp {
     Maximum,
     Absolute,
     Sine,
+    /// a - floor(a): a saw-tooth rising 0..1 over each unit of `a`.
+    Fract,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -73,6 +75,10 @@ pub enum Op {
     Uv,
     /// The geometric normal's z in the object's space: 1 on flat ground, 0 on a wall.
     Up,
+    /// How far the surface turns from the viewer, 1 - |cos| of the view angle: 0 seen
+    /// head-on, 1 edge-on (Cycles' Layer Weight facing). Bakes and ground truth have no
+    /// viewer and see every point head-on: 0.
+    Facing,
     /// A float primvar of the mesh, `default` where it has none (and in bakes).
     Attribute {
         name: String,
@@ -180,6 +186,11 @@ pub struct Outputs {
     pub emission_strength: f32,
     /// Index of refraction for the specular layer (water 1.33, ice 1.31).
     pub ior: f32,
+    /// Share of light passing straight through, the surface seen through (a jellyfish's
+    /// bell); none for an opaque surface, and then absent from the JSON, which so stays what
+    /// it was before surfaces could be transparent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transmission: Option<In>,
 }
 
 /// A family's graph: nodes in dependency order, then the outputs.
@@ -232,6 +243,9 @@ impl<'a> Builder<'a> {
     pub fn up(&self) -> In {
         self.push(Op::Up, Ty::Float)
     }
+    pub fn facing(&self) -> In {
+        self.push(Op::Facing, Ty::Float)
+    }
     pub fn attribute(&self, name: &str, default: f32) -> In {
         self.push(Op::Attribute { name: name.to_owned(), default }, Ty::Float)
     }
@@ -279,6 +293,9 @@ impl<'a> Builder<'a> {
     }
     pub fn sin(&self, a: impl Into<In>) -> In {
         self.math(MathOp::Sine, a, 0.0)
+    }
+    pub fn fract(&self, a: impl Into<In>) -> In {
+        self.math(MathOp::Fract, a, 0.0)
     }
     pub fn abs(&self, a: impl Into<In>) -> In {
         self.math(MathOp::Absolute, a, 0.0)
@@ -332,6 +349,7 @@ impl Outputs {
             emission: None,
             emission_strength: 0.0,
             ior: 1.5,
+            transmission: None,
         }
     }
 
@@ -387,6 +405,8 @@ pub struct Sample {
     pub translucency: f32,
     /// Emitted radiance (lava, crystals); zero for most.
     pub emission: Vec3,
+    /// Share of light passing straight through; zero for opaque surfaces.
+    pub transmission: f32,
 }
 
 impl Graph {
@@ -407,6 +427,7 @@ impl Graph {
                 Op::Position => one(Val::V(at.position)),
                 Op::Uv => one(Val::V(at.uv.extend(0.0))),
                 Op::Up => one(Val::F(at.up)),
+                Op::Facing => one(Val::F(0.0)),
                 Op::Attribute { default, .. } => one(Val::F(*default)),
                 Op::VertexColor { fallback } => one(Val::V(g(*fallback).v())),
                 Op::Stretch { v, by } => one(Val::V(g(*v).v() * Vec3::from_array(*by))),
@@ -451,6 +472,7 @@ impl Graph {
             displacement: o.displacement.map_or(0.0, |d| g(d).f()),
             translucency: g(o.translucency).f(),
             emission: o.emission.map_or(Vec3::ZERO, |e| g(e).v() * o.emission_strength),
+            transmission: o.transmission.map_or(0.0, |t| g(t).f().clamp(0.0, 1.0)),
         }
     }
 
@@ -467,7 +489,7 @@ impl Graph {
         let mut g = self.clone();
         for n in &mut g.nodes {
             match &mut n.op {
-                Op::Position | Op::Uv | Op::Up | Op::Attribute { .. } => {}
+                Op::Position | Op::Uv | Op::Up | Op::Facing | Op::Attribute { .. } => {}
                 Op::VertexColor { fallback } => *fallback = fix(*fallback),
                 Op::Stretch { v, .. } | Op::Component { v, .. } => *v = fix(*v),
                 Op::Warp { v, scale, amount } => (*v, *scale, *amount) = (fix(*v), fix(*scale), fix(*amount)),
@@ -485,6 +507,7 @@ impl Graph {
         o.height = o.height.map(fix);
         o.displacement = o.displacement.map(fix);
         o.emission = o.emission.map(fix);
+        o.transmission = o.transmission.map(fix);
         g
     }
 
@@ -532,5 +555,6 @@ fn math(f: MathOp, a: f32, b: f32) -> f32 {
         MathOp::Maximum => a.max(b),
         MathOp::Absolute => a.abs(),
         MathOp::Sine => libm::sinf(a),
+        MathOp::Fract => a - libm::floorf(a),
     }
 }

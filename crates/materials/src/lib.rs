@@ -26,6 +26,8 @@ pub enum Group {
     Rock,
     Plant,
     Creature,
+    /// Under-water life: corals, shells, urchins, kelp, jellyfish.
+    Marine,
 }
 
 impl Group {
@@ -35,6 +37,7 @@ impl Group {
             Group::Rock => "rock",
             Group::Plant => "plant",
             Group::Creature => "creature",
+            Group::Marine => "marine",
         }
     }
 }
@@ -254,6 +257,12 @@ impl Material {
     /// a renderer without the graph can show as a constant emissive colour.
     pub fn mean_emission(&self) -> Vec3 {
         self.mean_of(|s| s.emission)
+    }
+
+    /// The share of light passing straight through, averaged over one tile (zero for opaque
+    /// families): a renderer without the graph shows one minus it as a constant opacity.
+    pub fn mean_transmission(&self) -> f32 {
+        self.mean_of(|s| Vec3::splat(s.transmission)).x
     }
 
     fn mean_of(&self, f: impl Fn(&Sample) -> Vec3) -> Vec3 {

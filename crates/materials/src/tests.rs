@@ -135,7 +135,7 @@ fn params_behind(input: &serde_json::Value, nodes: &serde_json::Value, out: &mut
 fn the_emissive_families_glow_by_a_parameter() {
     let emissive: Vec<&Family> = catalogue().iter().filter(|f| f.graph.outputs.emission.is_some()).collect();
     let names: Vec<&str> = emissive.iter().map(|f| f.name).collect();
-    assert_eq!(names, ["lava", "crystal"]);
+    assert_eq!(names, ["lava", "crystal", "jellyfish"]);
     for f in emissive {
         // An override of `glow` reaches the Cycles shader only if the emission depends on it.
         let json: serde_json::Value = serde_json::from_str(&f.graph.to_json()).unwrap();
@@ -157,4 +157,50 @@ fn only_glowing_families_have_a_mean_emission_and_it_follows_glow() {
             assert!(bright.mean_emission().max_element() > 5.0 * dim.mean_emission().max_element(), "{}", f.name);
         }
     }
+}
+
+#[test]
+fn only_the_jellyfish_is_see_through_and_its_translucency_decides_how_far() {
+    let see_through: Vec<&str> =
+        catalogue().iter().filter(|f| f.graph.outputs.transmission.is_some()).map(|f| f.name).collect();
+    assert_eq!(see_through, ["jellyfish"]);
+    for f in catalogue() {
+        // Opaque graphs serialise as they did before transmission existed.
+        let json: serde_json::Value = serde_json::from_str(&f.graph.to_json()).unwrap();
+        let has = json["outputs"].get("transmission").is_some();
+        assert_eq!(has, f.graph.outputs.transmission.is_some(), "{}", f.name);
+        let m = Material::with_values(f, &[], Seed(2)).unwrap();
+        assert_eq!(m.mean_transmission() > 0.0, has, "{}: {}", f.name, m.mean_transmission());
+    }
+    let jelly = find("jellyfish").unwrap();
+    let json: serde_json::Value = serde_json::from_str(&jelly.graph.to_json()).unwrap();
+    let mut behind = Vec::new();
+    params_behind(&json["outputs"]["transmission"], &json["nodes"], &mut behind);
+    assert!(behind.iter().any(|p| p == "translucency"), "transmission depends on {behind:?}");
+    let through = |t: f32| {
+        let m = Material::with_values(jelly, &[("translucency", ParamValue::Number(t))], Seed(2)).unwrap();
+        m.mean_transmission()
+    };
+    let (clear, cloudy, opaque) = (through(0.95), through(0.4), through(0.0));
+    assert!(clear > 0.7 && clear < 0.95, "translucency 0.95 lets {clear} through");
+    assert!(cloudy > 0.2 && cloudy < clear, "translucency 0.4 lets {cloudy} through");
+    assert_eq!(opaque, 0.0);
+}
+
+#[test]
+fn the_shells_bands_run_across_its_growth_direction() {
+    // Colour changes faster along u (growth: band after band) than along v (along one band).
+    let m = Material::with_values(find("shell").unwrap(), &[], Seed(4)).unwrap();
+    let colour = |u: f32, v: f32| m.sample(&Point { position: Vec3::ZERO, uv: Vec2::new(u, v), up: 1.0 }).color;
+    let step = 0.001;
+    let change = |du: f32, dv: f32| -> f32 {
+        (0..400)
+            .map(|k| {
+                let (u, v) = (0.05 + k as f32 * 0.0007, 0.1 + k as f32 * 0.0003);
+                (colour(u + du, v + dv) - colour(u, v)).length()
+            })
+            .sum()
+    };
+    let (along_u, along_v) = (change(step, 0.0), change(0.0, step));
+    assert!(along_u > 2.0 * along_v, "along u {along_u}, along v {along_v}");
 }

@@ -14,13 +14,20 @@ use strata_usd::{LayerWriter, PreviewMaterial, PreviewTextures, Value};
 pub const TEXTURE_DIR: &str = "textures";
 
 /// Texels along a baked tile: terrain fills the frame (4 m tiles, 8 mm texels), the rest are
-/// small on screen (1 m rock tiles, 4 mm texels; plant parts).
+/// small on screen (1 m rock tiles, 4 mm texels; plant parts and sea life).
 pub fn texture_size(group: Group) -> usize {
     match group {
         Group::Terrain => 512,
         Group::Rock | Group::Creature => 256,
-        Group::Plant => 128,
+        Group::Plant | Group::Marine => 128,
     }
+}
+
+/// The UsdPreviewSurface `opacity` of a see-through material (one minus its mean
+/// transmission, a constant: baked textures carry no alpha); none for an opaque one, whose
+/// surface keeps the spec's default of 1.
+pub fn preview_opacity(material: &Material) -> Option<f32> {
+    material.family.graph.outputs.transmission.is_some().then(|| 1.0 - material.mean_transmission())
 }
 
 /// What writing looks cost, for a stage's report.
@@ -91,6 +98,10 @@ pub fn write_look(
     };
     let usd = |e: strata_usd::UsdError| e.to_string();
     w.preview_material(path, &preview).map_err(usd)?;
+    if let Some(opacity) = preview_opacity(material) {
+        let input = [("inputs:opacity".to_owned(), Value::Float(opacity))];
+        w.set_attrs(&format!("{path}/PreviewSurface"), &input).map_err(usd)?;
+    }
     let mut attrs = vec![
         ("strata:material:family".to_owned(), Value::Token(family.name.to_owned())),
         ("strata:material:seed".to_owned(), Value::UInt64(material.seed.0)),
@@ -115,4 +126,35 @@ pub fn write_look(
         attrs.push((format!("strata:material:params:{name}"), value));
     }
     w.apply_api(path, "StrataMaterialAPI", &attrs, &[]).map_err(usd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strata_core::Seed;
+
+    /// The layer `write_look` writes for `family` (defaults, seed 1), as text.
+    fn look_layer(family: &str) -> String {
+        let dir = tempfile::tempdir().unwrap();
+        let layer = Path::new("looks.usda");
+        let w = LayerWriter::new(&dir.path().join(layer), 24.0).unwrap();
+        w.define("/World", "Xform", None).unwrap();
+        let material = Material::with_values(strata_materials::find(family).unwrap(), &[], Seed(1)).unwrap();
+        let mut stats = BakeStats::default();
+        write_look(dir.path(), &w, layer, "/World/Look", &material, &LookOptions::default(), &mut stats).unwrap();
+        w.save().unwrap();
+        std::fs::read_to_string(dir.path().join(layer)).unwrap()
+    }
+
+    fn authored_opacity(layer: &str) -> Option<f32> {
+        let line = layer.lines().find(|l| l.contains("inputs:opacity"))?;
+        Some(line.rsplit('=').next().unwrap().trim().parse().unwrap())
+    }
+
+    #[test]
+    fn a_see_through_material_gives_its_preview_surface_an_opacity_below_one() {
+        let jelly = authored_opacity(&look_layer("jellyfish")).expect("the jellyfish's surface has an opacity");
+        assert!(jelly > 0.02 && jelly < 0.5, "jellyfish opacity {jelly}");
+        assert_eq!(authored_opacity(&look_layer("leaf")), None, "an opaque leaf authors no opacity");
+    }
 }

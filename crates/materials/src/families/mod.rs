@@ -3,19 +3,37 @@
 //! 0.9), so a scene exposed for an 18% grey card shows them as they would be.
 
 mod creature;
+mod marine;
 mod plant;
 mod rock;
 mod terrain;
 
-use crate::Family;
-use crate::graph::{Builder, In};
+use crate::graph::{Builder, In, par};
+use crate::{Family, ParamSpec, color, number};
 
 pub fn all() -> Vec<Family> {
     let mut all = terrain::all();
     all.extend(rock::all());
     all.extend(plant::all());
     all.extend(creature::all());
+    all.extend(marine::all());
     all
+}
+
+/// The parameters every generated part sets (plants' and sea life's): the defaults show a
+/// typical part (the contact sheet), the generators give their own.
+fn part_params(rgb: [f32; 3], roughness: f32, translucency: f32) -> Vec<ParamSpec> {
+    vec![
+        color("baseColor", rgb, 0.0, "albedo where the mesh has no vertex colours"),
+        number("roughness", roughness, (0.0, 1.0), 0.0, "surface roughness"),
+        number("translucency", translucency, (0.0, 1.0), 0.0, "share of light let through"),
+    ]
+}
+
+/// The part's colour: vertex colours or baseColor, varied per instance.
+fn part_color(b: &Builder) -> In {
+    let c = b.vertex_color(par("baseColor"));
+    b.per_instance(c, 0.03, 0.25)
 }
 
 /// `c` scaled by 1 +- `amount` by fractal noise of frequency `scale` over `p`.

@@ -2,9 +2,9 @@
 //! `translucency` from the generator (the part's material) and uses the mesh's vertex colours
 //! where it has them (per leaf, per blade), varied per instance. Bump only.
 
-use super::{bands, mottle};
-use crate::graph::{Builder, Outputs, par};
-use crate::{Family, Group, ParamSpec, color, number};
+use super::{bands, mottle, part_color, part_params};
+use crate::graph::{Outputs, par};
+use crate::{Family, Group, number};
 
 pub fn all() -> Vec<Family> {
     let thin = |name, doc, rgb| surface(name, doc, rgb, 40.0, (0.7, 1.2), 0.002, 0.5, 0.4);
@@ -19,22 +19,6 @@ pub fn all() -> Vec<Family> {
         solid("spine", "cactus spines", [0.55, 0.50, 0.40]),
         solid("mushroom", "mushroom caps, gills and stems", [0.45, 0.33, 0.22]),
     ]
-}
-
-/// The parameters every plant part sets; the defaults show a typical part (the contact
-/// sheet), the generators give their own.
-fn part_params(rgb: [f32; 3], roughness: f32, translucency: f32) -> Vec<ParamSpec> {
-    vec![
-        color("baseColor", rgb, 0.0, "albedo where the mesh has no vertex colours"),
-        number("roughness", roughness, (0.0, 1.0), 0.0, "surface roughness"),
-        number("translucency", translucency, (0.0, 1.0), 0.0, "share of light let through"),
-    ]
-}
-
-/// The part's colour: vertex colours or baseColor, varied per instance.
-fn part_color(b: &Builder) -> crate::graph::In {
-    let c = b.vertex_color(par("baseColor"));
-    b.per_instance(c, 0.03, 0.25)
 }
 
 /// A plant surface with blotches of noise frequency `scale` shading within `shade`, and a bump
