@@ -1,0 +1,265 @@
+//! Sea urchin: an icosphere flattened by the z scale whose every face is inset and raised
+//! into a girdle (the tubercle a spine sits on), most of them then carrying a long, thin,
+//! tapered spine of varying length; after Infinigen's Urchin (supplement 7.5.2).
+
+use std::collections::BTreeMap;
+use std::ops::RangeInclusive;
+
+use glam::{Vec2, Vec3};
+use serde::{Deserialize, Serialize};
+use strata_core::Seed;
+use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_mesh::TriMesh;
+use strata_plants::{Detail, Plant, Species};
+
+use crate::assemble::{Measure, part, plant, rest_on_ground, scale_to};
+use crate::look::{drawn, material, vary};
+use crate::random::{between, signed, unit};
+use crate::surface::face_outward;
+
+/// The body's width (without spines) lies in this range (metres).
+pub const SIZE: (f32, f32) = (0.05, 0.15);
+
+const DIAMETER: RangeInclusive<f64> = 0.05..=0.15;
+const SUBDIVISION: RangeInclusive<i64> = 2..=3;
+const Z_SCALE: RangeInclusive<f64> = 0.4..=1.0;
+const BEVEL: RangeInclusive<f64> = 0.05..=0.6;
+const SPIKE_PROBABILITY: RangeInclusive<f64> = 0.1..=1.0;
+const GIRDLE_HEIGHT: RangeInclusive<f64> = 0.0..=0.15;
+const EXTRUDE_HEIGHT: RangeInclusive<f64> = 0.2..=2.0;
+const SPIKE_SCALE: RangeInclusive<f64> = 0.1..=1.0;
+const HUE: RangeInclusive<f64> = 0.0..=1.0;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UrchinParams {
+    pub size: f64,
+    pub subdivision: i64,
+    pub z_scale: f64,
+    pub bevel_percentage: f64,
+    pub spike_probability: f64,
+    pub girdle_height: f64,
+    pub extrude_height: f64,
+    pub spike_scale: f64,
+    pub spine_hue: f64,
+}
+
+impl Default for UrchinParams {
+    fn default() -> Self {
+        UrchinParams {
+            size: 0.08,
+            subdivision: 3,
+            z_scale: 0.7,
+            bevel_percentage: 0.3,
+            spike_probability: 0.8,
+            girdle_height: 0.05,
+            extrude_height: 0.8,
+            spike_scale: 0.5,
+            spine_hue: 0.2,
+        }
+    }
+}
+
+impl Params for UrchinParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("size", self.size, DIAMETER, "body width without spines, metres");
+        v.integer(
+            "subdivision",
+            self.subdivision,
+            SUBDIVISION,
+            "icosphere subdivisions: 320 or 1280 faces, one girdle each (one fewer at Far)",
+        );
+        v.number("z_scale", self.z_scale, Z_SCALE, "body height over its width");
+        v.number("bevel_percentage", self.bevel_percentage, BEVEL, "inset of each face to its girdle, fraction");
+        v.number(
+            "spike_probability",
+            self.spike_probability,
+            SPIKE_PROBABILITY,
+            "chance that a girdle carries a spine",
+        );
+        v.number(
+            "girdle_height",
+            self.girdle_height,
+            GIRDLE_HEIGHT,
+            "how far each girdle stands out, over the body radius",
+        );
+        v.number("extrude_height", self.extrude_height, EXTRUDE_HEIGHT, "mean spine length over the body radius");
+        v.number("spike_scale", self.spike_scale, SPIKE_SCALE, "spine base over its girdle's width");
+        v.number("spine_hue", self.spine_hue, HUE, "spine colour: 0 purple, 1 yellow");
+    }
+}
+
+pub fn species() -> Species<UrchinParams> {
+    Species {
+        name: "urchin",
+        class: "urchin",
+        description: "a sea urchin: a flattened, girdled body covered in long tapered spines",
+        params: UrchinParams::default(),
+        build,
+    }
+}
+
+const SPINES: [Vec3; 3] = [Vec3::new(0.2, 0.04, 0.26), Vec3::new(0.4, 0.1, 0.14), Vec3::new(0.55, 0.45, 0.1)];
+const BODY: Vec3 = Vec3::new(0.045, 0.025, 0.04);
+
+/// A unit icosphere: the icosahedron's faces split `levels` times, new points pushed out
+/// to the sphere. Faces are counter-clockwise seen from outside.
+pub fn icosphere(levels: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let t = (1.0 + libm::sqrtf(5.0)) / 2.0;
+    let mut points: Vec<Vec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+    .collect();
+    let mut faces: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut midpoints: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+        let mut split = |a: u32, b: u32, points: &mut Vec<Vec3>| {
+            *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                points.push((points[a as usize] + points[b as usize]).normalize());
+                points.len() as u32 - 1
+            })
+        };
+        faces = faces
+            .iter()
+            .flat_map(|&[a, b, c]| {
+                let (ab, bc, ca) = (split(a, b, &mut points), split(b, c, &mut points), split(c, a, &mut points));
+                [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    (points, faces)
+}
+
+/// A closed cone from a ring of `sides` points about `base` (radius `radius`, across the
+/// unit `axis`) to the tip at `length` along it; u across 0..1, v 0 at the base, 1 at the tip.
+fn spine(base: Vec3, axis: Vec3, radius: f32, length: f32, sides: u32) -> TriMesh {
+    let side = axis.any_orthonormal_vector();
+    let up = axis.cross(side);
+    let mut mesh = TriMesh::default();
+    for k in 0..sides {
+        let a = std::f32::consts::TAU * k as f32 / sides as f32;
+        let (s, c) = libm::sincosf(a);
+        mesh.positions.push(base + (side * c + up * s) * radius);
+        mesh.uvs.push(Vec2::new(k as f32 / sides as f32, 0.0));
+    }
+    mesh.positions.push(base + axis * length);
+    mesh.uvs.push(Vec2::new(0.5, 1.0));
+    for k in 0..sides {
+        mesh.triangles.push([k, (k + 1) % sides, sides]);
+    }
+    for k in 1..sides - 1 {
+        mesh.triangles.push([0, k + 1, k]);
+    }
+    mesh.compute_normals();
+    mesh
+}
+
+fn build(p: &UrchinParams, seed: Seed, detail: Detail) -> Plant {
+    let size = real(p.size, DIAMETER);
+    let z_scale = real(p.z_scale, Z_SCALE);
+    let bevel = real(p.bevel_percentage, BEVEL);
+    let probability = real(p.spike_probability, SPIKE_PROBABILITY);
+    let girdle = real(p.girdle_height, GIRDLE_HEIGHT);
+    let extrude = real(p.extrude_height, EXTRUDE_HEIGHT);
+    let spike_scale = real(p.spike_scale, SPIKE_SCALE);
+    let hue = real(p.spine_hue, HUE);
+    let levels = count(p.subdivision, SUBDIVISION);
+    let (levels, sides) = match detail {
+        Detail::Near => (levels, 6),
+        Detail::Far => (levels - 1, 3),
+    };
+
+    let mut rng = seed.child("urchin").rng();
+    let spine_colour = drawn(&mut rng, &SPINES, hue, 0.15, 0.1);
+    let body_colour = vary(&mut rng, BODY.lerp(spine_colour, 0.15), 0.1);
+    let girdle_colour = body_colour.lerp(spine_colour, 0.5);
+    let (sphere, faces) = icosphere(levels);
+    let squash = Vec3::new(1.0, 1.0, z_scale);
+    let mut body = TriMesh {
+        positions: sphere.iter().map(|&q| q * squash).collect(),
+        colors: vec![body_colour; sphere.len()],
+        ..TriMesh::default()
+    };
+    let mut spines = TriMesh::default();
+    for (f, &[a, b, c]) in faces.iter().enumerate() {
+        let corners = [a, b, c].map(|i| body.positions[i as usize]);
+        let middle = (corners[0] + corners[1] + corners[2]) / 3.0;
+        let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+        // The girdle: the face inset and raised, joined to its edges by three quads.
+        let lift = normal * girdle;
+        let first = body.positions.len() as u32;
+        for corner in corners {
+            body.positions.push(middle + (corner - middle) * (1.0 - bevel) + lift);
+            body.colors.push(girdle_colour);
+        }
+        let (inset, outer) = ([first, first + 1, first + 2], [a, b, c]);
+        for k in 0..3 {
+            let (o0, o1, i0, i1) = (outer[k], outer[(k + 1) % 3], inset[k], inset[(k + 1) % 3]);
+            body.triangles.push([o0, o1, i1]);
+            body.triangles.push([o0, i1, i0]);
+        }
+        body.triangles.push(inset);
+
+        let mut rng = seed.child("spine").index(f as u64).rng();
+        // The last girdle grows a spine if none has: the part is never empty.
+        let last_chance = f + 1 == faces.len() && spines.positions.is_empty();
+        if unit(&mut rng) > probability && !last_chance {
+            continue;
+        }
+        // Spines are longest around the rim (the ambitus) and short underneath.
+        let rim = libm::sqrtf((1.0 - normal.z * normal.z).max(0.0));
+        let under = if normal.z < -0.5 { 0.35 } else { 1.0 };
+        let length = extrude * (0.7 + 0.6 * unit(&mut rng)) * (0.55 + 0.45 * rim) * under;
+        let axis = (normal + 0.12 * Vec3::new(signed(&mut rng), signed(&mut rng), signed(&mut rng))).normalize();
+        let inradius = (1.0 - bevel) * (corners[0] - middle).length() * 0.5;
+        let radius = spike_scale * inradius;
+        let mut cone = spine(middle + lift - axis * 0.3 * radius, axis, radius, length, sides);
+        let tip = vary(&mut rng, spine_colour * 1.4, 0.08);
+        cone.colors = cone.uvs.iter().map(|uv| spine_colour.lerp(tip, uv.y)).collect();
+        strata_plants::geom::append(&mut spines, &cone);
+    }
+    face_outward(&mut body);
+    body.uvs = strata_mesh::box_uvs(&body.positions, &body.normals);
+
+    let mut urchin = plant([
+        part("Body", material("urchin", body_colour, 0.6, 0.05), false, body),
+        part("Spines", material("urchin", spine_colour, 0.45, 0.15), false, spines),
+    ]);
+    scale_to(&mut urchin, Measure::PartAcross("Body"), (size * between(&mut rng, 0.85, 1.15)).clamp(SIZE.0, SIZE.1));
+    rest_on_ground(&mut urchin);
+    urchin
+}
