@@ -1,4 +1,6 @@
-//! Unit icospheres with a vertex and face order fixed by the subdivision level alone.
+//! Unit icospheres with a vertex and face order fixed by the subdivision level alone. The
+//! vertices of each level come first in the next, in the same order, so a field on a fine
+//! sphere can be read on a coarser one by index. Boulders, corals and urchins start from one.
 
 use std::collections::HashMap;
 
@@ -8,6 +10,11 @@ use glam::Vec3;
 pub struct Icosphere {
     pub directions: Vec<Vec3>,
     pub triangles: Vec<[u32; 3]>,
+}
+
+/// Vertices of an icosphere of `level` subdivisions.
+pub fn vertex_count(level: u32) -> usize {
+    10 * 4usize.pow(level) + 2
 }
 
 /// An icosahedron subdivided `level` times (`20 * 4^level` triangles, `10 * 4^level + 2`
@@ -94,6 +101,10 @@ mod tests {
                 assert!(pa.dot(pb.cross(pc)) > 0.0, "triangle faces inward");
             }
             assert!(s.directions.iter().all(|d| (d.length() - 1.0).abs() < 1e-6));
+            assert_eq!(s.directions.len(), vertex_count(level));
+            // A level's vertices lead the next level's, in order (fields read across levels).
+            let finer = icosphere(level + 1);
+            assert_eq!(finer.directions[..s.directions.len()], s.directions[..]);
         }
     }
 }

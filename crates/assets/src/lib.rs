@@ -5,7 +5,7 @@
 
 mod boulder;
 mod crystal;
-mod icosphere;
+pub mod icosphere;
 
 pub use boulder::{BoulderParams, boulder};
 pub use crystal::{CrystalParams, crystal};

@@ -2,7 +2,6 @@
 //! into a girdle (the tubercle a spine sits on), most of them then carrying a long, thin,
 //! tapered spine of varying length; after Infinigen's Urchin (supplement 7.5.2).
 
-use std::collections::BTreeMap;
 use std::ops::RangeInclusive;
 
 use glam::{Vec2, Vec3};
@@ -102,68 +101,6 @@ pub fn species() -> Species<UrchinParams> {
 const SPINES: [Vec3; 3] = [Vec3::new(0.2, 0.04, 0.26), Vec3::new(0.4, 0.1, 0.14), Vec3::new(0.55, 0.45, 0.1)];
 const BODY: Vec3 = Vec3::new(0.045, 0.025, 0.04);
 
-/// A unit icosphere: the icosahedron's faces split `levels` times, new points pushed out
-/// to the sphere. Faces are counter-clockwise seen from outside.
-pub fn icosphere(levels: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let t = (1.0 + libm::sqrtf(5.0)) / 2.0;
-    let mut points: Vec<Vec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
-    .collect();
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut midpoints: BTreeMap<(u32, u32), u32> = BTreeMap::new();
-        let mut split = |a: u32, b: u32, points: &mut Vec<Vec3>| {
-            *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                points.push((points[a as usize] + points[b as usize]).normalize());
-                points.len() as u32 - 1
-            })
-        };
-        faces = faces
-            .iter()
-            .flat_map(|&[a, b, c]| {
-                let (ab, bc, ca) = (split(a, b, &mut points), split(b, c, &mut points), split(c, a, &mut points));
-                [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
-            })
-            .collect();
-    }
-    (points, faces)
-}
-
 /// A closed cone from a ring of `sides` points about `base` (radius `radius`, across the
 /// unit `axis`) to the tip at `length` along it; u across 0..1, v 0 at the base, 1 at the tip.
 fn spine(base: Vec3, axis: Vec3, radius: f32, length: f32, sides: u32) -> TriMesh {
@@ -207,7 +144,8 @@ fn build(p: &UrchinParams, seed: Seed, detail: Detail) -> Plant {
     let spine_colour = drawn(&mut rng, &SPINES, hue, 0.15, 0.1);
     let body_colour = vary(&mut rng, BODY.lerp(spine_colour, 0.15), 0.1);
     let girdle_colour = body_colour.lerp(spine_colour, 0.5);
-    let (sphere, faces) = icosphere(levels);
+    let strata_assets::icosphere::Icosphere { directions: sphere, triangles: faces } =
+        strata_assets::icosphere::icosphere(levels);
     let squash = Vec3::new(1.0, 1.0, z_scale);
     let mut body = TriMesh {
         positions: sphere.iter().map(|&q| q * squash).collect(),

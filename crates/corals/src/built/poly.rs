@@ -17,65 +17,8 @@ pub struct PolyMesh {
 impl PolyMesh {
     /// The unit icosphere: an icosahedron split `level` times into four, on the sphere.
     pub fn icosphere(level: u32) -> PolyMesh {
-        let t = (1.0 + libm::sqrtf(5.0)) / 2.0;
-        let corners = [
-            (-1.0, t, 0.0),
-            (1.0, t, 0.0),
-            (-1.0, -t, 0.0),
-            (1.0, -t, 0.0),
-            (0.0, -1.0, t),
-            (0.0, 1.0, t),
-            (0.0, -1.0, -t),
-            (0.0, 1.0, -t),
-            (t, 0.0, -1.0),
-            (t, 0.0, 1.0),
-            (-t, 0.0, -1.0),
-            (-t, 0.0, 1.0),
-        ];
-        let mut positions: Vec<Vec3> = corners.iter().map(|&(x, y, z)| Vec3::new(x, y, z).normalize()).collect();
-        let mut faces: Vec<[u32; 3]> = vec![
-            [0, 11, 5],
-            [0, 5, 1],
-            [0, 1, 7],
-            [0, 7, 10],
-            [0, 10, 11],
-            [1, 5, 9],
-            [5, 11, 4],
-            [11, 10, 2],
-            [10, 7, 6],
-            [7, 1, 8],
-            [3, 9, 4],
-            [3, 4, 2],
-            [3, 2, 6],
-            [3, 6, 8],
-            [3, 8, 9],
-            [4, 9, 5],
-            [2, 4, 11],
-            [6, 2, 10],
-            [8, 6, 7],
-            [9, 8, 1],
-        ];
-        for _ in 0..level {
-            let mut midpoints: BTreeMap<(u32, u32), u32> = BTreeMap::new();
-            let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| {
-                *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                    positions.push((positions[a as usize] + positions[b as usize]).normalize());
-                    (positions.len() - 1) as u32
-                })
-            };
-            faces = faces
-                .iter()
-                .flat_map(|&[a, b, c]| {
-                    let (ab, bc, ca) = (
-                        midpoint(a, b, &mut positions),
-                        midpoint(b, c, &mut positions),
-                        midpoint(c, a, &mut positions),
-                    );
-                    [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
-                })
-                .collect();
-        }
-        PolyMesh { positions, faces: faces.into_iter().map(Vec::from).collect() }
+        let sphere = strata_assets::icosphere::icosphere(level);
+        PolyMesh { positions: sphere.directions, faces: sphere.triangles.into_iter().map(Vec::from).collect() }
     }
 
     /// The dual of a closed mesh: a vertex at each face's centroid, a face around each

@@ -15,7 +15,6 @@ mod cauliflower;
 mod colony;
 mod diff_growth;
 mod gray_scott;
-mod icosphere;
 mod look;
 mod noise;
 mod phase_field;

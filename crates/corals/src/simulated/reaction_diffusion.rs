@@ -22,9 +22,9 @@ use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species};
 
 use super::gray_scott::{self, Graph, Rates};
-use super::icosphere::{icosphere, vertex_count};
 use super::look;
 use super::noise;
+use strata_assets::icosphere::{icosphere, vertex_count};
 
 /// Subdivisions of the simulated sphere (10,242 vertices) and of the Near body; Far reads
 /// the field on the sphere one level coarser (a quarter of the faces).
@@ -164,7 +164,7 @@ fn dome(d: Vec3, salt: u32, squash: f32) -> Vec3 {
 /// to 1 (crest), and the steps spent.
 pub fn grown_field(p: &ReactionDiffusionParams, seed: Seed) -> (Vec<f32>, u32) {
     let sphere = icosphere(LEVELS);
-    let graph = Graph::of_triangles(sphere.positions.len(), &sphere.triangles);
+    let graph = Graph::of_triangles(sphere.directions.len(), &sphere.triangles);
     let rates = Rates {
         diffusion_a: real(p.diffusion_a, DIFFUSION_A),
         diffusion_b: real(p.diffusion_b, DIFFUSION_B),
@@ -174,7 +174,7 @@ pub fn grown_field(p: &ReactionDiffusionParams, seed: Seed) -> (Vec<f32>, u32) {
     };
     let steps = count(p.timesteps, TIMESTEPS);
     let mut rng = seed.child("seeds").rng();
-    let b = seeds(&sphere.positions, count(p.bump_count, BUMP_COUNT), real(p.bump_stride, BUMP_STRIDE), &mut rng);
+    let b = seeds(&sphere.directions, count(p.bump_count, BUMP_COUNT), real(p.bump_stride, BUMP_STRIDE), &mut rng);
     let (mut a, _) = gray_scott::simulate(&graph, &rates, b, steps);
     let perturbation = real(p.perturbation_scale, PERTURBATION_SCALE);
     let salt = seed.child("perturbation").0 as u32;
@@ -194,17 +194,17 @@ fn build(p: &ReactionDiffusionParams, seed: Seed, detail: Detail) -> Plant {
     let (field, _) = grown_field(p, seed);
     let levels = if detail == Detail::Near { LEVELS } else { LEVELS - 1 };
     let sphere = icosphere(levels);
-    debug_assert_eq!(sphere.positions.len(), vertex_count(levels));
+    debug_assert_eq!(sphere.directions.len(), vertex_count(levels));
     let salt = seed.child("dome").0 as u32;
     let squash = 0.55 + 0.25 * seed.child("squash").rng().random::<f32>();
-    let body: Vec<Vec3> = sphere.positions.iter().map(|&d| dome(d, salt, squash)).collect();
+    let body: Vec<Vec3> = sphere.directions.iter().map(|&d| dome(d, salt, squash)).collect();
     let normals = super::sheet::vertex_normals(&body, &sphere.triangles);
     let depth = real(p.groove_depth, GROOVE_DEPTH);
     // Grooves fade out towards the base, which stays smooth and flat.
     let positions = body
         .iter()
         .zip(&normals)
-        .zip(&sphere.positions)
+        .zip(&sphere.directions)
         .enumerate()
         .map(|(i, ((&q, &n), &d))| {
             let fade = ((d.z + 0.15) / 0.3).clamp(0.0, 1.0);
