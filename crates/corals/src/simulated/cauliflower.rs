@@ -76,7 +76,7 @@ impl Params for LaplacianParams {
         v.number("alpha", self.alpha, ALPHA, "strength of the undercooling's drive on the front");
         v.number("gamma", self.gamma, GAMMA, "steepness of that drive in the temperature");
         v.number("equilibrium_temperature", self.equilibrium_temperature, EQUILIBRIUM_TEMPERATURE, "melting point");
-        v.number("size", self.size, SIZE, "largest horizontal extent of the coral, metres");
+        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
     }
 }
 

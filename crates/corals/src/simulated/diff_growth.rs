@@ -63,7 +63,7 @@ impl Params for DiffGrowthParams {
             "reach of the repulsion between vertices",
         );
         v.number("inhibit_shell", self.inhibit_shell, INHIBIT_SHELL, "how much sharp folds slow their own growth");
-        v.number("size", self.size, SIZE, "largest horizontal extent of the coral, metres");
+        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
     }
 }
 

@@ -18,11 +18,12 @@ pub fn pick_colour(rng: &mut Rng) -> Vec3 {
 }
 
 /// A coral of one closed `Body` from a grown mesh: scaled uniformly so that its largest
-/// horizontal extent is `size` metres, centred over the origin and resting on the ground, with outward normals and
-/// per-vertex colours `shade(vertex, height fraction)` times `colour`.
+/// extent (across or up) is `size` metres, centred over the origin and resting on the
+/// ground, with outward normals and per-vertex colours `shade(vertex, height fraction)` times
+/// `colour`.
 pub fn coral(mut mesh: TriMesh, size: f32, colour: Vec3, shade: impl Fn(usize, f32) -> f32) -> Plant {
     let Some((lo, hi)) = mesh.bounds() else { return Plant::default() };
-    let measured = (hi.x - lo.x).max(hi.y - lo.y);
+    let measured = (hi - lo).max_element();
     let scale = size / measured.max(1e-6);
     let anchor = Vec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), lo.z);
     for p in &mut mesh.positions {

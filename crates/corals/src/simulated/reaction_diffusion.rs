@@ -74,7 +74,7 @@ impl Params for ReactionDiffusionParams {
         v.number("perturbation_scale", self.perturbation_scale, PERTURBATION_SCALE, "relative noise on the field");
         v.number("smooth_scale", self.smooth_scale, SMOOTH_SCALE, "smoothing of the field before it displaces");
         v.number("groove_depth", self.groove_depth, GROOVE_DEPTH, "groove depth over the dome's radius");
-        v.number("size", self.size, SIZE, "largest horizontal extent of the coral, metres");
+        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
     }
 }
 
