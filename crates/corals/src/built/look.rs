@@ -1,9 +1,9 @@
-//! What the built corals share: the palette and material, small random draws, and the
+//! What the built corals share: the palette and material, and the
 //! assembly of a body (with its optional tentacles) into a plant of realistic size.
 
 use glam::Vec3;
 use rand::RngExt;
-use strata_core::{Rng, Seed};
+use strata_core::Seed;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Material, Part, Plant};
 
@@ -16,21 +16,6 @@ pub const SIZE: (f32, f32) = (0.1, 1.0);
 
 pub fn coral_material(color: Vec3, translucency: f32) -> Material {
     crate::palette::material(color, 0.75, translucency)
-}
-
-/// Uniform in 0..1.
-pub fn unit(rng: &mut Rng) -> f32 {
-    rng.random::<f32>()
-}
-
-/// Uniform in -1..1.
-pub fn signed(rng: &mut Rng) -> f32 {
-    2.0 * rng.random::<f32>() - 1.0
-}
-
-/// Uniform in lo..hi.
-pub fn between(rng: &mut Rng, lo: f32, hi: f32) -> f32 {
-    lo + (hi - lo) * rng.random::<f32>()
 }
 
 /// One of the palette's colours, picked by the seed.

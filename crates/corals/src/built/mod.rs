@@ -4,6 +4,7 @@
 
 mod look;
 mod poly;
+mod random;
 mod sweep;
 pub mod tentacles;
 mod tree;

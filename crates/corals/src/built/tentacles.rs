@@ -14,7 +14,7 @@ use strata_mesh::TriMesh;
 use strata_plants::skeleton::perpendiculars;
 use strata_plants::{Detail, geom};
 
-use super::look::{between, signed, unit};
+use super::random::{between, signed, unit};
 use super::sweep::closed_tube;
 
 const MIN_DISTANCE: RangeInclusive<f64> = 0.004..=0.05;

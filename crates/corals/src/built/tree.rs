@@ -14,7 +14,8 @@ use strata_mesh::{TriMesh, box_uvs};
 use strata_plants::skeleton::{random_unit, turned};
 use strata_plants::{Detail, Plant, Species, geom};
 
-use super::look::{between, coral, fit_size, heading, pick_color, shade_by_height, signed, unit};
+use super::look::{coral, fit_size, heading, pick_color, shade_by_height};
+use super::random::{between, signed, unit};
 use super::sweep::closed_tube;
 use super::tentacles::TentacleParams;
 

@@ -13,8 +13,9 @@ use strata_core::{Rng, Seed};
 use strata_mesh::box_uvs;
 use strata_plants::{Detail, Plant, Species};
 
-use super::look::{between, coral, fit_size, heading, pick_color, shade_by_height, signed, unit};
+use super::look::{coral, fit_size, heading, pick_color, shade_by_height};
 use super::poly::PolyMesh;
+use super::random::{between, signed, unit};
 use super::tentacles::TentacleParams;
 
 const RADIUS: RangeInclusive<f64> = 0.04..=0.2;
