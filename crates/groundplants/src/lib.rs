@@ -31,7 +31,6 @@ mod moss;
 mod mushroom;
 mod paths;
 mod pine_cone;
-mod random;
 
 pub use assemble::Measure;
 pub use cactus::columnar::ColumnarParams;
@@ -49,6 +48,8 @@ pub use mushroom::MushroomParams;
 pub use pine_cone::PineConeParams;
 
 use strata_plants::PlantGenerator;
+// The plant crates share one set of draws.
+use strata_plants::random;
 
 /// Every ground-plant generator, in a fixed order.
 pub fn generators() -> Vec<Box<dyn PlantGenerator>> {

@@ -27,7 +27,6 @@ mod current;
 mod jellyfish;
 mod kelp;
 mod look;
-mod random;
 mod seaweed;
 mod shell;
 mod snail;
@@ -43,6 +42,7 @@ pub use snail::SnailParams;
 pub use urchin::UrchinParams;
 
 use strata_plants::PlantGenerator;
+use strata_plants::random;
 
 /// Every marine generator, in a fixed order.
 pub fn generators() -> Vec<Box<dyn PlantGenerator>> {

@@ -12,6 +12,7 @@ mod litter;
 mod palm;
 pub mod params;
 mod presets;
+pub mod random;
 pub mod skeleton;
 mod species;
 mod trees;

@@ -4,13 +4,13 @@
 
 mod look;
 mod poly;
-mod random;
 mod sweep;
 pub mod tentacles;
 mod tree;
 mod tube;
 
 use strata_plants::PlantGenerator;
+use strata_plants::random;
 
 /// The built corals, in a fixed order.
 pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
