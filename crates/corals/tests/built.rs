@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use strata_corals::generators;
 use strata_core::Seed;
-use strata_core::preset::{ParamInfo, describe};
+use strata_plants::contract;
 use strata_plants::{Detail, Plant, PlantGenerator};
 
 const BUILT: [&str; 3] = ["bush_coral", "twig_coral", "tube_coral"];
@@ -17,37 +17,6 @@ fn built() -> Vec<Box<dyn PlantGenerator>> {
     let all: Vec<_> = generators().into_iter().filter(|g| BUILT.contains(&g.name())).collect();
     assert_eq!(all.len(), BUILT.len(), "every built coral is listed");
     all
-}
-
-/// A TOML table setting one (dotted) parameter.
-fn set(info: &ParamInfo, value: f64) -> toml::Table {
-    let leaf = if info.integer { toml::Value::Integer(value.round() as i64) } else { toml::Value::Float(value) };
-    let mut keys: Vec<&str> = info.path.split('.').collect();
-    let last = keys.pop().unwrap();
-    let mut table = toml::Table::new();
-    table.insert(last.to_owned(), leaf);
-    for key in keys.into_iter().rev() {
-        let mut outer = toml::Table::new();
-        outer.insert(key.to_owned(), toml::Value::Table(table));
-        table = outer;
-    }
-    table
-}
-
-fn merge(into: &mut toml::Table, from: toml::Table) {
-    for (k, v) in from {
-        match (into.get_mut(&k), v) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
-            (_, v) => {
-                into.insert(k, v);
-            }
-        }
-    }
-}
-
-fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").unwrap();
-    (lo.parse().unwrap(), hi.parse().unwrap())
 }
 
 /// Checks every promise a coral makes; returns what is wrong.
@@ -120,11 +89,7 @@ fn bush_coral_is_taller_than_twig_coral_is() {
 #[test]
 fn far_is_at_most_a_quarter_of_near() {
     for g in built() {
-        for seed in 0..4 {
-            let near = g.generate(Seed(seed), Detail::Near).triangle_count();
-            let far = g.generate(Seed(seed), Detail::Far).triangle_count();
-            assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
-        }
+        contract::assert_far_is_at_most_a_quarter(g.as_ref(), 4);
     }
 }
 
@@ -133,22 +98,7 @@ fn every_named_parameter_changes_the_output() {
     for g in built() {
         // Tentacle parameters only show where there are tentacles.
         let with_tentacles = g.with_overrides(&toml::toml! { [tentacles] density = 900.0 }).unwrap();
-        let base = with_tentacles.generate(Seed(5), Detail::Near);
-        for info in describe(g.params()) {
-            let (lo, hi) = range(&info);
-            let value: f64 = info.value.parse().unwrap();
-            let value = if info.path == "tentacles.density" { 900.0 } else { value };
-            let other = if info.integer {
-                if value > lo { value - 1.0 } else { value + 1.0 }
-            } else if hi - value > value - lo {
-                value + 0.5 * (hi - value)
-            } else {
-                value - 0.5 * (value - lo)
-            };
-            let changed = with_tentacles.with_overrides(&set(&info, other)).unwrap();
-            let plant = changed.generate(Seed(5), Detail::Near);
-            assert!(plant != base, "{}: {} = {other} changes nothing", g.name(), info.path);
-        }
+        contract::assert_every_parameter_matters(with_tentacles.as_ref(), Seed(5), contract::nudged);
     }
 }
 
@@ -161,11 +111,7 @@ proptest! {
     #[test]
     fn random_parameters_give_valid_corals(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 24)) {
         for g in built() {
-            let mut overrides = toml::Table::new();
-            for (info, t) in describe(g.params()).iter().zip(draws.iter().cycle()) {
-                let (lo, hi) = range(info);
-                merge(&mut overrides, set(info, lo + t * (hi - lo)));
-            }
+            let overrides = contract::random_overrides(g.as_ref(), &draws);
             let g = g.with_overrides(&overrides).unwrap();
             let mut triangles = Vec::new();
             for detail in Detail::ALL {

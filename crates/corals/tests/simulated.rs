@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use strata_core::Seed;
-use strata_core::preset::{ParamInfo, describe};
+use strata_plants::contract;
 use strata_plants::{Detail, Plant, PlantGenerator};
 
 const SIMULATED: [&str; 5] = ["leather_coral", "table_coral", "brain_coral", "honeycomb_coral", "cauliflower_coral"];
@@ -14,19 +14,6 @@ fn simulated() -> Vec<Box<dyn PlantGenerator>> {
         strata_corals::generators().into_iter().filter(|g| SIMULATED.contains(&g.name())).collect();
     assert_eq!(all.len(), SIMULATED.len(), "every simulated coral is listed");
     all
-}
-
-/// A TOML table setting one (dotted) parameter.
-fn set(info: &ParamInfo, value: f64) -> toml::Table {
-    let leaf = if info.integer { toml::Value::Integer(value.round() as i64) } else { toml::Value::Float(value) };
-    let mut table = toml::Table::new();
-    table.insert(info.path.clone(), leaf);
-    table
-}
-
-fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").unwrap();
-    (lo.parse().unwrap(), hi.parse().unwrap())
 }
 
 /// Checks every promise a coral makes; returns what is wrong.
@@ -87,11 +74,7 @@ fn defaults_are_valid_deterministic_and_seeded() {
 #[test]
 fn far_is_at_most_a_quarter_of_near() {
     for g in simulated() {
-        for seed in 0..2 {
-            let near = g.generate(Seed(seed), Detail::Near).triangle_count();
-            let far = g.generate(Seed(seed), Detail::Far).triangle_count();
-            assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
-        }
+        contract::assert_far_is_at_most_a_quarter(g.as_ref(), 3);
     }
 }
 
@@ -115,25 +98,7 @@ fn thread_count_changes_nothing() {
 #[test]
 fn every_named_parameter_changes_the_output() {
     for g in simulated() {
-        let base = g.generate(Seed(5), Detail::Near);
-        for info in describe(g.params()) {
-            let (lo, hi) = range(&info);
-            let value: f64 = info.value.parse().unwrap();
-            // Halfway to the farther end of the range (counts too: a face budget one lower
-            // may end on the same split).
-            let mut other =
-                if hi - value > value - lo { value + 0.5 * (hi - value) } else { value - 0.5 * (value - lo) };
-            if info.integer {
-                other = other.round();
-            }
-            let changed = g.with_overrides(&set(&info, other)).unwrap();
-            assert!(
-                changed.generate(Seed(5), Detail::Near) != base,
-                "{}: {} = {other} changes nothing",
-                g.name(),
-                info.path
-            );
-        }
+        contract::assert_every_parameter_matters(g.as_ref(), Seed(5), contract::halfway);
     }
 }
 
@@ -147,11 +112,7 @@ proptest! {
     #[test]
     fn random_parameters_give_valid_corals(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 12)) {
         for g in simulated() {
-            let mut overrides = toml::Table::new();
-            for (info, t) in describe(g.params()).iter().zip(draws.iter().cycle()) {
-                let (lo, hi) = range(info);
-                overrides.extend(set(info, lo + t * (hi - lo)));
-            }
+            let overrides = contract::random_overrides(g.as_ref(), &draws);
             let g = g.with_overrides(&overrides).unwrap();
             let mut triangles = Vec::new();
             for detail in Detail::ALL {

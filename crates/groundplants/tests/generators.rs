@@ -3,8 +3,9 @@
 
 use proptest::prelude::*;
 use strata_core::Seed;
-use strata_core::preset::{ParamInfo, describe};
+use strata_core::preset::describe;
 use strata_groundplants::{generators, size_range};
+use strata_plants::contract::{self, merge, range, set};
 use strata_plants::{Detail, Plant, PlantGenerator};
 
 /// Most triangles a generator may emit at Near.
@@ -18,37 +19,6 @@ fn budget(name: &str) -> usize {
         name if name.starts_with("cactus") => 60_000,
         other => panic!("no budget for {other}"),
     }
-}
-
-/// A TOML table setting one (dotted) parameter.
-fn set(info: &ParamInfo, value: f64) -> toml::Table {
-    let leaf = if info.integer { toml::Value::Integer(value.round() as i64) } else { toml::Value::Float(value) };
-    let mut keys: Vec<&str> = info.path.split('.').collect();
-    let last = keys.pop().unwrap();
-    let mut table = toml::Table::new();
-    table.insert(last.to_owned(), leaf);
-    for key in keys.into_iter().rev() {
-        let mut outer = toml::Table::new();
-        outer.insert(key.to_owned(), toml::Value::Table(table));
-        table = outer;
-    }
-    table
-}
-
-fn merge(into: &mut toml::Table, from: toml::Table) {
-    for (k, v) in from {
-        match (into.get_mut(&k), v) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
-            (_, v) => {
-                into.insert(k, v);
-            }
-        }
-    }
-}
-
-fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").unwrap();
-    (lo.parse().unwrap(), hi.parse().unwrap())
 }
 
 /// Checks every promise a plant makes; returns what is wrong.
@@ -123,32 +93,14 @@ fn defaults_are_valid_and_deterministic() {
 #[test]
 fn far_is_at_most_a_quarter_of_near() {
     for g in generators() {
-        for seed in 0..3 {
-            let near = g.generate(Seed(seed), Detail::Near).triangle_count();
-            let far = g.generate(Seed(seed), Detail::Far).triangle_count();
-            assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
-        }
+        contract::assert_far_is_at_most_a_quarter(g.as_ref(), 3);
     }
 }
 
 #[test]
 fn every_named_parameter_changes_the_output() {
     for g in generators() {
-        let base = g.generate(Seed(5), Detail::Near);
-        for info in describe(g.params()) {
-            let (lo, hi) = range(&info);
-            let value: f64 = info.value.parse().unwrap();
-            let other = if info.integer {
-                if value > lo { value - 1.0 } else { value + 1.0 }
-            } else if hi - value > value - lo {
-                value + 0.5 * (hi - value)
-            } else {
-                value - 0.5 * (value - lo)
-            };
-            let changed = g.with_overrides(&set(&info, other)).unwrap();
-            let plant = changed.generate(Seed(5), Detail::Near);
-            assert!(plant != base, "{}: {} = {other} changes nothing", g.name(), info.path);
-        }
+        contract::assert_every_parameter_matters(g.as_ref(), Seed(5), contract::nudged);
     }
 }
 
@@ -196,11 +148,7 @@ proptest! {
     #[test]
     fn random_parameters_give_valid_plants(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 40)) {
         for g in generators() {
-            let mut overrides = toml::Table::new();
-            for (info, t) in describe(g.params()).iter().zip(draws.iter().cycle()) {
-                let (lo, hi) = range(info);
-                merge(&mut overrides, set(info, lo + t * (hi - lo)));
-            }
+            let overrides = contract::random_overrides(g.as_ref(), &draws);
             let g = g.with_overrides(&overrides).unwrap();
             let mut triangles = Vec::new();
             for detail in Detail::ALL {

@@ -4,8 +4,9 @@
 
 use proptest::prelude::*;
 use strata_core::Seed;
-use strata_core::preset::{ParamInfo, describe};
+use strata_core::preset::describe;
 use strata_marine::{Measure, generators, size_range};
+use strata_plants::contract;
 use strata_plants::{Detail, Plant, PlantGenerator};
 
 /// Most triangles a generator may emit at Near (with any in-range parameters).
@@ -15,19 +16,6 @@ const BUDGET: usize = 40_000;
 /// stem, a tube open where it meets the ground).
 const CLOSED: [&str; 4] = ["Shell", "Body", "Spines", "Cap"];
 const THIN: [&str; 4] = ["Leaves", "Fronds", "Arms", "Tentacles"];
-
-/// A TOML table setting one (dotted) parameter.
-fn set(info: &ParamInfo, value: f64) -> toml::Table {
-    let leaf = if info.integer { toml::Value::Integer(value.round() as i64) } else { toml::Value::Float(value) };
-    let mut table = toml::Table::new();
-    table.insert(info.path.clone(), leaf);
-    table
-}
-
-fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").unwrap();
-    (lo.parse().unwrap(), hi.parse().unwrap())
-}
 
 /// Checks every promise an asset makes; returns what is wrong.
 fn validate(g: &dyn PlantGenerator, plant: &Plant, detail: Detail) -> Result<(), String> {
@@ -115,11 +103,7 @@ fn defaults_are_valid_and_deterministic() {
 #[test]
 fn far_is_at_most_a_quarter_of_near() {
     for g in generators() {
-        for seed in 0..3 {
-            let near = g.generate(Seed(seed), Detail::Near).triangle_count();
-            let far = g.generate(Seed(seed), Detail::Far).triangle_count();
-            assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
-        }
+        contract::assert_far_is_at_most_a_quarter(g.as_ref(), 3);
     }
 }
 
@@ -139,21 +123,7 @@ fn far_keeps_the_silhouette() {
 #[test]
 fn every_named_parameter_changes_the_output() {
     for g in generators() {
-        let base = g.generate(Seed(5), Detail::Near);
-        for info in describe(g.params()) {
-            let (lo, hi) = range(&info);
-            let value: f64 = info.value.parse().unwrap();
-            let other = if info.integer {
-                if value > lo { value - 1.0 } else { value + 1.0 }
-            } else if hi - value > value - lo {
-                value + 0.5 * (hi - value)
-            } else {
-                value - 0.5 * (value - lo)
-            };
-            let changed = g.with_overrides(&set(&info, other)).unwrap();
-            let plant = changed.generate(Seed(5), Detail::Near);
-            assert!(plant != base, "{}: {} = {other} changes nothing", g.name(), info.path);
-        }
+        contract::assert_every_parameter_matters(g.as_ref(), Seed(5), contract::nudged);
     }
 }
 
@@ -242,11 +212,7 @@ proptest! {
     #[test]
     fn random_parameters_give_valid_assets(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 16)) {
         for g in generators() {
-            let mut overrides = toml::Table::new();
-            for (info, t) in describe(g.params()).iter().zip(draws.iter().cycle()) {
-                let (lo, hi) = range(info);
-                overrides.extend(set(info, lo + t * (hi - lo)));
-            }
+            let overrides = contract::random_overrides(g.as_ref(), &draws);
             let g = g.with_overrides(&overrides).unwrap();
             let mut triangles = Vec::new();
             for detail in Detail::ALL {

@@ -5,6 +5,7 @@
 //! about USD: the scatter stage writes each [`Plant`]'s parts as meshes with a material each.
 //! Other plant crates (ground plants) build on the same [`Plant`], [`Species`] and [`geom`].
 
+pub mod contract;
 mod crown;
 pub mod geom;
 pub mod leaves;
