@@ -212,17 +212,7 @@ proptest! {
     #[test]
     fn random_parameters_give_valid_assets(seed in any::<u64>(), draws in prop::collection::vec(0.0f64..=1.0, 16)) {
         for g in generators() {
-            let overrides = contract::random_overrides(g.as_ref(), &draws);
-            let g = g.with_overrides(&overrides).unwrap();
-            let mut triangles = Vec::new();
-            for detail in Detail::ALL {
-                let plant = g.generate(Seed(seed), detail);
-                if let Err(e) = validate(g.as_ref(), &plant, detail) {
-                    return Err(TestCaseError::fail(format!("{e} with {overrides}")));
-                }
-                triangles.push(plant.triangle_count());
-            }
-            prop_assert!(triangles[1] * 4 <= triangles[0], "{}: far {triangles:?} with {overrides}", g.name());
+            contract::check_random_parameters(g.as_ref(), Seed(seed), &draws, validate).map_err(TestCaseError::fail)?;
         }
     }
 }

@@ -85,3 +85,25 @@ pub fn assert_far_is_at_most_a_quarter(g: &dyn PlantGenerator, seeds: u64) {
         assert!(far * 4 <= near, "{}: far {far} vs near {near}", g.name());
     }
 }
+
+/// `g` with every parameter drawn in range from `draws`, checked by `validate` at each level
+/// of detail and for Far at most a quarter of Near; the failure names the overrides.
+pub fn check_random_parameters(
+    g: &dyn PlantGenerator,
+    seed: Seed,
+    draws: &[f64],
+    validate: impl Fn(&dyn PlantGenerator, &crate::Plant, Detail) -> Result<(), String>,
+) -> Result<(), String> {
+    let overrides = random_overrides(g, draws);
+    let g = g.with_overrides(&overrides)?;
+    let mut triangles = Vec::new();
+    for detail in Detail::ALL {
+        let plant = g.generate(seed, detail);
+        validate(g.as_ref(), &plant, detail).map_err(|e| format!("{e} with {overrides}"))?;
+        triangles.push(plant.triangle_count());
+    }
+    if triangles[1] * 4 > triangles[0] {
+        return Err(format!("{}: far {triangles:?} with {overrides}", g.name()));
+    }
+    Ok(())
+}
