@@ -5,41 +5,7 @@
 
 use glam::{Vec2, Vec3};
 use strata_mesh::TriMesh;
-
-/// Joins `rings` (each the same number of vertices, counter-clockwise about the direction
-/// from one ring to the next) into a surface facing outward, closing the first ring with a
-/// fan to `start` and the last with a fan to `end` where given.
-pub fn loft(rings: &[Vec<Vec3>], start: Option<Vec3>, end: Option<Vec3>) -> TriMesh {
-    let mut mesh = TriMesh::default();
-    let Some(first) = rings.first() else { return mesh };
-    let n = first.len() as u32;
-    assert!(n >= 3 && rings.iter().all(|r| r.len() as u32 == n), "rings of one length, at least 3");
-    for ring in rings {
-        mesh.positions.extend_from_slice(ring);
-    }
-    let next = |k: u32| (k + 1) % n;
-    for i in 0..rings.len() as u32 - 1 {
-        for k in 0..n {
-            let (a, b) = (i * n + k, i * n + next(k));
-            let (c, d) = (a + n, b + n);
-            mesh.triangles.push([a, b, d]);
-            mesh.triangles.push([a, d, c]);
-        }
-    }
-    if let Some(pole) = start {
-        let p = mesh.positions.len() as u32;
-        mesh.positions.push(pole);
-        mesh.triangles.extend((0..n).map(|k| [p, next(k), k]));
-    }
-    if let Some(pole) = end {
-        let p = mesh.positions.len() as u32;
-        mesh.positions.push(pole);
-        let base = (rings.len() as u32 - 1) * n;
-        mesh.triangles.extend((0..n).map(|k| [base + k, base + next(k), p]));
-    }
-    mesh.compute_normals();
-    mesh
-}
+pub use strata_plants::geom::loft;
 
 /// A frame across a path: two unit normals (`side`, and `up = tangent x side`), carried by
 /// parallel transport so swept sections do not twist.

@@ -82,36 +82,16 @@ pub fn folded(k: usize, n: usize) -> f32 {
 /// around. The result faces outward (by its signed volume) and has normals.
 pub fn loft(rings: &[Vec<Vec3>], u: &[f32], start: Option<Vec3>, end: Option<Vec3>) -> TriMesh {
     assert_eq!(rings.len(), u.len(), "one u per ring");
-    let mut mesh = TriMesh::default();
-    let Some(first) = rings.first() else { return mesh };
-    let n = first.len();
-    assert!(n >= 3 && rings.iter().all(|r| r.len() == n), "rings of one length, at least 3");
-    for (ring, &u) in rings.iter().zip(u) {
-        mesh.positions.extend_from_slice(ring);
-        mesh.uvs.extend((0..n).map(|k| Vec2::new(u, folded(k, n))));
-    }
-    let n = n as u32;
-    let next = |k: u32| (k + 1) % n;
-    for i in 0..rings.len() as u32 - 1 {
-        for k in 0..n {
-            let (a, b) = (i * n + k, i * n + next(k));
-            let (c, d) = (a + n, b + n);
-            mesh.triangles.push([a, b, d]);
-            mesh.triangles.push([a, d, c]);
-        }
-    }
-    if let Some(pole) = start {
-        let p = mesh.positions.len() as u32;
-        mesh.positions.push(pole);
-        mesh.uvs.push(Vec2::new(u[0], 0.5));
-        mesh.triangles.extend((0..n).map(|k| [p, next(k), k]));
-    }
-    if let Some(pole) = end {
-        let p = mesh.positions.len() as u32;
-        mesh.positions.push(pole);
-        mesh.uvs.push(Vec2::new(u[u.len() - 1], 0.5));
-        let base = (rings.len() as u32 - 1) * n;
-        mesh.triangles.extend((0..n).map(|k| [base + k, base + next(k), p]));
+    // The plants' loft, whose vertices are the rings in order, then the start and end poles.
+    let mut mesh = strata_plants::geom::loft(rings, start, end);
+    mesh.uvs = rings
+        .iter()
+        .zip(u)
+        .flat_map(|(ring, &u)| (0..ring.len()).map(move |k| Vec2::new(u, folded(k, ring.len()))))
+        .collect();
+    if !rings.is_empty() {
+        mesh.uvs.extend(start.map(|_| Vec2::new(u[0], 0.5)));
+        mesh.uvs.extend(end.map(|_| Vec2::new(u[u.len() - 1], 0.5)));
     }
     face_outward(&mut mesh);
     mesh
