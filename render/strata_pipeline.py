@@ -172,7 +172,7 @@ def read_stage(stage):
             info["materials"][path] = mat
         _read_weather(prim, path, t, info)
         if info["water"] is None:
-            info["water"] = strata_water.read(prim, t, _read_attrs)
+            info["water"] = strata_water.read(prim, t)
         if prim.IsA(UsdGeom.PointInstancer):
             pi = UsdGeom.PointInstancer(prim)
             ids = pi.GetIdsAttr().Get(t)
@@ -866,16 +866,20 @@ def fog_domain_half_size(fog, camera_z, clip_end):
     return min(max(level, depth * fog["falloffHeight"]), clip_end)
 
 
-def _cube(name, centre, half):
-    """A closed cube mesh object, faces wound outward (Cycles enters and leaves a volume by
-    the side of the face a ray crosses)."""
-    verts = [(centre[0] + sx * half, centre[1] + sy * half, centre[2] + sz * half)
-             for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+def _box(name, lo, hi):
+    """A closed box mesh object from corner `lo` to `hi`, faces wound outward (Cycles enters
+    and leaves a volume by the side of the face a ray crosses)."""
+    verts = [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
     faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
     mesh = bpy.data.meshes.new(name)
     mesh.from_pydata(verts, [], faces)
     mesh.update()
     return bpy.data.objects.new(name, mesh)
+
+
+def _cube(name, centre, half):
+    """A closed cube of half-size `half` around `centre`."""
+    return _box(name, tuple(c - half for c in centre), tuple(c + half for c in centre))
 
 
 def _fog_density(b, fog):
@@ -1057,7 +1061,7 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
              ("fix_materials", _fix_materials),
              ("fix_clouds", fix_clouds), ("fix_fog", fix_fog),
              ("fix_precipitation", fix_precipitation),
-             ("fix_water", lambda s, c: strata_water.fix_water(s, c, _objects_of, _node_material))]
+             ("fix_water", strata_water.fix_water)]
     ctx["fixed"] = {}
     ctx["timings"] = {"import": time.time() - t0}
     t1 = time.time()

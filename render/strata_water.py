@@ -16,6 +16,12 @@ import math
 
 import bpy
 
+
+def _sp():
+    """strata_pipeline, which imports this module: its helpers are looked up at call time."""
+    import strata_pipeline
+    return strata_pipeline
+
 # strata:water:* and their values when unauthored.
 WATER_DEFAULTS = {"absorption": (0.0, 0.0, 0.0), "scattering": (0.0, 0.0, 0.0), "anisotropy": 0.0,
                   "caustics": 0.0, "causticScale": 1.0}
@@ -31,11 +37,11 @@ CAUSTIC_LINES_MEAN = 0.32
 LUMINANCE = (0.2126, 0.7152, 0.0722)
 
 
-def read(prim, t, read_attrs):
+def read(prim, t):
     """The prim's medium, or None when it has none (the render reads it from read_stage)."""
     if not prim.HasAttribute("strata:water:absorption"):
         return None
-    return dict(read_attrs(prim, "water", WATER_DEFAULTS, t), path=str(prim.GetPath()))
+    return dict(_sp()._read_attrs(prim, "water", WATER_DEFAULTS, t), path=str(prim.GetPath()))
 
 
 def extinction(water):
@@ -53,21 +59,11 @@ def _level(objects):
     return top
 
 
-def _box(name, lo, hi):
-    """A closed box mesh object from corner `lo` to `hi`, faces wound outward."""
-    verts = [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(verts, [], faces)
-    mesh.update()
-    return bpy.data.objects.new(name, mesh)
-
-
-def _medium_material(water, node_material):
+def _medium_material(water):
     """Volume Absorption + Volume Scatter. Each node's coefficient is density x (1 - colour)
     (absorption) or density x colour (scattering), so with density = the largest channel the
     colours give the exact per-channel coefficients."""
-    mat, b = node_material("strata_water_medium")
+    mat, b = _sp()._node_material("strata_water_medium")
     shaders = []
     for kind, coeffs in (("absorption", water["absorption"]), ("scattering", water["scattering"])):
         top = max(coeffs)
@@ -110,10 +106,10 @@ def _caustic_lines(b, water, frame):
     return lines
 
 
-def _caustic_material(water, frame, node_material):
+def _caustic_material(water, frame):
     """A Transparent BSDF of colour 1 - caustics + caustics x lines / CAUSTIC_LINES_MEAN: at
     least 1 - caustics anywhere, and 1 on average."""
-    mat, b = node_material("strata_water_caustics")
+    mat, b = _sp()._node_material("strata_water_caustics")
     lines = _caustic_lines(b, water, frame)
     c = water["caustics"]
     transmit = b.math("ADD", b.math("MULTIPLY", lines, c / CAUSTIC_LINES_MEAN), 1.0 - c)
@@ -124,14 +120,15 @@ def _caustic_material(water, frame, node_material):
     return mat
 
 
-def fix_water(scene, ctx, objects_of, node_material):
+def fix_water(scene, ctx):
     """The medium below the surface (a box around the camera, top at the water level, reaching
     where the clearest channel's transmittance is NEGLIGIBLE_TRANSMITTANCE), the surface
     transparent to shadow rays, and the caustic gobo. Returns a report or None."""
     water = ctx["info"].get("water")
     if water is None:
         return None
-    surfaces = [o for o in objects_of(ctx, water["path"], {"MESH"})]
+    objects_of = _sp()._objects_of
+    surfaces = list(objects_of(ctx, water["path"], {"MESH"}))
     # Waves replace the flat water (which is hidden): they are the surface then.
     ocean = [o for path, label in ctx["info"]["labels"].items() if label == "water"
              and path != water["path"] for o in objects_of(ctx, path, {"MESH"})]
@@ -149,9 +146,9 @@ def fix_water(scene, ctx, objects_of, node_material):
     report = {"path": water["path"], "level": level, "reach_m": reach, "extinction": list(sigma),
               "caustics": water["caustics"], "exposure_gain": 1.0}
     if max(sigma) > 0.0:
-        box = _box("strata_water_medium", (cam.x - reach, cam.y - reach, level - reach),
+        box = _sp()._box("strata_water_medium", (cam.x - reach, cam.y - reach, level - reach),
                    (cam.x + reach, cam.y + reach, level))
-        box.data.materials.append(_medium_material(water, node_material))
+        box.data.materials.append(_medium_material(water))
         box["strata_prim_path"] = water["path"]
         scene.collection.objects.link(box)
         c = scene.cycles
@@ -163,7 +160,7 @@ def fix_water(scene, ctx, objects_of, node_material):
                           (cam.x + reach, cam.y + reach, z), (cam.x - reach, cam.y + reach, z)],
                          [], [(0, 1, 2, 3)])
         gobo = bpy.data.objects.new("strata_water_caustics", mesh)
-        gobo.data.materials.append(_caustic_material(water, scene.frame_current, node_material))
+        gobo.data.materials.append(_caustic_material(water, scene.frame_current))
         for ray in ("camera", "diffuse", "glossy", "transmission", "volume_scatter"):
             setattr(gobo, "visible_" + ray, False)
         scene.collection.objects.link(gobo)
@@ -172,7 +169,7 @@ def fix_water(scene, ctx, objects_of, node_material):
     # by the sun's transmittance down to the camera (the grey card meters open air).
     depth = max(level - cam.z, 0.0)
     if depth > 0.0 and ctx["fixed"].get("fix_exposure", {}).get("grey_card_unexposed"):
-        sun = _sun_elevation(ctx, objects_of)
+        sun = _sun_elevation(ctx)
         path = depth / max(math.sin(sun), 0.2)
         k = math.exp(sum(w * s for w, s in zip(LUMINANCE, sigma)) * path)
         scene.cycles.film_exposure *= k
@@ -180,11 +177,11 @@ def fix_water(scene, ctx, objects_of, node_material):
     return report
 
 
-def _sun_elevation(ctx, objects_of):
+def _sun_elevation(ctx):
     """The sun lamp's elevation above the horizon, radians (45 degrees without one)."""
     from mathutils import Vector
     sky = ctx["info"].get("sky") or {}
-    lamps = objects_of(ctx, sky["sun"], {"LIGHT"}) if sky.get("sun") else []
+    lamps = _sp()._objects_of(ctx, sky["sun"], {"LIGHT"}) if sky.get("sun") else []
     if not lamps:
         return math.radians(45.0)
     towards = lamps[0].matrix_world.to_quaternion() @ Vector((0.0, 0.0, 1.0))

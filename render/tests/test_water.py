@@ -36,8 +36,7 @@ def _floor_under_gobo(caustics):
         gobo = bpy.data.meshes.new("gobo")
         gobo.from_pydata([(-50, -50, 3), (50, -50, 3), (50, 50, 3), (-50, 50, 3)], [], [(0, 1, 2, 3)])
         obj = bpy.data.objects.new("gobo", gobo)
-        obj.data.materials.append(strata_water._caustic_material(dict(WATER, caustics=caustics), 1,
-                                                                 sp._node_material))
+        obj.data.materials.append(strata_water._caustic_material(dict(WATER, caustics=caustics), 1))
         for ray in ("camera", "diffuse", "glossy", "transmission", "volume_scatter"):
             setattr(obj, "visible_" + ray, False)
         sc.collection.objects.link(obj)
@@ -77,7 +76,7 @@ class CausticGoboTest(unittest.TestCase):
 
 class MediumTest(unittest.TestCase):
     def test_the_volume_nodes_give_the_coefficients_asked_for(self):
-        mat = strata_water._medium_material(WATER, sp._node_material)
+        mat = strata_water._medium_material(WATER)
         nodes = {n.bl_idname: n for n in mat.node_tree.nodes}
         for kind, idname in (("absorption", "ShaderNodeVolumeAbsorption"),
                              ("scattering", "ShaderNodeVolumeScatter")):
