@@ -82,6 +82,25 @@ fn slab(o: DVec3, d: DVec3, (lo, hi): (DVec3, DVec3)) -> Option<(f64, f64)> {
     (near <= far && far >= 0.0).then_some((near, far))
 }
 
+/// Extinction averaged over the channels, 1/m: what the optical-depth channel integrates.
+fn water_extinction(w: &WaterMedium) -> f64 {
+    (0..3).map(|k| w.absorption[k] + w.scattering[k]).sum::<f64>() / 3.0
+}
+
+/// ∫ extinction along the segment from `a` to `b`: its length below the water's level.
+fn water_optical_depth(w: &WaterMedium, a: DVec3, b: DVec3) -> f64 {
+    let (za, zb) = (a.z - w.level, b.z - w.level);
+    let below = if za <= 0.0 && zb <= 0.0 {
+        1.0
+    } else if za >= 0.0 && zb >= 0.0 {
+        0.0
+    } else {
+        // It crosses the surface: the share below is the depth of its lower end over its rise.
+        -za.min(zb) / (za - zb).abs()
+    };
+    water_extinction(w) * (b - a).length() * below
+}
+
 #[derive(Default)]
 pub struct Media {
     pub fogs: Vec<HeightFog>,
@@ -140,7 +159,7 @@ impl Media {
                 let fog: f64 =
                     self.fogs.iter().map(|f| f64::from(f.optical_depth(origin.as_vec3(), end.as_vec3()))).sum();
                 let clouds: f64 = self.clouds.iter().map(|c| c.optical_depth(origin, d, t_max)).sum();
-                let water: f64 = self.waters.iter().map(|w| w.optical_depth(origin, end)).sum();
+                let water: f64 = self.waters.iter().map(|w| water_optical_depth(w, origin, end)).sum();
                 (fog + clouds + water) as f32
             })
             .collect()
@@ -197,13 +216,13 @@ mod tests {
             absorption: [0.3, 0.06, 0.03],
             scattering: [0.03, 0.03, 0.03],
         };
-        let k = w.extinction();
+        let k = water_extinction(&w);
         assert!((k - 0.16).abs() < 1e-12);
         let at = |x: f64, z: f64| DVec3::new(x, 0.0, z);
-        assert!((w.optical_depth(at(0.0, 2.0), at(10.0, 2.0)) - 10.0 * k).abs() < 1e-12, "all below");
-        assert_eq!(w.optical_depth(at(0.0, 12.0), at(10.0, 14.0)), 0.0, "all above");
+        assert!((water_optical_depth(&w, at(0.0, 2.0), at(10.0, 2.0)) - 10.0 * k).abs() < 1e-12, "all below");
+        assert_eq!(water_optical_depth(&w, at(0.0, 12.0), at(10.0, 14.0)), 0.0, "all above");
         // From 2 m below to 2 m above along a 4 m rise: half of its length is under water.
-        let half = w.optical_depth(at(0.0, 8.0), at(3.0, 12.0));
+        let half = water_optical_depth(&w, at(0.0, 8.0), at(3.0, 12.0));
         assert!((half - 0.5 * 5.0 * k).abs() < 1e-12, "{half}");
     }
 

@@ -98,28 +98,6 @@ pub struct WaterMedium {
     pub scattering: [f64; 3],
 }
 
-impl WaterMedium {
-    /// Extinction averaged over the channels, 1/m: what the optical-depth channel integrates.
-    pub fn extinction(&self) -> f64 {
-        (0..3).map(|k| self.absorption[k] + self.scattering[k]).sum::<f64>() / 3.0
-    }
-
-    /// ∫ extinction along the segment from `a` to `b` (its length below the level).
-    pub fn optical_depth(&self, a: glam::DVec3, b: glam::DVec3) -> f64 {
-        let (za, zb) = (a.z - self.level, b.z - self.level);
-        let length = (b - a).length();
-        let below = if za <= 0.0 && zb <= 0.0 {
-            1.0
-        } else if za >= 0.0 && zb >= 0.0 {
-            0.0
-        } else {
-            // It crosses the surface: the share below is the depth of its lower end over its rise.
-            -za.min(zb) / (za - zb).abs()
-        };
-        self.extinction() * length * below
-    }
-}
-
 /// Particles: positions in world space, diameters, stable ids.
 #[derive(Clone, Debug)]
 pub struct PointsGeometry {
