@@ -4,6 +4,7 @@
 use std::path::Path;
 
 pub mod chart;
+pub mod gt;
 pub mod materials;
 pub mod plants;
 pub mod render;

@@ -279,6 +279,40 @@ enum BenchCommand {
         #[arg(long, default_value_t = 0.02, value_parser = parse_noise_level)]
         noise_level: f64,
     },
+    /// Occlusion boundaries: supersampling against boundary accuracy (recall and precision
+    /// against a much finer reference) and the time of one frame's ground truth.
+    Gt {
+        /// Output folder for gt.csv and gt.png.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Biomes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "plain,forest")]
+        biomes: Vec<String>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Image size WxH.
+        #[arg(long, value_parser = parse_resolution, default_value = "640x360")]
+        resolution: (u32, u32),
+        /// Samples per pixel side of the reference.
+        #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(9..=32))]
+        reference: u32,
+        /// Timed runs per setting (the median is kept).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+        runs: u32,
+    },
+}
+
+/// A built-in biome's preset at a benchmark's resolution, and the biome's name.
+fn bench_preset(biome: &str, (w, h): (u32, u32)) -> Result<(String, strata_biomes::Preset), Failure> {
+    let mut preset = strata_biomes::load(biome).map_err(|e| Failure(e.to_string(), 2))?;
+    preset.camera.width = i64::from(w);
+    preset.camera.height = i64::from(h);
+    if let Err(v) = preset.validate() {
+        let (field, message) = &v.0[0];
+        return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
+    }
+    let name = Path::new(biome).file_stem().map_or(biome.to_owned(), |s| s.to_string_lossy().into_owned());
+    Ok((name, preset))
 }
 
 fn parse_distance(s: &str) -> Result<f32, String> {
@@ -682,14 +716,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     format!("--reference-samples {reference_samples}: must be above {fewest}, the grid's fewest");
                 return Err(Failure(message, 2));
             }
-            let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
-            preset.camera.width = i64::from(w);
-            preset.camera.height = i64::from(h);
-            if let Err(v) = preset.validate() {
-                let (field, message) = &v.0[0];
-                return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
-            }
-            let biome_name = Path::new(&biome).file_stem().map_or(biome.clone(), |s| s.to_string_lossy().into_owned());
+            let (biome_name, preset) = bench_preset(&biome, (w, h))?;
             // The scene of `strata generate --no-render --no-gt`.
             let generate = |dir: &Path| {
                 generate_scene(dir, Seed(seed), &biome_name, &preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
@@ -712,6 +739,33 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 None => println!("no setting is under relative RMSE {noise_level}"),
             }
             println!("wrote {}, {} and {}", bench.csv.display(), bench.chart.display(), bench.choice_file.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what: BenchCommand::Gt { out, biomes, seed, resolution: (w, h), reference, runs } } => {
+            let presets = biomes.iter().map(|b| bench_preset(b, (w, h))).collect::<Result<Vec<_>, Failure>>()?;
+            let scenes = presets
+                .iter()
+                .map(|(name, preset)| strata_bench::gt::BenchScene {
+                    label: format!("{name} seed {seed}"),
+                    generate: Box::new(move |dir: &Path| {
+                        generate_scene(dir, Seed(seed), name, preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
+                    }),
+                })
+                .collect();
+            let options = strata_bench::gt::GtBenchOptions {
+                resolution: (w as usize, h as usize),
+                reference: reference as usize,
+                runs: runs as usize,
+                out_dir: out,
+            };
+            let bench = strata_bench::gt::run(&options, scenes, &mut |line| eprintln!("{line}"))?;
+            for r in &bench.references {
+                println!(
+                    "{}: {} triangles; reference {reference}x{reference}: {} boundary pixels in {:.2} s",
+                    r.scene, r.triangles, r.boundary_pixels, r.seconds
+                );
+            }
+            println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise } => {
