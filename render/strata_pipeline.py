@@ -102,10 +102,17 @@ def read_stage(stage):
             info["cameras"].append(str(prim.GetPath()))
     info["render_camera"] = None
     info["resolution"] = None
+    # Each render product's camera, in the settings' order (a stereo pair: main, partner).
+    info["render_cameras"] = []
     if settings is not None:
         targets = settings.GetCameraRel().GetTargets()
         if targets:
             info["render_camera"] = str(targets[0])
+        for product_path in settings.GetProductsRel().GetForwardedTargets():
+            product = UsdRender.Product(stage.GetPrimAtPath(product_path))
+            cams = (product.GetCameraRel().GetTargets() if product else []) or targets
+            if product and cams:
+                info["render_cameras"].append(str(cams[0]))
         res = settings.GetResolutionAttr().Get()
         if res is not None:
             info["resolution"] = (int(res[0]), int(res[1]))
@@ -300,6 +307,20 @@ def fix_scene_camera(scene, ctx):
         return scene.camera
     raise StrataError("the stage has no camera (looked for %s)"
                       % (", ".join(candidates) or "any UsdGeom.Camera"))
+
+
+def render_cameras(ctx):
+    """The camera objects to render, in order (camera_0, camera_1, ...): one per render
+    product of the settings, else the scene camera alone. Raises naming a product camera that
+    did not import."""
+    out = []
+    for path in ctx["info"].get("render_cameras") or []:
+        objs = _objects_of(ctx, path, {"CAMERA"})
+        if not objs:
+            raise StrataError("render product camera %s did not import as a camera" % path)
+        objs[0]["strata_prim_path"] = path
+        out.append(objs[0])
+    return out or [ctx["scene"].camera]
 
 
 def fix_camera_units(scene, ctx):

@@ -2,11 +2,13 @@
 
     .venv-blender/bin/python render/strata_render.py SCENE_USDA --out DIR --resolution WxH
         --samples N [--adaptive-threshold F] [--denoiser none|oidn] [--device cpu|cuda|optix]
-        [--seed N] [--frames START:END] [--preview-surface]
+        [--seed N] [--frames START:END] [--preview-surface] [--image-dir IMAGES]
 
 Writes DIR/preview.png (AgX view, 8-bit sRGB), DIR/passes.exr (multilayer EXR: Blender's own
 beauty and passes) and DIR/render.json; with several frames, preview_NNNN.png and
-passes_NNNN.exr per frame. Prints `progress <fraction> <message>` lines on stdout; any failure
+passes_NNNN.exr per frame. These are camera_0's. With --image-dir IMAGES, every camera of the
+stage's render products (camera_0 the main one, camera_1 a stereo partner, ...) is rendered
+at every frame into IMAGES/camera_<i>/Image_0_0_<frame:04>_<i>.png (Infinigen's names). Prints `progress <fraction> <message>` lines on stdout; any failure
 is one `render: error: <what>` line on stderr and exit status 1.
 """
 
@@ -15,6 +17,7 @@ import json
 import os
 import re
 import resource
+import shutil
 import sys
 import time
 
@@ -71,6 +74,8 @@ def parse_args(argv):
     p.add_argument("--device", choices=["cpu", "cuda", "optix"], default="cpu")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--frames", type=_frames, default=None)
+    p.add_argument("--image-dir", default=None,
+                   help="render every render-product camera into IMAGES/camera_<i>/")
     p.add_argument("--preview-surface", action="store_true",
                    help="keep every material's UsdPreviewSurface network (Strata's shaders off)")
     p.add_argument("--fallback", action="append", default=[],
@@ -185,25 +190,35 @@ class RenderProgress:
 
 
 def save_outputs(bpy, scene, exr_path, png_path):
+    """The render result as a multilayer EXR (skipped when `exr_path` is None) and an 8-bit
+    sRGB PNG."""
     img = bpy.data.images.get("Render Result")
     if img is None:
         raise RuntimeError("no Render Result after rendering")
     s = scene.render.image_settings
-    s.media_type = "MULTI_LAYER_IMAGE"
-    s.file_format = "OPEN_EXR_MULTILAYER"
-    s.color_depth = "32"
-    s.exr_codec = "ZIP"
     # Written under a temporary name and renamed: an interrupted run leaves no half file.
-    tmp_exr, tmp_png = partial_path(exr_path), partial_path(png_path)
-    img.save_render(tmp_exr, scene=scene)
+    tmp_png = partial_path(png_path)
+    if exr_path is not None:
+        s.media_type = "MULTI_LAYER_IMAGE"
+        s.file_format = "OPEN_EXR_MULTILAYER"
+        s.color_depth = "32"
+        s.exr_codec = "ZIP"
+        img.save_render(partial_path(exr_path), scene=scene)
     s.media_type = "IMAGE"
     s.file_format = "PNG"
     s.color_mode = "RGB"
     s.color_depth = "8"
     s.compression = 15
     img.save_render(tmp_png, scene=scene)
-    os.replace(tmp_exr, exr_path)
+    if exr_path is not None:
+        os.replace(partial_path(exr_path), exr_path)
     os.replace(tmp_png, png_path)
+
+
+def camera_image_path(image_dir, camera, frame):
+    """Infinigen's name for camera `camera`'s image of `frame`."""
+    return os.path.join(image_dir, "camera_%d" % camera,
+                        "Image_0_0_%04d_%d.png" % (frame, camera))
 
 
 def partial_path(path):
@@ -251,36 +266,60 @@ def main(argv):
     if args.frames:
         scene.frame_start, scene.frame_end = args.frames
     frames = list(range(scene.frame_start, scene.frame_end + 1))
+    # Without --image-dir only the scene camera renders, as before the stage had several.
+    try:
+        cameras = sp.render_cameras(ctx) if args.image_dir else [scene.camera]
+    except sp.StrataError as e:
+        fail(e)
     t_setup = time.time()
     written = []
+    images = {"camera_%d" % i: [] for i in range(len(cameras))}
     render_seconds = 0.0
-    span = 0.8 / len(frames)
+    span = 0.8 / (len(frames) * len(cameras))
     for k, frame in enumerate(frames):
         scene.frame_set(frame)
-        lo = 0.2 + span * k
-        handler = RenderProgress(lo, lo + span * 0.95, "frame %d" % frame)
-        bpy.app.handlers.render_stats.append(handler)
-        progress(lo, "rendering frame %d" % frame)
-        t = time.time()
-        try:
-            bpy.ops.render.render(write_still=False)
-        except RuntimeError as e:
-            fail("Cycles failed on frame %d of %s: %s" % (frame, args.scene, e))
-        finally:
-            bpy.app.handlers.render_stats.remove(handler)
-        render_seconds += time.time() - t
-        progress(lo + span * 0.95, "saving frame %d" % frame)
-        suffix = "" if len(frames) == 1 else "_%04d" % frame
-        exr = os.path.join(out, "passes%s.exr" % suffix)
-        png = os.path.join(out, "preview%s.png" % suffix)
-        try:
-            save_outputs(bpy, scene, exr, png)
-        except (RuntimeError, OSError) as e:
-            fail("saving frame %d to %s: %s" % (frame, out, e))
-        written.append({"frame": frame, "preview": os.path.basename(png),
-                        "passes": os.path.basename(exr)})
+        for i, cam in enumerate(cameras):
+            scene.camera = cam
+            # A seed per camera: the same seed would lay the same sampling noise on the same
+            # pixels of both views, a pattern that pulls stereo matching towards zero disparity.
+            scene.cycles.seed = args.seed + i
+            name = "frame %d" % frame if len(cameras) == 1 else "frame %d camera_%d" % (frame, i)
+            lo = 0.2 + span * (k * len(cameras) + i)
+            handler = RenderProgress(lo, lo + span * 0.95, name)
+            bpy.app.handlers.render_stats.append(handler)
+            progress(lo, "rendering %s" % name)
+            t = time.time()
+            try:
+                bpy.ops.render.render(write_still=False)
+            except RuntimeError as e:
+                fail("Cycles failed on %s of %s: %s" % (name, args.scene, e))
+            finally:
+                bpy.app.handlers.render_stats.remove(handler)
+            render_seconds += time.time() - t
+            progress(lo + span * 0.95, "saving %s" % name)
+            try:
+                if i == 0:
+                    suffix = "" if len(frames) == 1 else "_%04d" % frame
+                    exr = os.path.join(out, "passes%s.exr" % suffix)
+                    png = os.path.join(out, "preview%s.png" % suffix)
+                    save_outputs(bpy, scene, exr, png)
+                    written.append({"frame": frame, "preview": os.path.basename(png),
+                                    "passes": os.path.basename(exr)})
+                if args.image_dir:
+                    image = camera_image_path(args.image_dir, i, frame)
+                    os.makedirs(os.path.dirname(image), exist_ok=True)
+                    if i == 0:
+                        # The preview's own pixels, not a second encode.
+                        shutil.copyfile(png, partial_path(image))
+                        os.replace(partial_path(image), image)
+                    else:
+                        save_outputs(bpy, scene, None, image)
+                    images["camera_%d" % i].append(
+                        os.path.relpath(image, os.path.dirname(os.path.abspath(args.scene))))
+            except (RuntimeError, OSError) as e:
+                fail("saving %s to %s: %s" % (name, out, e))
     t_end = time.time()
-    cam = scene.camera
+    scene.camera = cam = cameras[0]
     report = {
         "scene": os.path.abspath(args.scene),
         "blender_version": bpy.app.version_string,
@@ -300,6 +339,8 @@ def main(argv):
         "save_seconds": round(t_end - t_setup - render_seconds, 4),
         "peak_memory_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "outputs": written,
+        "cameras": [{"object": c.name, "prim": c.get("strata_prim_path", "")} for c in cameras],
+        "images": images if args.image_dir else {},
         "passes": passes,
         "passes_note": "The EXR's passes are Blender's own render passes (layer 'ViewLayer'), "
                        "not Strata ground truth: Depth is one-sample planar depth, Normal is the "

@@ -150,6 +150,7 @@ fn render_once(scene: &Path, setting: &Setting, resolution: (u32, u32), seed: u6
         frames: None,
         preview_surface: false,
         fallback_materials: Vec::new(),
+        camera_images: false,
     };
     let report = strata_render::render(scene, &options).map_err(|e| format!("{}: {e}", setting.describe()))?;
     let seconds = report

@@ -61,6 +61,10 @@ enum Command {
         /// Rain, snow and dust as objects in the ground truth's depth and segmentation.
         #[arg(long)]
         gt_particles: bool,
+        /// A stereo pair: the camera stage adds the partner camera (camera_1) at the preset's
+        /// [camera] stereo_baseline, and the render and ground truth cover both.
+        #[arg(long)]
+        stereo: bool,
     },
     /// Render a generated scene with Blender Cycles into DIR/render/.
     Render {
@@ -110,7 +114,8 @@ enum Command {
         /// Window side (pixels, odd) of the depth-fitted normals [default: 5].
         #[arg(long)]
         normal_window: Option<i64>,
-        /// Also a stereo partner this many metres to the right (camera_1); 0.075 is typical.
+        /// Also a stereo partner this many metres to the right (camera_1), for stages without
+        /// one of their own (`generate --stereo` makes those); 0.075 is typical.
         #[arg(long)]
         stereo_baseline: Option<f64>,
         /// Frames START:END [default: the stage's time range].
@@ -463,8 +468,10 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             threads,
             device,
             gt_particles,
+            stereo,
         } => {
             let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
+            preset.camera.stereo |= stereo;
             if let Some((w, h)) = resolution {
                 preset.camera.width = i64::from(w);
                 preset.camera.height = i64::from(h);
@@ -481,7 +488,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let options = RunOptions { only, from };
             let _ = SCENE_LOG.set(dir.clone());
             generate_scene(&dir, Seed(seed), &biome_name, &preset, &options)?;
-            keep_preset(&dir, &biome, resolution)?;
+            keep_preset(&dir, &biome, resolution, stereo)?;
             println!("scene     {}", dir.join(&contract().root).display());
             check_stack(&dir.join(&contract().root))?;
             if no_render {
@@ -498,6 +505,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     frames: None,
                     preview_surface: false,
                     fallback_materials: Vec::new(),
+                    camera_images: true,
                 };
                 render_scene(&dir, &render)?;
             }
@@ -525,18 +533,20 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let params = GtParams {
                 supersampling: supersampling.unwrap_or(defaults.supersampling),
                 normal_window: normal_window.unwrap_or(defaults.normal_window),
-                stereo: stereo_baseline.is_some(),
-                stereo_baseline: stereo_baseline.unwrap_or(defaults.stereo_baseline),
             };
             if let Err(v) = params.validate() {
                 let (field, message) = &v.0[0];
                 return Err(Failure(format!("--{}: {message}", field.replace('_', "-")), 2));
+            }
+            if let Some(b) = stereo_baseline.filter(|b| !(b.is_finite() && (0.001..=100.0).contains(b))) {
+                return Err(Failure(format!("--stereo-baseline {b}: must be in 0.001 ..= 100"), 2));
             }
             let options = GtOptions {
                 camera,
                 resolution: resolution.map(|(w, h)| (w as usize, h as usize)),
                 frames,
                 particles,
+                stereo_baseline,
                 ..GtOptions::from(&params)
             };
             let out = out.unwrap_or_else(|| strata_gt::default_output(&target));
@@ -567,6 +577,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 frames,
                 preview_surface,
                 fallback_materials: Vec::new(),
+                camera_images: true,
             };
             render_scene(&dir, &options)?;
             Ok(ExitCode::SUCCESS)
@@ -840,6 +851,7 @@ fn studio_render(samples: u32, resolution: (u32, u32), denoise: bool) -> RenderO
         frames: None,
         preview_surface: false,
         fallback_materials: Vec::new(),
+        camera_images: false,
     }
 }
 
@@ -935,6 +947,10 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
     );
     let step = if options.preview_surface { "render-preview-surface" } else { "render" };
     println!("image     {}", dir.join(step).join("preview.png").display());
+    let cameras = report.get("images").and_then(|v| v.as_object()).map_or(0, |m| m.len());
+    if cameras > 1 {
+        println!("images    {} ({cameras} cameras)", dir.join(strata_render::CAMERA_IMAGES).display());
+    }
     let mut entry = serde_json::json!({ "status": "ran" });
     entry["report"] = report;
     Manifest::record_step(dir, step, entry)?;
@@ -964,8 +980,11 @@ fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options:
 
 /// Copies the preset's text into the scene folder, so that `strata why` can say which preset
 /// field set each parameter, and the scene can be made again from its folder alone.
-fn keep_preset(dir: &Path, biome: &str, resolution: Option<(u32, u32)>) -> Result<(), Failure> {
+fn keep_preset(dir: &Path, biome: &str, resolution: Option<(u32, u32)>, stereo: bool) -> Result<(), Failure> {
     let mut text = strata_biomes::source(biome).map_err(|e| Failure(e.to_string(), 2))?;
+    if stereo {
+        text = format!("# generated with --stereo, which sets [camera] stereo = true\n{text}");
+    }
     if let Some((w, h)) = resolution {
         text = format!("# generated with --resolution {w}x{h}, which replaces [camera] width and height\n{text}");
     }

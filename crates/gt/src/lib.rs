@@ -29,13 +29,11 @@ use strata_usd::ComposedStage;
 pub struct GtParams {
     pub supersampling: i64,
     pub normal_window: i64,
-    pub stereo: bool,
-    pub stereo_baseline: f64,
 }
 
 impl Default for GtParams {
     fn default() -> Self {
-        GtParams { supersampling: 2, normal_window: 5, stereo: false, stereo_baseline: 0.075 }
+        GtParams { supersampling: 2, normal_window: 5 }
     }
 }
 
@@ -44,8 +42,6 @@ impl strata_core::preset::Params for GtParams {
         v.integer("supersampling", self.supersampling, 1..=8, "samples per pixel side for occlusion boundaries");
         v.integer("normal_window", self.normal_window, 3..=31, "window side of the depth-fitted normals, pixels");
         v.rule("normal_window", self.normal_window % 2 == 1, "an odd normal_window");
-        v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1)");
-        v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, metres to the right");
     }
 }
 
@@ -53,7 +49,6 @@ impl From<&GtParams> for GtOptions {
     fn from(p: &GtParams) -> GtOptions {
         GtOptions {
             frame: FrameOptions { supersampling: p.supersampling as usize, normal_window: p.normal_window as usize },
-            stereo_baseline: p.stereo.then_some(p.stereo_baseline),
             ..GtOptions::default()
         }
     }
@@ -66,7 +61,8 @@ pub struct GtOptions {
     pub camera: Option<String>,
     /// Image size when the stage's render settings give none (or to override them).
     pub resolution: Option<(usize, usize)>,
-    /// A second camera this far to the right (metres), written as camera_1.
+    /// A second camera this far to the right (metres), written as camera_1: an ad-hoc rig
+    /// for stages whose render settings name no partner (an error when they do).
     pub stereo_baseline: Option<f64>,
     /// Frames to compute; `None`: the stage's time range.
     pub frames: Option<(i64, i64)>,
@@ -110,8 +106,21 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         .or_else(|| settings.as_ref().map(|s| s.camera.clone()).filter(|c| !c.is_empty()))
         .or_else(|| cameras.first().map(|c| c.path.clone()))
         .ok_or_else(|| GtError::Input(format!("{}: the stage has no camera", stage_path.display())))?;
-    if !cameras.iter().any(|c| c.path == camera_path) {
-        return Err(GtError::Input(format!("{}: no camera at {camera_path}", stage_path.display())));
+    // The stage's own rig: its render products' cameras after the main one (a stereo partner).
+    let partners: Vec<String> = settings
+        .as_ref()
+        .filter(|s| s.camera == camera_path || s.product_cameras.first() == Some(&camera_path))
+        .map(|s| s.product_cameras.iter().filter(|c| **c != camera_path).cloned().collect())
+        .unwrap_or_default();
+    if let (Some(b), Some(partner)) = (options.stereo_baseline, partners.first()) {
+        return Err(GtError::Input(format!(
+            "{}: --stereo-baseline {b}: the stage already has a stereo partner ({partner}); leave the flag out",
+            stage_path.display()
+        )));
+    }
+    let rig_paths: Vec<String> = std::iter::once(camera_path.clone()).chain(partners).collect();
+    if let Some(missing) = rig_paths.iter().find(|p| !cameras.iter().any(|c| &c.path == *p)) {
+        return Err(GtError::Input(format!("{}: no camera at {missing}", stage_path.display())));
     }
     let resolution =
         options.resolution.or(settings.map(|s| (s.width as usize, s.height as usize))).ok_or_else(|| {
@@ -132,7 +141,7 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         camera: camera_path.clone(),
         resolution,
         frames: frames.clone(),
-        cameras: 1 + usize::from(options.stereo_baseline.is_some()),
+        cameras: rig_paths.len() + usize::from(options.stereo_baseline.is_some()),
         objects: 0,
         triangles: 0,
         load_seconds: 0.0,
@@ -142,11 +151,16 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
     };
     let load = |t: f64| -> Result<(Scene, Vec<Camera>), GtError> {
         let scene = Scene::load(&stage, t, options.particles)?;
-        let cam = stage.cameras_at(Some(t))?.into_iter().find(|c| c.path == camera_path).expect("checked above");
-        let main = Camera::from_stage(&cam, resolution.0, resolution.1);
-        let mut rig = vec![main.clone()];
+        let at_t = stage.cameras_at(Some(t))?;
+        let mut rig: Vec<Camera> = rig_paths
+            .iter()
+            .map(|path| {
+                let cam = at_t.iter().find(|c| &c.path == path).expect("checked above");
+                Camera::from_stage(cam, resolution.0, resolution.1)
+            })
+            .collect();
         if let Some(b) = options.stereo_baseline {
-            rig.push(main.shifted_right(b));
+            rig.push(rig[0].shifted_right(b));
         }
         Ok((scene, rig))
     };

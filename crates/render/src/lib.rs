@@ -49,7 +49,13 @@ pub struct RenderOptions {
     /// Materials (prim paths) to render through their UsdPreviewSurface fallback: those the
     /// library rejects.
     pub fallback_materials: Vec<String>,
+    /// Render every camera of the stage's render products (a stereo pair) and write each
+    /// into `<scene>/frames/Image/camera_<i>/Image_0_0_<frame>_<i>.png`, Infinigen's layout.
+    pub camera_images: bool,
 }
+
+/// Where [`RenderOptions::camera_images`] go, under the scene folder.
+pub const CAMERA_IMAGES: &str = "frames/Image";
 
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
@@ -114,6 +120,9 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     }
     for prim in &options.fallback_materials {
         cmd.args(["--fallback", prim]);
+    }
+    if options.camera_images && !options.preview_surface {
+        cmd.arg("--image-dir").arg(scene_dir.join(CAMERA_IMAGES));
     }
     let mut child = cmd
         .stdout(Stdio::piped())

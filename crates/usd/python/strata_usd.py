@@ -197,6 +197,16 @@ class LayerWriter:
         settings.CreatePixelAspectRatioAttr(1.0)
         self.layer.GetPrimAtPath("/").SetInfo("renderSettingsPrimPath", path)
 
+    def render_products(self, settings_path, products):
+        """A UsdRender.Product per (path, camera path, product name), listed in that order by
+        the settings' `products`: how UsdRender names several cameras to render."""
+        settings = UsdRender.Settings(self.prim(settings_path))
+        for path, camera_path, name in products:
+            product = UsdRender.Product.Define(self.stage, path)
+            product.CreateCameraRel().SetTargets([Sdf.Path(camera_path)])
+            product.CreateProductNameAttr(name)
+        settings.CreateProductsRel().SetTargets([Sdf.Path(p[0]) for p in products])
+
     def distant_light(self, path, intensity, angle_deg, color):
         light = UsdLux.DistantLight.Define(self.stage, path)
         light.CreateIntensityAttr(intensity)
@@ -577,7 +587,22 @@ def render_resolution(stage):
         settings = UsdRender.Settings(found[0])
     targets = settings.GetCameraRel().GetTargets()
     w, h = settings.GetResolutionAttr().Get()
-    return (str(targets[0]) if targets else "", int(w), int(h))
+    return (str(targets[0]) if targets else "", int(w), int(h), product_cameras(stage, settings))
+
+
+def product_cameras(stage, settings):
+    """The camera of each render product the settings list, in their order (a product
+    without its own camera renders the settings' camera)."""
+    default = settings.GetCameraRel().GetTargets()
+    out = []
+    for path in settings.GetProductsRel().GetForwardedTargets():
+        product = UsdRender.Product(stage.GetPrimAtPath(path))
+        if not product:
+            continue
+        targets = product.GetCameraRel().GetTargets() or default
+        if targets:
+            out.append(str(targets[0]))
+    return out
 
 
 def bound_material(stage, path):

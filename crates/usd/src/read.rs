@@ -51,6 +51,9 @@ pub struct RenderResolution {
     pub camera: String,
     pub width: u32,
     pub height: u32,
+    /// The camera of each render product the settings list, in their order (a stereo rig:
+    /// the main camera, then its partner); empty when the settings list no products.
+    pub product_cameras: Vec<String>,
 }
 
 /// A mesh with its points in world space.
@@ -189,9 +192,14 @@ impl ComposedStage {
 
     pub fn render_resolution(&self) -> Result<Option<RenderResolution>, UsdError> {
         with_module(|py, m| {
-            let found: Option<(String, u32, u32)> =
+            let found: Option<(String, u32, u32, Vec<String>)> =
                 m.getattr("render_resolution")?.call1((self.obj.bind(py),))?.extract()?;
-            Ok(found.map(|(camera, width, height)| RenderResolution { camera, width, height }))
+            Ok(found.map(|(camera, width, height, product_cameras)| RenderResolution {
+                camera,
+                width,
+                height,
+                product_cameras,
+            }))
         })
     }
 

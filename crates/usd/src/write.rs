@@ -363,6 +363,14 @@ impl LayerWriter {
         self.call("render_settings", |py| (path, camera_path, width, height).into_pyobject(py))
     }
 
+    /// A `UsdRender.Product` per `(product path, camera path, product name)`, listed in that
+    /// order by the settings at `settings_path` (written first by [`Self::render_settings`]).
+    pub fn render_products(&self, settings_path: &str, products: &[(&str, &str, &str)]) -> Result<(), UsdError> {
+        let products: Vec<(String, String, String)> =
+            products.iter().map(|(p, c, n)| (p.to_string(), c.to_string(), n.to_string())).collect();
+        self.call("render_products", |py| (settings_path, products).into_pyobject(py))
+    }
+
     pub fn distant_light(&self, path: &str, intensity: f32, angle_deg: f32, color: Vec3) -> Result<(), UsdError> {
         self.call("distant_light", |py| (path, intensity, angle_deg, color.to_array()).into_pyobject(py))
     }

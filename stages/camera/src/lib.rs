@@ -12,6 +12,16 @@ use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_usd::{CameraSpec, Xform};
 
 pub const CAMERA_PATH: &str = "/World/Cameras/Main";
+/// The stereo partner: a child of the main camera, so it follows any animation of it.
+pub const STEREO_PATH: &str = "/World/Cameras/Main/Right";
+
+fn default_stereo_baseline() -> f64 {
+    0.075
+}
+
+fn is_default_stereo_baseline(b: &f64) -> bool {
+    *b == default_stereo_baseline()
+}
 
 fn default_view_candidates() -> i64 {
     8
@@ -42,6 +52,12 @@ pub struct CameraParams {
     /// Keep the heading that sees the most water (a river, a lake) rather than the most open.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub aim_at_water: bool,
+    /// Also a stereo partner camera (camera_1), rendered and ground-truthed beside the main one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stereo: bool,
+    /// The partner's offset along the main camera's right, m.
+    #[serde(default = "default_stereo_baseline", skip_serializing_if = "is_default_stereo_baseline")]
+    pub stereo_baseline: f64,
 }
 
 /// The camera stays this far below the water surface and above the floor, m.
@@ -63,6 +79,8 @@ impl Params for CameraParams {
         v.rule("far", self.near < self.far, "near < far");
         v.flag("under_water", self.under_water, "stand below the water surface, above the floor");
         v.flag("aim_at_water", self.aim_at_water, "keep the heading that sees the most water");
+        v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1), rendered too");
+        v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, m along the camera's right");
     }
 }
 
@@ -117,6 +135,9 @@ impl Stage for CameraStage {
         let settings = &contract().render_settings;
         w.define("/Render", "Scope", None).map_err(usd)?;
         w.render_settings(settings, CAMERA_PATH, p.width as u32, p.height as u32).map_err(usd)?;
+        if p.stereo {
+            write_stereo_partner(&w, settings, &spec, p.stereo_baseline).map_err(usd)?;
+        }
         w.save().map_err(usd)?;
         Ok(StageReport::default()
             .with("position", vec![position.x, position.y, position.z])
@@ -126,6 +147,21 @@ impl Stage for CameraStage {
             .with("focus_distance", focus)
             .with("resolution", vec![p.width, p.height]))
     }
+}
+
+/// The partner camera under the main one, `baseline` along its +X (right), same lens, and a
+/// render product per camera (camera_0 the main one, camera_1 the partner).
+fn write_stereo_partner(
+    w: &strata_usd::LayerWriter,
+    settings: &str,
+    spec: &CameraSpec,
+    baseline: f64,
+) -> Result<(), strata_usd::UsdError> {
+    w.define(STEREO_PATH, "Camera", None)?;
+    w.camera(STEREO_PATH, spec)?;
+    w.xform(STEREO_PATH, &Xform { translate: DVec3::X * baseline, rotate_xyz_deg: Vec3::ZERO, scale: None })?;
+    let products = [("/Render/camera_0", CAMERA_PATH, "camera_0"), ("/Render/camera_1", STEREO_PATH, "camera_1")];
+    w.render_products(settings, &products)
 }
 
 /// Where the camera stands and looks, a pure function of the preset, the terrain and the
@@ -249,6 +285,8 @@ mod tests {
             far: 5000.0,
             under_water: false,
             aim_at_water: false,
+            stereo: false,
+            stereo_baseline: 0.075,
         }
     }
 
