@@ -8,6 +8,7 @@ pub mod gt;
 pub mod materials;
 pub mod plants;
 pub mod render;
+pub mod stability;
 pub mod terrain;
 
 /// Written beside the target and renamed, so an interrupted run leaves the old figures whole.

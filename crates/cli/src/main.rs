@@ -162,6 +162,58 @@ enum Command {
         #[arg(long, default_value_t = 0.0, value_parser = parse_tolerance)]
         tolerance: f64,
     },
+    /// Many scenes: every seed of --seeds in every biome of --biomes, each the `strata
+    /// generate` of one scene in its own process, into DIR/<biome>-<seed>/; a local pool by
+    /// default, a Slurm job array with --slurm. Resumable: finished scenes are skipped.
+    /// DIR/batch.json sums it up. Exit 1 when a scene failed.
+    Batch {
+        /// Seeds A..B (B excluded), A..=B, or one seed.
+        #[arg(long, required_unless_present = "task")]
+        seeds: Option<String>,
+        /// Built-in biomes, comma-separated (see `strata biomes`).
+        #[arg(long, value_delimiter = ',', default_value = "plain")]
+        biomes: Vec<String>,
+        /// The batch folder.
+        #[arg(long, required_unless_present = "task")]
+        out: Option<PathBuf>,
+        /// Scenes at a time in the local pool [default: cores / 2, at least 1].
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+        jobs: Option<u16>,
+        /// Submit a Slurm job array instead of running a local pool.
+        #[arg(long)]
+        slurm: bool,
+        #[arg(long, requires = "slurm")]
+        partition: Option<String>,
+        /// Slurm time limit per task (e.g. 30:00).
+        #[arg(long, requires = "slurm")]
+        time: Option<String>,
+        /// Slurm memory per task (e.g. 4G).
+        #[arg(long, requires = "slurm")]
+        mem: Option<String>,
+        /// Extra attempts for a scene that failed.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=10))]
+        retries: u32,
+        /// Seconds after which a scene still running is killed and recorded as a hang.
+        #[arg(long, default_value_t = 3600.0, value_parser = parse_timeout)]
+        timeout: f64,
+        /// Passed to each generate.
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Passed to each generate.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
+        samples: Option<u32>,
+        #[arg(long)]
+        no_render: bool,
+        #[arg(long)]
+        no_gt: bool,
+        /// A Slurm array task: run scene I of --plan (what batch.sbatch runs on a node).
+        #[arg(long, hide = true, requires = "plan")]
+        task: Option<usize>,
+        #[arg(long, hide = true)]
+        plan: Option<PathBuf>,
+        #[arg(long, hide = true, default_value_t = 1)]
+        attempt: u32,
+    },
     /// List the built-in biomes.
     Biomes,
     /// Benchmarks: measured figures as CSV with a PNG chart.
@@ -305,19 +357,90 @@ enum BenchCommand {
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
         runs: u32,
     },
+    /// Many seeds round-robin over every built-in biome without the render, through the batch
+    /// pool: crashes, errors and hangs (each with the command that reproduces it) and the
+    /// distribution of scene times per biome.
+    Stability {
+        /// Seeds 1..=N.
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        seeds: u64,
+        #[arg(long, value_parser = parse_resolution, default_value = "320x180")]
+        resolution: (u32, u32),
+        /// Scenes at a time [default: cores / 2, at least 1].
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+        jobs: Option<u16>,
+        /// Leave the ground truth out too.
+        #[arg(long)]
+        no_gt: bool,
+        /// Seconds after which a scene counts as hung.
+        #[arg(long, default_value_t = 600.0, value_parser = parse_timeout)]
+        timeout: f64,
+        /// Output folder for stability.csv, stability_biomes.csv and stability.png.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Where the scenes go (a batch folder: a second run resumes it).
+        #[arg(long, default_value = "out/bench/stability")]
+        scenes: PathBuf,
+    },
 }
 
-/// A built-in biome's preset at a benchmark's resolution, and the biome's name.
-fn bench_preset(biome: &str, (w, h): (u32, u32)) -> Result<(String, strata_biomes::Preset), Failure> {
-    let mut preset = strata_biomes::load(biome).map_err(|e| Failure(e.to_string(), 2))?;
-    preset.camera.width = i64::from(w);
-    preset.camera.height = i64::from(h);
-    if let Err(v) = preset.validate() {
-        let (field, message) = &v.0[0];
-        return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
+fn parse_timeout(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if t > 0.0 && t.is_finite() => Ok(t),
+        _ => Err(format!("`{s}` is not a number of seconds above 0")),
     }
-    let name = Path::new(biome).file_stem().map_or(biome.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok((name, preset))
+}
+
+/// The local pool's default size: half the cores (each scene uses several), at least one.
+fn default_jobs(jobs: Option<u16>) -> usize {
+    jobs.map_or_else(|| (std::thread::available_parallelism().map_or(1, |n| n.get()) / 2).max(1), usize::from)
+}
+
+/// Checks a batch's biomes against the built-in list, and each preset with --resolution,
+/// before anything starts.
+fn check_batch_biomes(biomes: &[String], resolution: Option<(u32, u32)>) -> Result<(), Failure> {
+    let known: Vec<&str> = strata_biomes::builtin().into_iter().map(|(n, _)| n).collect();
+    for biome in biomes {
+        if !known.contains(&biome.as_str()) {
+            return Err(Failure(format!("--biomes: unknown biome `{biome}` (one of {})", known.join(", ")), 2));
+        }
+        preset_for(biome, resolution)?;
+    }
+    Ok(())
+}
+
+/// A biome's name: a built-in's own, or a preset file's stem.
+fn biome_name(biome: &str) -> String {
+    Path::new(biome).file_stem().map_or(biome.to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
+/// A biome's preset with --resolution applied and checked.
+fn preset_for(biome: &str, resolution: Option<(u32, u32)>) -> Result<Preset, Failure> {
+    let mut preset = strata_biomes::load(biome).map_err(|e| Failure(e.to_string(), 2))?;
+    if let Some((w, h)) = resolution {
+        preset.camera.width = i64::from(w);
+        preset.camera.height = i64::from(h);
+        if let Err(v) = preset.validate() {
+            let (field, message) = &v.0[0];
+            return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
+        }
+    }
+    Ok(preset)
+}
+
+/// What this `strata generate` was asked for, for the manifest's done mark: its arguments
+/// without `--out` and `--threads` (which decide nothing in the scene).
+fn generate_request() -> Vec<String> {
+    let mut request = Vec::new();
+    let mut args = std::env::args().skip_while(|a| a != "generate").skip(1);
+    while let Some(arg) = args.next() {
+        if arg == "--out" || arg == "--threads" {
+            args.next();
+        } else if !arg.starts_with("--out=") && !arg.starts_with("--threads=") {
+            request.push(arg);
+        }
+    }
+    request
 }
 
 fn parse_distance(s: &str) -> Result<f32, String> {
@@ -470,20 +593,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             gt_particles,
             stereo,
         } => {
-            let mut preset = strata_biomes::load(&biome).map_err(|e| Failure(e.to_string(), 2))?;
+            let mut preset = preset_for(&biome, resolution)?;
             preset.camera.stereo |= stereo;
-            if let Some((w, h)) = resolution {
-                preset.camera.width = i64::from(w);
-                preset.camera.height = i64::from(h);
-                if let Err(v) = preset.validate() {
-                    let (field, message) = &v.0[0];
-                    return Err(Failure(format!("--resolution {w}x{h}: {field}: {message}"), 2));
-                }
-            }
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(usize::from(n)).build_global()?;
             }
-            let biome_name = Path::new(&biome).file_stem().map_or(biome.clone(), |s| s.to_string_lossy().into_owned());
+            let biome_name = biome_name(&biome);
             let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/{biome_name}-{seed}")));
             let options = RunOptions { only, from };
             let _ = SCENE_LOG.set(dir.clone());
@@ -515,7 +630,72 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 let options = GtOptions { particles: gt_particles, ..GtOptions::from(&preset.gt) };
                 ground_truth(&dir, &dir.join("gt"), &options)?;
             }
+            Manifest::mark_done(&dir, generate_request())?;
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Batch {
+            seeds,
+            biomes,
+            out,
+            jobs,
+            slurm,
+            partition,
+            time,
+            mem,
+            retries,
+            timeout,
+            resolution,
+            samples,
+            no_render,
+            no_gt,
+            task,
+            plan,
+            attempt,
+        } => {
+            let exe = std::env::current_exe()?;
+            if let (Some(index), Some(plan)) = (task, plan) {
+                let plan = strata_batch::Plan::load(&plan).map_err(|e| Failure(e, 2))?;
+                let result = strata_batch::slurm::task(&exe, &plan, index, attempt).map_err(|e| Failure(e, 2))?;
+                println!("{}", strata_batch::progress_line(&result));
+                return Ok(if result.status == strata_batch::Status::Done {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(result.exit_code.and_then(|c| u8::try_from(c).ok()).filter(|c| *c != 0).unwrap_or(1))
+                });
+            }
+            let (seeds, out) = (seeds.expect("required by clap"), out.expect("required by clap"));
+            let seeds = strata_batch::parse_seeds(&seeds).map_err(|e| Failure(e, 2))?;
+            check_batch_biomes(&biomes, resolution)?;
+            let mut plan = strata_batch::Plan::new(&out, seeds, &biomes, strata_batch::Pairing::Cross)
+                .map_err(|e| Failure(e, 2))?;
+            if let Some((w, h)) = resolution {
+                plan.generate_args.extend(["--resolution".into(), format!("{w}x{h}")]);
+            }
+            if let Some(n) = samples {
+                plan.generate_args.extend(["--samples".into(), n.to_string()]);
+            }
+            plan.generate_args.extend(no_render.then(|| "--no-render".to_string()));
+            plan.generate_args.extend(no_gt.then(|| "--no-gt".to_string()));
+            (plan.retries, plan.timeout_seconds) = (retries, timeout);
+            let plan_path = plan.save().map_err(|e| Failure(e, 2))?;
+            println!("batch     {} scene(s) in {}", plan.scenes.len(), plan.out.display());
+            let started = std::time::Instant::now();
+            let results = if slurm {
+                let options = strata_batch::slurm::SlurmOptions { partition, time, mem };
+                strata_batch::slurm::run(&exe, &plan, &plan_path, &options, &|line| println!("{line}"))
+                    .map_err(|e| Failure(e, 1))?
+            } else {
+                let jobs = default_jobs(jobs);
+                strata_batch::run_local(&exe, &plan, jobs, &|_, r| println!("{}", strata_batch::progress_line(r)))
+            };
+            let summary = strata_batch::summarise(&plan, &results).map_err(|e| Failure(e, 1))?;
+            print!("{}", summary.table());
+            println!(
+                "batch     {:.1} s wall; {}",
+                started.elapsed().as_secs_f64(),
+                plan.out.join(strata_batch::SUMMARY_FILE).display()
+            );
+            Ok(if summary.failed == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Command::Gt {
             target,
@@ -727,7 +907,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                     format!("--reference-samples {reference_samples}: must be above {fewest}, the grid's fewest");
                 return Err(Failure(message, 2));
             }
-            let (biome_name, preset) = bench_preset(&biome, (w, h))?;
+            let (biome_name, preset) = (biome_name(&biome), preset_for(&biome, Some((w, h)))?);
             // The scene of `strata generate --no-render --no-gt`.
             let generate = |dir: &Path| {
                 generate_scene(dir, Seed(seed), &biome_name, &preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
@@ -753,7 +933,10 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { what: BenchCommand::Gt { out, biomes, seed, resolution: (w, h), reference, runs } } => {
-            let presets = biomes.iter().map(|b| bench_preset(b, (w, h))).collect::<Result<Vec<_>, Failure>>()?;
+            let presets = biomes
+                .iter()
+                .map(|b| Ok((biome_name(b), preset_for(b, Some((w, h)))?)))
+                .collect::<Result<Vec<_>, Failure>>()?;
             let scenes = presets
                 .iter()
                 .map(|(name, preset)| strata_bench::gt::BenchScene {
@@ -778,6 +961,58 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             }
             println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what: BenchCommand::Stability { seeds, resolution, jobs, no_gt, timeout, out, scenes } } => {
+            let biomes: Vec<String> = strata_biomes::builtin().into_iter().map(|(n, _)| n.to_owned()).collect();
+            check_batch_biomes(&biomes, Some(resolution))?;
+            let options = strata_bench::stability::StabilityOptions {
+                seeds,
+                resolution,
+                jobs: default_jobs(jobs),
+                gt: !no_gt,
+                timeout_seconds: timeout,
+                out_dir: out,
+                scenes_dir: scenes,
+            };
+            let exe = std::env::current_exe()?;
+            let bench = strata_bench::stability::run(&exe, &biomes, &options, &|line| println!("{line}"))
+                .map_err(|e| Failure(e, 2))?;
+            println!(
+                "{:<13} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}",
+                "biome", "scenes", "failures", "p50 s", "p90 s", "p99 s", "max s"
+            );
+            for r in &bench.biomes {
+                let [p50, p90, p99, max] = r.percentiles;
+                println!(
+                    "{:<13} {:>6} {:>8} {p50:>8.2} {p90:>8.2} {p99:>8.2} {max:>8.2}",
+                    r.biome, r.scenes, r.failures
+                );
+            }
+            let failures: Vec<_> = bench.failures().collect();
+            if failures.is_empty() {
+                println!("no crashes, errors or hangs in {} scenes", bench.scenes.len());
+            }
+            for s in &failures {
+                let r = &s.result;
+                println!(
+                    "{} {} seed {}: {} (exit {:?}, signal {:?}); reproduce: {}",
+                    r.status.word(),
+                    r.biome,
+                    r.seed,
+                    r.error.as_deref().unwrap_or("?"),
+                    r.exit_code,
+                    r.signal,
+                    r.command
+                );
+            }
+            println!(
+                "wrote {}, {}, {} and {}",
+                bench.csv.display(),
+                bench.biomes_csv.display(),
+                bench.chart.display(),
+                bench.batch_json.display()
+            );
+            Ok(if failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise } => {
             let generator_check = strata_stage_scatter::find(&generator).map_err(|e| Failure(e, 2))?;

@@ -21,6 +21,11 @@ pub struct Manifest {
     /// skipped. Regenerating the stages clears them, since they described the old layers.
     #[serde(default)]
     pub steps: BTreeMap<String, serde_json::Value>,
+    /// Set once every step a `strata generate` was asked for has finished: the options it ran
+    /// with (what decides the scene's content), so that a batch can skip a finished scene of
+    /// the same request. Any new run clears it first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub done: Option<Vec<String>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -55,6 +60,14 @@ impl Manifest {
         let path = dir.join("manifest.json");
         let mut manifest = Manifest::load_or_default(&path);
         manifest.steps.insert(step.to_owned(), report);
+        manifest.save(&path)
+    }
+
+    /// Marks the scene at `dir` finished for `request` (see [`Manifest::done`]).
+    pub fn mark_done(dir: &Path, request: Vec<String>) -> std::io::Result<()> {
+        let path = dir.join("manifest.json");
+        let mut manifest = Manifest::load_or_default(&path);
+        manifest.done = Some(request);
         manifest.save(&path)
     }
 

@@ -82,7 +82,16 @@ pub fn generate(
     strata_usd::check_layers(std::slice::from_ref(&user_layer)).map_err(|e| GenerateError::Setup(e.to_string()))?;
 
     let manifest_path = dir.join("manifest.json");
-    let previous = Manifest::load_or_default(&manifest_path);
+    let mut previous = Manifest::load_or_default(&manifest_path);
+    let save = |manifest: &Manifest| {
+        manifest
+            .save(&manifest_path)
+            .map_err(|e| GenerateError::Setup(format!("cannot write {}: {e}", manifest_path.display())))
+    };
+    // The scene stops being finished before any layer of this run replaces one of the last.
+    if previous.done.take().is_some() {
+        save(&previous)?;
+    }
     let started = Instant::now();
     let mut manifest = Manifest {
         seed: scene.seed.0,
@@ -91,6 +100,7 @@ pub fn generate(
         peak_memory_bytes: None,
         stages: BTreeMap::new(),
         steps: BTreeMap::new(),
+        done: None,
     };
     let mut below = vec![user_layer];
     for (index, stage) in stages.iter().enumerate() {
@@ -153,6 +163,13 @@ pub fn generate(
         }
         on_stage(name, &record);
         manifest.stages.insert(name.to_owned(), record);
+        // Saved after each stage, so a run killed later resumes from the next stage; the
+        // stages not reached yet keep their earlier records (and are re-checked) on resume.
+        let mut partial = manifest.clone();
+        for (later, record) in &previous.stages {
+            partial.stages.entry(later.clone()).or_insert_with(|| record.clone());
+        }
+        save(&partial)?;
         // Later stages see this layer as the strongest of those below them (after the user's).
         below.insert(1, layer);
     }
@@ -167,9 +184,7 @@ pub fn generate(
     )
     .map_err(|e| GenerateError::Setup(e.to_string()))?;
     manifest.wall_seconds = started.elapsed().as_secs_f64();
-    manifest
-        .save(&manifest_path)
-        .map_err(|e| GenerateError::Setup(format!("cannot write {}: {e}", manifest_path.display())))?;
+    save(&manifest)?;
     Ok(manifest)
 }
 
