@@ -89,7 +89,7 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
         assert!(out.status.success(), "gt: {}", String::from_utf8_lossy(&out.stderr));
     }
     let ids = |dir: &Path| {
-        std::fs::read(dir.join("gt/frames/InstanceSegmentation/camera_0/InstanceSegmentation_0_0_0001_0.npy")).unwrap()
+        std::fs::read(dir.join("frames/InstanceSegmentation/camera_0/InstanceSegmentation_0_0_0001_0.npz")).unwrap()
     };
     assert!(ids(&a) == ids(&b), "instance ids of a rerun");
     let exr = |dir: &Path| std::fs::read(dir.join("gt/camera_0/segmentation_0001.exr")).unwrap();

@@ -627,7 +627,11 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             if no_gt {
                 skip_step(&dir, "gt", "--no-gt given")?;
             } else {
-                let options = GtOptions { particles: gt_particles, ..GtOptions::from(&preset.gt) };
+                let options = GtOptions {
+                    particles: gt_particles,
+                    infinigen_root: Some(dir.clone()),
+                    ..GtOptions::from(&preset.gt)
+                };
                 ground_truth(&dir, &dir.join("gt"), &options)?;
             }
             Manifest::mark_done(&dir, generate_request())?;
@@ -721,12 +725,16 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             if let Some(b) = stereo_baseline.filter(|b| !(b.is_finite() && (0.001..=100.0).contains(b))) {
                 return Err(Failure(format!("--stereo-baseline {b}: must be in 0.001 ..= 100"), 2));
             }
+            // Without --out, Strata's files go to X/gt and Infinigen's tree to X/frames, so that
+            // the scene folder X is an Infinigen scene folder; with --out, both go under OUT.
+            let infinigen_root = out.clone().unwrap_or_else(|| strata_gt::scene_folder(&target));
             let options = GtOptions {
                 camera,
                 resolution: resolution.map(|(w, h)| (w as usize, h as usize)),
                 frames,
                 particles,
                 stereo_baseline,
+                infinigen_root: Some(infinigen_root),
                 ..GtOptions::from(&params)
             };
             let out = out.unwrap_or_else(|| strata_gt::default_output(&target));

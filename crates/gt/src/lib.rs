@@ -7,6 +7,7 @@
 
 mod camera;
 mod frame;
+mod infinigen;
 mod media;
 mod output;
 mod raster;
@@ -69,12 +70,17 @@ pub struct GtOptions {
     /// Particles (rain, snow, dust) as objects in depth, normals and segmentation; by default
     /// they are left out there and only their mask is written.
     pub particles: bool,
+    /// The folder that gets Infinigen's `frames/` tree (a scene folder, so that it is also an
+    /// Infinigen scene folder); `None`: the output folder.
+    pub infinigen_root: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum GtError {
     #[error(transparent)]
     Usd(#[from] strata_usd::UsdError),
+    #[error(transparent)]
+    File(#[from] strata_imagefiles::FileError),
     #[error("{0}")]
     Input(String),
 }
@@ -94,7 +100,8 @@ pub struct GtReport {
     pub supersampling: usize,
 }
 
-/// Computes ground truth for the stage at `stage_path` into `out`.
+/// Computes ground truth for the stage at `stage_path` into `out` (Strata's files) and
+/// `options.infinigen_root` (Infinigen's `frames/`).
 pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtReport, GtError> {
     let started = Instant::now();
     let stage = ComposedStage::open(stage_path)?;
@@ -164,7 +171,7 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         }
         Ok((scene, rig))
     };
-    let mut writer = output::Writer::new(out);
+    let mut writer = output::Writer::new(out, options.infinigen_root.as_deref().unwrap_or(out));
     let mut current = load(frames[0] as f64)?;
     // A stage without time samples looks the same at every frame: flow is zero, and the
     // frames need loading only once.
@@ -182,8 +189,9 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
 
         report.objects = report.objects.max(scene.objects.len());
         report.triangles = report.triangles.max(scene.triangle_count());
+        let t1 = Instant::now();
+        let mut views = Vec::with_capacity(rig.len());
         for (c, camera) in rig.iter().enumerate() {
-            let t1 = Instant::now();
             let gt = Frame::compute(scene, camera, &options.frame);
             let flow = match &next {
                 Some((next_scene, next_rig)) => gt.flow(scene, camera, next_scene, &next_rig[c]),
@@ -191,14 +199,18 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
             };
             let channels = has_media
                 .then(|| (media.optical_depth(camera, &gt.range), media.precipitation_mask(camera, &gt.depth)));
-            report.compute_seconds += t1.elapsed().as_secs_f64();
-            let t2 = Instant::now();
-            writer.frame(scene, camera, c, frame, &gt, &flow)?;
-            if let Some((optical_depth, mask)) = &channels {
+            views.push((camera, gt, flow, channels));
+        }
+        report.compute_seconds += t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        let files: Vec<_> = views.iter().map(|(camera, gt, flow, _)| (*camera, gt, flow)).collect();
+        writer.frame(scene, &files, frame)?;
+        for (c, (_, gt, _, channels)) in views.iter().enumerate() {
+            if let Some((optical_depth, mask)) = channels {
                 writer.media(c, frame, gt.width, gt.height, optical_depth, mask)?;
             }
-            report.write_seconds += t2.elapsed().as_secs_f64();
         }
+        report.write_seconds += t2.elapsed().as_secs_f64();
         if let Some(next) = next.filter(|_| k + 1 < frames.len()) {
             current = next;
         }
@@ -218,7 +230,12 @@ fn relative_to(path: &Path, from: &Path) -> String {
     }
 }
 
-/// Where `strata gt` writes for a scene folder or a stage file.
+/// The scene folder of a scene folder or a stage file: where Infinigen's `frames/` goes.
+pub fn scene_folder(target: &Path) -> PathBuf {
+    if target.is_dir() { target.to_owned() } else { target.parent().unwrap_or(Path::new(".")).to_owned() }
+}
+
+/// Where `strata gt` writes Strata's own files for a scene folder or a stage file.
 pub fn default_output(target: &Path) -> PathBuf {
-    if target.is_dir() { target.join("gt") } else { target.parent().unwrap_or(Path::new(".")).join("gt") }
+    scene_folder(target).join("gt")
 }

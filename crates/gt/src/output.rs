@@ -1,21 +1,32 @@
-//! Writing ground truth: OpenEXR with standard channel names (readable by oiiotool), the
-//! layout of Infinigen data (`frames/<Type>/camera_<i>/<Type>_0_0_<frame>_<i>.npy|png`,
-//! `camview` npz) so its loaders read Strata data unchanged, colourised PNG previews, and
-//! `objects.json`.
+//! Writing ground truth: Strata's own files under `out` (OpenEXR with standard channel names,
+//! readable by oiiotool; colourised PNG previews; `objects.json`) and Infinigen's tree under
+//! `root/frames` (`infinigen.rs`). Files are independent, so each frame's are written in
+//! parallel, in pure Rust.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
 use serde::Serialize;
-use strata_usd::{Pixels, UsdError, write_exr, write_npy, write_npz, write_png};
+use strata_imagefiles::{FileError, Plane, write_exr, write_file, write_png};
 
 use crate::camera::Camera;
 use crate::frame::{Flow, Frame};
+use crate::infinigen;
 use crate::raster::NONE;
 use crate::scene::{Scene, class_id};
 
+/// One file to write.
+pub type Job<'a> = Box<dyn FnOnce() -> Result<(), FileError> + Send + 'a>;
+
+fn run_all(jobs: Vec<Job<'_>>) -> Result<(), FileError> {
+    jobs.into_par_iter().try_for_each(|job| job())
+}
+
 pub struct Writer {
     out: PathBuf,
+    /// The folder that holds Infinigen's `frames/`.
+    root: PathBuf,
     objects: BTreeMap<u32, ObjectEntry>,
 }
 
@@ -36,85 +47,98 @@ struct ObjectEntry {
 }
 
 impl Writer {
-    pub fn new(out: &Path) -> Writer {
-        Writer { out: out.to_owned(), objects: BTreeMap::new() }
+    pub fn new(out: &Path, root: &Path) -> Writer {
+        Writer { out: out.to_owned(), root: root.to_owned(), objects: BTreeMap::new() }
     }
 
-    fn infinigen(&self, kind: &str, camera: usize, frame: i64, ext: &str) -> PathBuf {
-        self.out.join(format!("frames/{kind}/camera_{camera}/{kind}_0_0_{frame:04}_{camera}.{ext}"))
+    /// Every file of one frame, all cameras of the rig at once.
+    pub fn frame(&mut self, scene: &Scene, views: &[(&Camera, &Frame, &Flow)], frame: i64) -> Result<(), FileError> {
+        let objects = infinigen::Objects::new(scene);
+        let lines: Vec<Vec<u8>> =
+            views.iter().map(|(_, gt, _)| gt.occlusion_boundary.iter().map(|&b| b * 255).collect()).collect();
+        let mut jobs = Vec::new();
+        for (c, &(camera, gt, flow)) in views.iter().enumerate() {
+            jobs.extend(self.strata_jobs(c, frame, gt, flow, &lines[c]));
+            jobs.extend(infinigen::jobs(&self.root, scene, &objects, camera, c, frame, gt, flow, &lines[c]));
+        }
+        run_all(jobs)?;
+        for (c, (_, gt, _)) in views.iter().enumerate() {
+            self.record_objects(scene, gt, &format!("camera_{c}/{frame:04}"));
+        }
+        Ok(())
     }
 
-    pub fn frame(
-        &mut self,
-        scene: &Scene,
-        camera: &Camera,
+    fn strata_jobs<'a>(
+        &self,
         index: usize,
         frame: i64,
-        gt: &Frame,
-        flow: &Flow,
-    ) -> Result<(), UsdError> {
+        gt: &'a Frame,
+        flow: &'a Flow,
+        lines: &'a [u8],
+    ) -> Vec<Job<'a>> {
         let (w, h) = (gt.width, gt.height);
         let dir = self.out.join(format!("camera_{index}"));
-        let name = |q: &str| dir.join(format!("{q}_{frame:04}.exr"));
-
-        let valid: Vec<f32> = gt.depth.iter().map(|d| f32::from(u8::from(d.is_finite()))).collect();
-        write_exr(
-            &name("depth"),
-            w,
-            h,
-            &["Z", "distance", "A"],
-            Pixels::F32(&interleave(&[&gt.depth[..], &gt.range, &valid])),
-        )?;
-        let normals = [&gt.normal_geometric, &gt.normal_fitted, &gt.normal_fitted_occlusion_aware];
-        let flat: Vec<f32> = (0..w * h).flat_map(|i| normals.iter().flat_map(move |n| n[i])).collect();
-        let channels = [
-            "geometric.X",
-            "geometric.Y",
-            "geometric.Z",
-            "fitted.X",
-            "fitted.Y",
-            "fitted.Z",
-            "fittedOcclusionAware.X",
-            "fittedOcclusionAware.Y",
-            "fittedOcclusionAware.Z",
-        ];
-        write_exr(&name("normal"), w, h, &channels, Pixels::F32(&flat))?;
-        let ids: Vec<u32> = gt.instance_id.iter().zip(&gt.semantic_id).flat_map(|(a, b)| [*a, *b]).collect();
-        write_exr(&name("segmentation"), w, h, &["instance", "semantic"], Pixels::U32(&ids))?;
-        let boundary: Vec<f32> = gt.occlusion_boundary.iter().map(|&b| f32::from(b)).collect();
-        write_exr(&name("boundary"), w, h, &["Y"], Pixels::F32(&boundary))?;
-        let flows: Vec<f32> =
-            flow.pixels.iter().zip(&flow.scene).flat_map(|(p, s)| p.iter().chain(s).copied()).collect();
-        let channels = ["flow.X", "flow.Y", "flow.dZ", "scene.X", "scene.Y", "scene.Z"];
-        write_exr(&name("flow"), w, h, &channels, Pixels::F32(&flows))?;
-
-        // Infinigen's layout.
-        write_npy(&self.infinigen("Depth", index, frame, "npy"), &[h, w], Pixels::F32(&gt.depth))?;
-        let normal: Vec<f32> = gt.normal_geometric.iter().flatten().copied().collect();
-        write_npy(&self.infinigen("SurfaceNormal", index, frame, "npy"), &[h, w, 3], Pixels::F32(&normal))?;
-        let instance: Vec<i64> = gt.instance_id.iter().map(|&i| i64::from(i)).collect();
-        write_npy(&self.infinigen("InstanceSegmentation", index, frame, "npy"), &[h, w], Pixels::I64(&instance))?;
-        let semantic: Vec<i64> = gt.semantic_id.iter().map(|&i| i64::from(i)).collect();
-        write_npy(&self.infinigen("ObjectSegmentation", index, frame, "npy"), &[h, w], Pixels::I64(&semantic))?;
-        let lines: Vec<u8> = gt.occlusion_boundary.iter().map(|&b| b * 255).collect();
-        write_png(&self.infinigen("OcclusionBoundaries", index, frame, "png"), w, h, 1, &lines)?;
-        let flow3d: Vec<f32> = flow.pixels.iter().flatten().copied().collect();
-        write_npy(&self.infinigen("Flow3D", index, frame, "npy"), &[h, w, 3], Pixels::F32(&flow3d))?;
-        let k: Vec<f64> = camera.k().iter().flatten().copied().collect();
-        let t: Vec<f64> = camera.opencv_to_world().iter().flatten().copied().collect();
-        write_npz(
-            &self.infinigen("camview", index, frame, "npz"),
-            &[("K", vec![3, 3], k), ("T", vec![4, 4], t), ("HW", vec![2], vec![h as f64, w as f64])],
-        )?;
-
+        let name = move |q: &str| dir.join(format!("{q}_{frame:04}.exr"));
         let preview = self.out.join(format!("preview/camera_{index}"));
-        write_png(&preview.join(format!("depth_{frame:04}.png")), w, h, 3, &colour_depth(&gt.depth))?;
-        write_png(&preview.join(format!("normal_{frame:04}.png")), w, h, 3, &colour_normals(&gt.normal_geometric))?;
-        write_png(&preview.join(format!("instance_{frame:04}.png")), w, h, 3, &colour_ids(&gt.instance_id))?;
-        write_png(&preview.join(format!("boundary_{frame:04}.png")), w, h, 1, &lines)?;
-
-        self.record_objects(scene, gt, &format!("camera_{index}/{frame:04}"));
-        Ok(())
+        let png = move |q: &str| preview.join(format!("{q}_{frame:04}.png"));
+        let (depth, normal, segmentation, boundary, flow_exr) =
+            (name("depth"), name("normal"), name("segmentation"), name("boundary"), name("flow"));
+        let (p_depth, p_normal, p_instance, p_boundary) =
+            (png("depth"), png("normal"), png("instance"), png("boundary"));
+        vec![
+            Box::new(move || {
+                let valid = gt.depth.iter().map(|d| f32::from(u8::from(d.is_finite()))).collect();
+                let channels = vec![
+                    ("Z", Plane::F32(gt.depth.clone())),
+                    ("distance", Plane::F32(gt.range.clone())),
+                    ("A", Plane::F32(valid)),
+                ];
+                write_exr(&depth, w, h, channels)
+            }),
+            Box::new(move || {
+                const NAMES: [[&str; 3]; 3] = [
+                    ["geometric.X", "geometric.Y", "geometric.Z"],
+                    ["fitted.X", "fitted.Y", "fitted.Z"],
+                    ["fittedOcclusionAware.X", "fittedOcclusionAware.Y", "fittedOcclusionAware.Z"],
+                ];
+                let normals = [&gt.normal_geometric, &gt.normal_fitted, &gt.normal_fitted_occlusion_aware];
+                let channels = NAMES
+                    .iter()
+                    .zip(normals)
+                    .flat_map(|(names, n)| {
+                        (0..3).map(move |k| (names[k], Plane::F32(n.iter().map(|v| v[k]).collect())))
+                    })
+                    .collect();
+                write_exr(&normal, w, h, channels)
+            }),
+            Box::new(move || {
+                let channels = vec![
+                    ("instance", Plane::U32(gt.instance_id.clone())),
+                    ("semantic", Plane::U32(gt.semantic_id.clone())),
+                ];
+                write_exr(&segmentation, w, h, channels)
+            }),
+            Box::new(move || {
+                let values = gt.occlusion_boundary.iter().map(|&b| f32::from(b)).collect();
+                write_exr(&boundary, w, h, vec![("Y", Plane::F32(values))])
+            }),
+            Box::new(move || {
+                let axis = |v: &[[f32; 3]], k: usize| Plane::F32(v.iter().map(|p| p[k]).collect());
+                let channels = vec![
+                    ("flow.X", axis(&flow.pixels, 0)),
+                    ("flow.Y", axis(&flow.pixels, 1)),
+                    ("flow.dZ", axis(&flow.pixels, 2)),
+                    ("scene.X", axis(&flow.scene, 0)),
+                    ("scene.Y", axis(&flow.scene, 1)),
+                    ("scene.Z", axis(&flow.scene, 2)),
+                ];
+                write_exr(&flow_exr, w, h, channels)
+            }),
+            Box::new(move || write_png(&p_depth, w, h, 3, &colour_depth(&gt.depth))),
+            Box::new(move || write_png(&p_normal, w, h, 3, &colour_normals(&gt.normal_geometric))),
+            Box::new(move || write_png(&p_instance, w, h, 3, &colour_ids(&gt.instance_id))),
+            Box::new(move || write_png(&p_boundary, w, h, 1, lines)),
+        ]
     }
 
     /// `media_<frame>.exr`: the optical depth in front of each pixel's surface, and the
@@ -127,16 +151,11 @@ impl Writer {
         h: usize,
         optical_depth: &[f32],
         mask: &[u8],
-    ) -> Result<(), UsdError> {
+    ) -> Result<(), FileError> {
         let path = self.out.join(format!("camera_{index}/media_{frame:04}.exr"));
-        let mask: Vec<f32> = mask.iter().map(|&m| f32::from(m)).collect();
-        write_exr(
-            &path,
-            w,
-            h,
-            &["opticalDepth", "precipitation"],
-            Pixels::F32(&interleave(&[optical_depth, &mask[..]])),
-        )
+        let mask = mask.iter().map(|&m| f32::from(m)).collect();
+        let channels = vec![("opticalDepth", Plane::F32(optical_depth.to_vec())), ("precipitation", Plane::F32(mask))];
+        write_exr(&path, w, h, channels)
     }
 
     fn record_objects(&mut self, scene: &Scene, gt: &Frame, key: &str) {
@@ -150,10 +169,15 @@ impl Writer {
             let b = boxes.entry(o).or_insert([x, y, x + 1, y + 1]);
             *b = [b[0].min(x), b[1].min(y), b[2].max(x + 1), b[3].max(y + 1)];
         }
-        for (index, object) in scene.objects.iter().enumerate() {
-            let entry = self.objects.entry(object.id).or_insert_with(|| {
+        // Bounds of objects not seen before, in parallel: each transforms a whole prototype.
+        let new: Vec<(u32, ObjectEntry)> = scene
+            .objects
+            .par_iter()
+            .enumerate()
+            .filter(|(_, object)| !self.objects.contains_key(&object.id))
+            .map(|(index, object)| {
                 let (lo, hi) = scene.world_bounds(shapes[index]).unwrap_or_default();
-                ObjectEntry {
+                let entry = ObjectEntry {
                     id: object.id,
                     prim_path: object.path.clone(),
                     instance: object.instance,
@@ -162,16 +186,21 @@ impl Writer {
                     generator: object.generator.clone(),
                     bbox_3d: [lo.to_array(), hi.to_array()],
                     bbox_2d: BTreeMap::new(),
-                }
-            });
+                };
+                (object.id, entry)
+            })
+            .collect();
+        self.objects.extend(new);
+        for (index, object) in scene.objects.iter().enumerate() {
             if let Some(b) = boxes.get(&(index as u32)) {
+                let entry = self.objects.get_mut(&object.id).expect("recorded above");
                 entry.bbox_2d.insert(key.to_owned(), *b);
             }
         }
     }
 
     /// `objects.json`: every object by id, with its classes and boxes.
-    pub fn finish(&self, stage: &str) -> Result<(), UsdError> {
+    pub fn finish(&self, stage: &str) -> Result<(), FileError> {
         let classes: BTreeMap<&str, u32> =
             self.objects.values().filter(|o| !o.class.is_empty()).map(|o| (o.class.as_str(), o.class_id)).collect();
         let doc = serde_json::json!({
@@ -180,24 +209,13 @@ impl Writer {
             "classes": classes,
             "objects": self.objects.values().collect::<Vec<_>>(),
         });
-        let path = self.out.join("objects.json");
-        std::fs::create_dir_all(&self.out)
-            .map_err(|e| UsdError::Io { path: self.out.clone(), message: e.to_string() })?;
-        let tmp = self.out.join(".objects.tmp.json");
         let text = serde_json::to_string_pretty(&doc).expect("serialises") + "\n";
-        std::fs::write(&tmp, text)
-            .and_then(|_| std::fs::rename(&tmp, &path))
-            .map_err(|e| UsdError::Io { path, message: e.to_string() })
+        write_file(&self.out.join("objects.json"), text.as_bytes())
     }
 }
 
-fn interleave(planes: &[&[f32]]) -> Vec<f32> {
-    let n = planes[0].len();
-    (0..n).flat_map(|i| planes.iter().map(move |p| p[i])).collect()
-}
-
 /// Inverse depth, near bright; sky black.
-fn colour_depth(depth: &[f32]) -> Vec<u8> {
+pub(crate) fn colour_depth(depth: &[f32]) -> Vec<u8> {
     let finite: Vec<f32> = depth.iter().copied().filter(|d| d.is_finite() && *d > 0.0).collect();
     let near = finite.iter().copied().fold(f32::INFINITY, f32::min);
     depth
@@ -217,7 +235,7 @@ fn colour_normals(normals: &[[f32; 3]]) -> Vec<u8> {
         .collect()
 }
 
-fn colour_ids(ids: &[u32]) -> Vec<u8> {
+pub(crate) fn colour_ids(ids: &[u32]) -> Vec<u8> {
     ids.iter()
         .flat_map(|&id| {
             if id == 0 {

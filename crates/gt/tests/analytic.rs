@@ -296,14 +296,43 @@ fn infinigen_layout_and_objects_are_written() {
     let root = write_stage(tmp.path());
     let out = tmp.path().join("gt");
     strata_gt::run(&root, &out, &GtOptions { stereo_baseline: Some(0.075), ..GtOptions::default() }).unwrap();
-    for kind in ["Depth", "SurfaceNormal", "InstanceSegmentation", "ObjectSegmentation", "Flow3D"] {
-        for cam in 0..2 {
-            let f = out.join(format!("frames/{kind}/camera_{cam}/{kind}_0_0_0001_{cam}.npy"));
+    let types = [
+        ("Depth", "npy"),
+        ("Depth", "png"),
+        ("SurfaceNormal", "npy"),
+        ("SurfaceNormal", "png"),
+        ("InstanceSegmentation", "npz"),
+        ("InstanceSegmentation", "png"),
+        ("ObjectSegmentation", "npz"),
+        ("ObjectSegmentation", "png"),
+        ("Flow3D", "npy"),
+        ("OcclusionBoundaries", "png"),
+        ("camview", "npz"),
+        ("Objects", "json"),
+    ];
+    for (kind, ext) in types {
+        for (cam, frame) in [(0, 1), (1, 1), (0, 2)] {
+            let f = out.join(format!("frames/{kind}/camera_{cam}/{kind}_0_0_{frame:04}_{cam}.{ext}"));
             assert!(f.is_file(), "{}", f.display());
         }
     }
-    assert!(out.join("frames/OcclusionBoundaries/camera_0/OcclusionBoundaries_0_0_0002_0.png").is_file());
-    assert!(out.join("frames/camview/camera_1/camview_0_0_0001_1.npz").is_file());
+    // Nothing else under frames/: Infinigen's loader takes every folder there for a type.
+    let mut folders: Vec<String> = std::fs::read_dir(out.join("frames"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    folders.sort();
+    let mut expected: Vec<&str> = types.iter().map(|t| t.0).collect();
+    expected.dedup();
+    expected.sort();
+    assert_eq!(folders, expected);
+    let json = std::fs::read_to_string(out.join("frames/Objects/camera_0/Objects_0_0_0001_0.json")).unwrap();
+    let list: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let ball = list.as_array().unwrap().iter().find(|o| o["name"] == "/World/Ball").expect("the ball is seen");
+    assert!(ball["object_index"].as_i64().unwrap() >= 1, "0 is sky");
+    assert_eq!(ball["instance_ids"], serde_json::json!([[0, 0, 0]]));
+    assert_eq!(ball["model_matrices"][0][3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
+    assert_eq!(ball["tags"], serde_json::json!(["ball"]));
     let objects = std::fs::read_to_string(out.join("objects.json")).unwrap();
     assert!(objects.contains("\"prim_path\": \"/World/Ball\"") && objects.contains("\"ball\""), "{objects}");
     let ball = object_id("/World/Ball", None, 0);

@@ -70,7 +70,7 @@ pub fn write_look(
         let baked = bake::bake(material, size);
         let (diffuse, roughness, normal) = baked.images();
         for (file, (pixels, channels)) in files.iter().zip([(&diffuse, 3), (&roughness, 1), (&normal, 3)]) {
-            strata_usd::write_png(file, size, size, channels, pixels).map_err(|e| e.to_string())?;
+            strata_imagefiles::write_png(file, size, size, channels, pixels).map_err(|e| e.to_string())?;
         }
         stats.baked += 1;
         stats.seconds += started.elapsed().as_secs_f64();

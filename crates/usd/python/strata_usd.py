@@ -927,52 +927,7 @@ def _instanced_particles(stage, root, time):
     return out
 
 
-# --------------------------------------------------------------------------- images and arrays
-
-
-def _write_image(path, tmp_path, pixels, fmt, channels=None, compression=None):
-    import OpenImageIO as oiio
-
-    h, w, c = pixels.shape
-    spec = oiio.ImageSpec(w, h, c, fmt)
-    if channels:
-        spec.channelnames = tuple(channels)
-    if compression:
-        spec.attribute("compression", compression)
-    # No timestamp: the same data gives the same bytes.
-    spec.attribute("DateTime", "")
-    out = oiio.ImageOutput.create(tmp_path)
-    if out is None or not out.open(tmp_path, spec):
-        raise IOError(f"cannot write {path}: {oiio.geterror()}")
-    ok = out.write_image(pixels)
-    out.close()
-    if not ok:
-        raise IOError(f"cannot write {path}: {oiio.geterror()}")
-
-
-def write_exr(path, tmp_path, pixels, channels, kind):
-    """An OpenEXR image (H, W, C) with the given channel names; kind 'float' or 'uint'."""
-    import OpenImageIO as oiio
-
-    fmt = oiio.UINT32 if kind == "uint" else oiio.FLOAT
-    _write_image(path, tmp_path, pixels, fmt, channels, "zip")
-
-
-def write_png(path, tmp_path, pixels):
-    """An 8-bit PNG from an (H, W, C) uint8 array."""
-    import OpenImageIO as oiio
-
-    _write_image(path, tmp_path, pixels, oiio.UINT8)
-
-
-def write_npy(path, tmp_path, array):
-    with open(tmp_path, "wb") as f:
-        np.save(f, array)
-
-
-def write_npz(path, tmp_path, names, arrays):
-    with open(tmp_path, "wb") as f:
-        np.savez(f, **dict(zip(names, arrays)))
+# --------------------------------------------------------------------------- images
 
 
 def read_image(path):

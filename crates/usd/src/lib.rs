@@ -14,7 +14,7 @@ pub use diff::{
     ArrayChange, Change, FieldChange, LayerDiff, PrimChange, PrimEntry, SamplesChange, diff_composed, diff_layers,
 };
 pub use env::{UsdError, environment, environment_ready};
-pub use image::{ImagePart, Pixels, read_image, write_exr, write_npy, write_npz, write_png};
+pub use image::{ImagePart, read_image};
 pub use inspect::{
     Finding, MaterialSpec, cat, check_layers, check_stack, diff_text, material_specs, take_diagnostics, validate,
 };
