@@ -65,6 +65,9 @@ enum Command {
         /// [camera] stereo_baseline, and the render and ground truth cover both.
         #[arg(long)]
         stereo: bool,
+        /// Frames START:END: the camera walks over them (a video) [default: 1:1, a still].
+        #[arg(long, value_parser = parse_frames)]
+        frames: Option<(i64, i64)>,
     },
     /// Render a generated scene with Blender Cycles into DIR/render/.
     Render {
@@ -592,6 +595,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             device,
             gt_particles,
             stereo,
+            frames,
         } => {
             let mut preset = preset_for(&biome, resolution)?;
             preset.camera.stereo |= stereo;
@@ -602,7 +606,9 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let dir = out.unwrap_or_else(|| PathBuf::from(format!("out/{biome_name}-{seed}")));
             let options = RunOptions { only, from };
             let _ = SCENE_LOG.set(dir.clone());
-            generate_scene(&dir, Seed(seed), &biome_name, &preset, &options)?;
+            let frames = frames.unwrap_or((1, 1));
+            strata_pipeline::check_frames(frames).map_err(|e| Failure(format!("--frames: {e}"), 2))?;
+            generate_scene(&dir, Seed(seed), &biome_name, &preset, frames, &options)?;
             keep_preset(&dir, &biome, resolution, stereo)?;
             println!("scene     {}", dir.join(&contract().root).display());
             check_stack(&dir.join(&contract().root))?;
@@ -918,7 +924,8 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             let (biome_name, preset) = (biome_name(&biome), preset_for(&biome, Some((w, h)))?);
             // The scene of `strata generate --no-render --no-gt`.
             let generate = |dir: &Path| {
-                generate_scene(dir, Seed(seed), &biome_name, &preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
+                generate_scene(dir, Seed(seed), &biome_name, &preset, (1, 1), &RunOptions::default())
+                    .map_err(|Failure(m, _)| m)
             };
             let options = strata_bench::render::RenderBenchOptions {
                 resolution: (w, h),
@@ -950,7 +957,8 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 .map(|(name, preset)| strata_bench::gt::BenchScene {
                     label: format!("{name} seed {seed}"),
                     generate: Box::new(move |dir: &Path| {
-                        generate_scene(dir, Seed(seed), name, preset, &RunOptions::default()).map_err(|Failure(m, _)| m)
+                        generate_scene(dir, Seed(seed), name, preset, (1, 1), &RunOptions::default())
+                            .map_err(|Failure(m, _)| m)
                     }),
                 })
                 .collect();
@@ -1189,7 +1197,9 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
         megabytes(peak)
     );
     let step = if options.preview_surface { "render-preview-surface" } else { "render" };
-    println!("image     {}", dir.join(step).join("preview.png").display());
+    // A video's frames are preview_NNNN.png, shown together in preview.gif.
+    let image = report.get("preview_gif").and_then(|v| v.as_str()).unwrap_or("preview.png");
+    println!("image     {}", dir.join(step).join(image).display());
     let cameras = report.get("images").and_then(|v| v.as_object()).map_or(0, |m| m.len());
     if cameras > 1 {
         println!("images    {} ({cameras} cameras)", dir.join(strata_render::CAMERA_IMAGES).display());
@@ -1200,16 +1210,26 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
     Ok(())
 }
 
-fn generate_scene(dir: &Path, seed: Seed, biome: &str, preset: &Preset, options: &RunOptions) -> Result<(), Failure> {
-    let camera =
-        strata_stage_camera::CameraStage { params: preset.camera.clone(), terrain: preset.terrain.shape.clone() };
+fn generate_scene(
+    dir: &Path,
+    seed: Seed,
+    biome: &str,
+    preset: &Preset,
+    frames: (i64, i64),
+    options: &RunOptions,
+) -> Result<(), Failure> {
+    let camera = strata_stage_camera::CameraStage {
+        params: preset.camera.clone(),
+        terrain: preset.terrain.shape.clone(),
+        scatter: preset.scatter.clone(),
+    };
     let terrain = strata_stage_terrain::TerrainStage { params: preset.terrain.clone() };
     let scatter =
         strata_stage_scatter::ScatterStage { params: preset.scatter.clone(), terrain: preset.terrain.shape.clone() };
     let weather = strata_stage_weather::WeatherStage { params: preset.weather.clone() };
     let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
     let stages: [&dyn DynStage; 5] = [&camera, &terrain, &scatter, &weather, &lights];
-    let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0 };
+    let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0, frames };
     let manifest = generate(&scene, &stages, options, |name, record| {
         let status = match record.status {
             StageStatus::Ran => "ran",

@@ -1,6 +1,7 @@
 //! The stage framework: each stage reads the composition of the layers below it, writes one
 //! layer, and is skipped when nothing it reads has changed since the last run.
 
+mod frames;
 mod manifest;
 mod provenance;
 mod run;
@@ -9,8 +10,9 @@ mod stage;
 
 pub mod looks;
 
+pub use frames::{KEY_ANGLE_DEG, KEY_SPACING, KeyView, key_views};
 pub use manifest::{Manifest, StageRecord, StageStatus};
 pub use provenance::provenance;
-pub use run::{GenerateError, RunOptions, SceneSpec, generate, stage_seed};
+pub use run::{GenerateError, MAX_FRAMES, RunOptions, SceneSpec, check_frames, generate, stage_seed};
 pub use stack::{LayerContract, StackContract, contract};
 pub use stage::{DynStage, Prepared, Stage, StageContext, StageError, StageReport};

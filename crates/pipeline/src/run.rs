@@ -21,6 +21,25 @@ pub struct SceneSpec {
     pub seed: Seed,
     pub biome: String,
     pub fps: f64,
+    /// The scene's first and last frame (time codes), `(1, 1)` for a still image.
+    pub frames: (i64, i64),
+}
+
+/// The longest frame range a scene may have (an hour at 24 fps): more is a typo, not a video.
+pub const MAX_FRAMES: i64 = 86_400;
+
+/// Checks a frame range: first <= last, neither negative, at most [`MAX_FRAMES`] long.
+pub fn check_frames((first, last): (i64, i64)) -> Result<(), String> {
+    if first < 0 || last < 0 {
+        return Err(format!("frames {first}:{last}: frames cannot be negative"));
+    }
+    if first > last {
+        return Err(format!("frames {first}:{last}: the first frame is after the last"));
+    }
+    if last - first + 1 > MAX_FRAMES {
+        return Err(format!("frames {first}:{last}: {} frames, at most {MAX_FRAMES}", last - first + 1));
+    }
+    Ok(())
 }
 
 #[derive(Clone, Debug, Default)]
@@ -60,6 +79,7 @@ pub fn generate(
             })
             .transpose()
     };
+    check_frames(scene.frames).map_err(GenerateError::Setup)?;
     let only = position("only", &options.only)?;
     let from = position("from", &options.from)?;
 
@@ -125,6 +145,7 @@ pub fn generate(
                 scene_seed: scene.seed,
                 seed: stage_seed(scene.seed, name),
                 fps: scene.fps,
+                frames: scene.frames,
                 below: below.clone(),
                 layer: layer.clone(),
                 outputs: Vec::new(),
@@ -179,7 +200,7 @@ pub fn generate(
         &dir.join(&contract.root),
         &sublayers,
         scene.fps,
-        (1.0, 1.0),
+        (scene.frames.0 as f64, scene.frames.1 as f64),
         Some(&contract.render_settings),
     )
     .map_err(|e| GenerateError::Setup(e.to_string()))?;

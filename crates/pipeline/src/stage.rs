@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use strata_core::Seed;
-use strata_usd::{ComposedStage, LayerWriter};
+use strata_usd::{ComposedStage, LayerWriter, StageCamera};
 
 /// One step of the pipeline. A stage first gathers everything it reads (its preset section,
 /// values from the composed stage below it); the digest of that decides whether it runs.
@@ -54,6 +54,7 @@ pub struct StageContext {
     pub(crate) scene_seed: Seed,
     pub(crate) seed: Seed,
     pub(crate) fps: f64,
+    pub(crate) frames: (i64, i64),
     /// Layer files below this stage, strongest first (the user's layer first).
     pub(crate) below: Vec<PathBuf>,
     pub(crate) layer: PathBuf,
@@ -74,6 +75,27 @@ impl StageContext {
 
     pub fn fps(&self) -> f64 {
         self.fps
+    }
+
+    /// The scene's first and last frame; a stage that reads it puts it in its inputs.
+    pub fn frames(&self) -> (i64, i64) {
+        self.frames
+    }
+
+    /// Every camera of `stage` at every frame of the scene, frame by frame. A still scene
+    /// reads the default (un-animated) values, as stages always did.
+    pub fn cameras_over_frames(&self, stage: &ComposedStage) -> Result<Vec<StageCamera>, StageError> {
+        let (first, last) = self.frames;
+        let cameras = if first == last {
+            stage.cameras().map_err(|e| self.error(e))?
+        } else {
+            let mut all = Vec::new();
+            for frame in first..=last {
+                all.extend(stage.cameras_at(Some(frame as f64)).map_err(|e| self.error(e))?);
+            }
+            all
+        };
+        Ok(cameras)
     }
 
     pub fn scene_dir(&self) -> &Path {

@@ -8,7 +8,9 @@ use std::process::{Command, Stdio};
 
 use strata_core::progress::Progress;
 
+mod preview;
 mod vdb;
+pub use preview::write_preview_gif;
 pub use vdb::{DenseVdb, VdbGrid, VdbGridInfo, VdbReport, read_vdb_dense, vdb_info, write_vdb};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -155,7 +157,12 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     let report = out.join("render.json");
     let text =
         std::fs::read_to_string(&report).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))?;
-    serde_json::from_str(&text).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))
+    let mut report: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))?;
+    if let Some(gif) = write_preview_gif(&out, &report)? {
+        report["preview_gif"] = gif.file_name().map(|n| n.to_string_lossy().into_owned()).into();
+    }
+    Ok(report)
 }
 
 /// `progress 0.25 rendering` -> (0.25, "rendering").

@@ -156,6 +156,51 @@ mod tests {
         assert!(checked >= 12, "three under-water biomes, four seeds each: {checked}");
     }
 
+    /// A 4-frame walk on the default scene: above the terrain by the clearance, away from
+    /// every obstacle placement the scatter stage may make, within the speed and turn-rate
+    /// bounds, moving, and the same on a second run.
+    #[test]
+    fn a_four_frame_walk_on_the_plain_keeps_its_bounds() {
+        use strata_sdf::TerrainSdf;
+        use strata_stage_camera::{place, view_frame, walk};
+        let preset = load("plain").unwrap();
+        let (scene, fps) = (strata_core::Seed(1), 24.0);
+        let field = TerrainSdf::for_scene(&preset.terrain.shape, scene);
+        let seed = strata_pipeline::stage_seed(scene, "camera");
+        let start = place(&preset.camera, &field, seed).unwrap();
+        let run = || walk(&preset.camera, &field, &preset.scatter, (1, 4), fps, scene, seed, &start).unwrap();
+        let t = run();
+        assert_eq!(t, run(), "deterministic");
+        let p = &preset.camera.trajectory;
+        assert_eq!(t.poses.len(), 4);
+        assert_eq!(t.poses[0].position, start.position, "starts at the static placement");
+        // Every obstacle placement within 100 m, independently of the walk's own reach.
+        let obstacles = strata_stage_scatter::obstacles(
+            &preset.scatter,
+            &field,
+            strata_pipeline::stage_seed(scene, "scatter"),
+            start.position.as_vec3(),
+            100.0,
+        );
+        assert!(obstacles.len() > 10, "the plain has boulders, bushes and trees near: {}", obstacles.len());
+        for (k, pose) in t.poses.iter().enumerate() {
+            let eye = pose.position.as_vec3();
+            let ground = f64::from(field.distance(eye));
+            assert!(ground >= p.clearance.max(preset.camera.near), "frame {k}: {ground} m from the terrain");
+            let closest = obstacles.iter().map(|o| f64::from(o.distance(eye))).fold(f64::INFINITY, f64::min);
+            assert!(closest >= p.min_obstacle_distance, "frame {k}: {closest} m from an obstacle");
+        }
+        for pair in t.poses.windows(2) {
+            let speed = (pair[1].position - pair[0].position).length() * fps;
+            let (a, b) =
+                (view_frame(pair[0].pitch_deg, pair[0].yaw_deg).0, view_frame(pair[1].pitch_deg, pair[1].yaw_deg).0);
+            let turn = a.angle_between(b).to_degrees() * fps;
+            assert!(speed > 0.1 && speed <= p.speed + 1e-9, "speed {speed} m/s");
+            assert!(turn <= p.turn_rate_deg + 1e-9, "turn {turn} deg/s");
+        }
+        assert!(t.length > 0.05, "the camera moves: {} m", t.length);
+    }
+
     #[test]
     fn unknown_biome_is_named() {
         let e = load("tundra").unwrap_err().to_string();

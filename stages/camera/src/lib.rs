@@ -1,6 +1,9 @@
 //! The camera stage: stands the camera at a height above the ground, found by evaluating and
 //! sphere-tracing the terrain field directly (no mesh needed), and writes the camera with the
-//! render settings (resolution) into `layers/camera.usda`.
+//! render settings (resolution) into `layers/camera.usda`. Over several frames the camera
+//! walks (`trajectory`): its transform is time-sampled, one sample per frame.
+
+pub mod trajectory;
 
 use glam::{DVec3, Vec3};
 use rand::RngExt;
@@ -9,7 +12,9 @@ use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
 use strata_sdf::{TerrainSdf, TerrainShape};
+use strata_stage_scatter::ScatterParams;
 use strata_usd::{CameraSpec, Xform};
+pub use trajectory::{Pose, Trajectory, TrajectoryParams};
 
 pub const CAMERA_PATH: &str = "/World/Cameras/Main";
 /// The stereo partner: a child of the main camera, so it follows any animation of it.
@@ -58,6 +63,9 @@ pub struct CameraParams {
     /// The partner's offset along the main camera's right, m.
     #[serde(default = "default_stereo_baseline", skip_serializing_if = "is_default_stereo_baseline")]
     pub stereo_baseline: f64,
+    /// How the camera walks over a frame range (unused for a still image).
+    #[serde(default)]
+    pub trajectory: TrajectoryParams,
 }
 
 /// The camera stays this far below the water surface and above the floor, m.
@@ -81,18 +89,25 @@ impl Params for CameraParams {
         v.flag("aim_at_water", self.aim_at_water, "keep the heading that sees the most water");
         v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1), rendered too");
         v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, m along the camera's right");
+        v.section("trajectory", &self.trajectory);
     }
 }
 
 pub struct CameraStage {
     pub params: CameraParams,
     pub terrain: TerrainShape,
+    /// What the scatter stage will place: a walking camera keeps clear of its obstacles.
+    pub scatter: ScatterParams,
 }
 
 #[derive(Serialize)]
 pub struct CameraInputs {
     params: CameraParams,
     terrain: TerrainShape,
+    frames: (i64, i64),
+    /// Read only when the camera walks (the obstacles it avoids).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scatter: Option<ScatterParams>,
 }
 
 impl Stage for CameraStage {
@@ -106,8 +121,10 @@ impl Stage for CameraStage {
         3
     }
 
-    fn gather(&self, _ctx: &StageContext) -> Result<CameraInputs, StageError> {
-        Ok(CameraInputs { params: self.params.clone(), terrain: self.terrain.clone() })
+    fn gather(&self, ctx: &StageContext) -> Result<CameraInputs, StageError> {
+        let frames = ctx.frames();
+        let scatter = (frames.0 < frames.1).then(|| self.scatter.clone());
+        Ok(CameraInputs { params: self.params.clone(), terrain: self.terrain.clone(), frames, scatter })
     }
 
     fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
@@ -115,6 +132,15 @@ impl Stage for CameraStage {
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
         let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus } =
             place(p, &field, ctx.seed()).map_err(|e| ctx.error(e))?;
+        // The walk is found before anything is written: a failure leaves no layer.
+        let walked = match &inputs.scatter {
+            Some(scatter) => {
+                let start = Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus };
+                let t = walk(p, &field, scatter, inputs.frames, ctx.fps(), ctx.scene_seed(), ctx.seed(), &start);
+                Some(t.map_err(|e| ctx.error(e))?)
+            }
+            None => None,
+        };
         let spec = CameraSpec {
             focal_length_mm: p.sensor_width_mm / (2.0 * libm::tan(0.5 * p.horizontal_fov_deg.to_radians())),
             horizontal_aperture_mm: p.sensor_width_mm,
@@ -129,9 +155,16 @@ impl Stage for CameraStage {
         w.define("/World/Cameras", "Scope", None).map_err(usd)?;
         w.define(CAMERA_PATH, "Camera", None).map_err(usd)?;
         w.camera(CAMERA_PATH, &spec).map_err(usd)?;
-        // USD cameras look down -Z with +Y up: tilt +Z up to the horizon, then turn to the heading.
-        let rotate = Vec3::new((90.0 + p.pitch_deg) as f32, 0.0, (yaw - 90.0) as f32);
-        w.xform(CAMERA_PATH, &Xform { translate: position, rotate_xyz_deg: rotate, scale: None }).map_err(usd)?;
+        match &walked {
+            None => w.xform(CAMERA_PATH, &pose_xform(&Pose { position, pitch_deg: p.pitch_deg, yaw_deg: yaw })),
+            Some(t) => {
+                let first = inputs.frames.0;
+                let samples: Vec<(f64, Xform)> =
+                    t.poses.iter().enumerate().map(|(k, pose)| ((first + k as i64) as f64, pose_xform(pose))).collect();
+                w.xform_samples(CAMERA_PATH, &samples)
+            }
+        }
+        .map_err(usd)?;
         let settings = &contract().render_settings;
         w.define("/Render", "Scope", None).map_err(usd)?;
         w.render_settings(settings, CAMERA_PATH, p.width as u32, p.height as u32).map_err(usd)?;
@@ -139,7 +172,18 @@ impl Stage for CameraStage {
             write_stereo_partner(&w, settings, &spec, p.stereo_baseline).map_err(usd)?;
         }
         w.save().map_err(usd)?;
-        Ok(StageReport::default()
+        let report = StageReport::default();
+        let report = match &walked {
+            None => report,
+            Some(t) => report
+                .with("path_length_m", t.length)
+                .with("top_speed_m_s", t.top_speed)
+                .with("top_turn_rate_deg_s", t.top_turn_rate_deg)
+                // Infinite (no obstacle near) is not JSON: left out.
+                .with("min_obstacle_distance_m", t.min_obstacle_distance.is_finite().then_some(t.min_obstacle_distance))
+                .with("trajectory_tries", t.tries),
+        };
+        Ok(report
             .with("position", vec![position.x, position.y, position.z])
             .with("height_above_ground", lift)
             .with("yaw_deg", yaw)
@@ -162,6 +206,54 @@ fn write_stereo_partner(
     w.xform(STEREO_PATH, &Xform { translate: DVec3::X * baseline, rotate_xyz_deg: Vec3::ZERO, scale: None })?;
     let products = [("/Render/camera_0", CAMERA_PATH, "camera_0"), ("/Render/camera_1", STEREO_PATH, "camera_1")];
     w.render_products(settings, &products)
+}
+
+/// The camera's transform for a pose. USD cameras look down -Z with +Y up: tilt +Z up to the
+/// horizon, then turn to the heading.
+fn pose_xform(pose: &Pose) -> Xform {
+    let rotate = Vec3::new((90.0 + pose.pitch_deg) as f32, 0.0, (pose.yaw_deg - 90.0) as f32);
+    Xform { translate: pose.position, rotate_xyz_deg: rotate, scale: None }
+}
+
+/// The walk over the frames `first..=last` from the static placement `start`, clear of the
+/// obstacles the scatter stage will place (computed here from its placement code, seeded as
+/// that stage is: no mesh is needed). `seed` is the camera stage's.
+#[allow(clippy::too_many_arguments)]
+pub fn walk(
+    p: &CameraParams,
+    field: &TerrainSdf,
+    scatter: &ScatterParams,
+    (first, last): (i64, i64),
+    fps: f64,
+    scene_seed: Seed,
+    seed: Seed,
+    start: &Placement,
+) -> Result<Trajectory, String> {
+    let frames = (last - first + 1) as usize;
+    let t = &p.trajectory;
+    let reach = trajectory::reach(t, frames, fps);
+    let position = start.position;
+    // Those a walk can come near, and some way beyond for the report's closest distance.
+    const REPORTED: f64 = 30.0;
+    let obstacles = strata_stage_scatter::obstacles(
+        scatter,
+        field,
+        strata_pipeline::stage_seed(scene_seed, "scatter"),
+        position.as_vec3(),
+        (reach + REPORTED) as f32,
+    );
+    let walk = trajectory::Walk {
+        start: Pose { position, pitch_deg: p.pitch_deg, yaw_deg: start.yaw_deg },
+        lift: start.lift,
+        frames,
+        fps,
+        near: p.near,
+        water_level: field.water_level().map(f64::from),
+        under_water: p.under_water,
+        field,
+        obstacles: &obstacles,
+    };
+    trajectory::find(t, &walk, seed.child("trajectory"))
 }
 
 /// Where the camera stands and looks, a pure function of the preset, the terrain and the
@@ -287,6 +379,7 @@ mod tests {
             aim_at_water: false,
             stereo: false,
             stereo_baseline: 0.075,
+            trajectory: TrajectoryParams::default(),
         }
     }
 

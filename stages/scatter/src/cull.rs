@@ -52,10 +52,6 @@ impl CameraView {
         }
     }
 
-    pub fn eye(&self) -> Vec3 {
-        self.camera.position().as_vec3()
-    }
-
     /// Whether the sphere is in the frustum grown by `margin`, and not behind terrain (with
     /// `shadow` metres more around it, for the shadow it may cast into view).
     pub fn may_see(&self, s: Sphere, margin: f32, shadow: f32) -> bool {

@@ -6,10 +6,12 @@
 
 mod catalogue;
 mod cull;
+mod obstacles;
 mod placement;
 mod write;
 
 pub use catalogue::{catalogue, find};
+pub use obstacles::{BLOCKING_CLASSES, Obstacle, obstacles};
 pub use placement::{Placed, Placement, Surface};
 pub use write::{AssetOrigin, write_plant_asset};
 
@@ -115,7 +117,9 @@ impl Stage for ScatterStage {
 
     fn gather(&self, ctx: &StageContext) -> Result<ScatterInputs, StageError> {
         let stage = ctx.composed()?;
-        let views = stage.cameras().map_err(|e| ctx.error(e))?;
+        // Every frame's camera: an instance stays if any frame may see it, at the detail of
+        // the frame that sees it largest.
+        let views = ctx.cameras_over_frames(&stage)?;
         let width = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(DEFAULT_WIDTH, |r| r.width);
         Ok(ScatterInputs {
             params: self.params.clone(),
@@ -138,10 +142,16 @@ impl Stage for ScatterStage {
         let seed = ctx.seed();
         let reach = entries.values().map(|p| (p.max_distance + p.cull_margin) as f32).fold(0.0, f32::max);
         let occluders = inputs.params.cull_occluded.then_some(&field);
-        let views: Vec<CameraView> =
-            inputs.views.iter().map(|c| CameraView::new(c, inputs.width, occluders, reach.min(20_000.0))).collect();
-        let eye_points: Vec<Vec3> = views.iter().map(CameraView::eye).collect();
-        let eyes = Eyes { points: &eye_points, cameras: &inputs.views };
+        // A walking camera's frames culled as a few widened views (the same pixel size).
+        let keys = strata_pipeline::key_views(&inputs.views);
+        let views: Vec<CameraView> = keys
+            .iter()
+            .map(|k| CameraView::new(&k.camera, k.resolution((inputs.width, 1)).0, occluders, reach.min(20_000.0)))
+            .collect();
+        // Clearance around every frame's eye; frusta of the kept views.
+        let eye_points: Vec<Vec3> = inputs.views.iter().map(|c| c.position().as_vec3()).collect();
+        let key_cameras: Vec<StageCamera> = keys.into_iter().map(|k| k.camera).collect();
+        let eyes = Eyes { points: &eye_points, cameras: &key_cameras };
         lap("views");
 
         // Entries that others are placed near come first; placements never depend on culling.

@@ -130,7 +130,8 @@ impl Stage for TerrainStage {
 
     fn gather(&self, ctx: &StageContext) -> Result<TerrainInputs, StageError> {
         let stage = ctx.composed()?;
-        let views = stage.cameras().map_err(|e| ctx.error(e))?;
+        // Every frame's view: nothing the walking camera sees may pop between frames.
+        let views = ctx.cameras_over_frames(&stage)?;
         if views.is_empty() {
             return Err(ctx.error("the stage below has no camera to mesh for"));
         }
@@ -147,8 +148,11 @@ impl Stage for TerrainStage {
     fn run(&self, inputs: TerrainInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
         let field = TerrainSdf::for_scene(&p.shape, ctx.scene_seed());
-        let views: Vec<(View, SphericalSettings)> =
-            inputs.views.iter().map(|c| view_of(c, inputs.resolution, &p.mesh)).collect();
+        // A walking camera's frames meshed as a few widened views (the same pixel size).
+        let views: Vec<(View, SphericalSettings)> = strata_pipeline::key_views(&inputs.views)
+            .iter()
+            .map(|k| view_of(&k.camera, k.resolution(inputs.resolution), &p.mesh))
+            .collect();
         let (mut mesh, report) = mesh_terrain(&field, &views, &p.mesh).map_err(|e| ctx.error(e))?;
         mesh.compute_normals();
         let attrs: Vec<Attributes> = mesh.positions.par_iter().map(|&q| field.attributes(q)).collect();

@@ -31,6 +31,8 @@ pub struct WeatherStage {
 #[derive(Serialize, Deserialize)]
 pub struct WeatherInputs {
     params: WeatherParams,
+    /// The scene's frame range: the layer samples every frame of it and the one after.
+    frames: (i64, i64),
     cameras: Vec<Vec<f64>>,
     height_px: u32,
     water: Option<Water>,
@@ -48,7 +50,8 @@ pub struct Water {
     pub material: Option<String>,
 }
 
-/// The frames the layer samples: time codes 1, 2, ... and their times in seconds.
+/// The frames the layer samples, time codes from the scene's first frame, and their times in
+/// seconds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frames {
     pub codes: Vec<f64>,
@@ -56,13 +59,18 @@ pub struct Frames {
 }
 
 impl Frames {
-    pub fn new(count: i64, fps: f64) -> Frames {
-        Frames { codes: (1..=count.max(1)).map(|f| f as f64).collect(), fps }
+    /// A still scene samples `[weather] frames` from its frame (motion for blur and flow); a
+    /// video samples every frame and the one after its last (flow looks one frame ahead), or
+    /// `[weather] frames` if that is more.
+    pub fn new((first, last): (i64, i64), preset_frames: i64, fps: f64) -> Frames {
+        let video = if last > first { last - first + 2 } else { 1 };
+        let count = preset_frames.max(video).max(1);
+        Frames { codes: (first..first + count).map(|f| f as f64).collect(), fps }
     }
 
     /// Seconds since the first frame.
     pub fn seconds(&self, code: f64) -> f32 {
-        ((code - 1.0) / self.fps) as f32
+        ((code - self.codes[0]) / self.fps) as f32
     }
 }
 
@@ -104,7 +112,8 @@ impl Stage for WeatherStage {
 
     fn gather(&self, ctx: &StageContext) -> Result<WeatherInputs, StageError> {
         let stage = ctx.composed()?;
-        let views = stage.cameras().map_err(|e| ctx.error(e))?;
+        // The first frame's camera comes first: the weather is laid out around it.
+        let views = ctx.cameras_over_frames(&stage)?;
         let height_px = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(1080, |r| r.height);
         let material = stage.bound_material(WATER_PATH).map_err(|e| ctx.error(e))?;
         let water = stage.meshes(WATER_PATH).map_err(|e| ctx.error(e))?.first().and_then(|m| {
@@ -113,6 +122,7 @@ impl Stage for WeatherStage {
         });
         Ok(WeatherInputs {
             params: self.params.clone(),
+            frames: ctx.frames(),
             cameras: views.iter().map(StageCamera::fingerprint).collect(),
             height_px,
             water,
@@ -125,7 +135,7 @@ impl Stage for WeatherStage {
         let seed = ctx.seed();
         let draw = p.draw(seed, inputs.water.is_some());
         let camera = inputs.views.first().ok_or_else(|| ctx.error("the stage has no camera"))?;
-        let frames = Frames::new(p.frames, ctx.fps());
+        let frames = Frames::new(inputs.frames, p.frames, ctx.fps());
         let mut report = StageReport::default();
 
         // Files the layer names are written first: a failure leaves no layer behind.
@@ -197,5 +207,22 @@ impl Stage for WeatherStage {
         .filter_map(|(on, name)| on.then_some(name))
         .collect();
         Ok(report.with("elements", shown).with("wind_speed", wind.speed).with("wind_direction_deg", wind.direction_deg))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Frames;
+
+    #[test]
+    fn a_video_samples_every_frame_and_the_next() {
+        let codes = |range, preset| Frames::new(range, preset, 24.0).codes;
+        // A still keeps the preset's samples (motion for blur), from its frame.
+        assert_eq!(codes((1, 1), 2), [1.0, 2.0]);
+        assert_eq!(codes((1, 1), 0), [1.0]);
+        // A video: every frame and one more for the flow of the last; more if the preset asks.
+        assert_eq!(codes((1, 4), 2), [1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(codes((10, 11), 5), [10.0, 11.0, 12.0, 13.0, 14.0]);
+        assert_eq!(Frames::new((10, 11), 2, 24.0).seconds(11.0), 1.0 / 24.0);
     }
 }
