@@ -82,8 +82,8 @@ impl Plan {
         std::fs::create_dir_all(&self.out).map_err(|e| format!("--out {}: cannot create: {e}", self.out.display()))?;
         let path = self.out.join(PLAN_FILE);
         let text = serde_json::to_string_pretty(self).expect("plan serialises") + "\n";
-        crate::task::write_atomic(&path, &text)
-            .map_err(|e| format!("--out {}: cannot write: {e}", self.out.display()))?;
+        strata_imagefiles::write_file(&path, text.as_bytes())
+            .map_err(|e| format!("--out {}: cannot write: {}", self.out.display(), e.message))?;
         Ok(path)
     }
 

@@ -41,8 +41,8 @@ pub fn run(
     let logs = plan.out.join("slurm").join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| format!("{}: {e}", logs.display()))?;
     let script = script_path(plan);
-    crate::task::write_atomic(&script, &sbatch_script(exe, plan, plan_path, options))
-        .map_err(|e| format!("{}: {e}", script.display()))?;
+    strata_imagefiles::write_file(&script, sbatch_script(exe, plan, plan_path, options).as_bytes())
+        .map_err(|e| e.to_string())?;
 
     // Scenes done earlier keep their result; the others are submitted.
     let mut results: Vec<Option<TaskResult>> = (0..plan.scenes.len())

@@ -57,7 +57,7 @@ pub fn summarise(plan: &Plan, results: &[TaskResult]) -> Result<Summary, String>
     let summary = Summary { failed: scenes.len() - done, done, scenes, stage_percentiles, failures_by_reason };
     let path = plan.out.join(SUMMARY_FILE);
     let text = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
-    crate::task::write_atomic(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    strata_imagefiles::write_file(&path, text.as_bytes()).map_err(|e| e.to_string())?;
     Ok(summary)
 }
 

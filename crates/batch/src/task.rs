@@ -3,7 +3,7 @@
 
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -150,9 +150,9 @@ pub fn run_scene(
 
 fn write_result(dir: &Path, result: &mut TaskResult) {
     let text = serde_json::to_string_pretty(&result).expect("result serialises") + "\n";
-    if let Err(e) = write_atomic(&dir.join(RESULT_FILE), &text) {
+    if let Err(e) = strata_imagefiles::write_file(&dir.join(RESULT_FILE), text.as_bytes()) {
         // The scene folder itself is unusable: the result still goes back to the caller.
-        result.error.get_or_insert_with(|| format!("{}: {e}", dir.join(RESULT_FILE).display()));
+        result.error.get_or_insert_with(|| e.to_string());
     }
 }
 
@@ -229,12 +229,4 @@ fn signal_name(signal: i32) -> &'static str {
         libc::SIGTERM => "SIGTERM",
         _ => "signal",
     }
-}
-
-/// Written beside the target and renamed: a reader never sees half a file.
-pub(crate) fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
-    let name = path.file_name().map_or("file".into(), |n| n.to_string_lossy().into_owned());
-    let tmp: PathBuf = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path)
 }

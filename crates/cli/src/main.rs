@@ -128,6 +128,9 @@ enum Command {
         /// the precipitation mask).
         #[arg(long)]
         particles: bool,
+        /// Write Strata's EXRs uncompressed (faster, about 6x the disk).
+        #[arg(long)]
+        uncompressed_exr: bool,
     },
     /// Run UsdValidation over a scene's composed stage (or one layer); non-zero exit on errors.
     Validate { path: PathBuf },
@@ -717,12 +720,14 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             stereo_baseline,
             frames,
             particles,
+            uncompressed_exr,
         } => {
             // The flags are checked as a preset's [gt] section would be.
             let defaults = GtParams::default();
             let params = GtParams {
                 supersampling: supersampling.unwrap_or(defaults.supersampling),
                 normal_window: normal_window.unwrap_or(defaults.normal_window),
+                uncompressed_exr,
             };
             if let Err(v) = params.validate() {
                 let (field, message) = &v.0[0];

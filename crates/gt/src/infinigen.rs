@@ -16,8 +16,9 @@ use serde::Serialize;
 use strata_imagefiles::{Array, FileError, write_file, write_npy, write_npz, write_png};
 
 use crate::camera::Camera;
+use crate::colour::{colour_depth, colour_ids};
 use crate::frame::{Flow, Frame};
-use crate::output::{Job, colour_depth, colour_ids};
+use crate::jobs::Job;
 use crate::raster::NONE;
 use crate::scene::{Scene, Shape};
 

@@ -6,8 +6,10 @@
 //! UsdRenderSettings when it has them.
 
 mod camera;
+mod colour;
 mod frame;
 mod infinigen;
+mod jobs;
 mod media;
 mod output;
 mod raster;
@@ -30,11 +32,12 @@ use strata_usd::ComposedStage;
 pub struct GtParams {
     pub supersampling: i64,
     pub normal_window: i64,
+    pub uncompressed_exr: bool,
 }
 
 impl Default for GtParams {
     fn default() -> Self {
-        GtParams { supersampling: 2, normal_window: 5 }
+        GtParams { supersampling: 2, normal_window: 5, uncompressed_exr: false }
     }
 }
 
@@ -43,6 +46,11 @@ impl strata_core::preset::Params for GtParams {
         v.integer("supersampling", self.supersampling, 1..=8, "samples per pixel side for occlusion boundaries");
         v.integer("normal_window", self.normal_window, 3..=31, "window side of the depth-fitted normals, pixels");
         v.rule("normal_window", self.normal_window % 2 == 1, "an odd normal_window");
+        v.flag(
+            "uncompressed_exr",
+            self.uncompressed_exr,
+            "Strata's EXRs uncompressed: about 6x the disk, 1 s less CPU per 1080p frame",
+        );
     }
 }
 
@@ -50,6 +58,11 @@ impl From<&GtParams> for GtOptions {
     fn from(p: &GtParams) -> GtOptions {
         GtOptions {
             frame: FrameOptions { supersampling: p.supersampling as usize, normal_window: p.normal_window as usize },
+            exr_compression: if p.uncompressed_exr {
+                strata_imagefiles::ExrCompression::None
+            } else {
+                strata_imagefiles::ExrCompression::Zip
+            },
             ..GtOptions::default()
         }
     }
@@ -73,6 +86,8 @@ pub struct GtOptions {
     /// The folder that gets Infinigen's `frames/` tree (a scene folder, so that it is also an
     /// Infinigen scene folder); `None`: the output folder.
     pub infinigen_root: Option<PathBuf>,
+    /// How Strata's EXRs are stored (ZIP unless asked otherwise).
+    pub exr_compression: strata_imagefiles::ExrCompression,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -171,7 +186,8 @@ pub fn run(stage_path: &Path, out: &Path, options: &GtOptions) -> Result<GtRepor
         }
         Ok((scene, rig))
     };
-    let mut writer = output::Writer::new(out, options.infinigen_root.as_deref().unwrap_or(out));
+    let mut writer =
+        output::Writer::new(out, options.infinigen_root.as_deref().unwrap_or(out), options.exr_compression);
     let mut current = load(frames[0] as f64)?;
     // A stage without time samples looks the same at every frame: flow is zero, and the
     // frames need loading only once.

@@ -8,25 +8,21 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 use serde::Serialize;
-use strata_imagefiles::{FileError, Plane, write_exr, write_file, write_png};
+use strata_imagefiles::{ExrCompression, FileError, Plane, write_exr, write_file, write_png};
 
 use crate::camera::Camera;
+use crate::colour::{colour_depth, colour_ids, colour_normals};
 use crate::frame::{Flow, Frame};
 use crate::infinigen;
+use crate::jobs::{Job, run_all};
 use crate::raster::NONE;
 use crate::scene::{Scene, class_id};
-
-/// One file to write.
-pub type Job<'a> = Box<dyn FnOnce() -> Result<(), FileError> + Send + 'a>;
-
-fn run_all(jobs: Vec<Job<'_>>) -> Result<(), FileError> {
-    jobs.into_par_iter().try_for_each(|job| job())
-}
 
 pub struct Writer {
     out: PathBuf,
     /// The folder that holds Infinigen's `frames/`.
     root: PathBuf,
+    exr: ExrCompression,
     objects: BTreeMap<u32, ObjectEntry>,
 }
 
@@ -47,8 +43,8 @@ struct ObjectEntry {
 }
 
 impl Writer {
-    pub fn new(out: &Path, root: &Path) -> Writer {
-        Writer { out: out.to_owned(), root: root.to_owned(), objects: BTreeMap::new() }
+    pub fn new(out: &Path, root: &Path, exr: ExrCompression) -> Writer {
+        Writer { out: out.to_owned(), root: root.to_owned(), exr, objects: BTreeMap::new() }
     }
 
     /// Every file of one frame, all cameras of the rig at once.
@@ -76,7 +72,7 @@ impl Writer {
         flow: &'a Flow,
         lines: &'a [u8],
     ) -> Vec<Job<'a>> {
-        let (w, h) = (gt.width, gt.height);
+        let (w, h, exr) = (gt.width, gt.height, self.exr);
         let dir = self.out.join(format!("camera_{index}"));
         let name = move |q: &str| dir.join(format!("{q}_{frame:04}.exr"));
         let preview = self.out.join(format!("preview/camera_{index}"));
@@ -93,7 +89,7 @@ impl Writer {
                     ("distance", Plane::F32(gt.range.clone())),
                     ("A", Plane::F32(valid)),
                 ];
-                write_exr(&depth, w, h, channels)
+                write_exr(&depth, w, h, channels, exr)
             }),
             Box::new(move || {
                 const NAMES: [[&str; 3]; 3] = [
@@ -109,18 +105,18 @@ impl Writer {
                         (0..3).map(move |k| (names[k], Plane::F32(n.iter().map(|v| v[k]).collect())))
                     })
                     .collect();
-                write_exr(&normal, w, h, channels)
+                write_exr(&normal, w, h, channels, exr)
             }),
             Box::new(move || {
                 let channels = vec![
                     ("instance", Plane::U32(gt.instance_id.clone())),
                     ("semantic", Plane::U32(gt.semantic_id.clone())),
                 ];
-                write_exr(&segmentation, w, h, channels)
+                write_exr(&segmentation, w, h, channels, exr)
             }),
             Box::new(move || {
                 let values = gt.occlusion_boundary.iter().map(|&b| f32::from(b)).collect();
-                write_exr(&boundary, w, h, vec![("Y", Plane::F32(values))])
+                write_exr(&boundary, w, h, vec![("Y", Plane::F32(values))], exr)
             }),
             Box::new(move || {
                 let axis = |v: &[[f32; 3]], k: usize| Plane::F32(v.iter().map(|p| p[k]).collect());
@@ -132,7 +128,7 @@ impl Writer {
                     ("scene.Y", axis(&flow.scene, 1)),
                     ("scene.Z", axis(&flow.scene, 2)),
                 ];
-                write_exr(&flow_exr, w, h, channels)
+                write_exr(&flow_exr, w, h, channels, exr)
             }),
             Box::new(move || write_png(&p_depth, w, h, 3, &colour_depth(&gt.depth))),
             Box::new(move || write_png(&p_normal, w, h, 3, &colour_normals(&gt.normal_geometric))),
@@ -152,10 +148,11 @@ impl Writer {
         optical_depth: &[f32],
         mask: &[u8],
     ) -> Result<(), FileError> {
+        let exr = self.exr;
         let path = self.out.join(format!("camera_{index}/media_{frame:04}.exr"));
         let mask = mask.iter().map(|&m| f32::from(m)).collect();
         let channels = vec![("opticalDepth", Plane::F32(optical_depth.to_vec())), ("precipitation", Plane::F32(mask))];
-        write_exr(&path, w, h, channels)
+        write_exr(&path, w, h, channels, exr)
     }
 
     fn record_objects(&mut self, scene: &Scene, gt: &Frame, key: &str) {
@@ -212,37 +209,4 @@ impl Writer {
         let text = serde_json::to_string_pretty(&doc).expect("serialises") + "\n";
         write_file(&self.out.join("objects.json"), text.as_bytes())
     }
-}
-
-/// Inverse depth, near bright; sky black.
-pub(crate) fn colour_depth(depth: &[f32]) -> Vec<u8> {
-    let finite: Vec<f32> = depth.iter().copied().filter(|d| d.is_finite() && *d > 0.0).collect();
-    let near = finite.iter().copied().fold(f32::INFINITY, f32::min);
-    depth
-        .iter()
-        .flat_map(|&d| {
-            let v = if d.is_finite() && d > 0.0 { (near / d).sqrt() } else { 0.0 };
-            let g = (v.clamp(0.0, 1.0) * 255.0) as u8;
-            [g, g, (g as f32 * 0.85) as u8]
-        })
-        .collect()
-}
-
-fn colour_normals(normals: &[[f32; 3]]) -> Vec<u8> {
-    normals
-        .iter()
-        .flat_map(|n| n.map(|c| if c.is_finite() { ((c * 0.5 + 0.5).clamp(0.0, 1.0) * 255.0) as u8 } else { 0 }))
-        .collect()
-}
-
-pub(crate) fn colour_ids(ids: &[u32]) -> Vec<u8> {
-    ids.iter()
-        .flat_map(|&id| {
-            if id == 0 {
-                return [0, 0, 0];
-            }
-            let h = id.wrapping_mul(0x9E37_79B1);
-            [(h >> 24) as u8 | 0x30, (h >> 16) as u8 | 0x30, (h >> 8) as u8 | 0x30]
-        })
-        .collect()
 }

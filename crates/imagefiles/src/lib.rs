@@ -62,10 +62,26 @@ fn atomically(path: &Path, write: impl FnOnce(&mut BufWriter<File>) -> Result<()
     result.map_err(|m| FileError::new(path, m))
 }
 
-/// An OpenEXR image (one part, uncompressed scan lines: `exr`'s ZIP costs about 1 s of CPU per
-/// 9-channel 1080p image, more than all the rest of a frame's files) of named channels; the file keeps
-/// them in name order, as the format asks.
-pub fn write_exr(path: &Path, width: usize, height: usize, channels: Vec<(&str, Plane)>) -> Result<(), FileError> {
+/// How an OpenEXR file's scan lines are stored: the choice between disk and CPU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ExrCompression {
+    /// Lossless ZIP of 16 scan lines, OpenImageIO's default: about a sixth of the size, but
+    /// `exr`'s deflate costs about 1 s of CPU per 9-channel 1080p image.
+    #[default]
+    Zip,
+    /// Raw scan lines: about 0.03 s for the same image.
+    None,
+}
+
+/// An OpenEXR image (one part, scan lines) of named channels; the file keeps them in name
+/// order, as the format asks.
+pub fn write_exr(
+    path: &Path,
+    width: usize,
+    height: usize,
+    channels: Vec<(&str, Plane)>,
+    compression: ExrCompression,
+) -> Result<(), FileError> {
     use exr::prelude::*;
     if channels.is_empty() {
         return Err(FileError::new(path, "no channels"));
@@ -83,8 +99,11 @@ pub fn write_exr(path: &Path, width: usize, height: usize, channels: Vec<(&str, 
             AnyChannel::new(name, samples)
         })
         .collect();
-    let layer =
-        Layer::new((width, height), LayerAttributes::default(), Encoding::UNCOMPRESSED, AnyChannels::sort(list));
+    let encoding = match compression {
+        ExrCompression::Zip => Encoding::SMALL_LOSSLESS,
+        ExrCompression::None => Encoding::UNCOMPRESSED,
+    };
+    let layer = Layer::new((width, height), LayerAttributes::default(), encoding, AnyChannels::sort(list));
     let image = Image::from_layer(layer);
     atomically(path, |out| {
         // Callers write whole files in parallel: one thread per file.
@@ -156,11 +175,19 @@ mod tests {
     #[test]
     fn exr_rejects_a_wrong_pixel_count() {
         let dir = tempfile::tempdir().unwrap();
-        let err = write_exr(&dir.path().join("x.exr"), 4, 2, vec![("Y", Plane::F32(vec![0.0; 7]))]).unwrap_err();
+        let err =
+            write_exr(&dir.path().join("x.exr"), 4, 2, vec![("Y", Plane::F32(vec![0.0; 7]))], ExrCompression::Zip)
+                .unwrap_err();
         assert!(err.to_string().contains("channel Y: 7 values for 4x2"), "{err}");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
-        write_exr(&dir.path().join("x.exr"), 4, 2, vec![("Y", Plane::U32(vec![3; 8])), ("A", Plane::U32(vec![1; 8]))])
-            .unwrap();
+        write_exr(
+            &dir.path().join("x.exr"),
+            4,
+            2,
+            vec![("Y", Plane::U32(vec![3; 8])), ("A", Plane::U32(vec![1; 8]))],
+            ExrCompression::None,
+        )
+        .unwrap();
         assert_eq!(&std::fs::read(dir.path().join("x.exr")).unwrap()[..4], &[0x76, 0x2f, 0x31, 0x01]);
     }
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use strata_imagefiles::{Array, Plane, write_exr, write_npy, write_npz, write_png};
+use strata_imagefiles::{Array, ExrCompression, Plane, write_exr, write_npy, write_npz, write_png};
 
 #[test]
 fn numpy_and_openimageio_read_what_is_written() {
@@ -28,8 +28,8 @@ fn numpy_and_openimageio_read_what_is_written() {
     .unwrap();
     let z: Vec<f32> = (0..8).map(|i| i as f32).collect();
     let a: Vec<f32> = z.iter().map(|v| -v).collect();
-    write_exr(&d.join("c.exr"), 4, 2, vec![("Z", Plane::F32(z)), ("A", Plane::F32(a))]).unwrap();
-    write_exr(&d.join("d.exr"), 4, 2, vec![("instance", Plane::U32(ids.clone()))]).unwrap();
+    write_exr(&d.join("c.exr"), 4, 2, vec![("Z", Plane::F32(z)), ("A", Plane::F32(a))], ExrCompression::Zip).unwrap();
+    write_exr(&d.join("d.exr"), 4, 2, vec![("instance", Plane::U32(ids.clone()))], ExrCompression::None).unwrap();
     write_png(&d.join("e.png"), 4, 2, 3, &(0..24).map(|i| i * 10).collect::<Vec<u8>>()).unwrap();
     let script = r#"
 import sys, numpy as np, OpenImageIO as oiio
