@@ -2,11 +2,13 @@
 //! with the layers of an uninterrupted run; a real single-node Slurm (Debian's packages,
 //! started by `scripts/slurm up`) runs an array, retries a failing task and records it.
 
-use std::collections::BTreeMap;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+
+mod common;
+use common::layer_files;
 
 /// Tiny scenes: what is tested is the batch, not the scenes.
 const SMALL: &[&str] = &["--resolution", "64x36", "--no-render", "--no-gt"];
@@ -36,22 +38,6 @@ fn is_done(scene: &Path) -> bool {
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .is_some_and(|m| m.get("done").is_some_and(|d| d.is_array()))
-}
-
-/// Every layer a scene's stack is made of (root, user layer, stage layers, asset layers).
-fn layer_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    for sub in ["", "layers", "assets"] {
-        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else { continue };
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if name.ends_with(".usda") || name.ends_with(".usdc") {
-                let rel = if sub.is_empty() { name } else { format!("{sub}/{name}") };
-                files.insert(rel, std::fs::read(entry.path()).unwrap());
-            }
-        }
-    }
-    files
 }
 
 #[test]

@@ -4,6 +4,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::layer_files;
+
 const SMALL: &[&str] = &["--resolution", "320x180", "--no-render", "--no-gt"];
 
 fn strata(args: &[&str]) -> Output {
@@ -18,22 +21,6 @@ fn generate(out: &Path, seed: u64, extra: &[&str]) -> Output {
     let output = strata(&args);
     assert!(output.status.success(), "generate failed: {}", String::from_utf8_lossy(&output.stderr));
     output
-}
-
-/// Every layer file of a scene (root, user layer, stage layers, assets) by relative path.
-fn layer_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    for sub in ["", "layers", "assets"] {
-        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else { continue };
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if name.ends_with(".usda") || name.ends_with(".usdc") {
-                let rel = if sub.is_empty() { name } else { format!("{sub}/{name}") };
-                files.insert(rel, std::fs::read(entry.path()).unwrap());
-            }
-        }
-    }
-    files
 }
 
 fn python() -> PathBuf {
