@@ -8,8 +8,9 @@ Writes DIR/preview.png (AgX view, 8-bit sRGB), DIR/passes.exr (multilayer EXR: B
 beauty and passes) and DIR/render.json; with several frames, preview_NNNN.png and
 passes_NNNN.exr per frame. These are camera_0's. With --image-dir IMAGES, every camera of the
 stage's render products (camera_0 the main one, camera_1 a stereo partner, ...) is rendered
-at every frame into IMAGES/camera_<i>/Image_0_0_<frame:04>_<i>.png (Infinigen's names). Prints `progress <fraction> <message>` lines on stdout; any failure
-is one `render: error: <what>` line on stderr and exit status 1.
+at every frame into IMAGES/camera_<i>/Image_0_0_<frame:04>_<i>.png (Infinigen's names).
+Prints `progress <fraction> <message>` lines on stdout; any failure is one
+`render: error: <what>` line on stderr and exit status 1.
 """
 
 import argparse

@@ -13,8 +13,5 @@ pub mod terrain;
 
 /// Written beside the target and renamed, so an interrupted run leaves the old figures whole.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| format!("{}: {e}", path.display()))
+    strata_imagefiles::write_file(path, bytes).map_err(|e| e.to_string())
 }

@@ -2,13 +2,13 @@
 //! the render (Blender writes no GIF, and its FFmpeg output would tie the preview to how bpy
 //! was built).
 
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use crate::RenderError;
 
 /// Writes `dir/preview.gif` from the frames Blender's report lists (`outputs[].preview`), at
-/// `fps`; nothing for a single frame. Written beside and renamed, so no half-written GIF stays.
+/// `fps`; nothing for a single frame. Encoded in memory and written beside and renamed, so no
+/// half-written GIF stays.
 pub fn write_preview_gif(dir: &Path, report: &serde_json::Value) -> Result<Option<PathBuf>, RenderError> {
     let frames: Vec<PathBuf> = report["outputs"]
         .as_array()
@@ -20,10 +20,7 @@ pub fn write_preview_gif(dir: &Path, report: &serde_json::Value) -> Result<Optio
     let fps = report["settings"]["fps"].as_f64().filter(|f| *f > 0.0).unwrap_or(24.0);
     let failed = |what: &Path, e: &dyn std::fmt::Display| RenderError::Failed(format!("{}: {e}", what.display()));
     let path = dir.join("preview.gif");
-    let tmp = dir.join(".preview.gif.tmp");
-    let file = std::fs::File::create(&tmp).map_err(|e| failed(&tmp, &e))?;
-    let mut encoder: Option<gif::Encoder<BufWriter<std::fs::File>>> = None;
-    let mut file = Some(BufWriter::new(file));
+    let mut encoder: Option<gif::Encoder<Vec<u8>>> = None;
     let mut size = None;
     // GIF delays are in hundredths of a second.
     let delay = (100.0 / fps).round().clamp(1.0, 65535.0) as u16;
@@ -34,18 +31,21 @@ pub fn write_preview_gif(dir: &Path, report: &serde_json::Value) -> Result<Optio
         }
         let (w, h) = (u16::try_from(width), u16::try_from(height));
         let (Ok(w), Ok(h)) = (w, h) else { return Err(failed(png, &"too large for a GIF")) };
-        if encoder.is_none() {
-            let mut e = gif::Encoder::new(file.take().expect("once"), w, h, &[]).map_err(|e| failed(&tmp, &e))?;
-            e.set_repeat(gif::Repeat::Infinite).map_err(|e| failed(&tmp, &e))?;
-            encoder = Some(e);
-        }
+        let encoder = match &mut encoder {
+            Some(e) => e,
+            None => {
+                let mut e = gif::Encoder::new(Vec::new(), w, h, &[]).map_err(|e| failed(&path, &e))?;
+                e.set_repeat(gif::Repeat::Infinite).map_err(|e| failed(&path, &e))?;
+                encoder.insert(e)
+            }
+        };
         // Speed 10: NeuQuant's usual trade of palette quality for time.
         let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, 10);
         frame.delay = delay;
-        encoder.as_mut().expect("made above").write_frame(&frame).map_err(|e| failed(&tmp, &e))?;
+        encoder.write_frame(&frame).map_err(|e| failed(&path, &e))?;
     }
-    drop(encoder);
-    std::fs::rename(&tmp, &path).map_err(|e| failed(&path, &e))?;
+    let bytes = encoder.expect("two frames or more").into_inner().map_err(|e| failed(&path, &e))?;
+    strata_imagefiles::write_file(&path, &bytes).map_err(|e| RenderError::Failed(e.to_string()))?;
     Ok(Some(path))
 }
 
