@@ -1256,11 +1256,7 @@ fn keep_preset(dir: &Path, biome: &str, resolution: Option<(u32, u32)>, stereo: 
     if let Some((w, h)) = resolution {
         text = format!("# generated with --resolution {w}x{h}, which replaces [camera] width and height\n{text}");
     }
-    let (path, tmp) = (dir.join(why::PRESET_FILE), dir.join(format!(".{}.tmp", why::PRESET_FILE)));
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, &path))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(())
+    Ok(strata_imagefiles::write_file(&dir.join(why::PRESET_FILE), text.as_bytes())?)
 }
 
 fn megabytes(bytes: Option<u64>) -> String {
