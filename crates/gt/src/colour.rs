@@ -1,4 +1,4 @@
-//! Colourised previews of ground truth, for people: depth, normals and ids as 8-bit RGB.
+//! Colourised views of ground truth, for people: depth and ids as 8-bit RGB.
 
 /// Inverse depth, near bright; sky black.
 pub fn colour_depth(depth: &[f32]) -> Vec<u8> {
@@ -11,13 +11,6 @@ pub fn colour_depth(depth: &[f32]) -> Vec<u8> {
             let g = (v.clamp(0.0, 1.0) * 255.0) as u8;
             [g, g, (g as f32 * 0.85) as u8]
         })
-        .collect()
-}
-
-pub fn colour_normals(normals: &[[f32; 3]]) -> Vec<u8> {
-    normals
-        .iter()
-        .flat_map(|n| n.map(|c| if c.is_finite() { ((c * 0.5 + 0.5).clamp(0.0, 1.0) * 255.0) as u8 } else { 0 }))
         .collect()
 }
 

@@ -1,5 +1,5 @@
 //! Writing ground truth: Strata's own files under `out` (OpenEXR with standard channel names,
-//! readable by oiiotool; colourised PNG previews; `objects.json`) and Infinigen's tree under
+//! readable by oiiotool; `objects.json`) and Infinigen's tree under
 //! `root/frames` (`infinigen.rs`). Files are independent, so each frame's are written in
 //! parallel, in pure Rust.
 
@@ -8,10 +8,9 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 use serde::Serialize;
-use strata_imagefiles::{ExrCompression, FileError, Plane, write_exr, write_file, write_png};
+use strata_imagefiles::{ExrCompression, FileError, Plane, write_exr, write_file};
 
 use crate::camera::Camera;
-use crate::colour::{colour_depth, colour_ids, colour_normals};
 use crate::frame::{Flow, Frame};
 use crate::infinigen;
 use crate::jobs::{Job, run_all};
@@ -54,7 +53,7 @@ impl Writer {
             views.iter().map(|(_, gt, _)| gt.occlusion_boundary.iter().map(|&b| b * 255).collect()).collect();
         let mut jobs = Vec::new();
         for (c, &(camera, gt, flow)) in views.iter().enumerate() {
-            jobs.extend(self.strata_jobs(c, frame, gt, flow, &lines[c]));
+            jobs.extend(self.strata_jobs(c, frame, gt, flow));
             jobs.extend(infinigen::jobs(&self.root, scene, &objects, camera, c, frame, gt, flow, &lines[c]));
         }
         run_all(jobs)?;
@@ -64,23 +63,12 @@ impl Writer {
         Ok(())
     }
 
-    fn strata_jobs<'a>(
-        &self,
-        index: usize,
-        frame: i64,
-        gt: &'a Frame,
-        flow: &'a Flow,
-        lines: &'a [u8],
-    ) -> Vec<Job<'a>> {
+    fn strata_jobs<'a>(&self, index: usize, frame: i64, gt: &'a Frame, flow: &'a Flow) -> Vec<Job<'a>> {
         let (w, h, exr) = (gt.width, gt.height, self.exr);
         let dir = self.out.join(format!("camera_{index}"));
         let name = move |q: &str| dir.join(format!("{q}_{frame:04}.exr"));
-        let preview = self.out.join(format!("preview/camera_{index}"));
-        let png = move |q: &str| preview.join(format!("{q}_{frame:04}.png"));
         let (depth, normal, segmentation, boundary, flow_exr) =
             (name("depth"), name("normal"), name("segmentation"), name("boundary"), name("flow"));
-        let (p_depth, p_normal, p_instance, p_boundary) =
-            (png("depth"), png("normal"), png("instance"), png("boundary"));
         vec![
             Box::new(move || {
                 let valid = gt.depth.iter().map(|d| f32::from(u8::from(d.is_finite()))).collect();
@@ -130,10 +118,6 @@ impl Writer {
                 ];
                 write_exr(&flow_exr, w, h, channels, exr)
             }),
-            Box::new(move || write_png(&p_depth, w, h, 3, &colour_depth(&gt.depth))),
-            Box::new(move || write_png(&p_normal, w, h, 3, &colour_normals(&gt.normal_geometric))),
-            Box::new(move || write_png(&p_instance, w, h, 3, &colour_ids(&gt.instance_id))),
-            Box::new(move || write_png(&p_boundary, w, h, 1, lines)),
         ]
     }
 
