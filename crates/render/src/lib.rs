@@ -71,11 +71,13 @@ pub enum RenderError {
 }
 
 /// Where the Blender side lives: `STRATA_VENV_BLENDER` or the source tree's `.venv-blender`,
-/// and the source tree's `render/`.
+/// and `STRATA_RENDER_DIR` or the source tree's `render/` (a long run can pin a copy of the
+/// scripts while the tree changes).
 fn locations() -> (PathBuf, PathBuf) {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let venv = std::env::var_os("STRATA_VENV_BLENDER").map(PathBuf::from).unwrap_or_else(|| root.join(".venv-blender"));
-    (venv, root.join("render"))
+    let from_env =
+        |name: &str, default: &str| std::env::var_os(name).map(PathBuf::from).unwrap_or_else(|| root.join(default));
+    (from_env("STRATA_VENV_BLENDER", ".venv-blender"), from_env("STRATA_RENDER_DIR", "render"))
 }
 
 /// The Blender environment's Python and the path of `render/<program>`, or the error that
