@@ -106,8 +106,9 @@ pub fn write_exr(
     let layer = Layer::new((width, height), LayerAttributes::default(), encoding, AnyChannels::sort(list));
     let image = Image::from_layer(layer);
     atomically(path, |out| {
-        // Callers write whole files in parallel: one thread per file.
-        image.write().non_parallel().to_buffered(out).map_err(|e| e.to_string())
+        // Blocks are compressed on exr's own pool, so that one large file (nine channels of
+        // normals) does not become the single-threaded tail of a frame's parallel writes.
+        image.write().to_buffered(out).map_err(|e| e.to_string())
     })
 }
 
