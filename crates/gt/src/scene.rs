@@ -1,6 +1,6 @@
 //! What ground truth sees of a stage at one time code: every renderable as an object with a
-//! stable id, meshes in world space, exact spheres, and instancers kept as prototypes plus
-//! transforms (never flattened).
+//! stable id, meshes in world space (skinned ones posed by UsdSkel's linear blend skinning),
+//! exact spheres, and instancers kept as prototypes plus transforms (never flattened).
 
 use std::collections::BTreeMap;
 
@@ -75,6 +75,13 @@ impl Scene {
         for m in stage.meshes_at("/", Some(time))? {
             let object = scene.add_object(m.path, None, m.class, m.generator);
             scene.meshes.push(MeshObject { object, positions: m.mesh.positions, triangles: m.mesh.triangles });
+        }
+        // Skinned meshes come posed: the same triangles at every frame, so flow follows the
+        // skeletal motion triangle for triangle.
+        for m in stage.skinned_meshes_at("/", Some(time))? {
+            let positions = m.posed().into_iter().map(|p| p.as_vec3()).collect();
+            let object = scene.add_object(m.path, None, m.class, m.generator);
+            scene.meshes.push(MeshObject { object, positions, triangles: m.rest.triangles });
         }
         for s in stage.spheres_at("/", Some(time))? {
             let object = scene.add_object(s.path, None, s.class, s.generator);

@@ -3,6 +3,7 @@
 
 pub mod marching;
 pub mod raycast;
+pub mod skin;
 pub mod spherical;
 
 pub use marching::{Lattice, Meshed, UniformGrid, uniform_marching_cubes};

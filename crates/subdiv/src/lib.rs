@@ -18,7 +18,7 @@ mod topology;
 
 use glam::Vec3;
 
-pub use skin::{SkinWeights, refine_skin};
+pub use skin::refine_skin;
 
 /// The highest uniform level accepted: each level multiplies the face count by 4, so level 6
 /// turns a 2k-face cage into 8M faces, already more than any close-up needs.

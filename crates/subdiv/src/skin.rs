@@ -1,16 +1,9 @@
 //! Skin weights carried through the refinement.
 
+use strata_mesh::skin::Influences;
+
 use crate::topology::{self, Uniform};
 use crate::{ControlMesh, SubdivError};
-
-/// Skin influences: `influences` (joint index, weight) pairs per vertex, flattened, as UsdSkel's
-/// `jointIndices`/`jointWeights` with `elementSize = influences`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SkinWeights {
-    pub influences: usize,
-    pub joint_indices: Vec<u32>,
-    pub joint_weights: Vec<f32>,
-}
 
 /// Refines the cage's skin influences (`influences` per cage vertex) to `level`.
 ///
@@ -27,7 +20,7 @@ pub fn refine_skin(
     influences: usize,
     joint_indices: &[u32],
     joint_weights: &[f32],
-) -> Result<SkinWeights, SubdivError> {
+) -> Result<Influences, SubdivError> {
     topology::validate(mesh, level)?;
     check_skin(mesh.positions.len(), influences, joint_indices, joint_weights)?;
 
@@ -46,10 +39,10 @@ pub fn refine_skin(
 
     let refined = Uniform::new(mesh, level)?.refine_vertex_primvar(columns, &dense)?;
     let vertices = refined.len() / columns;
-    let mut out = SkinWeights {
-        influences,
-        joint_indices: Vec::with_capacity(vertices * influences),
-        joint_weights: Vec::with_capacity(vertices * influences),
+    let mut out = Influences {
+        per_point: influences,
+        joints: Vec::with_capacity(vertices * influences),
+        weights: Vec::with_capacity(vertices * influences),
     };
     let mut row: Vec<(u32, f32)> = Vec::with_capacity(columns);
     for vertex in 0..vertices {
@@ -61,8 +54,8 @@ pub fn refine_skin(
         let total: f32 = row.iter().map(|&(_, w)| w).sum();
         for k in 0..influences {
             let (joint, weight) = row.get(k).map_or((0, 0.0), |&(j, w)| (j, w / total));
-            out.joint_indices.push(joint);
-            out.joint_weights.push(weight);
+            out.joints.push(joint);
+            out.weights.push(weight);
         }
     }
     Ok(out)

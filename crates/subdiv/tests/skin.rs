@@ -20,14 +20,14 @@ fn refined_weights_keep_k_influences_that_sum_to_one() {
     }
     let refined = refine_skin(&mesh, 2, k, &indices, &weights).unwrap();
     let vertices = refine(&mesh, 2, &[], &[]).unwrap().positions.len();
-    assert_eq!(refined.influences, k);
-    assert_eq!(refined.joint_indices.len(), vertices * k);
-    assert_eq!(refined.joint_weights.len(), vertices * k);
-    for (v, row) in refined.joint_weights.chunks(k).enumerate() {
+    assert_eq!(refined.per_point, k);
+    assert_eq!(refined.joints.len(), vertices * k);
+    assert_eq!(refined.weights.len(), vertices * k);
+    for (v, row) in refined.weights.chunks(k).enumerate() {
         assert!((row.iter().sum::<f32>() - 1.0).abs() < 1e-5, "vertex {v}: {row:?}");
         assert!(row.windows(2).all(|w| w[0] >= w[1]) && row[k - 1] >= 0.0, "vertex {v}: {row:?}");
     }
-    assert!(refined.joint_indices.iter().all(|&j| j < 7));
+    assert!(refined.joints.iter().all(|&j| j < 7));
 }
 
 #[test]
@@ -54,7 +54,7 @@ fn a_region_bound_to_one_joint_stays_bound_to_it() {
     for v in 0..points.len() / 3 {
         // A refined vertex's stencil reaches about one cage ring out.
         let x = points[3 * v];
-        let (joints, weights) = (&refined.joint_indices[k * v..k * v + k], &refined.joint_weights[k * v..k * v + k]);
+        let (joints, weights) = (&refined.joints[k * v..k * v + k], &refined.weights[k * v..k * v + k]);
         if x < 2.9 {
             assert_eq!((joints[0], weights[0], weights[1]), (3, 1.0, 0.0), "vertex {v} at x = {x}");
             inside += 1;

@@ -9,7 +9,7 @@ import difflib
 import os
 
 import numpy as np
-from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdLux, UsdRender, UsdSemantics, UsdShade, UsdUtils, Vt
+from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdLux, UsdRender, UsdSemantics, UsdShade, UsdSkel, UsdUtils, Vt
 
 # USD's diagnostics are collected here rather than printed: the Rust side drains them, turns
 # them into one-line warnings and keeps the full text for the log.
@@ -303,11 +303,75 @@ class LayerWriter:
             n.CreateOutput("rgb", Sdf.ValueTypeNames.Float3))
 
     def material_subset(self, mesh_path, name, faces, material_path):
-        mesh = UsdGeom.Mesh(self.prim(mesh_path))
+        self._face_subset(UsdGeom.Mesh(self.prim(mesh_path)), name, faces, material_path)
+
+    def _face_subset(self, mesh, name, faces, material_path):
+        """A `materialBind` GeomSubset of the mesh's faces, bound to the material if one is given."""
         subset = UsdGeom.Subset.CreateGeomSubset(mesh, name, UsdGeom.Tokens.face,
                                                  Vt.IntArray.FromNumpy(faces.astype(np.int32)),
                                                  UsdShade.Tokens.materialBind, UsdGeom.Tokens.nonOverlapping)
-        UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(UsdShade.Material(self.prim(material_path)))
+        if material_path:
+            UsdShade.MaterialBindingAPI.Apply(subset.GetPrim()).Bind(UsdShade.Material(self.prim(material_path)))
+
+    def skel_root(self, path):
+        UsdSkel.Root.Define(self.stage, path)
+
+    def skeleton(self, path, joints, bind, rest):
+        """A Skeleton: joint paths (parents first), bind (world) and rest (joint-local)
+        transforms as (n, 4, 4) float64 arrays in USD's row-vector layout."""
+        tokens = Vt.TokenArray(list(joints))
+        valid, reason = UsdSkel.Topology(tokens).Validate()
+        if not valid:
+            raise BadPrim(f"skeleton {path}: {reason}")
+        skel = UsdSkel.Skeleton.Define(self.stage, path)
+        skel.CreateJointsAttr(tokens)
+        skel.CreateBindTransformsAttr(Vt.Matrix4dArray.FromNumpy(np.ascontiguousarray(bind)))
+        skel.CreateRestTransformsAttr(Vt.Matrix4dArray.FromNumpy(np.ascontiguousarray(rest)))
+
+    def skel_animation(self, path, joints, samples):
+        """A SkelAnimation: [(time, translations (n, 3), rotations (n, 4) x y z w, scales (n, 3))],
+        joint-local; the first sample is also the default value."""
+        anim = UsdSkel.Animation.Define(self.stage, path)
+        anim.CreateJointsAttr(Vt.TokenArray(list(joints)))
+        attrs = (anim.CreateTranslationsAttr(), anim.CreateRotationsAttr(), anim.CreateScalesAttr())
+        rows = [(time, (Vt.Vec3fArray.FromNumpy(t), Vt.QuatfArray.FromNumpy(r),
+                        Vt.Vec3hArray.FromNumpy(s.astype(np.float16)))) for time, t, r, s in samples]
+        _set_samples(attrs, rows)
+
+    def animation_source(self, skeleton_path, animation_path):
+        binding = UsdSkel.BindingAPI.Apply(self.prim(skeleton_path))
+        binding.CreateAnimationSourceRel().SetTargets([Sdf.Path(animation_path)])
+
+    def skinned_mesh(self, path, points, counts, indices, normals, uvs, joint_indices, joint_weights, element_size,
+                     geom_bind, skeleton_path, subsets):
+        """A polygon mesh skinned by UsdSkel (linear blend): joint influences (`element_size`
+        per vertex, or one block for all: a rigid binding), its geomBindTransform (row-vector
+        4x4), vertex normals, face-varying `st`, and a materialBind GeomSubset per (name,
+        faces, material or None)."""
+        mesh = UsdGeom.Mesh.Define(self.stage, path)
+        pts = Vt.Vec3fArray.FromNumpy(points)
+        mesh.CreatePointsAttr(pts)
+        mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(counts))
+        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(indices))
+        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+        mesh.CreateExtentAttr(UsdGeom.PointBased.ComputeExtent(pts))
+        if normals is not None:
+            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(normals))
+            mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        if uvs is not None:
+            pv = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray,
+                                                         UsdGeom.Tokens.faceVarying)
+            pv.Set(Vt.Vec2fArray.FromNumpy(uvs))
+        binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
+        binding.CreateSkeletonRel().SetTargets([Sdf.Path(skeleton_path)])
+        # One block of influences for every point: UsdSkel's rigid (constant) binding.
+        constant = len(joint_indices) == element_size and len(points) != 1
+        binding.CreateJointIndicesPrimvar(constant, element_size).Set(Vt.IntArray.FromNumpy(joint_indices))
+        binding.CreateJointWeightsPrimvar(constant, element_size).Set(Vt.FloatArray.FromNumpy(joint_weights))
+        binding.CreateGeomBindTransformAttr(Gf.Matrix4d(np.asarray(geom_bind, dtype=np.float64).tolist()))
+        for name, faces, material_path in subsets:
+            self._face_subset(mesh, name, faces, material_path)
 
     def bind_material(self, path, material_path):
         prim = self.prim(path)
@@ -418,6 +482,11 @@ def open_stack(sublayers):
 
 class StackError(Exception):
     """A layer of the stack that does not open or does not resolve: one line, naming it."""
+
+
+class BadPrim(Exception):
+    """A prim whose data cannot mean what its schema says (a mesh bound to a missing
+    skeleton, a joint index past the skeleton's joints): one line, naming the prim."""
 
 
 def take_diagnostics(last=False):
@@ -745,9 +814,162 @@ def _gprims(stage, root, t):
             yield prim
 
 
+def _is_skinned(prim):
+    """A mesh that UsdSkel deforms: SkelBindingAPI with joint influences or its own
+    skeleton binding. `skinned_meshes` has these; `meshes` leaves them out."""
+    if not prim.HasAPI(UsdSkel.BindingAPI):
+        return False
+    binding = UsdSkel.BindingAPI(prim)
+    indices = binding.GetJointIndicesPrimvar()
+    return bool(indices and indices.HasAuthoredValue()) or binding.GetSkeletonRel().HasAuthoredTargets()
+
+
+def _skel_rel_target(prim, name):
+    """The first target of relationship `name` on the prim or its nearest ancestor that
+    authors it, or None."""
+    p = prim
+    while p and not p.IsPseudoRoot():
+        rel = p.GetRelationship(name)
+        if rel and rel.HasAuthoredTargets():
+            targets = rel.GetTargets()
+            return targets[0] if targets else None
+        p = p.GetParent()
+    return None
+
+
+def _rows16(matrices):
+    """A Vt.Matrix4dArray (or None) as (n, 16) float64, row-major (USD's row-vector layout)."""
+    return np.asarray(matrices if matrices is not None else [], dtype=np.float64).reshape(-1, 16)
+
+
+def _joint_pose(skel, joints, t):
+    """The skeleton's animation at t in skeleton joint order: (animated mask, translations,
+    rotations x y z w, scales). Joints the animation does not name keep their rest transform,
+    as UsdSkel's sparse animation mapping has it."""
+    n = len(joints)
+    animated = np.zeros(n, dtype=bool)
+    translations, scales = np.zeros((n, 3), dtype=np.float32), np.ones((n, 3), dtype=np.float32)
+    rotations = np.tile(np.array([0, 0, 0, 1], dtype=np.float32), (n, 1))
+    target = _skel_rel_target(skel.GetPrim(), "skel:animationSource")
+    if target is None:
+        return animated, translations, rotations, scales
+    anim = UsdSkel.Animation(skel.GetPrim().GetStage().GetPrimAtPath(target))
+    if not anim:
+        raise BadPrim(f"skeleton {skel.GetPath()}: skel:animationSource targets {target}, which is not a SkelAnimation")
+    anim_joints = list(anim.GetJointsAttr().Get() or [])
+    t_values, r_values = anim.GetTranslationsAttr().Get(t), anim.GetRotationsAttr().Get(t)
+    s_values = anim.GetScalesAttr().Get(t)
+    if t_values is None or r_values is None:
+        raise BadPrim(f"animation {target}: translations and rotations must both be authored")
+    if s_values is None:
+        s_values = np.ones((len(anim_joints), 3))
+    for name, values in (("translations", t_values), ("rotations", r_values), ("scales", s_values)):
+        if len(values) != len(anim_joints):
+            raise BadPrim(f"animation {target}: {len(values)} {name} for {len(anim_joints)} joints")
+    index = {j: k for k, j in enumerate(joints)}
+    # Gf.Quatf is (real, imaginary) in Python: reorder to x y z w.
+    quats = np.array([[q.GetImaginary()[0], q.GetImaginary()[1], q.GetImaginary()[2], q.GetReal()]
+                      for q in r_values], dtype=np.float32).reshape(-1, 4)
+    t_arr = np.asarray(t_values, dtype=np.float32).reshape(-1, 3)
+    s_arr = np.asarray(s_values, dtype=np.float32).reshape(-1, 3)
+    for k, name in enumerate(anim_joints):
+        j = index.get(name)
+        if j is not None:
+            animated[j] = True
+            translations[j], rotations[j], scales[j] = t_arr[k], quats[k], s_arr[k]
+    return animated, translations, rotations, scales
+
+
+def _influences(prim, binding, joints, n, t):
+    """Joint indices (into the skeleton's joints) and weights, `k` per point, expanded to
+    every point when constant: (indices (n*k,) int32, weights (n*k,) float32, k)."""
+    where = prim.GetPath()
+    ji, jw = binding.GetJointIndicesPrimvar(), binding.GetJointWeightsPrimvar()
+    if not (ji and ji.HasAuthoredValue() and jw and jw.HasAuthoredValue()):
+        raise BadPrim(f"mesh {where}: skinned but primvars:skel:jointIndices or jointWeights is missing")
+    k = ji.GetElementSize()
+    indices = np.asarray(ji.Get(t), dtype=np.int64)
+    weights = np.asarray(jw.Get(t), dtype=np.float32)
+    if jw.GetElementSize() != k or len(indices) != len(weights):
+        raise BadPrim(f"mesh {where}: jointIndices ({len(indices)}, elementSize {k}) and jointWeights "
+                      f"({len(weights)}, elementSize {jw.GetElementSize()}) do not match")
+    interpolation = ji.GetInterpolation()
+    if interpolation == UsdGeom.Tokens.constant and len(indices) == k:
+        indices, weights = np.tile(indices, n), np.tile(weights, n)
+    elif interpolation != UsdGeom.Tokens.vertex or len(indices) != n * k:
+        raise BadPrim(f"mesh {where}: {len(indices)} joint influences ({interpolation}, elementSize {k}) "
+                      f"for {n} points")
+    names = binding.GetJointsAttr().Get() if binding.GetJointsAttr().HasAuthoredValue() else None
+    order = joints if names is None else list(names)
+    if len(indices) and (indices.min() < 0 or indices.max() >= len(order)):
+        bad = int(indices.min() if indices.min() < 0 else indices.max())
+        raise BadPrim(f"mesh {where}: joint index {bad} out of range ({len(order)} joints)")
+    if names is not None:
+        position = {j: i for i, j in enumerate(joints)}
+        missing = [j for j in order if j not in position]
+        if missing:
+            raise BadPrim(f"mesh {where}: skel:joints names {missing[0]}, which the skeleton does not have")
+        indices = np.asarray([position[j] for j in order], dtype=np.int64)[indices]
+    return indices.astype(np.int32), weights, k
+
+
+def skinned_meshes(stage, root, time=None):
+    """Meshes under `root` that UsdSkel skins, with what skinning needs at time t, grouped as
+    Rust reads them: ((path, rest points (n,3) float32 in mesh space, triangles (m,3) int32,
+    normals (n,3) or None), (joint indices (n*k,) into the skeleton's joints, weights (n*k,),
+    k, geomBindTransform (16)), (skeleton path, joints, parent indices (-1 for a root), bind
+    transforms (j,16), rest transforms (j,16)), (animated mask (j,), translations (j,3),
+    rotations (j,4) x y z w, scales (j,3)), (skeleton local-to-world (16), class, generator)).
+    Matrices row-major, row-vector layout."""
+    t = _time(time)
+    cache = UsdGeom.XformCache(t)
+    out = []
+    for prim in _gprims(stage, root, t):
+        if not (prim.IsA(UsdGeom.Mesh) and _is_skinned(prim)):
+            continue
+        where = prim.GetPath()
+        p = prim.GetParent()
+        while p and not p.IsPseudoRoot() and not p.IsA(UsdSkel.Root):
+            p = p.GetParent()
+        if not p or not p.IsA(UsdSkel.Root):
+            raise BadPrim(f"mesh {where}: skinned but outside any SkelRoot, where no UsdSkel reader poses it")
+        binding = UsdSkel.BindingAPI(prim)
+        skel = binding.GetInheritedSkeleton()
+        if not skel:
+            target = _skel_rel_target(prim, "skel:skeleton")
+            what = f"skel:skeleton targets {target}, which is not a Skeleton" if target else "bound to no skeleton"
+            raise BadPrim(f"mesh {where}: {what}")
+        joints = [str(j) for j in (skel.GetJointsAttr().Get() or [])]
+        topology = UsdSkel.Topology(joints)
+        valid, reason = topology.Validate()
+        if not valid:
+            raise BadPrim(f"skeleton {skel.GetPath()}: {reason}")
+        bind, rest = _rows16(skel.GetBindTransformsAttr().Get()), _rows16(skel.GetRestTransformsAttr().Get())
+        if len(bind) != len(joints) or len(rest) != len(joints):
+            raise BadPrim(f"skeleton {skel.GetPath()}: {len(joints)} joints, {len(bind)} bindTransforms, "
+                          f"{len(rest)} restTransforms")
+        mesh = UsdGeom.Mesh(prim)
+        points, tris = _mesh_arrays(prim, t)
+        normals = mesh.GetNormalsAttr().Get(t)
+        normals = np.asarray(normals, dtype=np.float32).reshape(-1, 3) if normals is not None \
+            and len(normals) == len(points) and mesh.GetNormalsInterpolation() == UsdGeom.Tokens.vertex else None
+        indices, weights, k = _influences(prim, binding, joints, len(points), t)
+        geom_bind = binding.GetGeomBindTransformAttr().Get(t)
+        geom_bind = np.asarray(geom_bind if geom_bind is not None else Gf.Matrix4d(1.0), dtype=np.float64)
+        pose = _joint_pose(skel, joints, t)
+        to_world = np.asarray(cache.GetLocalToWorldTransform(skel.GetPrim()), dtype=np.float64)
+        parents = np.asarray(topology.GetParentIndices(), dtype=np.int32)
+        out.append(((str(where), points.astype(np.float32), tris, normals),
+                    (indices, weights, k, geom_bind.reshape(16).tolist()),
+                    (str(skel.GetPath()), joints, parents.tolist(), bind, rest), pose,
+                    (to_world.reshape(16).tolist(),) + _labels(prim)))
+    return out
+
+
 def meshes(stage, root, time=None):
     """World-space surfaces at render purpose under `root`, outside instancer prototypes:
-    meshes, and implicit shapes tessellated. Spheres are left to `spheres` (exact).
+    meshes, and implicit shapes tessellated. Spheres are left to `spheres` (exact), skinned
+    meshes to `skinned_meshes`.
 
     Returns (path, points (n,3) float32 world space, triangles (m,3) int32, class, generator).
     """
@@ -755,7 +977,7 @@ def meshes(stage, root, time=None):
     cache = UsdGeom.XformCache(t)
     out = []
     for prim in _gprims(stage, root, t):
-        arrays = _mesh_arrays(prim, t)
+        arrays = _mesh_arrays(prim, t) if not _is_skinned(prim) else None
         if arrays is None:
             continue
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)

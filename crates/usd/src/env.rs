@@ -18,6 +18,10 @@ pub enum UsdError {
     /// A layer of the stack that does not open or resolve, already one line naming it.
     #[error("{0}")]
     Stack(String),
+    /// A prim whose data no reader could use as its schema says (a mesh bound to a missing
+    /// skeleton, a joint index out of range), one line naming it.
+    #[error("{0}")]
+    Invalid(String),
     #[error("{path}: {message}")]
     Io { path: PathBuf, message: String },
 }
@@ -34,7 +38,11 @@ impl From<PyErr> for UsdError {
             let text = err.value(py).to_string();
             let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_owned();
             let kind = err.get_type(py).name().map(|n| n.to_string()).unwrap_or_default();
-            if kind == "StackError" { UsdError::Stack(text) } else { UsdError::Python(format!("{kind}: {first}")) }
+            match kind.as_str() {
+                "StackError" => UsdError::Stack(text),
+                "BadPrim" => UsdError::Invalid(first),
+                _ => UsdError::Python(format!("{kind}: {first}")),
+            }
         })
     }
 }

@@ -19,11 +19,11 @@ pub use inspect::{
     Finding, MaterialSpec, cat, check_layers, check_stack, diff_text, material_specs, take_diagnostics, validate,
 };
 pub use read::{
-    ComposedStage, InstancerGeometry, PointsGeometry, RenderResolution, SphereGeometry, StageCamera, VolumeField,
-    VolumeGeometry, WaterMedium, WorldMesh,
+    ComposedStage, InstancerGeometry, PointsGeometry, RenderResolution, SkelBinding, SkinnedMesh, SphereGeometry,
+    StageCamera, VolumeField, VolumeGeometry, WaterMedium, WorldMesh,
 };
 pub use why::{GeneratorInfo, InstanceWhy, Opinion, PrimOpinion, PropertyOpinions, Why, why};
 pub use write::{
-    CameraSpec, Instances, InstancesSample, LayerWriter, PointsSample, PreviewMaterial, PreviewTextures, Value, Xform,
-    write_empty_overrides, write_root,
+    CameraSpec, Instances, InstancesSample, JointSample, LayerWriter, PartSubset, PointsSample, PreviewMaterial,
+    PreviewTextures, SkinnedMeshSpec, Value, Xform, write_empty_overrides, write_root,
 };

@@ -67,6 +67,71 @@ pub struct WorldMesh {
     pub generator: String,
 }
 
+/// A mesh that UsdSkel skins, with everything skinning needs at one time code; Rust does the
+/// rest ([`SkinnedMesh::posed`]).
+#[derive(Clone, Debug)]
+pub struct SkinnedMesh {
+    pub path: String,
+    /// Rest points in the mesh's own space, the faces fan-triangulated, and the authored
+    /// vertex normals (empty when there are none).
+    pub rest: TriMesh,
+    /// Indices into the skeleton's joints (a mesh's own `skel:joints` order already mapped).
+    pub influences: strata_mesh::skin::Influences,
+    /// Mesh space to skeleton space at bind time (column-vector convention).
+    pub geom_bind: DMat4,
+    pub skeleton: SkelBinding,
+    /// Each joint's animated joint-local transform at the time code; `None` where the
+    /// animation does not name the joint (it keeps its rest transform) or there is none.
+    pub pose: Vec<Option<strata_mesh::skin::JointTrs>>,
+    /// The skeleton's local-to-world at the time code: skinned points are in skeleton space.
+    pub skel_to_world: DMat4,
+    pub class: String,
+    pub generator: String,
+}
+
+/// A skeleton as a skinned mesh sees it (column-vector matrices).
+#[derive(Clone, Debug)]
+pub struct SkelBinding {
+    pub path: String,
+    pub joints: Vec<String>,
+    /// Each joint's parent, always an earlier joint (`None` for a root).
+    pub parents: Vec<Option<usize>>,
+    /// Joint to skeleton space at bind time.
+    pub bind: Vec<DMat4>,
+    /// Joint to parent space at rest.
+    pub rest: Vec<DMat4>,
+}
+
+impl SkinnedMesh {
+    /// Joint-local transforms at the time code: the animation's, else the rest transform.
+    pub fn local_transforms(&self) -> Vec<DMat4> {
+        self.pose.iter().zip(&self.skeleton.rest).map(|(p, rest)| p.map_or(*rest, |p| p.matrix())).collect()
+    }
+
+    /// The skinning transforms at the time code, premultiplied by the skeleton's
+    /// local-to-world: what carries a bound point to the world.
+    pub fn world_skinning_transforms(&self) -> Vec<DMat4> {
+        let world = strata_mesh::skin::forward_kinematics(&self.skeleton.parents, &self.local_transforms());
+        strata_mesh::skin::skinning_transforms(&world, &self.skeleton.bind)
+            .into_iter()
+            .map(|x| self.skel_to_world * x)
+            .collect()
+    }
+
+    /// The mesh posed at the time code in world space (f64 points), through linear blend
+    /// skinning: its triangles stay the rest mesh's, triangle for triangle.
+    pub fn posed(&self) -> Vec<glam::DVec3> {
+        let xforms = self.world_skinning_transforms();
+        strata_mesh::skin::skin_points(&self.rest.positions, self.geom_bind, &self.influences, &xforms)
+    }
+
+    /// The authored vertex normals posed in world space (empty when none are authored).
+    pub fn posed_normals(&self) -> Vec<Vec3> {
+        let xforms = self.world_skinning_transforms();
+        strata_mesh::skin::skin_normals(&self.rest.normals, self.geom_bind, &self.influences, &xforms)
+    }
+}
+
 /// An implicit sphere, kept exact for ground truth.
 #[derive(Clone, Debug)]
 pub struct SphereGeometry {
@@ -242,6 +307,22 @@ impl ComposedStage {
         })
     }
 
+    /// Meshes under `root` that UsdSkel skins, at a time code (never also in [`Self::meshes_at`]).
+    /// A mesh bound to a missing skeleton, a joint index out of range or an animation whose
+    /// channels do not match its joints is an error naming the prim.
+    pub fn skinned_meshes_at(&self, root: &str, time: Option<f64>) -> Result<Vec<SkinnedMesh>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("skinned_meshes")?.call1((self.obj.bind(py), root, time))?;
+            let mut out = Vec::new();
+            for item in found.try_iter()? {
+                let item = item?;
+                let row: SkinnedRow<'_> = item.extract()?;
+                out.push(skinned_from_row(row)?);
+            }
+            Ok(out)
+        })
+    }
+
     /// Implicit spheres at a time code.
     pub fn spheres_at(&self, root: &str, time: Option<f64>) -> Result<Vec<SphereGeometry>, UsdError> {
         with_module(|py, m| {
@@ -400,6 +481,63 @@ type InstancerRow<'py> = (
     String,
     String,
 );
+
+/// What `strata_usd.skinned_meshes` returns per mesh (see its docstring for the order).
+type SkinnedRow<'py> = (
+    (String, Bound<'py, PyAny>, Bound<'py, PyAny>, Option<PyReadonlyArray2<'py, f32>>),
+    (PyReadonlyArray1<'py, i32>, PyReadonlyArray1<'py, f32>, usize, Vec<f64>),
+    (String, Vec<String>, Vec<i32>, PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>),
+    (PyReadonlyArray1<'py, bool>, PyReadonlyArray2<'py, f32>, PyReadonlyArray2<'py, f32>, PyReadonlyArray2<'py, f32>),
+    (Vec<f64>, String, String),
+);
+
+fn skinned_from_row(row: SkinnedRow<'_>) -> Result<SkinnedMesh, UsdError> {
+    let ((path, points, tris, normals), (indices, weights, k, geom_bind), skel, pose, (to_world, class, generator)) =
+        row;
+    let (skel_path, joints, parents, bind, rest) = skel;
+    let mut rest_mesh = mesh_from_arrays(&points, &tris)?;
+    if let Some(n) = normals {
+        rest_mesh.normals = n.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
+    }
+    let matrices = |a: &PyReadonlyArray2<'_, f64>| -> Vec<DMat4> {
+        a.as_array().rows().into_iter().map(|r| DMat4::from_cols_slice(&r.to_vec())).collect()
+    };
+    let influences = strata_mesh::skin::Influences {
+        per_point: k,
+        joints: indices.as_array().iter().map(|&j| j as u32).collect(),
+        weights: weights.as_array().to_vec(),
+    };
+    let parents: Vec<Option<usize>> = parents.iter().map(|&p| usize::try_from(p).ok()).collect();
+    let invalid = |e: String| UsdError::Invalid(format!("mesh {path}: {e}"));
+    influences.check(rest_mesh.positions.len(), joints.len()).map_err(invalid)?;
+    strata_mesh::skin::check_parents(&parents).map_err(|e| UsdError::Invalid(format!("skeleton {skel_path}: {e}")))?;
+    let (animated, translations, rotations, scales) = pose;
+    let (t, r, s) = (translations.as_array(), rotations.as_array(), scales.as_array());
+    let pose = animated
+        .as_array()
+        .iter()
+        .enumerate()
+        .map(|(j, &a)| {
+            a.then(|| strata_mesh::skin::JointTrs {
+                translation: Vec3::new(t[[j, 0]], t[[j, 1]], t[[j, 2]]),
+                rotation: glam::Quat::from_xyzw(r[[j, 0]], r[[j, 1]], r[[j, 2]], r[[j, 3]]),
+                scale: Vec3::new(s[[j, 0]], s[[j, 1]], s[[j, 2]]),
+            })
+        })
+        .collect();
+    let skeleton = SkelBinding { path: skel_path, joints, parents, bind: matrices(&bind), rest: matrices(&rest) };
+    Ok(SkinnedMesh {
+        path,
+        rest: rest_mesh,
+        influences,
+        geom_bind: DMat4::from_cols_slice(&geom_bind),
+        skeleton,
+        pose,
+        skel_to_world: DMat4::from_cols_slice(&to_world),
+        class,
+        generator,
+    })
+}
 
 fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
     let points: PyReadonlyArray2<'_, f32> = points.extract()?;

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{DVec3, Quat, Vec3};
+use glam::{DMat4, DVec3, Quat, Vec3};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
@@ -97,6 +97,79 @@ pub struct PointsSample<'a> {
     pub velocities: &'a [Vec3],
     /// Stable across samples: a particle keeps its id while it lives.
     pub ids: &'a [i64],
+}
+
+/// One time sample of a `UsdSkel.Animation`: joint-local transforms in the animation's joint
+/// order ([`LayerWriter::skel_animation`]).
+#[derive(Clone, Copy, Debug)]
+pub struct JointSample<'a> {
+    pub time: f64,
+    pub translations: &'a [Vec3],
+    pub rotations: &'a [Quat],
+    /// Stored as half3, as UsdSkel has them.
+    pub scales: &'a [Vec3],
+}
+
+/// A `materialBind` GeomSubset of a skinned mesh's faces: a part, bound to a material when
+/// one is given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartSubset {
+    pub name: String,
+    pub faces: Vec<i32>,
+    pub material: Option<String>,
+}
+
+/// A polygon mesh skinned by UsdSkel ([`LayerWriter::skinned_mesh`]), authored as realised
+/// geometry (`subdivisionScheme = "none"`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SkinnedMeshSpec {
+    /// Rest points in the mesh's own space.
+    pub positions: Vec<Vec3>,
+    pub face_vertex_counts: Vec<u32>,
+    pub face_vertex_indices: Vec<u32>,
+    /// Per-vertex normals (may be empty).
+    pub normals: Vec<Vec3>,
+    /// Face-varying `st`, one per face-vertex (may be empty).
+    pub uvs: Vec<glam::Vec2>,
+    /// `influences.per_point` is UsdSkel's elementSize; one block for all points is a rigid
+    /// binding (constant interpolation).
+    pub influences: strata_mesh::skin::Influences,
+    /// Mesh space to skeleton space at bind time (column-vector convention).
+    pub geom_bind_transform: DMat4,
+    pub skeleton: String,
+    pub subsets: Vec<PartSubset>,
+}
+
+impl SkinnedMeshSpec {
+    /// Checks what USD would accept but no reader could skin; returns what is wrong.
+    fn check(&self, joints: Option<usize>) -> Result<(), String> {
+        let n = self.positions.len();
+        if self.positions.iter().any(|p| !p.is_finite()) {
+            return Err("a point is not finite".into());
+        }
+        let corners: u64 = self.face_vertex_counts.iter().map(|&c| u64::from(c)).sum();
+        if corners != self.face_vertex_indices.len() as u64 || self.face_vertex_counts.iter().any(|&c| c < 3) {
+            return Err(format!(
+                "{} face vertex counts (each 3 or more) for {} face vertex indices",
+                self.face_vertex_counts.len(),
+                self.face_vertex_indices.len()
+            ));
+        }
+        if let Some(&bad) = self.face_vertex_indices.iter().find(|&&i| i as usize >= n) {
+            return Err(format!("face vertex index {bad} past {n} points"));
+        }
+        if !self.normals.is_empty() && self.normals.len() != n {
+            return Err(format!("{} normals for {n} points", self.normals.len()));
+        }
+        if !self.uvs.is_empty() && self.uvs.len() != self.face_vertex_indices.len() {
+            return Err(format!("{} uvs for {} face vertices", self.uvs.len(), self.face_vertex_indices.len()));
+        }
+        let faces = self.face_vertex_counts.len() as i32;
+        if let Some(s) = self.subsets.iter().find(|s| s.faces.iter().any(|&f| f < 0 || f >= faces)) {
+            return Err(format!("subset {} names a face past {faces} faces", s.name));
+        }
+        self.influences.check(n, joints.unwrap_or(usize::MAX))
+    }
 }
 
 /// A typed attribute value for API-schema and custom attributes.
@@ -429,6 +502,89 @@ impl LayerWriter {
         self.call("bind_material", |py| (path, material_path).into_pyobject(py))
     }
 
+    /// A `UsdSkel.Root`: the prim under which skeletons pose their meshes.
+    pub fn skel_root(&self, path: &str) -> Result<(), UsdError> {
+        self.call("skel_root", |py| (path,).into_pyobject(py))
+    }
+
+    /// A `UsdSkel.Skeleton`: joint paths ("root", "root/spine_0", ..., parents first), each
+    /// joint's bind transform (skeleton space) and rest transform (parent space).
+    pub fn skeleton(&self, path: &str, joints: &[String], bind: &[DMat4], rest: &[DMat4]) -> Result<(), UsdError> {
+        if bind.len() != joints.len() || rest.len() != joints.len() {
+            return Err(UsdError::Invalid(format!(
+                "skeleton {path}: {} joints, {} bind and {} rest transforms",
+                joints.len(),
+                bind.len(),
+                rest.len()
+            )));
+        }
+        self.call("skeleton", |py| {
+            (path, joints.to_vec(), matrix_array(py, bind)?, matrix_array(py, rest)?).into_pyobject(py)
+        })
+    }
+
+    /// A `UsdSkel.Animation` over `joints` (a subset of a skeleton's, any order): each
+    /// sample's joint-local translations, rotations and scales at its time code, the first
+    /// also as the default value.
+    pub fn skel_animation(&self, path: &str, joints: &[String], samples: &[JointSample]) -> Result<(), UsdError> {
+        let n = joints.len();
+        if let Some(s) = samples.iter().find(|s| [s.translations.len(), s.rotations.len(), s.scales.len()] != [n; 3]) {
+            return Err(UsdError::Invalid(format!("animation {path} at {}: channels differ from {n} joints", s.time)));
+        }
+        self.call("skel_animation", |py| {
+            let rows = samples
+                .iter()
+                .map(|s| {
+                    let quats: Vec<f32> = s.rotations.iter().flat_map(|q| q.to_array()).collect();
+                    let rotations = PyArray1::from_vec(py, quats).reshape([n, 4])?;
+                    (s.time, vec3_array(py, s.translations)?, rotations, vec3_array(py, s.scales)?).into_pyobject(py)
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            (path, joints.to_vec(), rows).into_pyobject(py)
+        })
+    }
+
+    /// Binds an animation to a skeleton (`skel:animationSource`).
+    pub fn animation_source(&self, skeleton: &str, animation: &str) -> Result<(), UsdError> {
+        self.call("animation_source", |py| (skeleton, animation).into_pyobject(py))
+    }
+
+    /// A skinned polygon mesh (SkelBindingAPI: joint influences, geomBindTransform,
+    /// `skel:skeleton`), its vertex normals, face-varying `st` and a GeomSubset per part.
+    /// `joints` is the skeleton's joint count when known, to check the joint indices.
+    pub fn skinned_mesh(&self, path: &str, mesh: &SkinnedMeshSpec, joints: Option<usize>) -> Result<(), UsdError> {
+        mesh.check(joints).map_err(|e| UsdError::Invalid(format!("skinned mesh {path}: {e}")))?;
+        self.call("skinned_mesh", |py| {
+            let ints = |v: &[u32]| PyArray1::from_vec(py, v.iter().map(|&i| i as i32).collect::<Vec<_>>());
+            let uvs = if mesh.uvs.is_empty() {
+                None
+            } else {
+                let flat: Vec<f32> = mesh.uvs.iter().flat_map(|t| t.to_array()).collect();
+                Some(PyArray1::from_vec(py, flat).reshape([mesh.uvs.len(), 2])?)
+            };
+            let subsets: Vec<_> = mesh
+                .subsets
+                .iter()
+                .map(|s| (s.name.clone(), PyArray1::from_slice(py, &s.faces), s.material.clone()))
+                .collect();
+            (
+                path,
+                vec3_array(py, &mesh.positions)?,
+                ints(&mesh.face_vertex_counts),
+                ints(&mesh.face_vertex_indices),
+                optional_vec3_array(py, &mesh.normals)?,
+                uvs,
+                ints(&mesh.influences.joints),
+                PyArray1::from_slice(py, &mesh.influences.weights),
+                mesh.influences.per_point,
+                mesh.geom_bind_transform.to_cols_array_2d(),
+                mesh.skeleton.as_str(),
+                subsets,
+            )
+                .into_pyobject(py)
+        })
+    }
+
     /// Writes the layer: to a temporary file beside the destination, then renamed over it.
     pub fn save(self) -> Result<PathBuf, UsdError> {
         let tmp = temporary_path(&self.path);
@@ -495,6 +651,13 @@ pub(crate) fn finish_atomic(tmp: &Path, path: &Path, written: Result<(), UsdErro
 fn vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Bound<'py, PyAny>> {
     let flat: Vec<f32> = v.iter().flat_map(|p| p.to_array()).collect();
     Ok(PyArray1::from_vec(py, flat).reshape([v.len(), 3])?.into_any())
+}
+
+/// Column-vector matrices as USD's row-vector (n, 4, 4) layout: glam's column-major array is
+/// exactly USD's row-major one.
+fn matrix_array<'py>(py: Python<'py>, m: &[DMat4]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = m.iter().flat_map(|m| m.to_cols_array()).collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([m.len(), 4, 4])?.into_any())
 }
 
 fn optional_vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> PyResult<Option<Bound<'py, PyAny>>> {
