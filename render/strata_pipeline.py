@@ -28,6 +28,7 @@ def _set_plugin_path():
 _set_plugin_path()
 
 import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
+import strata_skel  # noqa: E402
 import strata_water  # noqa: E402
 
 BUNDLED_PXR = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib",
@@ -76,7 +77,8 @@ def read_stage(stage):
     """Everything the fixes need, as plain Python data (the stage is gone after import)."""
     from pxr import Usd, UsdGeom, UsdLux, UsdRender  # Blender's bundled USD
     info = {"lights": {}, "materials": {}, "labels": {}, "instancers": {}, "cameras": [],
-            "sky": None, "volumes": {}, "fog": None, "precipitation": {}, "water": None}
+            "sky": None, "volumes": {}, "fog": None, "precipitation": {}, "water": None,
+            "skeletons": {}, "skinned_meshes": {}, "curves": {}}
     info["fps"] = stage.GetFramesPerSecond() if stage.HasAuthoredMetadata("framesPerSecond") \
         else stage.GetTimeCodesPerSecond()
     info["time_codes_per_second"] = stage.GetTimeCodesPerSecond()
@@ -178,6 +180,7 @@ def read_stage(stage):
                     mat["params"][n[len("strata:material:params:"):]] = v
             info["materials"][path] = mat
         _read_weather(prim, path, t, info)
+        strata_skel.read(prim, path, t, info)
         if info["water"] is None:
             info["water"] = strata_water.read(prim, t)
         if prim.IsA(UsdGeom.PointInstancer):
@@ -1079,7 +1082,9 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
              ("fix_sky", fix_sky), ("fix_exposure", fix_exposure),
              ("fix_instancer_prototypes", fix_instancer_prototypes),
              ("fix_semantics", fix_semantics),
+             ("fix_skeletons", strata_skel.fix_skeletons),
              ("fix_materials", _fix_materials),
+             ("fix_curves", strata_skel.fix_curves),
              ("fix_clouds", fix_clouds), ("fix_fog", fix_fog),
              ("fix_precipitation", fix_precipitation),
              ("fix_water", strata_water.fix_water)]

@@ -355,6 +355,8 @@ def main(argv):
                         "/ the sky's own sun-disc irradiance (strata_pipeline.fix_sky)"},
         "weather": weather_report(ctx, scene),
         "water": ctx["fixed"].get("fix_water"),
+        "skeletons": ctx["fixed"].get("fix_skeletons") or {},
+        "curves": ctx["fixed"].get("fix_curves") or {},
         "materials": {k: {"material": v[0], "family": v[1], "shader": v[2]}
                       for k, v in ctx["fixed"].get("fix_materials", {}).items()},
         "objects": {p: {"object": o.name, "class": o.get("strata_class", ""),

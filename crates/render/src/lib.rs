@@ -10,7 +10,7 @@ use strata_core::progress::Progress;
 
 mod preview;
 mod vdb;
-pub use preview::write_preview_gif;
+pub use preview::{read_rgba, write_preview_gif};
 pub use vdb::{DenseVdb, VdbGrid, VdbGridInfo, VdbReport, read_vdb_dense, vdb_info, write_vdb};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -49,8 +49,8 @@ pub fn write_preview_gif(dir: &Path, report: &serde_json::Value) -> Result<Optio
     Ok(Some(path))
 }
 
-/// An 8-bit PNG as RGBA.
-fn read_rgba(path: &Path) -> Result<(u32, u32, Vec<u8>), String> {
+/// An 8-bit PNG as (width, height, RGBA rows from the top).
+pub fn read_rgba(path: &Path) -> Result<(u32, u32, Vec<u8>), String> {
     let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
