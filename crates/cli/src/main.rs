@@ -1231,9 +1231,14 @@ fn generate_scene(
     let terrain = strata_stage_terrain::TerrainStage { params: preset.terrain.clone() };
     let scatter =
         strata_stage_scatter::ScatterStage { params: preset.scatter.clone(), terrain: preset.terrain.shape.clone() };
+    let creatures = strata_stage_creatures::CreaturesStage {
+        params: preset.creatures.clone(),
+        terrain: preset.terrain.shape.clone(),
+        scatter: preset.scatter.clone(),
+    };
     let weather = strata_stage_weather::WeatherStage { params: preset.weather.clone() };
     let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
-    let stages: [&dyn DynStage; 5] = [&camera, &terrain, &scatter, &weather, &lights];
+    let stages: [&dyn DynStage; 6] = [&camera, &terrain, &scatter, &creatures, &weather, &lights];
     let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0, frames };
     let manifest = generate(&scene, &stages, options, |name, record| {
         let status = match record.status {

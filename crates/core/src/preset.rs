@@ -24,6 +24,26 @@ pub fn clamp_count(value: i64, range: RangeInclusive<i64>) -> u32 {
     value.clamp(lo.max(0), hi.max(0)) as u32
 }
 
+/// `value` with the fields of `overrides` set over it (nested tables field by field), read
+/// back through serde so that an unknown or mistyped field is an error naming its path.
+pub fn overridden<T: serde::Serialize + DeserializeOwned>(value: &T, overrides: &toml::Table) -> Result<T, String> {
+    let mut table = toml::Table::try_from(value).map_err(|e| e.to_string())?;
+    merge_tables(&mut table, overrides);
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| format!("{}: {}", e.path(), e.inner()))
+}
+
+/// Overlays `over` onto `base`, recursing into tables so a nested field can be set alone.
+pub fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
+    for (key, value) in over {
+        match (base.get_mut(key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            _ => {
+                base.insert(key.clone(), value.clone());
+            }
+        }
+    }
+}
+
 /// A block of named parameters (one generator's, or one preset section's).
 pub trait Params {
     fn visit(&self, v: &mut dyn Visitor);

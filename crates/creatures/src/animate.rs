@@ -14,13 +14,51 @@ use crate::build::{Creature, Side};
 use crate::parts::PartKind;
 use crate::skeleton::Pose;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Gait {
     Idle,
     Walk,
     Run,
     Swim,
     Fly,
+}
+
+impl Gait {
+    pub const ALL: [Gait; 5] = [Gait::Idle, Gait::Walk, Gait::Run, Gait::Swim, Gait::Fly];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Gait::Idle => "idle",
+            Gait::Walk => "walk",
+            Gait::Run => "run",
+            Gait::Swim => "swim",
+            Gait::Fly => "fly",
+        }
+    }
+
+    /// A natural speed for a creature `length` metres long, m/s: animals of one shape move
+    /// at about the same lengths per second.
+    pub fn speed(self, length: f32) -> f32 {
+        let lengths_per_second = match self {
+            Gait::Idle => 0.0,
+            Gait::Walk => 0.7,
+            Gait::Run => 3.0,
+            Gait::Swim => 1.2,
+            Gait::Fly => 20.0,
+        };
+        lengths_per_second * length
+    }
+}
+
+impl std::str::FromStr for Gait {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Gait, String> {
+        Gait::ALL.into_iter().find(|g| g.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Gait::ALL.iter().map(|g| g.name()).collect();
+            format!("unknown gait {s:?} (known: {})", names.join(", "))
+        })
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

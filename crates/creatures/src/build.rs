@@ -498,6 +498,27 @@ fn distance_to_segment(p: Vec3, a: Vec3, b: Vec3) -> f32 {
 }
 
 impl Creature {
+    /// The bind pose's box (cage and feathers), creature space.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let points = self.cage.positions.iter().chain(self.feathers.iter().flat_map(|f| &f.mesh.positions));
+        points.fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+    }
+
+    /// The mean length of the cage's edges, m: what a refinement level halves.
+    pub fn mean_edge(&self) -> f32 {
+        let (mut total, mut count, mut start) = (0.0, 0usize, 0);
+        for &n in &self.cage.face_vertex_counts {
+            let face = &self.cage.face_vertex_indices[start..start + n as usize];
+            for (i, &a) in face.iter().enumerate() {
+                let b = face[(i + 1) % face.len()];
+                total += self.cage.positions[a as usize].distance(self.cage.positions[b as usize]);
+                count += 1;
+            }
+            start += n as usize;
+        }
+        total / count.max(1) as f32
+    }
+
     /// The cage posed by joint transforms (linear blend skinning).
     pub fn posed(&self, world: &[DMat4]) -> Vec<Vec3> {
         let bind: Vec<DMat4> = self.skeleton.joints.iter().map(|j| j.bind_world).collect();

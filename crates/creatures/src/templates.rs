@@ -169,6 +169,14 @@ impl TemplateParams {
         }
     }
 
+    /// The template's defaults with a preset's `shape` fields set over them; an unknown or
+    /// mistyped field is an error naming it.
+    pub fn with_overrides(template: Template, shape: &toml::Table) -> Result<TemplateParams, String> {
+        let wrapped = toml::Table::from_iter([(template.name().to_owned(), toml::Value::Table(shape.clone()))]);
+        strata_core::preset::overridden(&TemplateParams::defaults(template), &wrapped)
+            .map_err(|e| e.strip_prefix(&format!("{}.", template.name())).map_or(e.clone(), str::to_owned))
+    }
+
     /// The template's defaults: a big cat, a deer, a songbird-sized bird, a perch, a beetle.
     pub fn defaults(template: Template) -> TemplateParams {
         match template {

@@ -24,14 +24,7 @@ pub fn set(info: &ParamInfo, value: f64) -> toml::Table {
 
 /// Overlays `from` onto `into`, recursing into tables.
 pub fn merge(into: &mut toml::Table, from: toml::Table) {
-    for (k, v) in from {
-        match (into.get_mut(&k), v) {
-            (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
-            (_, v) => {
-                into.insert(k, v);
-            }
-        }
-    }
+    strata_core::preset::merge_tables(into, &from);
 }
 
 /// A parameter's range as `strata params` lists it.

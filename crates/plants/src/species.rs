@@ -56,26 +56,11 @@ where
     }
 
     fn with_overrides(&self, overrides: &toml::Table) -> Result<Box<dyn PlantGenerator>, String> {
-        let mut table = toml::Table::try_from(&self.params).map_err(|e| e.to_string())?;
-        merge(&mut table, overrides);
-        let params: P = serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| format!("{}: {}", e.path(), e.inner()))?;
+        let params: P = strata_core::preset::overridden(&self.params, overrides)?;
         Ok(Box::new(Species { params, ..*self }))
     }
 
     fn generate(&self, seed: Seed, detail: Detail) -> Plant {
         (self.build)(&self.params, seed, detail)
-    }
-}
-
-/// Overlays `over` onto `base`, recursing into tables so a nested field can be set alone.
-fn merge(base: &mut toml::Table, over: &toml::Table) {
-    for (key, value) in over {
-        match (base.get_mut(key), value) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
-            _ => {
-                base.insert(key.clone(), value.clone());
-            }
-        }
     }
 }

@@ -373,6 +373,25 @@ class LayerWriter:
         for name, faces, material_path in subsets:
             self._face_subset(mesh, name, faces, material_path)
 
+    def skinned_curves(self, path, points, counts, widths, joint_indices, joint_weights, element_size, skeleton_path,
+                       color):
+        """Linear BasisCurves (hair) skinned by UsdSkel like a mesh: `element_size` influences per
+        point, vertex `widths`, and a constant displayColor for renderers' hair shaders."""
+        curves = UsdGeom.BasisCurves.Define(self.stage, path)
+        pts = Vt.Vec3fArray.FromNumpy(points)
+        curves.CreatePointsAttr(pts)
+        curves.CreateCurveVertexCountsAttr(Vt.IntArray.FromNumpy(counts))
+        curves.CreateTypeAttr(UsdGeom.Tokens.linear)
+        curves.CreateWidthsAttr(Vt.FloatArray.FromNumpy(widths))
+        curves.SetWidthsInterpolation(UsdGeom.Tokens.vertex)
+        curves.CreateExtentAttr(UsdGeom.Curves.ComputeExtent(pts, Vt.FloatArray.FromNumpy(widths)))
+        curves.CreateDisplayColorPrimvar(UsdGeom.Tokens.constant).Set(Vt.Vec3fArray([Gf.Vec3f(*color)]))
+        binding = UsdSkel.BindingAPI.Apply(curves.GetPrim())
+        binding.CreateSkeletonRel().SetTargets([Sdf.Path(skeleton_path)])
+        binding.CreateJointIndicesPrimvar(False, element_size).Set(Vt.IntArray.FromNumpy(joint_indices))
+        binding.CreateJointWeightsPrimvar(False, element_size).Set(Vt.FloatArray.FromNumpy(joint_weights))
+        binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
+
     def bind_material(self, path, material_path):
         prim = self.prim(path)
         UsdShade.MaterialBindingAPI.Apply(prim).Bind(UsdShade.Material(self.prim(material_path)))

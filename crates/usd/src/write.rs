@@ -140,6 +140,19 @@ pub struct SkinnedMeshSpec {
     pub subsets: Vec<PartSubset>,
 }
 
+/// Hair as linear BasisCurves skinned by UsdSkel ([`LayerWriter::skinned_curves`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SkinnedCurvesSpec {
+    /// Rest points, skeleton space.
+    pub points: Vec<Vec3>,
+    pub curve_vertex_counts: Vec<u32>,
+    /// Per point, m.
+    pub widths: Vec<f32>,
+    pub influences: strata_mesh::skin::Influences,
+    pub skeleton: String,
+    pub color: Vec3,
+}
+
 impl SkinnedMeshSpec {
     /// Checks what USD would accept but no reader could skin; returns what is wrong.
     fn check(&self, joints: Option<usize>) -> Result<(), String> {
@@ -580,6 +593,41 @@ impl LayerWriter {
                 mesh.geom_bind_transform.to_cols_array_2d(),
                 mesh.skeleton.as_str(),
                 subsets,
+            )
+                .into_pyobject(py)
+        })
+    }
+
+    /// Linear hair curves skinned by UsdSkel (SkelBindingAPI with per-point influences),
+    /// `widths` per point, and `color` as their constant displayColor.
+    pub fn skinned_curves(
+        &self,
+        path: &str,
+        curves: &SkinnedCurvesSpec,
+        joints: Option<usize>,
+    ) -> Result<(), UsdError> {
+        let invalid = |e: String| UsdError::Invalid(format!("skinned curves {path}: {e}"));
+        let points: u64 = curves.curve_vertex_counts.iter().map(|&c| u64::from(c)).sum();
+        if points != curves.points.len() as u64 || curves.widths.len() != curves.points.len() {
+            return Err(invalid(format!(
+                "{} points and {} widths for curves of {points} points",
+                curves.points.len(),
+                curves.widths.len()
+            )));
+        }
+        curves.influences.check(curves.points.len(), joints.unwrap_or(usize::MAX)).map_err(invalid)?;
+        self.call("skinned_curves", |py| {
+            let ints = |v: &[u32]| PyArray1::from_vec(py, v.iter().map(|&i| i as i32).collect::<Vec<_>>());
+            (
+                path,
+                vec3_array(py, &curves.points)?,
+                ints(&curves.curve_vertex_counts),
+                PyArray1::from_slice(py, &curves.widths),
+                ints(&curves.influences.joints),
+                PyArray1::from_slice(py, &curves.influences.weights),
+                curves.influences.per_point,
+                curves.skeleton.as_str(),
+                curves.color.to_array(),
             )
                 .into_pyobject(py)
         })

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, PresetError, Visitor, from_toml};
 use strata_gt::GtParams;
 use strata_stage_camera::CameraParams;
+use strata_stage_creatures::CreaturesParams;
 use strata_stage_lights::LightsParams;
 use strata_stage_scatter::ScatterParams;
 use strata_stage_terrain::TerrainParams;
@@ -41,6 +42,9 @@ pub struct Preset {
     pub terrain: TerrainParams,
     pub scatter: ScatterParams,
     pub lights: LightsParams,
+    /// Creatures by group; optional in a preset file (none: no animals).
+    #[serde(default)]
+    pub creatures: CreaturesParams,
     /// Weather; optional in a preset file (none: a clear, calm day).
     #[serde(default)]
     pub weather: WeatherParams,
@@ -54,6 +58,7 @@ impl Params for Preset {
         v.section("camera", &self.camera);
         v.section("terrain", &self.terrain);
         v.section("scatter", &self.scatter);
+        v.section("creatures", &self.creatures);
         v.section("lights", &self.lights);
         v.section("weather", &self.weather);
         v.section("gt", &self.gt);

@@ -29,7 +29,7 @@ use strata_plants::{Detail, Plant, PlantGenerator};
 use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_usd::{Instances, StageCamera};
 
-use cull::{CameraView, Sphere};
+pub use cull::{CameraView, Sphere};
 use placement::Eyes;
 
 pub const SCATTER_PATH: &str = "/World/Scatter";

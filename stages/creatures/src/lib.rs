@@ -1,0 +1,295 @@
+//! The creatures stage: every `[creatures.groups.*]` entry's creatures, each built from its
+//! own genome, placed where its template lives (open ground clear of trees and boulders, the
+//! sky, the water, the camera's feet), culled as scatter culls, refined by OpenSubdiv to the
+//! level its pixel size needs, and animated over the scene's frames. Writes
+//! `layers/creatures.usdc` (each creature's SkelRoot with its SkelAnimation) and each
+//! creature's geometry as `assets/creatures/<group>_<k>.usdc` (Skeleton, skinned surface with
+//! its feathers, fur, the control cage at proxy purpose).
+
+mod fur;
+mod habitat;
+mod looks;
+mod params;
+mod surface;
+mod write;
+
+pub use fur::{Coat, Fur};
+pub use habitat::{Spot, Surroundings, place};
+pub use params::{CreatureGroup, CreaturesParams, Habitat, default_gait};
+pub use surface::Surface;
+
+use glam::{DMat4, DVec3, Quat, Vec2, Vec3};
+use rayon::prelude::*;
+use serde::Serialize;
+use strata_core::Seed;
+use strata_creatures::{Creature, Genome};
+use strata_pipeline::looks::BakeStats;
+use strata_pipeline::{Stage, StageContext, StageError, StageReport, key_views, stage_seed};
+use strata_sdf::{TerrainSdf, TerrainShape};
+use strata_stage_scatter::{CameraView, ScatterParams, Sphere, obstacles};
+use strata_usd::StageCamera;
+
+pub const CREATURES_PATH: &str = "/World/Creatures";
+
+/// Image width assumed when the stage has no render settings (for the level of detail only).
+const DEFAULT_WIDTH: u32 = 1920;
+/// A cage edge is refined until it spans at most this many pixels at its closest camera.
+const EDGE_PIXELS: f32 = 2.0;
+/// The coarsest refinement: the cage itself is a polyhedron, not the creature's surface.
+const MIN_LEVEL: u32 = 1;
+/// The finest refinement (each level quadruples the faces).
+const MAX_LEVEL: u32 = 4;
+
+pub struct CreaturesStage {
+    pub params: CreaturesParams,
+    pub terrain: TerrainShape,
+    /// The scatter preset: creatures keep clear of its trees and boulders.
+    pub scatter: ScatterParams,
+}
+
+#[derive(Serialize)]
+pub struct CreaturesInputs {
+    params: CreaturesParams,
+    terrain: TerrainShape,
+    scatter: ScatterParams,
+    cameras: Vec<Vec<f64>>,
+    /// The render width: it decides the refinement level and the hairs (never the placements).
+    width: u32,
+    frames: (i64, i64),
+    fps: f64,
+    #[serde(skip)]
+    views: Vec<StageCamera>,
+}
+
+/// One creature the stage keeps.
+struct Kept<'a> {
+    name: String,
+    group: &'a str,
+    seed: Seed,
+    creature: Creature,
+    spot: Spot,
+    speed: f32,
+    level: u32,
+    hairs: usize,
+}
+
+impl Stage for CreaturesStage {
+    type Inputs = CreaturesInputs;
+
+    fn name(&self) -> &'static str {
+        "creatures"
+    }
+
+    fn version(&self) -> u32 {
+        1
+    }
+
+    fn gather(&self, ctx: &StageContext) -> Result<CreaturesInputs, StageError> {
+        let stage = ctx.composed()?;
+        let views = ctx.cameras_over_frames(&stage)?;
+        let width = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(DEFAULT_WIDTH, |r| r.width);
+        Ok(CreaturesInputs {
+            params: self.params.clone(),
+            terrain: self.terrain.clone(),
+            scatter: self.scatter.clone(),
+            cameras: views.iter().map(StageCamera::fingerprint).collect(),
+            width,
+            frames: ctx.frames(),
+            fps: ctx.fps(),
+            views,
+        })
+    }
+
+    fn run(&self, inputs: CreaturesInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
+        let clock = std::time::Instant::now();
+        let groups = &inputs.params.groups;
+        let Some(first) = inputs.views.first().filter(|_| groups.values().any(|g| g.count > 0)) else {
+            write_layer(ctx, &[])?;
+            return Ok(StageReport::default().with("creatures", 0));
+        };
+        let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
+        let seed = ctx.seed();
+        let reach = groups.values().map(|g| g.max_distance as f32).fold(0.0, f32::max) + 20.0;
+        let blocking = obstacles(
+            &inputs.scatter,
+            &field,
+            stage_seed(ctx.scene_seed(), "scatter"),
+            first.position().as_vec3(),
+            reach,
+        );
+        let (start, end) = inputs.frames;
+        let duration = (end - start) as f32 / inputs.fps as f32;
+
+        // Genomes build in parallel; placement runs in group and index order, each creature
+        // kept clear of those placed before it.
+        let jobs: Vec<(&str, &CreatureGroup, usize)> =
+            groups.iter().flat_map(|(n, g)| (0..g.count.max(0) as usize).map(move |k| (n.as_str(), g, k))).collect();
+        let built: Vec<Result<Creature, String>> = jobs
+            .par_iter()
+            .map(|&(name, g, k)| Ok(Genome::sample(g.template, &g.shape, creature_seed(seed, name, k))?.build()))
+            .collect();
+        let mut taken: Vec<(Vec3, f32)> = Vec::new();
+        let mut kept: Vec<Kept> = Vec::new();
+        let mut left_out = 0usize;
+        for (&(group, g, k), built) in jobs.iter().zip(built) {
+            let creature = built.map_err(|e| ctx.error(format!("creatures.groups.{group}: {e}")))?;
+            let (lo, hi) = creature.bounds();
+            let radius = 0.5 * (hi - lo).truncate().length();
+            let speed = g.speed.map_or(g.gait.speed(hi.x - lo.x), |s| s as f32);
+            let around = Surroundings { field: &field, camera: first, obstacles: &blocking, taken: &taken };
+            let spot_seed = creature_seed(seed, group, k).child("spot");
+            let Some(spot) = place(g, spot_seed, &around, radius, hi.z - lo.z, speed * duration) else {
+                left_out += 1;
+                continue;
+            };
+            taken.push((spot.position, radius));
+            let name = format!("{group}_{k}");
+            kept.push(Kept {
+                name,
+                group,
+                seed: creature_seed(seed, group, k),
+                creature,
+                spot,
+                speed,
+                level: 0,
+                hairs: 0,
+            });
+        }
+
+        // Culling and level of detail as scatter does them, over the walk's key views.
+        let keys = key_views(&inputs.views);
+        let views: Vec<CameraView> = keys
+            .iter()
+            .map(|k| CameraView::new(&k.camera, k.resolution((inputs.width, 1)).0, Some(&field), reach))
+            .collect();
+        let before = kept.len();
+        kept.retain_mut(|c| {
+            let (lo, hi) = c.creature.bounds();
+            // The sphere around the whole walk, so that every frame's pose is inside it.
+            let sphere = Sphere {
+                centre: c.spot.position + spot_rotation(&c.spot) * (0.5 * (lo + hi) + Vec3::X * 0.5 * c.spot.travel),
+                radius: 0.5 * (hi - lo).length() + 0.5 * c.spot.travel,
+            };
+            let shadow = 2.0 * (hi.z - lo.z);
+            if !views.iter().any(|v| v.may_see(sphere, 0.5, shadow)) {
+                return false;
+            }
+            let pixels = views.iter().map(|v| v.pixels(sphere)).fold(0.0, f64::max) as f32;
+            let pixels_per_metre = pixels / (2.0 * sphere.radius).max(1e-3);
+            c.level = strata_subdiv::level_for(c.creature.mean_edge(), 1.0, pixels_per_metre, EDGE_PIXELS, MAX_LEVEL)
+                .max(MIN_LEVEL);
+            // Fur where a hair's length spans a pixel: a coat too small to resolve is left bare.
+            let g = &groups[c.group];
+            let coat = fur::coat_for(c.creature.template);
+            c.hairs = match coat {
+                Some(coat) if g.fur && coat.length * pixels_per_metre >= 1.0 => g.fur_hairs.max(0) as usize,
+                _ => 0,
+            };
+            true
+        });
+        let culled = before - kept.len();
+
+        let scene_dir = ctx.scene_dir().to_owned();
+        let mut report = StageReport::default();
+        let mut bakes = BakeStats::default();
+        let mut triangles = 0usize;
+        let mut placements = Vec::with_capacity(kept.len());
+        let surfaces: Vec<Result<Surface, String>> =
+            kept.par_iter().map(|c| Surface::refine(&c.creature, c.level)).collect();
+        for (c, surface) in kept.iter().zip(surfaces) {
+            let surface = surface.map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
+            let file = format!("assets/creatures/{}.usdc", c.name);
+            let aw = ctx.asset_writer(&file)?;
+            let group = &groups[c.group];
+            let fur = fur::coat_for(c.creature.template)
+                .filter(|_| c.hairs > 0)
+                .map(|coat| fur::grow(&surface, &c.creature, &Coat { hairs: c.hairs, ..coat }, c.seed));
+            let origin = write::Origin { seed: c.seed, look_seed: seed.child(c.group), group, group_name: c.group };
+            write::asset(&aw, (&scene_dir, &file), &c.creature, &surface, fur.as_ref(), &origin, &mut bakes)
+                .and_then(|_| aw.save().map(|_| ()).map_err(|e| e.to_string()))
+                .map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
+            triangles += surface.triangle_count();
+
+            let to_world = spot_transform(&c.spot);
+            let ground = |q: Vec2| {
+                let p = to_world.transform_point3(DVec3::new(f64::from(q.x), f64::from(q.y), 0.0));
+                field.height(p.x as f32, p.y as f32) - c.spot.position.z
+            };
+            let animation = strata_creatures::animate(
+                &c.creature,
+                group.gait,
+                inputs.frames,
+                inputs.fps,
+                c.speed,
+                &ground,
+                &surface.soles,
+            );
+            report = report.with(
+                &c.name,
+                serde_json::json!({
+                    "template": c.creature.template.name(), "gait": animation.gait.name(), "level": c.level,
+                    "joints": c.creature.skeleton.joints.len(), "triangles": surface.triangle_count(),
+                    "hairs": fur.as_ref().map_or(0, |f| f.curve_vertex_counts.len()),
+                    "position": c.spot.position.to_array(), "speed": c.speed,
+                }),
+            );
+            placements.push((c, file, animation));
+        }
+        let placements: Vec<Placement> = placements
+            .iter()
+            .map(|(c, file, animation)| Placement {
+                name: &c.name,
+                file,
+                spot: &c.spot,
+                creature: &c.creature,
+                animation,
+            })
+            .collect();
+        write_layer(ctx, &placements)?;
+        Ok(report
+            .with("creatures", kept.len())
+            .with("left_out", left_out)
+            .with("culled", culled)
+            .with("triangles", triangles)
+            .with("textures_baked", bakes.baked)
+            .with("textures_reused", bakes.reused)
+            .with("seconds", clock.elapsed().as_secs_f64()))
+    }
+}
+
+/// A written creature's place in the layer.
+struct Placement<'a> {
+    name: &'a str,
+    file: &'a str,
+    spot: &'a Spot,
+    creature: &'a Creature,
+    animation: &'a strata_creatures::Animation,
+}
+
+/// `layers/creatures.usdc`: `/World/Creatures` and each creature's prim (written after the
+/// assets it references).
+fn write_layer(ctx: &mut StageContext, placements: &[Placement]) -> Result<(), StageError> {
+    let w = ctx.layer_writer()?;
+    let usd = |e| ctx.error(e);
+    w.define("/World", "Xform", None).map_err(usd)?;
+    w.define(CREATURES_PATH, "Xform", None).map_err(usd)?;
+    for p in placements {
+        write::placement(&w, &format!("{CREATURES_PATH}/{}", p.name), p.file, p.spot, p.creature, p.animation)
+            .map_err(|e| ctx.error(format!("{}: {e}", p.name)))?;
+    }
+    w.save().map_err(usd)?;
+    Ok(())
+}
+
+fn creature_seed(stage_seed: Seed, group: &str, k: usize) -> Seed {
+    stage_seed.child(group).index(k as u64)
+}
+
+fn spot_rotation(spot: &Spot) -> Quat {
+    Quat::from_rotation_z(spot.heading)
+}
+
+/// Creature space to world: the spot's position, turned to its heading.
+pub fn spot_transform(spot: &Spot) -> DMat4 {
+    DMat4::from_rotation_translation(spot_rotation(spot).as_dquat(), spot.position.as_dvec3())
+}

@@ -1,0 +1,215 @@
+//! The `[creatures]` preset section: groups of creatures by name, each of one template.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor};
+use strata_creatures::{Gait, Template, TemplateParams};
+
+/// Where a template's creatures live, and so how they are placed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Habitat {
+    /// Open ground clear of trees and boulders (carnivores, herbivores).
+    Ground,
+    /// The sky above the ground (birds).
+    Sky,
+    /// Under water, between the floor and the surface (fish).
+    Water,
+    /// On the ground close to the camera (beetles).
+    NearCamera,
+}
+
+impl Habitat {
+    pub fn of(template: Template) -> Habitat {
+        match template {
+            Template::Carnivore | Template::Herbivore => Habitat::Ground,
+            Template::Bird => Habitat::Sky,
+            Template::Fish => Habitat::Water,
+            Template::Beetle => Habitat::NearCamera,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CreaturesParams {
+    /// One entry per group, by name.
+    #[serde(default)]
+    pub groups: BTreeMap<String, CreatureGroup>,
+}
+
+/// One group of creatures of one template (`[creatures.groups.<name>]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, try_from = "RawGroup")]
+pub struct CreatureGroup {
+    pub template: Template,
+    /// How many to place (fewer when the habitat has no room for them).
+    pub count: i64,
+    pub gait: Gait,
+    /// Distance from the first frame's camera, m.
+    pub min_distance: f64,
+    pub max_distance: f64,
+    /// Room kept from trees, boulders and other obstacles, m (beyond the creature's own size).
+    pub clearance: f64,
+    /// Room kept between creatures, m (beyond their sizes).
+    pub spacing: f64,
+    /// Steepest ground a walker stands or walks on.
+    pub max_slope_deg: f64,
+    /// Height above the ground of flying creatures, m.
+    pub altitude_min: f64,
+    pub altitude_max: f64,
+    /// Water kept above and below a swimming creature, m.
+    pub depth_margin: f64,
+    /// Speed along the ground or through water or air, m/s; by default the gait's for the
+    /// creature's length.
+    pub speed: Option<f64>,
+    /// Hair curves on mammals.
+    pub fur: bool,
+    /// Hairs on one creature at most.
+    pub fur_hairs: i64,
+    /// The template's genome parameters: its defaults with the preset's `shape` over them.
+    pub shape: TemplateParams,
+}
+
+/// A group as written: defaults filled in, the template and gait by name, `shape` as the
+/// fields to change.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGroup {
+    template: String,
+    count: i64,
+    #[serde(default)]
+    gait: Option<String>,
+    #[serde(default = "default_min_distance")]
+    min_distance: f64,
+    #[serde(default = "default_max_distance")]
+    max_distance: f64,
+    #[serde(default = "one")]
+    clearance: f64,
+    #[serde(default = "one")]
+    spacing: f64,
+    #[serde(default = "default_slope")]
+    max_slope_deg: f64,
+    #[serde(default = "default_altitude_min")]
+    altitude_min: f64,
+    #[serde(default = "default_altitude_max")]
+    altitude_max: f64,
+    #[serde(default = "default_depth_margin")]
+    depth_margin: f64,
+    #[serde(default)]
+    speed: Option<f64>,
+    #[serde(default = "yes")]
+    fur: bool,
+    #[serde(default = "default_hairs")]
+    fur_hairs: i64,
+    #[serde(default)]
+    shape: toml::Table,
+}
+
+impl TryFrom<RawGroup> for CreatureGroup {
+    type Error = String;
+    fn try_from(r: RawGroup) -> Result<CreatureGroup, String> {
+        let template: Template = r.template.parse()?;
+        let gait = match &r.gait {
+            Some(g) => g.parse()?,
+            None => default_gait(template),
+        };
+        let shape = TemplateParams::with_overrides(template, &r.shape).map_err(|e| format!("shape.{e}"))?;
+        Ok(CreatureGroup {
+            template,
+            count: r.count,
+            gait,
+            min_distance: r.min_distance,
+            max_distance: r.max_distance,
+            clearance: r.clearance,
+            spacing: r.spacing,
+            max_slope_deg: r.max_slope_deg,
+            altitude_min: r.altitude_min,
+            altitude_max: r.altitude_max,
+            depth_margin: r.depth_margin,
+            speed: r.speed,
+            fur: r.fur,
+            fur_hairs: r.fur_hairs,
+            shape,
+        })
+    }
+}
+
+/// How a template moves unless the preset says otherwise.
+pub fn default_gait(template: Template) -> Gait {
+    match Habitat::of(template) {
+        Habitat::Sky => Gait::Fly,
+        Habitat::Water => Gait::Swim,
+        Habitat::Ground | Habitat::NearCamera => Gait::Walk,
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn yes() -> bool {
+    true
+}
+fn default_min_distance() -> f64 {
+    4.0
+}
+fn default_max_distance() -> f64 {
+    30.0
+}
+fn default_slope() -> f64 {
+    25.0
+}
+fn default_altitude_min() -> f64 {
+    4.0
+}
+fn default_altitude_max() -> f64 {
+    20.0
+}
+fn default_depth_margin() -> f64 {
+    0.3
+}
+fn default_hairs() -> i64 {
+    20_000
+}
+
+impl CreatureGroup {
+    pub fn habitat(&self) -> Habitat {
+        Habitat::of(self.template)
+    }
+}
+
+impl Params for CreaturesParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        for (name, g) in &self.groups {
+            v.rule(
+                name,
+                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
+                "a name of letters, digits and underscores, starting with a letter",
+            );
+            v.section(&format!("groups.{name}"), g);
+        }
+    }
+}
+
+impl Params for CreatureGroup {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.integer("count", self.count, 0..=64, "creatures in the group");
+        v.number("min_distance", self.min_distance, 0.2..=1000.0, "nearest to the first frame's camera, m");
+        v.number("max_distance", self.max_distance, 0.2..=1000.0, "farthest from the first frame's camera, m");
+        v.rule("max_distance", self.min_distance <= self.max_distance, "min_distance <= max_distance");
+        v.number("clearance", self.clearance, 0.0..=50.0, "room from trees, boulders and other obstacles, m");
+        v.number("spacing", self.spacing, 0.0..=50.0, "room between creatures, m");
+        v.number("max_slope_deg", self.max_slope_deg, 0.0..=60.0, "steepest ground walked on");
+        v.number("altitude_min", self.altitude_min, 0.5..=500.0, "flying: lowest height above the ground, m");
+        v.number("altitude_max", self.altitude_max, 0.5..=500.0, "flying: highest height above the ground, m");
+        v.rule("altitude_max", self.altitude_min <= self.altitude_max, "altitude_min <= altitude_max");
+        v.number("depth_margin", self.depth_margin, 0.0..=20.0, "swimming: water kept above and below, m");
+        if let Some(s) = self.speed {
+            v.number("speed", s, 0.0..=40.0, "m/s (default: the gait's for the creature's length)");
+        }
+        v.flag("fur", self.fur, "hair curves on mammals");
+        v.integer("fur_hairs", self.fur_hairs, 0..=500_000, "hairs on one creature at most");
+        v.section("shape", &self.shape);
+    }
+}
