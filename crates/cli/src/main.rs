@@ -1,6 +1,7 @@
 //! `strata`: seed in, OpenUSD layer stack out. See DESIGN.md, "CLI contract".
 
 mod asset;
+mod creature_studio;
 mod diff;
 mod materials;
 mod why;
@@ -228,7 +229,8 @@ enum Command {
         what: BenchCommand,
     },
     /// One generator's assets alone: K seeds on a neutral ground, rendered as a contact sheet,
-    /// with each asset's own USD layer.
+    /// with each asset's own USD layer. A creature template (or `creatures`: every template,
+    /// one row each) is posed in its gait, and `--frames` animates it.
     Asset {
         generator: String,
         #[arg(long, default_value_t = 1)]
@@ -249,6 +251,9 @@ enum Command {
         /// Denoise the sheet with OpenImageDenoise.
         #[arg(long)]
         denoise: bool,
+        /// Creatures only: frames START:END of their gait (rendered as preview.gif).
+        #[arg(long, value_parser = parse_frames)]
+        frames: Option<(i64, i64)>,
     },
     /// List the material families: group, relief (geometry or bump only), tile, and every
     /// parameter's default, range and variation per seed. `--sheet DIR` renders every family
@@ -1035,11 +1040,23 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             );
             Ok(if failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
-        Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise } => {
-            let generator_check = strata_stage_scatter::find(&generator).map_err(|e| Failure(e, 2))?;
-            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{}", generator_check.name())));
+        Command::Asset { generator, seed, count, out, samples, resolution, no_render, denoise, frames } => {
+            let templates = creature_studio::templates(&generator);
+            if templates.is_none() {
+                strata_stage_scatter::find(&generator).map_err(|e| {
+                    Failure(format!("{e}; or a creature template ({}), or `creatures`", creature_names()), 2)
+                })?;
+                if frames.is_some() {
+                    return Err(Failure(format!("--frames: `{generator}` is not a creature"), 2));
+                }
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{generator}")));
             let request = asset::AssetRequest { generator: &generator, seed, count, out: out.clone(), resolution };
-            let made = asset::write_studio(&request).map_err(|e| Failure(e, 1))?;
+            let made = match &templates {
+                Some(t) => creature_studio::write_studio(&request, t, frames.unwrap_or((1, 1))),
+                None => asset::write_studio(&request),
+            }
+            .map_err(|e| Failure(e, 1))?;
             for m in &made {
                 println!(
                     "asset     {}  {} triangles, {:.2} m tall, {:.3} s",
@@ -1092,6 +1109,10 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+fn creature_names() -> String {
+    strata_creatures::Template::ALL.iter().map(|t| t.name()).collect::<Vec<_>>().join(", ")
 }
 
 /// How a studio scene (an asset or a material contact sheet) is rendered: on the CPU, the

@@ -322,8 +322,19 @@ fn a_rigidly_bound_feather_follows_its_joint_as_usd_does() {
 fn flow_follows_the_skinned_surface_to_the_next_frame() {
     let dir = tempfile::tempdir().unwrap();
     let path = write_stage(dir.path(), &tube("/World/Tube/Skel"));
-    let reference = baked(&path);
-    let stage = ComposedStage::open(&path).unwrap();
+    let (pixels, largest_flow, worst) = largest_flow_error(&path, BODY);
+    eprintln!("{pixels} tube pixels, flow up to {largest_flow:.2} px, end-point error up to {worst:.3e} px");
+    assert!(pixels > 2000, "the tube covers only {pixels} pixels");
+    assert!(largest_flow > 3.0, "the tube barely moves: {largest_flow} px");
+    assert!(worst < 0.01, "end-point error {worst} px");
+}
+
+/// Over `FRAMES`, on every pixel of `prim`: the ground truth's flow against the same surface
+/// point (same triangle, same barycentrics) skinned by usd-core at t+1 and projected. Returns
+/// the pixels compared, the largest flow and the largest end-point error (px).
+fn largest_flow_error(path: &Path, prim: &str) -> (usize, f64, f64) {
+    let reference = baked_prim(path, prim);
+    let stage = ComposedStage::open(path).unwrap();
     let camera_at = |t: f64| {
         let cams = stage.cameras_at(Some(t)).unwrap();
         Camera::from_stage(&cams[0], W, H)
@@ -337,11 +348,10 @@ fn flow_follows_the_skinned_surface_to_the_next_frame() {
         let (camera, next_camera) = (camera_at(t), camera_at(t + 1.0));
         let gt = Frame::compute(&scene, &camera, &FrameOptions::default());
         let flow = gt.flow(&scene, &camera, &next, &next_camera);
-        let body = scene.meshes.iter().find(|m| scene.objects[m.object as usize].path == BODY).unwrap();
+        let body = scene.meshes.iter().find(|m| scene.objects[m.object as usize].path == prim).unwrap();
         let after = &reference.points[(frame + 1 - FRAMES.0) as usize];
         for (i, hit) in gt.hits.iter().enumerate() {
             let Some(hit) = hit.filter(|h| h.object == body.object) else { continue };
-            // The same surface point skinned by usd-core at t+1, projected.
             let tri = body.triangles[hit.triangle as usize];
             let moved: DVec3 = (0..3).map(|c| after[tri[c] as usize] * hit.bary[c]).sum();
             let (x1, y1) = next_camera.project(next_camera.to_camera(moved));
@@ -352,9 +362,67 @@ fn flow_follows_the_skinned_surface_to_the_next_frame() {
             pixels += 1;
         }
     }
-    eprintln!("{pixels} tube pixels, flow up to {largest_flow:.2} px, end-point error up to {worst:.3e} px");
-    assert!(pixels > 2000, "the tube covers only {pixels} pixels");
-    assert!(largest_flow > 3.0, "the tube barely moves: {largest_flow} px");
+    (pixels, largest_flow, worst)
+}
+
+/// A walking big cat as the creatures stage writes it (its asset with the refined, skinned
+/// surface; its prim with the gait's SkelAnimation), seen side on from 4 m.
+fn creature_stage(dir: &Path) -> PathBuf {
+    use strata_creatures::{Genome, Template};
+    use strata_stage_creatures::{CreatureGroup, Origin, Spot, Surface, asset, default_gait, placement};
+    let group: CreatureGroup = toml::from_str("template = \"carnivore\"\ncount = 1").unwrap();
+    let creature = Genome::sample(Template::Carnivore, &group.shape, strata_core::Seed(3)).unwrap().build();
+    let surface = Surface::refine(&creature, 2).unwrap();
+    let file = "assets/cat.usdc";
+    std::fs::create_dir_all(dir.join("assets")).unwrap();
+    std::fs::create_dir_all(dir.join("layers")).unwrap();
+    let aw = LayerWriter::new(&dir.join(file), 24.0).unwrap();
+    let origin =
+        Origin { seed: strata_core::Seed(3), look_seed: strata_core::Seed(3), group: &group, group_name: "cat" };
+    let mut bakes = strata_pipeline::looks::BakeStats::default();
+    asset(&aw, (dir, file), &creature, &surface, None, &origin, &mut bakes).unwrap();
+    aw.save().unwrap();
+    let (lo, hi) = creature.bounds();
+    let gait = default_gait(Template::Carnivore);
+    let animation =
+        strata_creatures::animate(&creature, gait, FRAMES, 24.0, gait.speed(hi.x - lo.x), &|_| 0.0, &surface.soles);
+
+    // Where the creatures stage's layer sits, so that its reference finds the asset.
+    let path = dir.join("layers/cat.usda");
+    let w = LayerWriter::new(&path, 24.0).unwrap();
+    w.define("/World", "Xform", None).unwrap();
+    w.define("/World/Camera", "Camera", None).unwrap();
+    let camera = CameraSpec {
+        focal_length_mm: 24.0,
+        horizontal_aperture_mm: 36.0,
+        vertical_aperture_mm: 20.25,
+        near: 0.1,
+        far: 100.0,
+        focus_distance: 0.0,
+    };
+    w.camera("/World/Camera", &camera).unwrap();
+    let view = Xform { translate: DVec3::new(0.4, -4.0, 0.6), rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None };
+    w.xform("/World/Camera", &view).unwrap();
+    w.render_settings("/Render/Settings", "/World/Camera", W as u32, H as u32).unwrap();
+    let spot = Spot { position: Vec3::ZERO, heading: 0.0, travel: 0.0 };
+    placement(&w, "/World/Cat", file, &spot, &creature, &animation).unwrap();
+    w.save().unwrap();
+    path
+}
+
+#[test]
+fn a_walking_creature_skins_and_flows_as_usd_bakes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = creature_stage(dir.path());
+    let body = "/World/Cat/Body";
+    let (error, normal_error) = largest_bake_error(&path, body);
+    eprintln!("walking cat: {error:.3e} m from UsdSkel.BakeSkinning, normals {normal_error:.3e}");
+    assert!(error < 1e-5, "{error} m from UsdSkel.BakeSkinning");
+    assert!(normal_error < 1e-4, "normals {normal_error} from UsdSkel.BakeSkinning's");
+    let (pixels, largest_flow, worst) = largest_flow_error(&path, body);
+    eprintln!("{pixels} cat pixels, flow up to {largest_flow:.2} px, end-point error up to {worst:.3e} px");
+    assert!(pixels > 2000, "the cat covers only {pixels} pixels");
+    assert!(largest_flow > 1.0, "the cat barely moves: {largest_flow} px");
     assert!(worst < 0.01, "end-point error {worst} px");
 }
 

@@ -337,6 +337,12 @@ class LayerWriter:
         rows = [(time, (Vt.Vec3fArray.FromNumpy(t), Vt.QuatfArray.FromNumpy(r),
                         Vt.Vec3hArray.FromNumpy(s.astype(np.float16)))) for time, t, r, s in samples]
         _set_samples(attrs, rows)
+        if len(rows) == 1:
+            # A still's pose is a time sample too: Blender's importer builds an action only from
+            # time samples, and without one it leaves the armature at rest.
+            time, values = rows[0]
+            for attr, value in zip(attrs, values):
+                attr.Set(value, time)
 
     def animation_source(self, skeleton_path, animation_path):
         binding = UsdSkel.BindingAPI.Apply(self.prim(skeleton_path))

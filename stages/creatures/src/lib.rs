@@ -13,10 +13,11 @@ mod params;
 mod surface;
 mod write;
 
-pub use fur::{Coat, Fur};
+pub use fur::{Coat, Fur, coat_for, grow};
 pub use habitat::{Spot, Surroundings, place};
 pub use params::{CreatureGroup, CreaturesParams, Habitat, default_gait};
 pub use surface::Surface;
+pub use write::{Origin, asset, placement};
 
 use glam::{DMat4, DVec3, Quat, Vec2, Vec3};
 use rayon::prelude::*;
@@ -180,7 +181,7 @@ impl Stage for CreaturesStage {
                 .max(MIN_LEVEL);
             // Fur where a hair's length spans a pixel: a coat too small to resolve is left bare.
             let g = &groups[c.group];
-            let coat = fur::coat_for(c.creature.template);
+            let coat = coat_for(c.creature.template);
             c.hairs = match coat {
                 Some(coat) if g.fur && coat.length * pixels_per_metre >= 1.0 => g.fur_hairs.max(0) as usize,
                 _ => 0,
@@ -201,11 +202,11 @@ impl Stage for CreaturesStage {
             let file = format!("assets/creatures/{}.usdc", c.name);
             let aw = ctx.asset_writer(&file)?;
             let group = &groups[c.group];
-            let fur = fur::coat_for(c.creature.template)
+            let fur = coat_for(c.creature.template)
                 .filter(|_| c.hairs > 0)
-                .map(|coat| fur::grow(&surface, &c.creature, &Coat { hairs: c.hairs, ..coat }, c.seed));
-            let origin = write::Origin { seed: c.seed, look_seed: seed.child(c.group), group, group_name: c.group };
-            write::asset(&aw, (&scene_dir, &file), &c.creature, &surface, fur.as_ref(), &origin, &mut bakes)
+                .map(|coat| grow(&surface, &c.creature, &Coat { hairs: c.hairs, ..coat }, c.seed));
+            let origin = Origin { seed: c.seed, look_seed: seed.child(c.group), group, group_name: c.group };
+            asset(&aw, (&scene_dir, &file), &c.creature, &surface, fur.as_ref(), &origin, &mut bakes)
                 .and_then(|_| aw.save().map(|_| ()).map_err(|e| e.to_string()))
                 .map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
             triangles += surface.triangle_count();
@@ -274,7 +275,7 @@ fn write_layer(ctx: &mut StageContext, placements: &[Placement]) -> Result<(), S
     w.define("/World", "Xform", None).map_err(usd)?;
     w.define(CREATURES_PATH, "Xform", None).map_err(usd)?;
     for p in placements {
-        write::placement(&w, &format!("{CREATURES_PATH}/{}", p.name), p.file, p.spot, p.creature, p.animation)
+        placement(&w, &format!("{CREATURES_PATH}/{}", p.name), p.file, p.spot, p.creature, p.animation)
             .map_err(|e| ctx.error(format!("{}: {e}", p.name)))?;
     }
     w.save().map_err(usd)?;
