@@ -213,10 +213,6 @@ struct Baked {
     normals: Vec<Vec<DVec3>>,
 }
 
-fn baked(stage: &Path) -> Baked {
-    baked_prim(stage, BODY)
-}
-
 fn baked_prim(stage: &Path, prim: &str) -> Baked {
     let out = stage.with_extension("baked.f64");
     let python = strata_usd::environment().venv.join("bin/python");
