@@ -131,10 +131,16 @@ class _Graph:
         # Object space offset by the seed: the pattern sticks to the object, and two materials
         # of one family differ.
         if self.coords is None:
-            tc = self.b.node("ShaderNodeTexCoord")
             mp = self.b.node("ShaderNodeMapping", vector_type="POINT",
                              inputs={"Location": _seed_offset(self.spec["seed"])})
-            self.b.link(tc.outputs["Object"], mp.inputs["Vector"])
+            rest = self.spec.get("rest")
+            if rest and rest in self.attributes:
+                # A skinned surface's bind pose: the coat stays on the skin as it moves.
+                a = self.b.node("ShaderNodeAttribute", attribute_name=rest, attribute_type="GEOMETRY")
+                self.b.link(a.outputs["Vector"], mp.inputs["Vector"])
+            else:
+                tc = self.b.node("ShaderNodeTexCoord")
+                self.b.link(tc.outputs["Object"], mp.inputs["Vector"])
             self.coords = mp.outputs["Vector"]
         return self.coords
 

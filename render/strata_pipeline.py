@@ -166,7 +166,8 @@ def read_stage(stage):
                    "seed": int(_val(prim, "strata:material:seed", 0)), "params": {},
                    "graph": str(_val(prim, "strata:material:graph", "") or ""),
                    "weight": str(_val(prim, "strata:material:weightPrimvar", "") or ""),
-                   "relief": str(_val(prim, "strata:material:reliefPrimvar", "") or "")}
+                   "relief": str(_val(prim, "strata:material:reliefPrimvar", "") or ""),
+                   "rest": str(_val(prim, "strata:material:restPrimvar", "") or "")}
             for a in prim.GetAttributes():
                 n = a.GetName()
                 if n.startswith("strata:material:params:") and a.HasValue():

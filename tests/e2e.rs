@@ -46,7 +46,7 @@ fn manifest_status(dir: &Path) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     // A tiny reader for the fields tested, so the tests do not trust the writer's own parser.
     let stages = &text[text.find("\"stages\"").unwrap()..];
-    for stage in ["camera", "terrain", "scatter", "weather", "lights"] {
+    for stage in ["camera", "terrain", "scatter", "creatures", "weather", "lights"] {
         let at = stages.find(&format!("\"{stage}\": {{")).unwrap_or_else(|| panic!("{stage} in manifest"));
         let rest = &stages[at..];
         let status = rest.split("\"status\": \"").nth(1).unwrap().split('"').next().unwrap();
@@ -122,7 +122,7 @@ fn generated_scene_validates_with_the_stage_metadata() {
          print(len(s.GetRootLayer().subLayerPaths), s.GetRootLayer().subLayerPaths[0])",
         &[dir.join("scene.usda").to_str().unwrap()],
     );
-    assert_eq!(root, "Z 1.0 /World\n6 overrides.usda\n");
+    assert_eq!(root, "Z 1.0 /World\n7 overrides.usda\n");
 
     // Layers are relocatable: no absolute path, host name or temp folder inside any of them.
     let needle = dir.to_str().unwrap().as_bytes();
@@ -176,6 +176,7 @@ print(hidden)
     assert_eq!(status["camera"], "skipped", "the camera stage reads no stage, only the field");
     assert_eq!(status["terrain"], "ran", "terrain meshes for the moved camera");
     assert_eq!(status["scatter"], "ran", "scatter culls for the moved camera");
+    assert_eq!(status["creatures"], "ran", "creatures stand in the moved camera's view");
     assert_eq!(status["weather"], "ran", "the weather follows the camera's view");
     assert_eq!(status["lights"], "skipped", "the sun does not depend on the camera");
 
@@ -216,7 +217,12 @@ fn only_and_from_rerun_what_they_name() {
     generate(&dir, 4, &["--from", "scatter"]);
     let status = manifest_status(&dir);
     assert_eq!(
-        (status["terrain"].as_str(), status["scatter"].as_str(), status["weather"].as_str(), status["lights"].as_str()),
+        (
+            status["terrain"].as_str(),
+            status["scatter"].as_str(),
+            status["creatures"].as_str(),
+            status["lights"].as_str()
+        ),
         ("skipped", "ran", "ran", "ran")
     );
 }

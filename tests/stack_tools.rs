@@ -256,7 +256,11 @@ fn seed_against_seed_is_summarised_per_layer() {
         "{}",
         &out[..300]
     );
-    assert!(out.contains("stages with other inputs: camera, lights, scatter, terrain, weather"), "{}", &out[..600]);
+    assert!(
+        out.contains("stages with other inputs: camera, creatures, lights, scatter, terrain, weather"),
+        "{}",
+        &out[..600]
+    );
     assert!(out.contains("terrain_sdf (") && out.contains("boulder ("), "generators named: {}", &out[..600]);
     assert!(out.contains("/World/Terrain/Ground") && out.contains("points: Vec3fArray["), "terrain summarised");
     for line in out.lines() {

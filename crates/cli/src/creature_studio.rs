@@ -1,7 +1,7 @@
 //! `strata asset TEMPLATE` (or `creatures`: every template): creatures alone on the studio's
-//! grey ground, one row per template and one column per seed, each written as the creatures
-//! stage writes it (its asset layer, a SkelAnimation over the frames asked for) and refined at
-//! the level the studio camera needs.
+//! grey ground, one column per template and one row per seed, each written as the creatures
+//! stage writes it (its asset layer, a SkelAnimation over the frames asked for), refined at
+//! level 2 and furred as a close-up needs.
 
 use std::time::Instant;
 
@@ -66,13 +66,14 @@ pub fn write_studio(req: &AssetRequest, templates: &[Template], frames: (i64, i6
     let scale_of = |c: &Creature| if templates.len() > 1 { longest / size(c).truncate().max_element() } else { 1.0 };
     let cell = longest * 1.3;
     let tallest = built.iter().map(|b| size(&b.creature).z * scale_of(&b.creature)).fold(0.05f32, f32::max);
-    let (columns, rows) = (req.count, templates.len() as u32);
+    // A column per template and a row per seed: a wide sheet for a wide frame.
+    let (columns, rows) = (templates.len() as u32, req.count);
 
     let mut made = Vec::new();
     let mut placements = Vec::new();
     let mut bakes = BakeStats::default();
     for (k, b) in built.iter().enumerate() {
-        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        let (col, row) = (k as u32 / req.count, k as u32 % req.count);
         let at = DVec3::new(
             f64::from((col as f32 - 0.5 * (columns - 1) as f32) * cell),
             f64::from((0.5 * (rows - 1) as f32 - row as f32) * cell),

@@ -1064,9 +1064,12 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 );
             }
             if !no_render {
-                strata_render::render(&out, &studio_render(samples, resolution, denoise))?;
-                let sheet = asset::sheet_path(&out, &generator);
-                std::fs::copy(out.join("render/preview.png"), &sheet)?;
+                let report = strata_render::render(&out, &studio_render(samples, resolution, denoise))?;
+                // A walk is its frames as preview.gif; a still, preview.png.
+                let image = report.get("preview_gif").and_then(|v| v.as_str()).unwrap_or("preview.png");
+                let sheet = asset::sheet_path(&out, &generator)
+                    .with_extension(Path::new(image).extension().unwrap_or_default());
+                std::fs::copy(out.join("render").join(image), &sheet)?;
                 println!("sheet     {}", sheet.display());
             }
             Ok(ExitCode::SUCCESS)

@@ -95,7 +95,7 @@ pub fn write_sheet(out: &Path, resolution: (u32, u32)) -> Result<BakeStats, Stri
         let scale = Some(Vec3::splat(TILE_SIZE / size));
         w.xform(&mesh, &Xform { translate: centre, rotate_xyz_deg: Vec3::ZERO, scale }).map_err(fail)?;
         w.semantic_label(&mesh, f.group.name()).map_err(fail)?;
-        let options = LookOptions { weight_primvar: None, relief_primvar };
+        let options = LookOptions { relief_primvar, ..LookOptions::default() };
         write_look(out, &w, Path::new(STUDIO), &look, &material, &options, &mut stats)?;
         w.bind_material(&mesh, &look).map_err(fail)?;
     }

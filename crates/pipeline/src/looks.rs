@@ -45,6 +45,9 @@ pub struct LookOptions {
     pub weight_primvar: Option<String>,
     /// The vertex primvar holding this family's displacement where it moved the mesh.
     pub relief_primvar: Option<String>,
+    /// The vertex primvar holding a deforming surface's rest positions, where the pattern is
+    /// evaluated so that it stays on the surface as it moves (a creature's skin).
+    pub rest_primvar: Option<String>,
 }
 
 /// Writes `material` at `path` in `w` (a layer at `layer_file`, relative to `scene_dir`),
@@ -117,6 +120,9 @@ pub fn write_look(
     }
     if let Some(relief) = &options.relief_primvar {
         attrs.push(("strata:material:reliefPrimvar".to_owned(), Value::Token(relief.clone())));
+    }
+    if let Some(rest) = &options.rest_primvar {
+        attrs.push(("strata:material:restPrimvar".to_owned(), Value::Token(rest.clone())));
     }
     for (name, v) in &material.values {
         let value = match v {

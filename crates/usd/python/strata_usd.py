@@ -349,11 +349,12 @@ class LayerWriter:
         binding.CreateAnimationSourceRel().SetTargets([Sdf.Path(animation_path)])
 
     def skinned_mesh(self, path, points, counts, indices, normals, uvs, joint_indices, joint_weights, element_size,
-                     geom_bind, skeleton_path, subsets):
+                     geom_bind, skeleton_path, extras):
         """A polygon mesh skinned by UsdSkel (linear blend): joint influences (`element_size`
         per vertex, or one block for all: a rigid binding), its geomBindTransform (row-vector
-        4x4), vertex normals, face-varying `st`, and a materialBind GeomSubset per (name,
-        faces, material or None)."""
+        4x4), vertex normals, face-varying `st`; `extras` = (a materialBind GeomSubset per
+        (name, faces, material or None), more float3 vertex primvars as (name, values))."""
+        subsets, vertex_primvars = extras
         mesh = UsdGeom.Mesh.Define(self.stage, path)
         pts = Vt.Vec3fArray.FromNumpy(points)
         mesh.CreatePointsAttr(pts)
@@ -378,6 +379,9 @@ class LayerWriter:
         binding.CreateGeomBindTransformAttr(Gf.Matrix4d(np.asarray(geom_bind, dtype=np.float64).tolist()))
         for name, faces, material_path in subsets:
             self._face_subset(mesh, name, faces, material_path)
+        for name, values in vertex_primvars:
+            pv = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(name, Sdf.ValueTypeNames.Float3Array, UsdGeom.Tokens.vertex)
+            pv.Set(Vt.Vec3fArray.FromNumpy(values))
 
     def skinned_curves(self, path, points, counts, widths, joint_indices, joint_weights, element_size, skeleton_path,
                        color):

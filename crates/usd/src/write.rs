@@ -138,6 +138,8 @@ pub struct SkinnedMeshSpec {
     pub geom_bind_transform: DMat4,
     pub skeleton: String,
     pub subsets: Vec<PartSubset>,
+    /// More vertex primvars of float3 (a rest position for patterns), by name.
+    pub vertex_primvars: Vec<(String, Vec<Vec3>)>,
 }
 
 /// Hair as linear BasisCurves skinned by UsdSkel ([`LayerWriter::skinned_curves`]).
@@ -170,6 +172,9 @@ impl SkinnedMeshSpec {
         }
         if let Some(&bad) = self.face_vertex_indices.iter().find(|&&i| i as usize >= n) {
             return Err(format!("face vertex index {bad} past {n} points"));
+        }
+        if let Some((name, _)) = self.vertex_primvars.iter().find(|(_, v)| v.len() != n) {
+            return Err(format!("primvar {name} has not one value per point"));
         }
         if !self.normals.is_empty() && self.normals.len() != n {
             return Err(format!("{} normals for {n} points", self.normals.len()));
@@ -575,6 +580,11 @@ impl LayerWriter {
                 let flat: Vec<f32> = mesh.uvs.iter().flat_map(|t| t.to_array()).collect();
                 Some(PyArray1::from_vec(py, flat).reshape([mesh.uvs.len(), 2])?)
             };
+            let primvars = mesh
+                .vertex_primvars
+                .iter()
+                .map(|(name, values)| Ok((name.clone(), vec3_array(py, values)?)))
+                .collect::<PyResult<Vec<_>>>()?;
             let subsets: Vec<_> = mesh
                 .subsets
                 .iter()
@@ -592,7 +602,7 @@ impl LayerWriter {
                 mesh.influences.per_point,
                 mesh.geom_bind_transform.to_cols_array_2d(),
                 mesh.skeleton.as_str(),
-                subsets,
+                (subsets, primvars),
             )
                 .into_pyobject(py)
         })

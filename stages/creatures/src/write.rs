@@ -20,6 +20,9 @@ use crate::surface::Surface;
 
 const ROOT: &str = "/Creature";
 const SKELETON: &str = "/Creature/Skeleton";
+/// The body's bind-pose points, where its coat pattern is evaluated: the pattern stays on the
+/// skin however the skeleton moves it.
+const REST_PRIMVAR: &str = "strata_rest";
 
 /// Where a creature comes from: its own seed, the seed its group's looks share (a herd wears
 /// one coat, so its textures bake once), and its preset group.
@@ -72,7 +75,8 @@ pub fn asset(
         if *look == "fur" {
             fur_color = material.mean_color();
         }
-        write_look(scene_dir, w, Path::new(layer_file), &path, &material, &LookOptions::default(), stats)?;
+        let options = LookOptions { rest_primvar: Some(REST_PRIMVAR.to_owned()), ..LookOptions::default() };
+        write_look(scene_dir, w, Path::new(layer_file), &path, &material, &options, stats)?;
         subsets.push(PartSubset { name: format!("{look}_{k}"), faces, material: Some(path) });
     }
     let body = SkinnedMeshSpec {
@@ -85,6 +89,7 @@ pub fn asset(
         geom_bind_transform: DMat4::IDENTITY,
         skeleton: SKELETON.to_owned(),
         subsets,
+        vertex_primvars: vec![(REST_PRIMVAR.to_owned(), surface.positions.clone())],
     };
     w.skinned_mesh(&format!("{ROOT}/Body"), &body, Some(joints.len())).map_err(usd)?;
 

@@ -192,6 +192,7 @@ impl Stage for TerrainStage {
             let options = LookOptions {
                 weight_primvar: Some(weight_primvar(*k)),
                 relief_primvar: r.as_ref().map(|_| relief_primvar(*k)),
+                ..LookOptions::default()
             };
             write_look(&scene_dir, &w, &layer_file, &look, material, &options, &mut stats).map_err(|e| ctx.error(e))?;
             if !faces.is_empty() {
