@@ -114,11 +114,8 @@ fn write_stage(dir: &Path, mesh: &SkinnedMeshSpec) -> PathBuf {
     write_stage_animating(dir, mesh, &[0, 1, 2])
 }
 
-/// The stage with an animation that names only `animated` (skeleton joint indices, in that
-/// order): the others keep their rest transforms.
-fn write_stage_animating(dir: &Path, mesh: &SkinnedMeshSpec, animated: &[usize]) -> PathBuf {
-    let path = dir.join("tube.usda");
-    let w = LayerWriter::new(&path, 24.0).unwrap();
+/// `/World` with a 24 mm camera at `eye` looking along +Y, and render settings for it.
+fn side_camera(w: &LayerWriter, eye: DVec3) {
     w.define("/World", "Xform", None).unwrap();
     w.define("/World/Camera", "Camera", None).unwrap();
     let camera = CameraSpec {
@@ -130,9 +127,17 @@ fn write_stage_animating(dir: &Path, mesh: &SkinnedMeshSpec, animated: &[usize])
         focus_distance: 0.0,
     };
     w.camera("/World/Camera", &camera).unwrap();
-    let view = Xform { translate: DVec3::new(0.3, -5.0, 1.2), rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None };
+    let view = Xform { translate: eye, rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None };
     w.xform("/World/Camera", &view).unwrap();
     w.render_settings("/Render/Settings", "/World/Camera", W as u32, H as u32).unwrap();
+}
+
+/// The stage with an animation that names only `animated` (skeleton joint indices, in that
+/// order): the others keep their rest transforms.
+fn write_stage_animating(dir: &Path, mesh: &SkinnedMeshSpec, animated: &[usize]) -> PathBuf {
+    let path = dir.join("tube.usda");
+    let w = LayerWriter::new(&path, 24.0).unwrap();
+    side_camera(&w, DVec3::new(0.3, -5.0, 1.2));
     let skin = PreviewMaterial {
         diffuse: Vec3::new(0.6, 0.4, 0.3),
         roughness: 0.7,
@@ -386,20 +391,7 @@ fn creature_stage(dir: &Path) -> PathBuf {
     // Where the creatures stage's layer sits, so that its reference finds the asset.
     let path = dir.join("layers/cat.usda");
     let w = LayerWriter::new(&path, 24.0).unwrap();
-    w.define("/World", "Xform", None).unwrap();
-    w.define("/World/Camera", "Camera", None).unwrap();
-    let camera = CameraSpec {
-        focal_length_mm: 24.0,
-        horizontal_aperture_mm: 36.0,
-        vertical_aperture_mm: 20.25,
-        near: 0.1,
-        far: 100.0,
-        focus_distance: 0.0,
-    };
-    w.camera("/World/Camera", &camera).unwrap();
-    let view = Xform { translate: DVec3::new(0.4, -4.0, 0.6), rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None };
-    w.xform("/World/Camera", &view).unwrap();
-    w.render_settings("/Render/Settings", "/World/Camera", W as u32, H as u32).unwrap();
+    side_camera(&w, DVec3::new(0.4, -4.0, 0.6));
     let spot = Spot { position: Vec3::ZERO, heading: 0.0, travel: 0.0 };
     placement(&w, "/World/Cat", file, &spot, &creature, &animation).unwrap();
     w.save().unwrap();
