@@ -116,7 +116,8 @@ fn ground_truth_depth_agrees_with_cycles_on_a_walking_creature() {
 
 /// On the default scene's terrain, every frame of the walk keeps at least two feet of each
 /// walking herbivore on the ground (the lowest point the foot's joint moves within 2 cm of the
-/// terrain field the feet are planted on), and no foot sinks deeper than that.
+/// terrain field the feet are planted on), no foot sinks deeper than that, and the walking
+/// camera never comes near a creature.
 #[test]
 fn walking_feet_stay_on_the_terrain() {
     let tmp = tempfile::tempdir().unwrap();
@@ -140,6 +141,12 @@ fn walking_feet_stay_on_the_terrain() {
     let stage = ComposedStage::open(&dir.join("scene.usda")).unwrap();
     let mut checked = 0;
     for frame in 1..=6 {
+        // The walking camera passes clear of every creature.
+        let eye = stage.cameras_at(Some(frame as f64)).unwrap()[0].position();
+        for body in bodies(&stage, frame) {
+            let nearest = body.posed().iter().map(|p| p.distance(eye)).fold(f64::INFINITY, f64::min);
+            assert!(nearest > 0.3, "{} comes {nearest} m from the camera at frame {frame}", body.path);
+        }
         for body in bodies(&stage, frame).iter().filter(|b| b.class == "herbivore") {
             let posed = body.posed();
             let k = body.influences.per_point;

@@ -18,6 +18,8 @@ use crate::params::{CreatureGroup, Habitat};
 const TRIES: u64 = 400;
 /// Steps along a walk at which the ground is checked, m.
 const PATH_STEP: f32 = 0.5;
+/// Room kept between a creature and the camera at any frame, m (beyond the creature's size).
+const EYE_CLEARANCE: f32 = 0.3;
 
 /// One creature's place: where its root stands at the first frame and which way it heads
 /// (radians about +Z from +X), and how far it travels over the frames.
@@ -36,6 +38,8 @@ pub struct Surroundings<'a> {
     pub obstacles: &'a [Obstacle],
     /// Spots of creatures already placed, with their radii.
     pub taken: &'a [(Vec3, f32)],
+    /// Where the camera stands at every frame: no creature's path comes near a walking camera.
+    pub eyes: &'a [Vec3],
 }
 
 /// A spot for one creature of `radius` (m, around its root) and `height` (m) that travels
@@ -82,9 +86,21 @@ pub fn place(
         let crowded = around.taken.iter().any(|(p, r)| p.distance(position) < r + radius + group.spacing as f32);
         let walks = matches!(habitat, Habitat::Ground | Habitat::NearCamera);
         let ok = !crowded
+            && clear_of_the_camera(around, position, heading, travel, radius + EYE_CLEARANCE)
             && (!walks || walkable(group, around, position, heading, travel, radius))
             && in_sight(around, position + Vec3::Z * 0.5 * height);
         ok.then_some(Spot { position, heading, travel })
+    })
+}
+
+/// Whether a path of `travel` metres from `start` along `heading` keeps `room` from the camera
+/// at every frame.
+fn clear_of_the_camera(around: &Surroundings, start: Vec3, heading: f32, travel: f32, room: f32) -> bool {
+    let dir = Vec2::from_angle(heading).extend(0.0);
+    let steps = (travel / PATH_STEP).ceil() as usize;
+    (0..=steps).all(|s| {
+        let p = start + dir * (s as f32 * PATH_STEP).min(travel);
+        around.eyes.iter().all(|e| e.distance(p) > room)
     })
 }
 

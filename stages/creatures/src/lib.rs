@@ -129,6 +129,7 @@ impl Stage for CreaturesStage {
             .par_iter()
             .map(|&(name, g, k)| Ok(Genome::sample(g.template, &g.shape, creature_seed(seed, name, k))?.build()))
             .collect();
+        let eyes: Vec<Vec3> = inputs.views.iter().map(|c| c.position().as_vec3()).collect();
         let mut taken: Vec<(Vec3, f32)> = Vec::new();
         let mut kept: Vec<Kept> = Vec::new();
         let mut left_out = 0usize;
@@ -137,7 +138,8 @@ impl Stage for CreaturesStage {
             let (lo, hi) = creature.bounds();
             let radius = 0.5 * (hi - lo).truncate().length();
             let speed = g.speed.map_or(g.gait.speed(hi.x - lo.x), |s| s as f32);
-            let around = Surroundings { field: &field, camera: first, obstacles: &blocking, taken: &taken };
+            let around =
+                Surroundings { field: &field, camera: first, obstacles: &blocking, taken: &taken, eyes: &eyes };
             let spot_seed = creature_seed(seed, group, k).child("spot");
             let Some(spot) = place(g, spot_seed, &around, radius, hi.z - lo.z, speed * duration) else {
                 left_out += 1;
