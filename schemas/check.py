@@ -34,6 +34,7 @@ EXPECTED = {
         "strata:material:displacement": ("token", U, "bump"),
         "strata:material:weightPrimvar": ("token", U, None),
         "strata:material:reliefPrimvar": ("token", U, None),
+        "strata:material:restPrimvar": ("token", U, None),
     },
     "StrataSkyAPI": {
         "strata:sky:model": ("token", U, "multipleScattering"),
