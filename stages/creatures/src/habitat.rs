@@ -141,3 +141,116 @@ fn in_sight(around: &Surroundings, target: Vec3) -> bool {
 fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::DMat4;
+    use strata_sdf::{GroundParams, TerrainShape};
+
+    use super::*;
+
+    fn field() -> TerrainSdf {
+        let ground =
+            GroundParams { amplitude: 3.0, feature_size: 60.0, octaves: 4, lacunarity: 2.0, gain: 0.5, slope: 0.02 };
+        TerrainSdf::new(&TerrainShape::ground_only(ground), Seed(7))
+    }
+
+    /// A camera 1.6 m over the ground at the origin, looking along +Y, a little down.
+    fn camera(field: &TerrainSdf) -> StageCamera {
+        let eye = glam::DVec3::new(0.0, 0.0, f64::from(field.height(0.0, 0.0)) + 1.6);
+        StageCamera {
+            path: "/c".into(),
+            to_world: DMat4::from_translation(eye) * DMat4::from_rotation_x(80f64.to_radians()),
+            focal_length_mm: 24.0,
+            horizontal_aperture_mm: 36.0,
+            vertical_aperture_mm: 20.25,
+            near: 0.05,
+            far: 1000.0,
+        }
+    }
+
+    fn group(template: &str) -> CreatureGroup {
+        toml::from_str(&format!("template = \"{template}\"\ncount = 1")).unwrap()
+    }
+
+    #[test]
+    fn walkers_stand_in_view_on_open_ground_and_walk_clear_of_obstacles() {
+        let field = field();
+        let camera = camera(&field);
+        let eye = camera.position().as_vec3();
+        // A row of trunks right across the view, 12 m ahead.
+        let obstacles: Vec<Obstacle> = (-20..=20)
+            .map(|i| Obstacle {
+                entry: "tree".into(),
+                id: i64::from(i),
+                centre: Vec2::new(i as f32, 12.0),
+                radius: 0.3,
+                bottom: -100.0,
+                top: 100.0,
+            })
+            .collect();
+        let g = group("herbivore");
+        let around = Surroundings { field: &field, camera: &camera, obstacles: &obstacles, taken: &[], eyes: &[eye] };
+        let mut placed = 0;
+        for k in 0..20 {
+            let Some(spot) = place(&g, Seed(k), &around, 0.6, 1.4, 5.0) else { continue };
+            placed += 1;
+            assert_eq!(place(&g, Seed(k), &around, 0.6, 1.4, 5.0), Some(spot), "the same seed, the same spot");
+            assert!((spot.position.z - field.height(spot.position.x, spot.position.y)).abs() < 1e-4);
+            let d = spot.position.truncate().distance(eye.truncate());
+            assert!((g.min_distance as f32..=g.max_distance as f32).contains(&d), "{d} m from the camera");
+            assert!(camera.sees(spot.position.as_dvec3(), 1.0), "out of view: {spot:?}");
+            let dir = Vec2::from_angle(spot.heading);
+            for s in 0..=10 {
+                let p = spot.position.truncate() + dir * 0.5 * s as f32;
+                let p = Vec3::new(p.x, p.y, field.height(p.x, p.y));
+                let gap = obstacles.iter().map(|o| o.distance(p)).fold(f32::INFINITY, f32::min);
+                assert!(gap > 0.6 + g.clearance as f32, "the walk passes {gap} m from a trunk");
+            }
+        }
+        assert!(placed >= 15, "only {placed} of 20 walkers found room");
+    }
+
+    #[test]
+    fn birds_fly_over_the_ground_and_fish_need_water() {
+        let field = field();
+        let camera = camera(&field);
+        let eye = camera.position().as_vec3();
+        let around = Surroundings { field: &field, camera: &camera, obstacles: &[], taken: &[], eyes: &[eye] };
+        let bird = group("bird");
+        let spot = place(&bird, Seed(1), &around, 0.2, 0.1, 7.0).expect("room in the sky");
+        let above = spot.position.z - field.height(spot.position.x, spot.position.y);
+        assert!((bird.altitude_min as f32..=bird.altitude_max as f32).contains(&above), "{above} m up");
+        assert_eq!(place(&group("fish"), Seed(1), &around, 0.2, 0.1, 1.0), None, "a fish on dry land");
+    }
+
+    #[test]
+    fn creatures_keep_clear_of_each_other_and_of_the_walking_camera() {
+        let field = field();
+        let camera = camera(&field);
+        let g = group("herbivore");
+        let first = {
+            let eye = camera.position().as_vec3();
+            let around = Surroundings { field: &field, camera: &camera, obstacles: &[], taken: &[], eyes: &[eye] };
+            place(&g, Seed(3), &around, 0.6, 1.4, 0.0).unwrap()
+        };
+        // A low camera walks right through a second place; a creature already stands at the first.
+        let crossing = first.position + Vec3::new(3.0, 0.0, 0.5);
+        let eyes = [camera.position().as_vec3(), crossing];
+        let taken = [(first.position, 0.6)];
+        let around = Surroundings { field: &field, camera: &camera, obstacles: &[], taken: &taken, eyes: &eyes };
+        let mut placed = 0;
+        for k in 0..40 {
+            if let Some(s) = place(&g, Seed(100 + k), &around, 0.6, 1.4, 4.0) {
+                placed += 1;
+                assert!(s.position.distance(first.position) > 1.2 + g.spacing as f32, "{s:?} crowds the first");
+                let dir = Vec2::from_angle(s.heading).extend(0.0);
+                let nearest = (0..=8)
+                    .map(|t| (s.position + dir * 0.5 * t as f32).distance(crossing))
+                    .fold(f32::INFINITY, f32::min);
+                assert!(nearest > 0.6 + EYE_CLEARANCE, "{s:?} walks {nearest} m from the camera");
+            }
+        }
+        assert!(placed >= 20, "only {placed} of 40 found room");
+    }
+}
