@@ -125,6 +125,26 @@ pub fn refine(
     })
 }
 
+/// Area-weighted vertex normals of a polygon mesh: each face's Newell normal (exact for planar
+/// polygons, a fair average for warped ones) summed at its corners; `Z` where nothing says.
+pub fn polygon_normals(positions: &[Vec3], face_vertex_counts: &[u32], face_vertex_indices: &[u32]) -> Vec<Vec3> {
+    let mut sums = vec![Vec3::ZERO; positions.len()];
+    let mut start = 0;
+    for &count in face_vertex_counts {
+        let face = &face_vertex_indices[start..start + count as usize];
+        let mut n = Vec3::ZERO;
+        for (j, &a) in face.iter().enumerate() {
+            let (a, b) = (positions[a as usize], positions[face[(j + 1) % face.len()] as usize]);
+            n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+        }
+        for &v in face {
+            sums[v as usize] += n;
+        }
+        start += count as usize;
+    }
+    sums.into_iter().map(|n| n.normalize_or(Vec3::Z)).collect()
+}
+
 /// The uniform level at which a cage edge of `edge_m` metres, seen at `distance_m` by a camera
 /// of focal length `focal_px` pixels, shrinks to at most `target_px` pixels, clamped to
 /// `0..=max`. Each level halves the edge. A camera at or behind the edge, or inputs that are not

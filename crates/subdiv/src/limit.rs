@@ -204,24 +204,10 @@ fn apply(
 /// still say which way is out.
 fn fill_degenerate_normals(uniform: &Uniform, positions: &[Vec3], normals: &mut [Vec3]) {
     let (counts, indices) = uniform.last_faces();
-    let mut sums = vec![Vec3::ZERO; positions.len()];
-    let mut start = 0;
-    for &count in &counts {
-        let face = &indices[start..start + count as usize];
-        // Newell's normal: exact for planar polygons, a fair average for warped ones.
-        let mut n = Vec3::ZERO;
-        for (j, &a) in face.iter().enumerate() {
-            let (a, b) = (positions[a as usize], positions[face[(j + 1) % face.len()] as usize]);
-            n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
-        }
-        for &v in face {
-            sums[v as usize] += n;
-        }
-        start += count as usize;
-    }
-    for (normal, sum) in normals.iter_mut().zip(sums) {
+    let around = crate::polygon_normals(positions, &counts, &indices);
+    for (normal, fallback) in normals.iter_mut().zip(around) {
         if *normal == Vec3::ZERO {
-            *normal = sum.normalize_or(Vec3::Z);
+            *normal = fallback;
         }
     }
 }

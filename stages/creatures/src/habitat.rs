@@ -53,6 +53,10 @@ pub fn place(
     travel: f32,
 ) -> Option<Spot> {
     let habitat = group.habitat();
+    let water_level = around.field.water_level();
+    if habitat == Habitat::Water && water_level.is_none() {
+        return None;
+    }
     let eye = around.camera.position().as_vec3();
     let (near, far) = match habitat {
         // A beetle is only seen at the camera's feet.
@@ -73,7 +77,7 @@ pub fn place(
             Habitat::Ground | Habitat::NearCamera => ground,
             Habitat::Sky => ground + lerp(group.altitude_min as f32, group.altitude_max as f32, rng.random()),
             Habitat::Water => {
-                let level = around.field.water_level()?;
+                let level = water_level?;
                 let margin = group.depth_margin as f32;
                 let (lo, hi) = (ground + margin, level - margin - height);
                 if hi <= lo {

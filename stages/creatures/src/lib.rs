@@ -236,18 +236,8 @@ impl Stage for CreaturesStage {
                     "position": c.spot.position.to_array(), "speed": c.speed,
                 }),
             );
-            placements.push((c, file, animation));
+            placements.push(Placement { kept: c, file, animation });
         }
-        let placements: Vec<Placement> = placements
-            .iter()
-            .map(|(c, file, animation)| Placement {
-                name: &c.name,
-                file,
-                spot: &c.spot,
-                creature: &c.creature,
-                animation,
-            })
-            .collect();
         write_layer(ctx, &placements)?;
         Ok(report
             .with("creatures", kept.len())
@@ -260,13 +250,11 @@ impl Stage for CreaturesStage {
     }
 }
 
-/// A written creature's place in the layer.
+/// A written creature's place in the layer: its asset file and its animation.
 struct Placement<'a> {
-    name: &'a str,
-    file: &'a str,
-    spot: &'a Spot,
-    creature: &'a Creature,
-    animation: &'a strata_creatures::Animation,
+    kept: &'a Kept<'a>,
+    file: String,
+    animation: strata_creatures::Animation,
 }
 
 /// `layers/creatures.usdc`: `/World/Creatures` and each creature's prim (written after the
@@ -277,8 +265,9 @@ fn write_layer(ctx: &mut StageContext, placements: &[Placement]) -> Result<(), S
     w.define("/World", "Xform", None).map_err(usd)?;
     w.define(CREATURES_PATH, "Xform", None).map_err(usd)?;
     for p in placements {
-        placement(&w, &format!("{CREATURES_PATH}/{}", p.name), p.file, p.spot, p.creature, p.animation)
-            .map_err(|e| ctx.error(format!("{}: {e}", p.name)))?;
+        let c = p.kept;
+        placement(&w, &format!("{CREATURES_PATH}/{}", c.name), &p.file, &c.spot, &c.creature, &p.animation)
+            .map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
     }
     w.save().map_err(usd)?;
     Ok(())

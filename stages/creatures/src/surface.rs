@@ -60,7 +60,11 @@ impl Surface {
     fn append_rigid(&mut self, mesh: &strata_subdiv::ControlMesh, uvs: &[Vec2], part: u16, joint: u32) {
         let base = self.positions.len() as u32;
         let k = self.influences.per_point;
-        self.normals.extend(polygon_normals(mesh));
+        self.normals.extend(strata_subdiv::polygon_normals(
+            &mesh.positions,
+            &mesh.face_vertex_counts,
+            &mesh.face_vertex_indices,
+        ));
         self.positions.extend(&mesh.positions);
         for _ in &mesh.positions {
             self.influences.joints.push(joint);
@@ -77,23 +81,4 @@ impl Surface {
     pub fn triangle_count(&self) -> usize {
         self.face_vertex_counts.iter().map(|&c| c as usize - 2).sum()
     }
-}
-
-/// Area-weighted vertex normals of a polygon mesh (Newell's method per face).
-fn polygon_normals(mesh: &strata_subdiv::ControlMesh) -> Vec<Vec3> {
-    let mut normals = vec![Vec3::ZERO; mesh.positions.len()];
-    let mut start = 0;
-    for &count in &mesh.face_vertex_counts {
-        let face = &mesh.face_vertex_indices[start..start + count as usize];
-        let mut n = Vec3::ZERO;
-        for (i, &a) in face.iter().enumerate() {
-            let (p, q) = (mesh.positions[a as usize], mesh.positions[face[(i + 1) % face.len()] as usize]);
-            n += p.cross(q);
-        }
-        for &a in face {
-            normals[a as usize] += n;
-        }
-        start += count as usize;
-    }
-    normals.iter().map(|n| n.normalize_or(Vec3::Z)).collect()
 }
