@@ -5,7 +5,9 @@
 //! Rows are cut into bands rasterized in parallel, each band owning its rows; triangles are
 //! binned to bands first. Ties in depth go to the smaller (object, triangle), so the result
 //! never depends on the order of work or the thread count. Instances are expanded band by
-//! band from their prototype, never flattened.
+//! band from their prototype, never flattened, nearest first; one whose screen box is already
+//! covered by nearer surfaces at every sample is skipped unexpanded (occlusion culling: a
+//! distant field of rocks or trees hides most of itself).
 
 use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
@@ -26,6 +28,9 @@ const BAND_ROWS: usize = 8;
 /// triangles). Without the split a tree filling the frame was transformed once per band.
 const EXPAND_BANDS: usize = 4;
 
+/// Triangles per parallel chunk when binning a mesh.
+const BIN_CHUNK: usize = 1 << 16;
+
 pub struct VisBuffer {
     pub width: usize,
     pub height: usize,
@@ -44,8 +49,8 @@ struct Bins {
     mesh_tris: Vec<Vec<(u32, u32)>>,
     /// Per band: indices into `clipped`.
     clipped: Vec<Vec<u32>>,
-    /// Per band: (instancer, instance) pairs.
-    instances: Vec<Vec<(u32, u32)>>,
+    /// Per band: indices into the small instances, nearest first.
+    instances: Vec<Vec<u32>>,
     /// Per band: (expanded instance, triangle) pairs.
     expanded_tris: Vec<Vec<(u32, u32)>>,
     /// Per band: sphere indices.
@@ -71,44 +76,63 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
     };
     for (mi, mesh) in scene.meshes.iter().enumerate() {
         let verts = &projected[mi];
-        let ranges: Vec<Option<(usize, usize)>> = mesh
+        // Binned in parallel chunks, each keeping triangle order; chunks are joined in order.
+        let chunks: Vec<(Vec<Vec<u32>>, Vec<u32>)> = mesh
             .triangles
-            .par_iter()
-            .map(|t| {
-                let v = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
-                if v.iter().any(|p| p[2] <= 0.0) { Some((usize::MAX, 0)) } else { view.band_range(&v, bands) }
-            })
-            .collect();
-        for (ti, range) in ranges.into_iter().enumerate() {
-            match range {
-                Some((usize::MAX, _)) => {
-                    let world = mesh.triangles[ti].map(|i| mesh.positions[i as usize]);
-                    for piece in view.clip_world(world) {
-                        let index = clipped.len() as u32;
-                        if let Some((b0, b1)) = view.band_range(&piece, bands) {
-                            bins.clipped[b0..=b1].iter_mut().for_each(|b| b.push(index));
-                        }
-                        clipped.push((piece, mesh.object, ti as u32));
+            .par_chunks(BIN_CHUNK)
+            .enumerate()
+            .map(|(c, tris)| {
+                let (mut per_band, mut near) = (vec![Vec::new(); bands], Vec::new());
+                for (k, t) in tris.iter().enumerate() {
+                    let ti = (c * BIN_CHUNK + k) as u32;
+                    let v = t.map(|i| verts[i as usize]);
+                    if v.iter().any(|p| p[2] <= 0.0) {
+                        near.push(ti);
+                    } else if let Some((b0, b1)) = view.band_range(&v, bands) {
+                        per_band[b0..=b1].iter_mut().for_each(|b: &mut Vec<u32>| b.push(ti));
                     }
                 }
-                Some((b0, b1)) => bins.mesh_tris[b0..=b1].iter_mut().for_each(|b| b.push((mi as u32, ti as u32))),
-                None => {}
+                (per_band, near)
+            })
+            .collect();
+        bins.mesh_tris.par_iter_mut().enumerate().for_each(|(band, out)| {
+            out.extend(chunks.iter().flat_map(|(per_band, _)| per_band[band].iter().map(|&ti| (mi as u32, ti))));
+        });
+        for &ti in chunks.iter().flat_map(|(_, near)| near) {
+            let world = mesh.triangles[ti as usize].map(|i| mesh.positions[i as usize]);
+            for piece in view.clip_world(world) {
+                let index = clipped.len() as u32;
+                if let Some((b0, b1)) = view.band_range(&piece, bands) {
+                    bins.clipped[b0..=b1].iter_mut().for_each(|b| b.push(index));
+                }
+                clipped.push((piece, mesh.object, ti));
             }
         }
     }
     let mut large: Vec<(u32, u32)> = Vec::new();
+    let mut small: Vec<SmallInstance> = Vec::new();
     for (k, inst) in scene.instancers.iter().enumerate() {
         for (i, instance) in inst.instances.iter().enumerate() {
             let (lo, hi) = inst.prototypes[instance.proto as usize].bounds;
-            let corners = box_corners(lo, hi).map(|c| instance.transform.transform_point3(c));
-            if let Some((b0, b1)) = view.bounds_bands(&corners, bands) {
-                if b1 - b0 + 1 > EXPAND_BANDS {
-                    large.push((k as u32, i as u32));
-                } else {
-                    bins.instances[b0..=b1].iter_mut().for_each(|b| b.push((k as u32, i as u32)));
-                }
+            // The same matrix the raster transforms the prototype's vertices with.
+            let to_camera = view.world_to_camera * instance.transform;
+            let corners = box_corners(lo, hi).map(|c| to_camera.transform_point3(c));
+            let Some(screen) = view.screen_box(&corners, bands) else { continue };
+            let (b0, b1) = screen.bands;
+            if b1 - b0 + 1 > EXPAND_BANDS {
+                large.push((k as u32, i as u32));
+            } else {
+                small.push(SmallInstance { instancer: k as u32, instance: i as u32, screen });
             }
         }
+    }
+    // Nearest first, so that nearer instances are drawn before the ones they may hide.
+    small.par_sort_by(|a, b| {
+        b.screen.max_inv.total_cmp(&a.screen.max_inv).then((a.instancer, a.instance).cmp(&(b.instancer, b.instance)))
+    });
+    for (s, inst) in small.iter().enumerate() {
+        let (b0, b1) = inst.screen.bands;
+        bins.instances[b0..=b1].iter_mut().for_each(|b| b.push(s as u32));
     }
     // Large instances: every triangle projected (or clipped) once, then binned.
     let expanded: Vec<Expanded> =
@@ -126,40 +150,45 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
         }
     }
     for (s, sphere) in scene.spheres.iter().enumerate() {
-        let corners = cube_corners(sphere.radius).map(|c| sphere.to_world.transform_point3(c).as_vec3());
-        if let Some((b0, b1)) = view.bounds_bands(&corners, bands) {
+        let corners = cube_corners(sphere.radius)
+            .map(|c| view.world_to_camera.transform_point3(sphere.to_world.transform_point3(c).as_vec3()));
+        if let Some(ScreenBox { bands: (b0, b1), .. }) = view.screen_box(&corners, bands) {
             bins.spheres[b0..=b1].iter_mut().for_each(|b| b.push(s as u32));
         }
     }
 
+    // One band per task: bands differ a hundredfold in cost (a horizon of distant instances
+    // against empty sky), and rayon would otherwise hand out runs of bands to one thread.
     let per_band: Vec<Vec<Target>> = (0..bands)
         .into_par_iter()
+        .with_max_len(1)
         .map(|band| {
             let y0 = band * BAND_ROWS;
             let rows = BAND_ROWS.min(camera.height - y0);
             let mut targets: Vec<Target> =
                 scales.iter().map(|&s| Target::new(s, camera.width * s, y0 * s, rows * s)).collect();
-            let mut draw = |v: &ScreenTri, object: u32, triangle: u32| {
-                targets.iter_mut().for_each(|t| t.triangle(v, object, triangle));
-            };
             for &(mi, ti) in &bins.mesh_tris[band] {
                 let mesh = &scene.meshes[mi as usize];
                 let v = mesh.triangles[ti as usize].map(|i| projected[mi as usize][i as usize]);
-                draw(&v, mesh.object, ti);
+                draw(&mut targets, &v, mesh.object, ti);
             }
             for &c in &bins.clipped[band] {
                 let (v, object, ti) = &clipped[c as usize];
-                draw(v, *object, *ti);
+                draw(&mut targets, v, *object, *ti);
             }
             for &(e, ti) in &bins.expanded_tris[band] {
                 let ex = &expanded[e as usize];
                 let t = ex.triangles[ti as usize];
-                draw(&t.map(|i| ex.screen[i as usize]), ex.object, ti);
+                draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
             }
             let mut scratch = Vec::new();
-            for &(k, i) in &bins.instances[band] {
-                let inst = &scene.instancers[k as usize];
-                let instance = &inst.instances[i as usize];
+            for &s in &bins.instances[band] {
+                let SmallInstance { instancer, instance, screen } = &small[s as usize];
+                if targets.iter().all(|t| t.hidden(screen)) {
+                    continue;
+                }
+                let inst = &scene.instancers[*instancer as usize];
+                let instance = &inst.instances[*instance as usize];
                 let proto = &inst.prototypes[instance.proto as usize];
                 let to_camera = view.world_to_camera * instance.transform;
                 scratch.clear();
@@ -175,11 +204,11 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
                         let v = cam.map(|c| view.project_camera(c));
                         let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
                         if ymax >= band_lo && ymin <= band_hi {
-                            draw(&v, instance.object, ti as u32);
+                            draw(&mut targets, &v, instance.object, ti as u32);
                         }
                     } else {
                         for piece in view.clip_camera(cam) {
-                            draw(&piece, instance.object, ti as u32);
+                            draw(&mut targets, &piece, instance.object, ti as u32);
                         }
                     }
                 }
@@ -211,6 +240,11 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
             buffer
         })
         .collect()
+}
+
+/// One triangle into the band's target at every scale.
+fn draw(targets: &mut [Target], v: &ScreenTri, object: u32, triangle: u32) {
+    targets.iter_mut().for_each(|t| t.triangle(v, object, triangle));
 }
 
 /// For a closed prototype seen from outside its box: the sign that makes its front faces'
@@ -324,24 +358,32 @@ impl SampleView {
         Some((b0, b1))
     }
 
-    /// Bands a world-space box (by its corners) may touch; all bands when it reaches behind
-    /// the near plane (its projection is then unbounded).
-    fn bounds_bands(&self, corners: &[Vec3; 8], bands: usize) -> Option<(usize, usize)> {
-        let cam = corners.map(|c| self.world_to_camera.transform_point3(c));
-        if cam.iter().all(|c| -c.z < self.near) {
+    /// Where a camera-space box (by its corners) may appear: its bands, its screen box and
+    /// the largest inverse depth of any point inside it, both padded for the rounding of the
+    /// vertices' own projection; unbounded when it reaches behind the near plane.
+    fn screen_box(&self, corners: &[Vec3; 8], bands: usize) -> Option<ScreenBox> {
+        if corners.iter().all(|c| -c.z < self.near) {
             return None;
         }
-        if cam.iter().any(|c| -c.z < self.near) {
-            return Some((0, bands - 1));
+        // f32 transforms of points within the box agree with its corners to a few ulps of the
+        // coordinates' magnitude.
+        let magnitude = corners.iter().map(|c| c.abs().max_element()).fold(0.0, f32::max);
+        let pad = 1e-5 * magnitude;
+        let nearest = corners.iter().map(|c| -c.z).fold(f32::MAX, f32::min) - pad;
+        if nearest < self.near {
+            let everywhere = [[f32::MIN; 2], [f32::MAX; 2]];
+            return Some(ScreenBox { bands: (0, bands - 1), bounds: everywhere, max_inv: f32::INFINITY });
         }
-        let pts = cam.map(|c| self.project_camera(c));
+        let pts = corners.map(|c| self.project_camera(c));
         let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
         for p in pts {
             lo = [lo[0].min(p[0]), lo[1].min(p[1])];
             hi = [hi[0].max(p[0]), hi[1].max(p[1])];
         }
         let bbox = [[lo[0], lo[1], 1.0], [hi[0], lo[1], 1.0], [hi[0], hi[1], 1.0]];
-        self.band_range(&bbox, bands)
+        // Interpolated inverse depths may exceed the vertices' by the barycentric weights' rounding.
+        let max_inv = (1.0 + 1e-4) / nearest;
+        self.band_range(&bbox, bands).map(|bands| ScreenBox { bands, bounds: [lo, hi], max_inv })
     }
 
     fn clip_world(&self, world: [Vec3; 3]) -> Vec<ScreenTri> {
@@ -369,6 +411,20 @@ impl SampleView {
             .map(|k| [poly[0], poly[k], poly[k + 1]].map(|c| self.project_camera(c)))
             .collect()
     }
+}
+
+/// A box's extent on screen, in pixel coordinates, and its nearest possible inverse depth.
+struct ScreenBox {
+    bands: (usize, usize),
+    bounds: [[f32; 2]; 2],
+    max_inv: f32,
+}
+
+/// An instance expanded in each band it touches.
+struct SmallInstance {
+    instancer: u32,
+    instance: u32,
+    screen: ScreenBox,
 }
 
 fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
@@ -414,6 +470,33 @@ impl Target {
             self.object[index] = object;
             self.triangle[index] = triangle;
         }
+    }
+
+    /// Whether every sample of this band that a box could cover already holds a surface
+    /// strictly nearer than any point of the box: nothing in it could win a sample, not even
+    /// a tie.
+    fn hidden(&self, screen: &ScreenBox) -> bool {
+        if screen.max_inv == f32::INFINITY {
+            return false;
+        }
+        let s = self.scale as f32;
+        let [lo, hi] = screen.bounds;
+        // Samples at pixel coordinates within the box, grown by far more than the rounding
+        // between its corners' projection and its vertices'.
+        const MARGIN: f32 = 0.01;
+        let first = |v: f32| (((v - MARGIN) * s - 0.5).ceil() as i64).max(0);
+        let last = |v: f32, end: usize| (((v + MARGIN) * s - 0.5).floor() as i64).min(end as i64 - 1);
+        let (x0, x1) = (first(lo[0]), last(hi[0], self.width));
+        let (y0, y1) = (first(lo[1]).max(self.y0 as i64), last(hi[1], self.y0 + self.rows));
+        for y in y0..=y1 {
+            let row = (y as usize - self.y0) * self.width;
+            for x in x0..=x1 {
+                if self.depth[row + x as usize] <= screen.max_inv {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     /// Every sample inside the (pixel-space) triangle or on its edges (so shared edges leave

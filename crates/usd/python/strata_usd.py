@@ -728,10 +728,11 @@ def time_range(stage):
 
 def _triangulate(counts, indices):
     """Fan-triangulates polygons; returns an (n, 3) int32 array."""
-    counts = np.asarray(counts, dtype=np.int64)
-    indices = np.asarray(indices, dtype=np.int64)
+    counts = np.asarray(counts, dtype=np.int32)
     if len(counts) and np.all(counts == 3):
-        return indices.reshape(-1, 3).astype(np.int32)
+        # USD's int arrays are int32 already: no copies through int64.
+        return np.asarray(indices, dtype=np.int32).reshape(-1, 3)
+    counts, indices = counts.astype(np.int64), np.asarray(indices, dtype=np.int64)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     tris = []
     for k in range(1, int(counts.max(initial=0)) - 1):

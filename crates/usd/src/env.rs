@@ -104,6 +104,9 @@ fn start(env: &Environment) -> Result<Py<PyModule>, String> {
             plugin_path = format!("{plugin_path}:{existing}");
         }
         environ.set_item("PXR_PLUGINPATH_NAME", plugin_path)?;
+        // numpy's OpenBLAS would start a spinning thread per core that competes with the
+        // Rust side's own pool; the arrays handed over here need no BLAS threads.
+        environ.call_method1("setdefault", ("OPENBLAS_NUM_THREADS", "1"))?;
         py.import("site")?.call_method1("addsitedir", (site.display().to_string(),))?;
         let code = CString::new(MODULE_SOURCE).expect("module source has no NUL");
         let module = PyModule::from_code(py, &code, c"strata_usd.py", c"strata_usd")?;

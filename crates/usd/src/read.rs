@@ -541,7 +541,9 @@ fn skinned_from_row(row: SkinnedRow<'_>) -> Result<SkinnedMesh, UsdError> {
 
 fn mesh_from_arrays(points: &Bound<'_, PyAny>, tris: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
     let points: PyReadonlyArray2<'_, f32> = points.extract()?;
-    let tris = tris.call_method1("astype", ("int32",))?;
+    let no_copy = pyo3::types::PyDict::new(tris.py());
+    no_copy.set_item("copy", false)?;
+    let tris = tris.call_method("astype", ("int32",), Some(&no_copy))?;
     let tris: PyReadonlyArray2<'_, i32> = tris.extract()?;
     // The Python side hands over fresh (C-contiguous) arrays: read them as flat slices.
     let contiguous = |_| pyo3::exceptions::PyValueError::new_err("mesh arrays must be C-contiguous");
