@@ -49,7 +49,7 @@ impl strata_core::preset::Params for GtParams {
         v.flag(
             "uncompressed_exr",
             self.uncompressed_exr,
-            "Strata's EXRs uncompressed: about 6x the disk, 1 s less CPU per 1080p frame",
+            "Strata's EXRs uncompressed: about 5x the disk, 0.4 s less CPU per 1080p frame",
         );
     }
 }
