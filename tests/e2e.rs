@@ -85,11 +85,10 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
     assert!(objects(&a) == objects(&b), "objects.json of a rerun");
     assert!(objects(&a).contains("\"stage\": \"../scene.usda\""), "no absolute path in objects.json");
     let ground_id = |dir: &Path| {
-        let text = objects(dir);
-        let at = text.find("\"prim_path\": \"/World/Terrain/Ground\"").expect("ground in objects.json");
-        let before = &text[..at];
-        let id = before.rfind("\"id\": ").expect("an id before the path");
-        before[id + 6..].split(',').next().unwrap().trim().to_owned()
+        let doc: serde_json::Value = serde_json::from_str(&objects(dir)).unwrap();
+        let list = doc["objects"].as_array().unwrap();
+        let ground = list.iter().find(|o| o["prim_path"] == "/World/Terrain/Ground").expect("ground in objects.json");
+        ground["id"].as_u64().unwrap()
     };
     assert_eq!(ground_id(&a), ground_id(&d), "the ground keeps its id across seeds");
 

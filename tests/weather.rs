@@ -357,8 +357,11 @@ fn a_camera_under_water_sees_the_waves_from_below() {
         d[d.len() / 2]
     };
     assert!(median > 1.0 && median < 20.0, "the surface is metres above, not the sky ({median} m)");
-    let objects = std::fs::read_to_string(below.join("gt/objects.json")).unwrap();
-    assert!(objects.contains("\"prim_path\": \"/World/Weather/Ocean\""), "the waves are an object");
+    let objects: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(below.join("gt/objects.json")).unwrap()).unwrap();
+    let paths: Vec<&str> =
+        objects["objects"].as_array().unwrap().iter().filter_map(|o| o["prim_path"].as_str()).collect();
+    assert!(paths.contains(&"/World/Weather/Ocean"), "the waves are an object: {paths:?}");
 }
 
 const LEAVES: &str = r#"

@@ -102,9 +102,9 @@ pub fn jobs<'a>(
 ) -> Vec<Job<'a>> {
     let (w, h) = (gt.width, gt.height);
     let at = move |kind: &str, ext: &str| path(root, kind, c, frame, ext);
-    let object_index = move || -> Vec<i32> {
-        gt.object.par_iter().map(|&o| if o == NONE { 0 } else { objects.index[o as usize] }).collect()
-    };
+    // Sky is object NONE, index 0 and instance (0, 0, 0).
+    let object_index = move |o: u32| if o == NONE { 0 } else { objects.index[o as usize] };
+    let instance = move |o: u32| if o == NONE { [0; 3] } else { objects.instance[o as usize] };
     vec![
         Box::new(move || write_npy(&at("Depth", "npy"), &Array::F32(&gt.depth, vec![h, w]))),
         Box::new(move || write_png(&at("Depth", "png"), w, h, 3, &colour_depth(&gt.depth))),
@@ -116,18 +116,12 @@ pub fn jobs<'a>(
             write_png(&at("SurfaceNormal", "png"), w, h, 3, &png)
         }),
         Box::new(move || {
-            let index = object_index();
-            write_compressed(&at("ObjectSegmentation", "npz"), &index, 1, &[h, w])?;
-            let ids: Vec<u32> = index.iter().map(|&i| i as u32).collect();
+            write_compressed(&at("ObjectSegmentation", "npz"), &gt.object, |o| [object_index(o)], &[h, w])?;
+            let ids: Vec<u32> = gt.object.par_iter().map(|&o| object_index(o) as u32).collect();
             write_png(&at("ObjectSegmentation", "png"), w, h, 3, &colour_ids(&ids))
         }),
         Box::new(move || {
-            let tuples: Vec<i32> = gt
-                .object
-                .par_iter()
-                .flat_map_iter(|&o| if o == NONE { [0; 3] } else { objects.instance[o as usize] })
-                .collect();
-            write_compressed(&at("InstanceSegmentation", "npz"), &tuples, 3, &[h, w, 3])?;
+            write_compressed(&at("InstanceSegmentation", "npz"), &gt.object, instance, &[h, w, 3])?;
             write_png(&at("InstanceSegmentation", "png"), w, h, 3, &colour_ids(&gt.instance_id))
         }),
         Box::new(move || write_png(&at("OcclusionBoundaries", "png"), w, h, 1, lines)),
@@ -159,16 +153,31 @@ fn surface_normals(gt: &Frame) -> Vec<f32> {
     gt.normal_geometric.iter().flat_map(|n| if n[0].is_finite() { [n[0], -n[1], -n[2]] } else { [0.0; 3] }).collect()
 }
 
-/// `compress_masks.compress`: the sorted unique rows (`vals`, int32), each pixel's row
-/// (`indices`, the smallest unsigned type that holds them) and the mask's `shape` (int64).
-fn write_compressed(path: &Path, values: &[i32], width: usize, shape: &[usize]) -> Result<(), FileError> {
-    let mut vals: Vec<&[i32]> = values.chunks(width).collect();
-    vals.par_sort_unstable();
+/// `compress_masks.compress` of the mask holding `value(object)` at each pixel: the sorted
+/// unique rows (`vals`, int32), each pixel's row (`indices`, the smallest unsigned type that
+/// holds them) and the mask's `shape` (int64). Rows are found once per object seen, not per
+/// pixel.
+fn write_compressed<const W: usize>(
+    path: &Path,
+    pixels: &[u32],
+    value: impl Fn(u32) -> [i32; W],
+    shape: &[usize],
+) -> Result<(), FileError> {
+    // Sky (NONE) in slot 0, scene object o in slot o + 1.
+    let slot = |o: u32| if o == NONE { 0 } else { o as usize + 1 };
+    let slots = pixels.iter().map(|&o| slot(o)).max().map_or(0, |m| m + 1);
+    let mut seen = vec![false; slots];
+    pixels.iter().for_each(|&o| seen[slot(o)] = true);
+    let object_of = |k: usize| if k == 0 { NONE } else { k as u32 - 1 };
+    let mut vals: Vec<[i32; W]> = (0..slots).filter(|&k| seen[k]).map(|k| value(object_of(k))).collect();
+    vals.sort_unstable();
     vals.dedup();
-    let rows: Vec<usize> =
-        values.par_chunks(width).map(|row| vals.binary_search(&row).expect("every row is a value")).collect();
+    let row_of: Vec<usize> = (0..slots)
+        .map(|k| if seen[k] { vals.binary_search(&value(object_of(k))).expect("every row is a value") } else { 0 })
+        .collect();
+    let rows: Vec<usize> = pixels.par_iter().map(|&o| row_of[slot(o)]).collect();
     let flat: Vec<i32> = vals.concat();
-    let vals_shape = if width == 1 { vec![vals.len()] } else { vec![vals.len(), width] };
+    let vals_shape = if W == 1 { vec![vals.len()] } else { vec![vals.len(), W] };
     let shape: Vec<i64> = shape.iter().map(|&d| d as i64).collect();
     let (u8s, u16s, u32s): (Vec<u8>, Vec<u16>, Vec<u32>);
     let indices = if vals.len() <= 1 << 8 {

@@ -141,13 +141,14 @@ impl Writer {
 
     fn record_objects(&mut self, scene: &Scene, gt: &Frame, key: &str) {
         let shapes = scene.shapes();
-        let mut boxes: BTreeMap<u32, [usize; 4]> = BTreeMap::new();
+        // By object index; an empty box (x_max 0) for objects out of sight.
+        let mut boxes = vec![[usize::MAX, usize::MAX, 0, 0]; scene.objects.len()];
         for (i, &o) in gt.object.iter().enumerate() {
             if o == NONE {
                 continue;
             }
             let (x, y) = (i % gt.width, i / gt.width);
-            let b = boxes.entry(o).or_insert([x, y, x + 1, y + 1]);
+            let b = &mut boxes[o as usize];
             *b = [b[0].min(x), b[1].min(y), b[2].max(x + 1), b[3].max(y + 1)];
         }
         // Bounds of objects not seen before, in parallel: each transforms a whole prototype.
@@ -172,25 +173,26 @@ impl Writer {
             })
             .collect();
         self.objects.extend(new);
-        for (index, object) in scene.objects.iter().enumerate() {
-            if let Some(b) = boxes.get(&(index as u32)) {
-                let entry = self.objects.get_mut(&object.id).expect("recorded above");
-                entry.bbox_2d.insert(key.to_owned(), *b);
-            }
+        for (object, b) in scene.objects.iter().zip(boxes).filter(|(_, b)| b[2] > 0) {
+            let entry = self.objects.get_mut(&object.id).expect("recorded above");
+            entry.bbox_2d.insert(key.to_owned(), b);
         }
     }
 
-    /// `objects.json`: every object by id, with its classes and boxes.
+    /// `objects.json`: every object by id, with its classes and boxes, one object per line
+    /// (a scene of 100k instances is then about 15 MB, read as fast as any JSON, and its
+    /// lines are serialised in parallel).
     pub fn finish(&self, stage: &str) -> Result<(), FileError> {
         let classes: BTreeMap<&str, u32> =
             self.objects.values().filter(|o| !o.class.is_empty()).map(|o| (o.class.as_str(), o.class_id)).collect();
-        let doc = serde_json::json!({
-            "stage": stage,
-            "background_id": 0,
-            "classes": classes,
-            "objects": self.objects.values().collect::<Vec<_>>(),
-        });
-        let text = serde_json::to_string_pretty(&doc).expect("serialises") + "\n";
+        let entries: Vec<&ObjectEntry> = self.objects.values().collect();
+        let lines: Vec<String> = entries.par_iter().map(|o| serde_json::to_string(o).expect("serialises")).collect();
+        let objects = if lines.is_empty() { "[]".to_owned() } else { format!("[\n    {}\n  ]", lines.join(",\n    ")) };
+        let text = format!(
+            "{{\n  \"stage\": {},\n  \"background_id\": 0,\n  \"classes\": {},\n  \"objects\": {objects}\n}}\n",
+            serde_json::to_string(stage).expect("serialises"),
+            serde_json::to_string(&classes).expect("serialises"),
+        );
         write_file(&self.out.join("objects.json"), text.as_bytes())
     }
 }

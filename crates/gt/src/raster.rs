@@ -13,7 +13,7 @@ use glam::{DVec3, Mat4, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::scene::{Scene, cube_corners};
+use crate::scene::{Prototype, Scene, cube_corners};
 
 /// "No surface" in `object` and `triangle`.
 pub const NONE: u32 = u32::MAX;
@@ -181,33 +181,32 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
                 let t = ex.triangles[ti as usize];
                 draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
             }
-            let mut scratch = Vec::new();
+            let (mut cam, mut screen) = (Vec::new(), Vec::new());
             for &s in &bins.instances[band] {
-                let SmallInstance { instancer, instance, screen } = &small[s as usize];
-                if targets.iter().all(|t| t.hidden(screen)) {
+                let SmallInstance { instancer, instance, screen: extent } = &small[s as usize];
+                if targets.iter().all(|t| t.hidden(extent)) {
                     continue;
                 }
                 let inst = &scene.instancers[*instancer as usize];
                 let instance = &inst.instances[*instance as usize];
                 let proto = &inst.prototypes[instance.proto as usize];
                 let to_camera = view.world_to_camera * instance.transform;
-                scratch.clear();
-                scratch.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
+                view.instance_vertices(proto, &to_camera, &mut cam, &mut screen);
                 let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
                 let front = front_side(proto, &to_camera);
                 for (ti, t) in proto.triangles.iter().enumerate() {
-                    let cam = t.map(|i| scratch[i as usize]);
-                    if is_back_face(&cam, front) {
+                    let c = t.map(|i| cam[i as usize]);
+                    if is_back_face(&c, front) {
                         continue;
                     }
-                    if cam.iter().all(|c| -c.z >= view.near) {
-                        let v = cam.map(|c| view.project_camera(c));
+                    let v = t.map(|i| screen[i as usize]);
+                    if v.iter().all(|p| p[2] > 0.0) {
                         let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
                         if ymax >= band_lo && ymin <= band_hi {
                             draw(&mut targets, &v, instance.object, ti as u32);
                         }
                     } else {
-                        for piece in view.clip_camera(cam) {
+                        for piece in view.clip_camera(c) {
                             draw(&mut targets, &piece, instance.object, ti as u32);
                         }
                     }
@@ -249,7 +248,7 @@ fn draw(targets: &mut [Target], v: &ScreenTri, object: u32, triangle: u32) {
 
 /// For a closed prototype seen from outside its box: the sign that makes its front faces'
 /// normals point toward the eye (back faces are then never visible and are skipped).
-fn front_side(proto: &crate::scene::Prototype, to_camera: &Mat4) -> Option<f32> {
+fn front_side(proto: &Prototype, to_camera: &Mat4) -> Option<f32> {
     let cull = proto.closed_winding.filter(|_| {
         let eye = to_camera.inverse().transform_point3(Vec3::ZERO);
         let (lo, hi) = proto.bounds;
@@ -280,9 +279,8 @@ fn expand<'a>(view: &SampleView, inst: &'a crate::scene::InstancerObject, i: usi
     let instance = &inst.instances[i];
     let proto = &inst.prototypes[instance.proto as usize];
     let to_camera = view.world_to_camera * instance.transform;
-    let cam: Vec<Vec3> = proto.positions.iter().map(|p| to_camera.transform_point3(*p)).collect();
-    let screen: Vec<[f32; 3]> =
-        cam.iter().map(|&c| if -c.z >= view.near { view.project_camera(c) } else { [0.0, 0.0, -1.0] }).collect();
+    let (mut cam, mut screen) = (Vec::new(), Vec::new());
+    view.instance_vertices(proto, &to_camera, &mut cam, &mut screen);
     let front = front_side(proto, &to_camera);
     let mut out = Expanded {
         object: instance.object,
@@ -296,8 +294,9 @@ fn expand<'a>(view: &SampleView, inst: &'a crate::scene::InstancerObject, i: usi
         if is_back_face(&c, front) {
             continue;
         }
-        if c.iter().all(|p| -p.z >= view.near) {
-            if let Some((b0, b1)) = view.band_range(&t.map(|k| out.screen[k as usize]), bands) {
+        let v = t.map(|k| out.screen[k as usize]);
+        if v.iter().all(|p| p[2] > 0.0) {
+            if let Some((b0, b1)) = view.band_range(&v, bands) {
                 out.bands.push((ti as u32, b0 as u32, b1 as u32));
             }
         } else {
@@ -338,6 +337,15 @@ impl SampleView {
     fn project_camera(&self, c: Vec3) -> [f32; 3] {
         let inv = 1.0 / -c.z;
         [self.cx + self.fx * c.x * inv, self.cy - self.fy * c.y * inv, inv]
+    }
+
+    /// A prototype's vertices in camera space and projected (inverse depth -1 for those in
+    /// front of the near plane), into reused buffers.
+    fn instance_vertices(&self, proto: &Prototype, to_camera: &Mat4, cam: &mut Vec<Vec3>, screen: &mut Vec<[f32; 3]>) {
+        cam.clear();
+        cam.extend(proto.positions.iter().map(|p| to_camera.transform_point3(*p)));
+        screen.clear();
+        screen.extend(cam.iter().map(|&c| if -c.z >= self.near { self.project_camera(c) } else { [0.0, 0.0, -1.0] }));
     }
 
     /// Sample-space vertex, or inverse depth -1 when in front of the near plane.
@@ -508,20 +516,25 @@ impl Target {
             let raw = |a: &[f32; 3], b: &[f32; 3]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
             if (a[0], a[1]) <= (b[0], b[1]) { raw(a, b) } else { -raw(b, a) }
         };
+        // Most triangles of a distant surface cover no sample: their box is tested first.
+        let s = self.scale as f32;
+        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]) * s, v[0][0].max(v[1][0]).max(v[2][0]) * s);
+        let x0 = ceil(xmin - 0.5).max(0);
+        let x1 = floor(xmax - 0.5).min(self.width as i64 - 1);
+        if x1 < x0 {
+            return;
+        }
+        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]) * s, v[0][1].max(v[1][1]).max(v[2][1]) * s);
+        let y_lo = ceil(ymin - 0.5).max(self.y0 as i64);
+        let y_hi = floor(ymax - 0.5).min((self.y0 + self.rows) as i64 - 1);
+        if y_hi < y_lo {
+            return;
+        }
         let area = edge(&v[0], &v[1], v[2][0], v[2][1]);
         if area == 0.0 || !area.is_finite() {
             return;
         }
-        let s = self.scale as f32;
-        let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]) * s, v[0][0].max(v[1][0]).max(v[2][0]) * s);
-        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]) * s, v[0][1].max(v[1][1]).max(v[2][1]) * s);
-        let x0 = (xmin - 0.5).ceil().max(0.0) as usize;
-        let x1 = ((xmax - 0.5).floor() as i64).min(self.width as i64 - 1);
-        let y_lo = ((ymin - 0.5).ceil().max(self.y0 as f32)) as usize;
-        let y_hi = ((ymax - 0.5).floor() as i64).min((self.y0 + self.rows) as i64 - 1);
-        if x1 < x0 as i64 || y_hi < y_lo as i64 {
-            return;
-        }
+        let (x0, y_lo) = (x0 as usize, y_lo as usize);
         let inv_area = 1.0 / area;
         for y in y_lo..=y_hi as usize {
             let py = (y as f32 + 0.5) / s;
@@ -571,6 +584,19 @@ impl Target {
             }
         }
     }
+}
+
+/// `v.floor()` as an integer, without the libm call that `f32::floor` compiles to on
+/// baseline x86-64 (NaN gives 0; infinities saturate).
+fn floor(v: f32) -> i64 {
+    let i = v as i64;
+    if (i as f32) > v { i.saturating_sub(1) } else { i }
+}
+
+/// `v.ceil()` as an integer, likewise.
+fn ceil(v: f32) -> i64 {
+    let i = v as i64;
+    if (i as f32) < v { i.saturating_add(1) } else { i }
 }
 
 /// The nearest t >= 0 with |origin + t dir| = radius (dir not normalised).

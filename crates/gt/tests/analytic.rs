@@ -333,10 +333,19 @@ fn infinigen_layout_and_objects_are_written() {
     assert_eq!(ball["instance_ids"], serde_json::json!([[0, 0, 0]]));
     assert_eq!(ball["model_matrices"][0][3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
     assert_eq!(ball["tags"], serde_json::json!(["ball"]));
-    let objects = std::fs::read_to_string(out.join("objects.json")).unwrap();
-    assert!(objects.contains("\"prim_path\": \"/World/Ball\"") && objects.contains("\"ball\""), "{objects}");
+    let text = std::fs::read_to_string(out.join("objects.json")).unwrap();
+    let objects: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let entry = objects["objects"].as_array().unwrap().iter().find(|o| o["prim_path"] == "/World/Ball");
+    let entry = entry.unwrap_or_else(|| panic!("no ball in {text}"));
     let ball = object_id("/World/Ball", None, 0);
-    assert!(objects.contains(&format!("\"id\": {ball}")));
+    assert_eq!(entry["id"], ball, "{text}");
+    assert_eq!(entry["class"], "ball");
+    assert_eq!(objects["classes"]["ball"], entry["class_id"]);
+    // One object per line.
+    assert_eq!(
+        text.lines().filter(|l| l.contains("\"prim_path\"")).count(),
+        objects["objects"].as_array().unwrap().len()
+    );
 
     // The stereo partner sees the ball shifted left by f * baseline / depth.
     let left = read_image(&out.join("camera_0/segmentation_0001.exr")).unwrap().remove(0).channel("instance").unwrap();
