@@ -67,13 +67,14 @@ impl Frame {
         let (w, h) = (camera.width, camera.height);
         let hits: Vec<Option<Hit>> =
             (0..w * h).into_par_iter().map(|i| exact_hit(scene, &shapes, camera, &centres, i % w, i / w)).collect();
-        let depth: Vec<f32> = hits.iter().map(|h| h.map_or(f32::INFINITY, |h| (-h.point.z) as f32)).collect();
-        let range: Vec<f32> = hits.iter().map(|h| h.map_or(f32::INFINITY, |h| h.point.length() as f32)).collect();
-        let normal_geometric = hits.iter().map(|h| h.map_or([f32::NAN; 3], |h| opencv(h.normal))).collect();
+        let depth: Vec<f32> = hits.par_iter().map(|h| h.map_or(f32::INFINITY, |h| (-h.point.z) as f32)).collect();
+        let range: Vec<f32> = hits.par_iter().map(|h| h.map_or(f32::INFINITY, |h| h.point.length() as f32)).collect();
+        let normal_geometric = hits.par_iter().map(|h| h.map_or([f32::NAN; 3], |h| opencv(h.normal))).collect();
         let object = centres.object.clone();
-        let instance_id = object.iter().map(|&o| if o == NONE { 0 } else { scene.objects[o as usize].id }).collect();
-        let semantic_id =
-            object.iter().map(|&o| if o == NONE { 0 } else { class_id(&scene.objects[o as usize].class) }).collect();
+        let ids: Vec<(u32, u32)> = scene.objects.par_iter().map(|o| (o.id, class_id(&o.class))).collect();
+        let id_of = |o: u32| if o == NONE { (0, 0) } else { ids[o as usize] };
+        let instance_id = object.par_iter().map(|&o| id_of(o).0).collect();
+        let semantic_id = object.par_iter().map(|&o| id_of(o).1).collect();
 
         let occlusion_boundary = boundaries(scene, &shapes, camera, fine.as_ref().unwrap_or(&centres));
         let pixel_edges = PixelEdges::new(scene, &shapes, camera, &centres);
@@ -332,11 +333,7 @@ fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: &PixelEdges
         })
         .collect();
     let moments = SummedArea::new(w, h, |i| points[i].map_or([0.0; 10], Moments::of));
-    let blocked = SummedArea::new(w, h, |i| {
-        let mut m = [0.0; 10];
-        m[0] = f64::from(u8::from(edges.right[i] || edges.down[i]));
-        m
-    });
+    let blocked = SummedArea::new(w, h, |i| [f64::from(u8::from(edges.right[i] || edges.down[i]))]);
     let results: Vec<([f32; 3], [f32; 3])> = (0..w * h)
         .into_par_iter()
         .map(|i| {
@@ -435,23 +432,34 @@ impl Moments {
     }
 }
 
-/// Summed-area tables of ten channels: window sums in constant time.
-struct SummedArea {
+/// Summed-area tables of N channels: window sums in constant time.
+struct SummedArea<const N: usize> {
     width: usize,
-    table: Vec<[f64; 10]>,
+    table: Vec<[f64; N]>,
 }
 
-impl SummedArea {
-    fn new(w: usize, h: usize, value: impl Fn(usize) -> [f64; 10]) -> SummedArea {
+impl<const N: usize> SummedArea<N> {
+    /// Each row's running sums in parallel, then the rows added down the columns (the same
+    /// additions, in the same order, as one pass).
+    fn new(w: usize, h: usize, value: impl Fn(usize) -> [f64; N] + Sync) -> SummedArea<N> {
         let stride = w + 1;
-        let mut table = vec![[0.0; 10]; stride * (h + 1)];
-        for y in 0..h {
-            let mut row = [0.0; 10];
+        let mut table = vec![[0.0; N]; stride * (h + 1)];
+        table.par_chunks_mut(stride).skip(1).enumerate().for_each(|(y, out)| {
+            let mut row = [0.0; N];
             for x in 0..w {
                 let v = value(y * w + x);
-                for k in 0..10 {
+                for k in 0..N {
                     row[k] += v[k];
-                    table[(y + 1) * stride + x + 1][k] = table[y * stride + x + 1][k] + row[k];
+                }
+                out[x + 1] = row;
+            }
+        });
+        for y in 1..h {
+            let (above, rest) = table.split_at_mut((y + 1) * stride);
+            let above = &above[y * stride..];
+            for (cell, up) in rest[..stride].iter_mut().zip(above) {
+                for k in 0..N {
+                    cell[k] = up[k] + cell[k];
                 }
             }
         }
@@ -459,7 +467,7 @@ impl SummedArea {
     }
 
     /// Sum over pixels [x0, x1) x [y0, y1).
-    fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> [f64; 10] {
+    fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> [f64; N] {
         let at = |x: usize, y: usize| &self.table[y * self.width + x];
         let (a, b, c, d) = (at(x1, y1), at(x0, y1), at(x1, y0), at(x0, y0));
         std::array::from_fn(|k| a[k] - b[k] - c[k] + d[k])

@@ -510,12 +510,6 @@ impl Target {
     /// Every sample inside the (pixel-space) triangle or on its edges (so shared edges leave
     /// no gap; a sample claimed twice goes to the nearer, then to the smaller key).
     fn triangle(&mut self, v: &ScreenTri, object: u32, triangle: u32) {
-        // Each edge is evaluated from its lexicographically smaller end, so the two triangles
-        // sharing it get exactly opposite values: a sample on it is never missed by both.
-        let edge = |a: &[f32; 3], b: &[f32; 3], x: f32, y: f32| {
-            let raw = |a: &[f32; 3], b: &[f32; 3]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
-            if (a[0], a[1]) <= (b[0], b[1]) { raw(a, b) } else { -raw(b, a) }
-        };
         // Most triangles of a distant surface cover no sample: their box is tested first.
         let s = self.scale as f32;
         let (xmin, xmax) = (v[0][0].min(v[1][0]).min(v[2][0]) * s, v[0][0].max(v[1][0]).max(v[2][0]) * s);
@@ -530,7 +524,8 @@ impl Target {
         if y_hi < y_lo {
             return;
         }
-        let area = edge(&v[0], &v[1], v[2][0], v[2][1]);
+        let edges = [Edge::new(&v[1], &v[2]), Edge::new(&v[2], &v[0]), Edge::new(&v[0], &v[1])];
+        let area = edges[2].at_row(v[2][1]).at(v[2][0]);
         if area == 0.0 || !area.is_finite() {
             return;
         }
@@ -539,11 +534,12 @@ impl Target {
         for y in y_lo..=y_hi as usize {
             let py = (y as f32 + 0.5) / s;
             let row = (y - self.y0) * self.width;
+            let rows = edges.each_ref().map(|e| e.at_row(py));
             for x in x0..=x1 as usize {
                 let px = (x as f32 + 0.5) / s;
-                let w0 = edge(&v[1], &v[2], px, py) * inv_area;
-                let w1 = edge(&v[2], &v[0], px, py) * inv_area;
-                let w2 = edge(&v[0], &v[1], px, py) * inv_area;
+                let w0 = rows[0].at(px) * inv_area;
+                let w1 = rows[1].at(px) * inv_area;
+                let w2 = rows[2].at(px) * inv_area;
                 if w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0 {
                     let inv = w0 * v[0][2] + w1 * v[1][2] + w2 * v[2][2];
                     self.write(row + x, inv, object, triangle);
@@ -583,6 +579,42 @@ impl Target {
                 }
             }
         }
+    }
+}
+
+/// A triangle's edge function, always evaluated from the lexicographically smaller end, so
+/// that the two triangles sharing an edge get exactly opposite values: a sample on it is
+/// never missed by both.
+struct Edge {
+    /// The smaller end.
+    from: [f32; 2],
+    delta: [f32; 2],
+    /// -1 when the edge runs from its larger end.
+    sign: f32,
+}
+
+/// An edge's function along one row of samples.
+struct EdgeRow<'a> {
+    edge: &'a Edge,
+    /// delta.x * (y - from.y), which the whole row shares.
+    across: f32,
+}
+
+impl Edge {
+    fn new(a: &[f32; 3], b: &[f32; 3]) -> Edge {
+        let (from, to, sign) = if (a[0], a[1]) <= (b[0], b[1]) { (a, b, 1.0) } else { (b, a, -1.0) };
+        Edge { from: [from[0], from[1]], delta: [to[0] - from[0], to[1] - from[1]], sign }
+    }
+
+    fn at_row(&self, y: f32) -> EdgeRow<'_> {
+        EdgeRow { edge: self, across: self.delta[0] * (y - self.from[1]) }
+    }
+}
+
+impl EdgeRow<'_> {
+    fn at(&self, x: f32) -> f32 {
+        let e = self.edge;
+        e.sign * (self.across - e.delta[1] * (x - e.from[0]))
     }
 }
 
