@@ -336,7 +336,7 @@ fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: &PixelEdges
     let blocked = SummedArea::new(w, h, |i| [f64::from(u8::from(edges.right[i] || edges.down[i]))]);
     let results: Vec<([f32; 3], [f32; 3])> = (0..w * h)
         .into_par_iter()
-        .map(|i| {
+        .map_init(Flood::default, |flood, i| {
             let nan = [f32::NAN; 3];
             let Some(centre) = points[i] else { return (nan, nan) };
             let (x, y) = (i % w, i / w);
@@ -348,11 +348,7 @@ fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: &PixelEdges
             if blocked.sum(x0, y0, x1, y1)[0] == 0.0 {
                 return (plain, plain);
             }
-            let reachable = flood(&points, edges, (x, y), (x0, y0, x1, y1));
-            let mut m = Moments::default();
-            for p in reachable {
-                m.add(p);
-            }
+            let m = flood.moments(&points, edges, (x, y), (x0, y0, x1, y1));
             let aware = if m.0[0] < 3.0 { nan } else { m.normal().map_or(nan, orient) };
             (plain, aware)
         })
@@ -360,43 +356,57 @@ fn fit_normals(camera: &Camera, depth: &[f32], window: usize, edges: &PixelEdges
     (results.iter().map(|r| r.0).collect(), results.iter().map(|r| r.1).collect())
 }
 
-/// The valid points reachable from `start` inside the window without crossing an occlusion.
-fn flood(
-    points: &[Option<DVec3>],
-    edges: &PixelEdges,
-    start: (usize, usize),
-    window: (usize, usize, usize, usize),
-) -> Vec<DVec3> {
-    let (x0, y0, x1, y1) = window;
-    let (side_x, w) = (x1 - x0, edges.width);
-    let mut seen = vec![false; side_x * (y1 - y0)];
-    let mut stack = vec![start];
-    seen[(start.1 - y0) * side_x + start.0 - x0] = true;
-    let mut out = Vec::new();
-    while let Some((x, y)) = stack.pop() {
-        let Some(p) = points[y * w + x] else { continue };
-        out.push(p);
-        let mut visit = |nx: usize, ny: usize| {
-            let k = (ny - y0) * side_x + nx - x0;
-            if !seen[k] && !edges.blocked((x, y), (nx, ny)) {
-                seen[k] = true;
-                stack.push((nx, ny));
+/// A flood fill's buffers, reused from pixel to pixel.
+#[derive(Default)]
+struct Flood {
+    seen: Vec<bool>,
+    stack: Vec<(usize, usize)>,
+}
+
+impl Flood {
+    /// The moments of the valid points reachable from `start` inside the window without
+    /// crossing an occlusion.
+    fn moments(
+        &mut self,
+        points: &[Option<DVec3>],
+        edges: &PixelEdges,
+        start: (usize, usize),
+        window: (usize, usize, usize, usize),
+    ) -> Moments {
+        let (x0, y0, x1, y1) = window;
+        let (side_x, w) = (x1 - x0, edges.width);
+        let (seen, stack) = (&mut self.seen, &mut self.stack);
+        seen.clear();
+        seen.resize(side_x * (y1 - y0), false);
+        stack.clear();
+        stack.push(start);
+        seen[(start.1 - y0) * side_x + start.0 - x0] = true;
+        let mut out = Moments::default();
+        while let Some((x, y)) = stack.pop() {
+            let Some(p) = points[y * w + x] else { continue };
+            out.add(p);
+            let mut visit = |nx: usize, ny: usize| {
+                let k = (ny - y0) * side_x + nx - x0;
+                if !seen[k] && !edges.blocked((x, y), (nx, ny)) {
+                    seen[k] = true;
+                    stack.push((nx, ny));
+                }
+            };
+            if x > x0 {
+                visit(x - 1, y);
             }
-        };
-        if x > x0 {
-            visit(x - 1, y);
+            if x + 1 < x1 {
+                visit(x + 1, y);
+            }
+            if y > y0 {
+                visit(x, y - 1);
+            }
+            if y + 1 < y1 {
+                visit(x, y + 1);
+            }
         }
-        if x + 1 < x1 {
-            visit(x + 1, y);
-        }
-        if y > y0 {
-            visit(x, y - 1);
-        }
-        if y + 1 < y1 {
-            visit(x, y + 1);
-        }
+        out
     }
-    out
 }
 
 /// Zeroth, first and second moments of a point set: n, sum of x, y, z, and of xx, xy, xz,
@@ -459,7 +469,7 @@ impl<const N: usize> SummedArea<N> {
             let above = &above[y * stride..];
             for (cell, up) in rest[..stride].iter_mut().zip(above) {
                 for k in 0..N {
-                    cell[k] = up[k] + cell[k];
+                    cell[k] += up[k];
                 }
             }
         }

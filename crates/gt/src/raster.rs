@@ -41,6 +41,15 @@ pub struct VisBuffer {
     pub triangle: Vec<u32>,
 }
 
+impl VisBuffer {
+    /// Nothing hit anywhere yet (the bands set `NONE` in their own rows, in parallel).
+    fn empty(camera: &Camera, scale: usize) -> VisBuffer {
+        let (width, height) = (camera.width * scale, camera.height * scale);
+        let n = width * height;
+        VisBuffer { width, height, scale, inv_depth: vec![0.0; n], object: vec![0; n], triangle: vec![0; n] }
+    }
+}
+
 /// A triangle in sample space: (x, y, 1/depth) per vertex.
 type ScreenTri = [[f32; 3]; 3];
 
@@ -159,86 +168,75 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
 
     // One band per task: bands differ a hundredfold in cost (a horizon of distant instances
     // against empty sky), and rayon would otherwise hand out runs of bands to one thread.
-    let per_band: Vec<Vec<Target>> = (0..bands)
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|band| {
-            let y0 = band * BAND_ROWS;
-            let rows = BAND_ROWS.min(camera.height - y0);
-            let mut targets: Vec<Target> =
-                scales.iter().map(|&s| Target::new(s, camera.width * s, y0 * s, rows * s)).collect();
-            for &(mi, ti) in &bins.mesh_tris[band] {
-                let mesh = &scene.meshes[mi as usize];
-                let v = mesh.triangles[ti as usize].map(|i| projected[mi as usize][i as usize]);
-                draw(&mut targets, &v, mesh.object, ti);
+    // Each band draws straight into its own rows of every buffer.
+    let mut buffers: Vec<VisBuffer> = scales.iter().map(|&s| VisBuffer::empty(camera, s)).collect();
+    let mut per_band: Vec<Vec<Target>> = (0..bands).map(|_| Vec::with_capacity(scales.len())).collect();
+    for buffer in &mut buffers {
+        let (width, scale) = (buffer.width, buffer.scale);
+        let n = width * BAND_ROWS * scale;
+        let chunks = buffer.inv_depth.chunks_mut(n).zip(buffer.object.chunks_mut(n)).zip(buffer.triangle.chunks_mut(n));
+        for (band, ((depth, object), triangle)) in chunks.enumerate() {
+            let (y0, rows) = (band * BAND_ROWS * scale, depth.len() / width);
+            per_band[band].push(Target { scale, width, y0, rows, depth, object, triangle });
+        }
+    }
+    per_band.into_par_iter().with_max_len(1).enumerate().for_each(|(band, mut targets)| {
+        let y0 = band * BAND_ROWS;
+        let rows = BAND_ROWS.min(camera.height - y0);
+        targets.iter_mut().for_each(|t| {
+            t.object.fill(NONE);
+            t.triangle.fill(NONE);
+        });
+        for &(mi, ti) in &bins.mesh_tris[band] {
+            let mesh = &scene.meshes[mi as usize];
+            let v = mesh.triangles[ti as usize].map(|i| projected[mi as usize][i as usize]);
+            draw(&mut targets, &v, mesh.object, ti);
+        }
+        for &c in &bins.clipped[band] {
+            let (v, object, ti) = &clipped[c as usize];
+            draw(&mut targets, v, *object, *ti);
+        }
+        for &(e, ti) in &bins.expanded_tris[band] {
+            let ex = &expanded[e as usize];
+            let t = ex.triangles[ti as usize];
+            draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
+        }
+        let (mut cam, mut screen) = (Vec::new(), Vec::new());
+        for &s in &bins.instances[band] {
+            let SmallInstance { instancer, instance, screen: extent } = &small[s as usize];
+            if targets.iter().all(|t| t.hidden(extent)) {
+                continue;
             }
-            for &c in &bins.clipped[band] {
-                let (v, object, ti) = &clipped[c as usize];
-                draw(&mut targets, v, *object, *ti);
-            }
-            for &(e, ti) in &bins.expanded_tris[band] {
-                let ex = &expanded[e as usize];
-                let t = ex.triangles[ti as usize];
-                draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
-            }
-            let (mut cam, mut screen) = (Vec::new(), Vec::new());
-            for &s in &bins.instances[band] {
-                let SmallInstance { instancer, instance, screen: extent } = &small[s as usize];
-                if targets.iter().all(|t| t.hidden(extent)) {
+            let inst = &scene.instancers[*instancer as usize];
+            let instance = &inst.instances[*instance as usize];
+            let proto = &inst.prototypes[instance.proto as usize];
+            let to_camera = view.world_to_camera * instance.transform;
+            view.instance_vertices(proto, &to_camera, &mut cam, &mut screen);
+            let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
+            let front = front_side(proto, &to_camera);
+            for (ti, t) in proto.triangles.iter().enumerate() {
+                let c = t.map(|i| cam[i as usize]);
+                if is_back_face(&c, front) {
                     continue;
                 }
-                let inst = &scene.instancers[*instancer as usize];
-                let instance = &inst.instances[*instance as usize];
-                let proto = &inst.prototypes[instance.proto as usize];
-                let to_camera = view.world_to_camera * instance.transform;
-                view.instance_vertices(proto, &to_camera, &mut cam, &mut screen);
-                let (band_lo, band_hi) = (y0 as f32, (y0 + rows) as f32);
-                let front = front_side(proto, &to_camera);
-                for (ti, t) in proto.triangles.iter().enumerate() {
-                    let c = t.map(|i| cam[i as usize]);
-                    if is_back_face(&c, front) {
-                        continue;
+                let v = t.map(|i| screen[i as usize]);
+                if v.iter().all(|p| p[2] > 0.0) {
+                    let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
+                    if ymax >= band_lo && ymin <= band_hi {
+                        draw(&mut targets, &v, instance.object, ti as u32);
                     }
-                    let v = t.map(|i| screen[i as usize]);
-                    if v.iter().all(|p| p[2] > 0.0) {
-                        let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
-                        if ymax >= band_lo && ymin <= band_hi {
-                            draw(&mut targets, &v, instance.object, ti as u32);
-                        }
-                    } else {
-                        for piece in view.clip_camera(c) {
-                            draw(&mut targets, &piece, instance.object, ti as u32);
-                        }
+                } else {
+                    for piece in view.clip_camera(c) {
+                        draw(&mut targets, &piece, instance.object, ti as u32);
                     }
                 }
             }
-            for &s in &bins.spheres[band] {
-                targets.iter_mut().for_each(|t| t.sphere(&view, &scene.spheres[s as usize]));
-            }
-            targets
-        })
-        .collect();
-
-    scales
-        .iter()
-        .enumerate()
-        .map(|(k, &scale)| {
-            let mut buffer = VisBuffer {
-                width: camera.width * scale,
-                height: camera.height * scale,
-                scale,
-                inv_depth: Vec::new(),
-                object: Vec::new(),
-                triangle: Vec::new(),
-            };
-            for targets in &per_band {
-                buffer.inv_depth.extend_from_slice(&targets[k].depth);
-                buffer.object.extend_from_slice(&targets[k].object);
-                buffer.triangle.extend_from_slice(&targets[k].triangle);
-            }
-            buffer
-        })
-        .collect()
+        }
+        for &s in &bins.spheres[band] {
+            targets.iter_mut().for_each(|t| t.sphere(&view, &scene.spheres[s as usize]));
+        }
+    });
+    buffers
 }
 
 /// One triangle into the band's target at every scale.
@@ -447,29 +445,17 @@ fn box_corners(lo: Vec3, hi: Vec3) -> [Vec3; 8] {
 
 /// The samples of one band at one scale: sample (i, j) of the band's grid sits at pixel
 /// coordinates ((i + 0.5) / scale, (y0 + j + 0.5) / scale).
-struct Target {
+struct Target<'a> {
     scale: usize,
     width: usize,
     y0: usize,
     rows: usize,
-    depth: Vec<f32>,
-    object: Vec<u32>,
-    triangle: Vec<u32>,
+    depth: &'a mut [f32],
+    object: &'a mut [u32],
+    triangle: &'a mut [u32],
 }
 
-impl Target {
-    fn new(scale: usize, width: usize, y0: usize, rows: usize) -> Target {
-        Target {
-            scale,
-            width,
-            y0,
-            rows,
-            depth: vec![0.0; width * rows],
-            object: vec![NONE; width * rows],
-            triangle: vec![NONE; width * rows],
-        }
-    }
-
+impl Target<'_> {
     #[inline]
     fn write(&mut self, index: usize, inv: f32, object: u32, triangle: u32) {
         let current = self.depth[index];
