@@ -21,7 +21,7 @@ use std::time::Instant;
 pub use camera::Camera;
 pub use frame::{Flow, Frame, FrameOptions, Hit, plane_normal};
 pub use media::{DensityGrid, Media, SKY_RANGE};
-pub use raster::{VisBuffer, rasterize};
+pub use raster::{VisBuffer, rasterize, rasterize_with};
 pub use scene::{Instance, InstancerObject, MeshObject, Object, Prototype, Scene, Shape, class_id, object_id};
 
 use strata_usd::ComposedStage;

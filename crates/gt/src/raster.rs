@@ -69,6 +69,17 @@ struct Bins {
 /// One visibility buffer per entry of `scales`, all from one pass over the geometry (the
 /// costly part is per triangle, not per sample).
 pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuffer> {
+    rasterize_with(scene, camera, scales, true).0
+}
+
+/// `rasterize`, with occlusion culling on or off (the buffers are the same either way), and
+/// how many (instance, band) draws culling skipped.
+pub fn rasterize_with(
+    scene: &Scene,
+    camera: &Camera,
+    scales: &[usize],
+    occlusion_culling: bool,
+) -> (Vec<VisBuffer>, usize) {
     let bands = camera.height.div_ceil(BAND_ROWS);
     let view = SampleView::new(camera);
 
@@ -180,7 +191,7 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
             per_band[band].push(Target { scale, width, y0, rows, depth, object, triangle });
         }
     }
-    per_band.into_par_iter().with_max_len(1).enumerate().for_each(|(band, mut targets)| {
+    let culled = per_band.into_par_iter().with_max_len(1).enumerate().map(|(band, mut targets)| {
         let y0 = band * BAND_ROWS;
         let rows = BAND_ROWS.min(camera.height - y0);
         targets.iter_mut().for_each(|t| {
@@ -201,10 +212,11 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
             let t = ex.triangles[ti as usize];
             draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
         }
-        let (mut cam, mut screen) = (Vec::new(), Vec::new());
+        let (mut cam, mut screen, mut culled) = (Vec::new(), Vec::new(), 0);
         for &s in &bins.instances[band] {
             let SmallInstance { instancer, instance, screen: extent } = &small[s as usize];
-            if targets.iter().all(|t| t.hidden(extent)) {
+            if occlusion_culling && targets.iter().all(|t| t.hidden(extent)) {
+                culled += 1;
                 continue;
             }
             let inst = &scene.instancers[*instancer as usize];
@@ -235,8 +247,10 @@ pub fn rasterize(scene: &Scene, camera: &Camera, scales: &[usize]) -> Vec<VisBuf
         for &s in &bins.spheres[band] {
             targets.iter_mut().for_each(|t| t.sphere(&view, &scene.spheres[s as usize]));
         }
+        culled
     });
-    buffers
+    let culled = culled.sum();
+    (buffers, culled)
 }
 
 /// One triangle into the band's target at every scale.
