@@ -233,8 +233,7 @@ fn ground_truth_sees_through_the_weather_and_says_where_it_is() {
     // --particles: the drops become objects in depth and segmentation.
     let out = strata(&["gt", dir.to_str().unwrap(), "--particles", "--out", tmp.path().join("with").to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let objects = std::fs::read_to_string(tmp.path().join("with/objects.json")).unwrap();
-    assert!(objects.contains("\"class\": \"rain\""), "rain among the objects");
+    assert!(has_class(&tmp.path().join("with/objects.json"), "rain"), "rain among the objects");
 }
 
 #[test]
@@ -357,11 +356,8 @@ fn a_camera_under_water_sees_the_waves_from_below() {
         d[d.len() / 2]
     };
     assert!(median > 1.0 && median < 20.0, "the surface is metres above, not the sky ({median} m)");
-    let objects: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(below.join("gt/objects.json")).unwrap()).unwrap();
-    let paths: Vec<&str> =
-        objects["objects"].as_array().unwrap().iter().filter_map(|o| o["prim_path"].as_str()).collect();
-    assert!(paths.contains(&"/World/Weather/Ocean"), "the waves are an object: {paths:?}");
+    let objects = objects_of(&below.join("gt/objects.json"));
+    assert!(objects.iter().any(|o| o["prim_path"] == "/World/Weather/Ocean"), "the waves are an object");
 }
 
 const LEAVES: &str = r#"
@@ -422,15 +418,14 @@ fn windy_leaves_are_instanced_surfaces_that_ground_truth_keeps_apart() {
     // --particles has each leaf as its own surface.
     let out = strata(&["gt", dir.to_str().unwrap(), "--frames", "1:1"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let objects = std::fs::read_to_string(dir.join("gt/objects.json")).unwrap();
-    assert!(!objects.contains("\"class\": \"leaves\""), "no leaves among the objects by default");
+    assert!(!objects_of(&dir.join("gt/objects.json")).is_empty(), "objects.json lists the scene");
+    assert!(!has_class(&dir.join("gt/objects.json"), "leaves"), "no leaves among the objects by default");
     let mask = channel(&dir.join("gt/camera_0/media_0001.exr"), "precipitation");
     assert!(mask.iter().any(|&m| m > 0.0), "the leaves are in the precipitation mask");
     let with = tmp.path().join("with");
     let out = strata(&["gt", dir.to_str().unwrap(), "--particles", "--frames", "1:1", "--out", with.to_str().unwrap()]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let objects = std::fs::read_to_string(with.join("objects.json")).unwrap();
-    assert!(objects.contains("\"class\": \"leaves\""), "leaves among the objects with --particles");
+    assert!(has_class(&with.join("objects.json"), "leaves"), "leaves among the objects with --particles");
 }
 
 #[test]
@@ -444,4 +439,14 @@ fn the_waves_carry_foam_for_the_water_material() {
     // The water family reads it.
     let water = strata_materials::find("water").unwrap();
     assert!(water.param("foam_color").is_some());
+}
+
+/// The entries of a ground-truth `objects.json`.
+fn objects_of(path: &Path) -> Vec<serde_json::Value> {
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    doc["objects"].as_array().expect("an objects list").clone()
+}
+
+fn has_class(path: &Path, class: &str) -> bool {
+    objects_of(path).iter().any(|o| o["class"] == class)
 }
