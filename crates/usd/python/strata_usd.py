@@ -813,10 +813,11 @@ def _labels(prim):
 
 
 def _world(points, m):
-    """Points times a USD (row-vector) matrix, in float64; untouched by an identity."""
+    """Points times a USD (row-vector) matrix, in float64; untouched (in their own type) by
+    an identity, so that a large float32 mesh in world space is never copied."""
     m = np.asarray(m, dtype=np.float64)
     if np.array_equal(m, np.eye(4)):
-        return points.astype(np.float64, copy=False)
+        return points
     return points.astype(np.float64) @ m[:3, :3] + m[3, :3]
 
 
@@ -824,7 +825,8 @@ def _mesh_arrays(prim, t):
     """Points (object space) and triangles of a Mesh or implicit shape at time t, or None."""
     if prim.IsA(UsdGeom.Mesh):
         mesh = UsdGeom.Mesh(prim)
-        points = np.asarray(mesh.GetPointsAttr().Get(t) or [], dtype=np.float64).reshape(-1, 3)
+        # USD's points are float3: read as they are, widened only where they are transformed.
+        points = np.asarray(mesh.GetPointsAttr().Get(t) or [], dtype=np.float32).reshape(-1, 3)
         tris = _triangulate(mesh.GetFaceVertexCountsAttr().Get(t) or [], mesh.GetFaceVertexIndicesAttr().Get(t) or [])
         return points, tris
     return _implicit_mesh(prim, t)
@@ -1011,7 +1013,7 @@ def meshes(stage, root, time=None):
         if arrays is None:
             continue
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
-        out.append((str(prim.GetPath()), _world(arrays[0], m).astype(np.float32), arrays[1]) + _labels(prim))
+        out.append((str(prim.GetPath()), _world(arrays[0], m).astype(np.float32, copy=False), arrays[1]) + _labels(prim))
     return out
 
 
@@ -1047,7 +1049,7 @@ def points(stage, root, time=None):
         ids = np.asarray(ids, dtype=np.int64) if ids is not None and len(ids) == len(positions) \
             else np.arange(len(positions), dtype=np.int64)
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
-        out.append((str(prim.GetPath()), _world(positions, m).astype(np.float32), widths, ids, _labels(prim)[0]))
+        out.append((str(prim.GetPath()), _world(positions, m).astype(np.float32, copy=False), widths, ids, _labels(prim)[0]))
     return out + _instanced_particles(stage, root, time)
 
 
@@ -1152,7 +1154,7 @@ def instancers(stage, root, time=None, precipitation=False):
                     if arrays is None:
                         continue
                     rel = np.array(cache.ComputeRelativeTransform(sub, proto)[0], dtype=np.float64)
-                    parts.append((_world(arrays[0], rel).astype(np.float32), arrays[1]))
+                    parts.append((_world(arrays[0], rel).astype(np.float32, copy=False), arrays[1]))
             protos.append((str(target), parts))
         indices = np.asarray(pi.GetProtoIndicesAttr().Get(t) or [], dtype=np.int32)
         ids = np.asarray(pi.GetIdsAttr().Get(t) or range(len(indices)), dtype=np.int64)
