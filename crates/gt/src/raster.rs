@@ -212,13 +212,21 @@ pub fn rasterize_with(
             let t = ex.triangles[ti as usize];
             draw(&mut targets, &t.map(|i| ex.screen[i as usize]), ex.object, ti);
         }
-        let (mut cam, mut screen, mut culled) = (Vec::new(), Vec::new(), 0);
+        let (mut cam, mut screen, mut open, mut culled) = (Vec::new(), Vec::new(), Vec::new(), 0);
         for &s in &bins.instances[band] {
             let SmallInstance { instancer, instance, screen: extent } = &small[s as usize];
-            if occlusion_culling && targets.iter().all(|t| t.hidden(extent)) {
+            // The scales at which the instance may still win a sample: the others are skipped.
+            open.clear();
+            open.extend(targets.iter().map(|t| !(occlusion_culling && t.hidden(extent))));
+            if !open.contains(&true) {
                 culled += 1;
                 continue;
             }
+            let draw_open = |targets: &mut [Target], v: &ScreenTri, object: u32, triangle: u32| {
+                for (target, _) in targets.iter_mut().zip(&open).filter(|(_, open)| **open) {
+                    target.triangle(v, object, triangle);
+                }
+            };
             let inst = &scene.instancers[*instancer as usize];
             let instance = &inst.instances[*instance as usize];
             let proto = &inst.prototypes[instance.proto as usize];
@@ -235,11 +243,11 @@ pub fn rasterize_with(
                 if v.iter().all(|p| p[2] > 0.0) {
                     let (ymin, ymax) = (v[0][1].min(v[1][1]).min(v[2][1]), v[0][1].max(v[1][1]).max(v[2][1]));
                     if ymax >= band_lo && ymin <= band_hi {
-                        draw(&mut targets, &v, instance.object, ti as u32);
+                        draw_open(&mut targets, &v, instance.object, ti as u32);
                     }
                 } else {
                     for piece in view.clip_camera(c) {
-                        draw(&mut targets, &piece, instance.object, ti as u32);
+                        draw_open(&mut targets, &piece, instance.object, ti as u32);
                     }
                 }
             }
