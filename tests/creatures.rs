@@ -2,12 +2,13 @@
 //! Cycles on a walking close-up, feet on the terrain, bad input. (Skinning and flow against
 //! usd-core's BakeSkinning: crates/gt/tests/skinning.rs.)
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
 use glam::DVec3;
 use strata_usd::{ComposedStage, SkinnedMesh, read_image};
+
+mod common;
 
 fn strata(args: &[&str]) -> std::process::Output {
     let out = Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().unwrap();
@@ -82,16 +83,9 @@ fn ground_truth_depth_agrees_with_cycles_on_a_walking_creature() {
     let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
     let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
     let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");
-    let objects: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
     let render: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("render/render.json")).unwrap()).unwrap();
-    let ids: BTreeMap<String, f64> = objects["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| (o["prim_path"].as_str().unwrap().to_owned(), o["id"].as_f64().unwrap()))
-        .collect();
+    let ids = common::ids_by_prim(&common::gt_objects(&dir.join("gt/objects.json")));
     let (body, id) = ids.iter().find(|(p, _)| p.ends_with("/Body")).expect("the creature's body in objects.json");
     let index = render["objects"][body]["pass_index"].as_f64().expect("the body in render.json");
     let on_body = |i: usize| {

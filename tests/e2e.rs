@@ -85,10 +85,8 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
     assert!(objects(&a) == objects(&b), "objects.json of a rerun");
     assert!(objects(&a).contains("\"stage\": \"../scene.usda\""), "no absolute path in objects.json");
     let ground_id = |dir: &Path| {
-        let doc: serde_json::Value = serde_json::from_str(&objects(dir)).unwrap();
-        let list = doc["objects"].as_array().unwrap();
-        let ground = list.iter().find(|o| o["prim_path"] == "/World/Terrain/Ground").expect("ground in objects.json");
-        ground["id"].as_u64().unwrap()
+        let ids = common::ids_by_prim(&common::gt_objects(&dir.join("gt/objects.json")));
+        ids.get("/World/Terrain/Ground").copied().expect("ground in objects.json")
     };
     assert_eq!(ground_id(&a), ground_id(&d), "the ground keeps its id across seeds");
 
@@ -419,8 +417,7 @@ fn every_biome_generates_renders_and_sees_its_classes() {
             .map(|e| e["class"].as_str().unwrap())
             .collect();
         assert!(!scattered.is_empty(), "{name}: nothing scattered in view");
-        let objects: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
+        let objects = common::gt_objects(&dir.join("gt/objects.json"));
         for class in scattered {
             assert!(objects["classes"].get(class).is_some(), "{name}: ground truth has no {class}");
         }

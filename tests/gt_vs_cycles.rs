@@ -8,6 +8,8 @@ use std::process::Command;
 
 use strata_usd::read_image;
 
+mod common;
+
 fn strata(args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().unwrap();
     assert!(out.status.success(), "strata {args:?}: {}", String::from_utf8_lossy(&out.stderr));
@@ -70,8 +72,7 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     assert!(median < 1e-4, "median relative depth difference {median}");
 
     // Instance id -> prim path (objects.json), prim path -> pass index (render.json).
-    let objects: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
+    let objects = common::gt_objects(&dir.join("gt/objects.json"));
     let prim_of: BTreeMap<u64, String> = objects["objects"]
         .as_array()
         .unwrap()
@@ -149,17 +150,10 @@ fn thin_plant_parts_agree_with_cycles_close_up() {
         let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
         let instance = channel(&dir.join("gt/camera_0/segmentation_0000.exr"), "instance");
         assert_eq!(instance.len(), w * h);
-        let objects: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
         let render: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("render/render.json")).unwrap()).unwrap();
         // Our id and Blender's pass index of every part, by prim path.
-        let ours: BTreeMap<String, f64> = objects["objects"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|o| (o["prim_path"].as_str().unwrap().to_owned(), o["id"].as_f64().unwrap()))
-            .collect();
+        let ours = common::ids_by_prim(&common::gt_objects(&dir.join("gt/objects.json")));
         let theirs: BTreeMap<String, f64> = render["objects"]
             .as_object()
             .unwrap()

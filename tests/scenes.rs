@@ -6,6 +6,8 @@ use std::process::{Command, Output};
 
 use strata_usd::read_image;
 
+mod common;
+
 fn strata(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("strata runs")
 }
@@ -21,9 +23,7 @@ fn channel(path: &Path, name: &str) -> Vec<f64> {
 
 /// The class id ground truth gave `class` (objects.json), if the scene has it.
 fn class_id(dir: &Path, class: &str) -> Option<f64> {
-    let objects: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("gt/objects.json")).unwrap()).unwrap();
-    objects["classes"].get(class).and_then(|v| v.as_f64())
+    common::gt_objects(&dir.join("gt/objects.json"))["classes"].get(class).and_then(|v| v.as_f64())
 }
 
 fn generate(dir: &Path, biome: &str, extra: &[&str]) {

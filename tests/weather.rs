@@ -9,6 +9,8 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use strata_usd::ComposedStage;
 
+mod common;
+
 fn strata(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("strata runs")
 }
@@ -443,8 +445,7 @@ fn the_waves_carry_foam_for_the_water_material() {
 
 /// The entries of a ground-truth `objects.json`.
 fn objects_of(path: &Path) -> Vec<serde_json::Value> {
-    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    doc["objects"].as_array().expect("an objects list").clone()
+    common::gt_objects(path)["objects"].as_array().expect("an objects list").clone()
 }
 
 fn has_class(path: &Path, class: &str) -> bool {

@@ -1,4 +1,6 @@
-//! What the end-to-end tests share.
+//! What the end-to-end tests share. Each test binary includes this module and uses only
+//! some of it.
+#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -18,4 +20,20 @@ pub fn layer_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         }
     }
     files
+}
+
+/// A ground-truth `objects.json`, parsed.
+pub fn gt_objects(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Every object's id by its prim path (one entry a path: meant for scenes without instancers).
+pub fn ids_by_prim(objects: &serde_json::Value) -> BTreeMap<String, f64> {
+    objects["objects"]
+        .as_array()
+        .expect("an objects list")
+        .iter()
+        .map(|o| (o["prim_path"].as_str().unwrap().to_owned(), o["id"].as_f64().unwrap()))
+        .collect()
 }
