@@ -28,6 +28,7 @@ def _set_plugin_path():
 _set_plugin_path()
 
 import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
+import strata_exposure  # noqa: E402
 import strata_skel  # noqa: E402
 import strata_water  # noqa: E402
 
@@ -118,6 +119,10 @@ def read_stage(stage):
         res = settings.GetResolutionAttr().Get()
         if res is not None:
             info["resolution"] = (int(res[0]), int(res[1]))
+    info["render_settings"] = str(settings.GetPath()) if settings is not None else None
+    root = stage.GetRootLayer().realPath
+    info["exposure"] = strata_exposure.read(settings.GetPrim() if settings is not None else None,
+                                            os.path.dirname(root) if root else None)
 
     t = Usd.TimeCode.Default() if info["start"] is None else Usd.TimeCode(info["start"])
     for prim in stage.Traverse():

@@ -128,7 +128,8 @@ def configure_cycles(bpy, scene, args):
     scene.render.film_transparent = False
     # Colour management: AgX, because the physical sky and sun disc are far above 1.0 and
     # Standard would clip them to flat white with hue shifts; AgX is also Blender's default,
-    # so the preview looks as it does in Blender. The EXR stays scene-linear either way.
+    # so the preview looks as it does in Blender. The EXR stays scene-linear either way. The
+    # look and the exposure are the stage's (strata_exposure.choose, after this).
     vs = scene.view_settings
     scene.display_settings.display_device = "sRGB"
     vs.view_transform = VIEW_TRANSFORM
@@ -138,7 +139,7 @@ def configure_cycles(bpy, scene, args):
     return {"engine": "CYCLES", "samples": args.samples,
             "adaptive_threshold": args.adaptive_threshold, "denoiser": args.denoiser,
             "seed": args.seed, "threads": scene.render.threads,
-            "view_transform": VIEW_TRANSFORM, "display": "sRGB"}
+            "view_transform": VIEW_TRANSFORM, "display": "sRGB"}  # the look: strata_exposure
 
 
 # Blender 5.0's names for the passes it writes: EXR channels "ViewLayer.<pass>.<channel>"
@@ -244,6 +245,7 @@ def main(argv):
     args = parse_args(argv)
     progress(0.0, "importing %s" % args.scene)
     import strata_pipeline as sp   # imports bpy (after PXR_PLUGINPATH_NAME)
+    import strata_exposure
     import bpy
     t0 = time.time()
     out = os.path.abspath(args.out)
@@ -271,6 +273,10 @@ def main(argv):
     try:
         cameras = sp.render_cameras(ctx) if args.image_dir else [scene.camera]
     except sp.StrataError as e:
+        fail(e)
+    try:
+        exposure = strata_exposure.choose(scene, ctx, frames)
+    except strata_exposure.ExposureError as e:
         fail(e)
     t_setup = time.time()
     written = []
@@ -346,9 +352,7 @@ def main(argv):
         "passes_note": "The EXR's passes are Blender's own render passes (layer 'ViewLayer'), "
                        "not Strata ground truth: Depth is one-sample planar depth, Normal is the "
                        "shading normal, IndexOB the object pass_index. Ground truth is gt/.",
-        "exposure": dict(ctx["fixed"].get("fix_exposure") or {}, note="Cycles film exposure "
-                         "such that a 0.18 grey card facing the sun renders at 0.18 "
-                         "(strata_pipeline.fix_exposure)"),
+        "exposure": exposure,
         "sky": {"scale": ctx.get("sky_scale"),
                 "disc_irradiance_sky_units": ctx.get("sky_disc_irradiance"),
                 "note": "world strength = dome intensity x scale, scale = sun lamp irradiance "

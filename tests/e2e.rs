@@ -59,14 +59,17 @@ fn manifest_status(dir: &Path) -> BTreeMap<String, String> {
 fn same_seed_gives_identical_layers_at_any_thread_count() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b, c, d) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("c"), tmp.path().join("d"));
+    let e = tmp.path().join("e");
     generate(&a, 1, &[]);
     generate(&b, 1, &["--threads", "1"]);
     generate(&c, 1, &["--threads", "2"]);
+    generate(&e, 1, &["--threads", "4"]);
     generate(&d, 2, &[]);
     let (la, lb, lc, ld) = (layer_files(&a), layer_files(&b), layer_files(&c), layer_files(&d));
     assert!(la.contains_key("layers/terrain.usdc") && la.keys().any(|k| k.starts_with("assets/")), "{:?}", la.keys());
     assert_eq!(la, lb, "two folders, same seed");
     assert_eq!(lb, lc, "--threads 1 and --threads 2");
+    assert_eq!(lc, layer_files(&e), "--threads 2 and --threads 4");
     assert_ne!(la["layers/terrain.usdc"], ld["layers/terrain.usdc"], "seed 2 changes the terrain");
     assert_ne!(la["layers/scatter.usdc"], ld["layers/scatter.usdc"], "seed 2 changes the boulders");
 
@@ -81,6 +84,27 @@ fn same_seed_gives_identical_layers_at_any_thread_count() {
     assert!(ids(&a) == ids(&b), "instance ids of a rerun");
     let exr = |dir: &Path| std::fs::read(dir.join("gt/camera_0/segmentation_0001.exr")).unwrap();
     assert!(exr(&a) == exr(&b), "ground-truth EXRs are byte-identical (no timestamps)");
+    // Ground truth at 1, 2 and 4 worker threads: every file byte-identical.
+    let gt_files = |dir: &Path| -> BTreeMap<String, Vec<u8>> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|f| (f.file_name().to_string_lossy().into_owned(), std::fs::read(f.path()).unwrap()))
+            .collect()
+    };
+    let at_threads = |threads: &str| {
+        let out = tmp.path().join(format!("gt-{threads}"));
+        let run = Command::new(env!("CARGO_BIN_EXE_strata"))
+            .args(["gt", a.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "gt at {threads} threads: {}", String::from_utf8_lossy(&run.stderr));
+        gt_files(&out.join("camera_0"))
+    };
+    let one = at_threads("1");
+    assert!(one.keys().any(|k| k.starts_with("depth_")) && one.len() >= 5, "{:?}", one.keys());
+    assert!(one == at_threads("2") && one == at_threads("4"), "ground truth at 1, 2 and 4 threads");
     let objects = |dir: &Path| std::fs::read_to_string(dir.join("gt/objects.json")).unwrap();
     assert!(objects(&a) == objects(&b), "objects.json of a rerun");
     assert!(objects(&a).contains("\"stage\": \"../scene.usda\""), "no absolute path in objects.json");
@@ -318,6 +342,49 @@ fn bad_input_is_one_line_and_writes_nothing() {
     assert!(!out.exists(), "a rejected benchmark writes nothing");
 }
 
+/// Each class of malformed preset, and each range check of the command line, tried as a new
+/// user would: one line naming what and where, a non-zero exit, nothing written.
+#[test]
+fn malformed_presets_and_out_of_range_arguments_are_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s");
+    let o = out.to_str().unwrap();
+    let plain =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../stages/biomes/plain.toml")).unwrap();
+    let preset = |name: &str, text: &str| {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_owned()
+    };
+    let syntax = preset("syntax.toml", &plain.replace("[lights]\n", "[lights\n"));
+    let wrong_type = preset("type.toml", &plain.replace("pitch_deg = -8.0", "pitch_deg = \"down\""));
+    let empty = preset("empty.toml", "");
+    let missing = tmp.path().join("missing.toml").to_str().unwrap().to_owned();
+    let look = preset("look.toml", &format!("{plain}\n[camera.exposure]\nmode = \"bright\"\n"));
+    for (biome, expect) in [
+        (syntax.as_str(), "syntax.toml"),
+        (wrong_type.as_str(), "camera.pitch_deg"),
+        (empty.as_str(), "missing field `description`"),
+        (missing.as_str(), "cannot read"),
+        (look.as_str(), "camera.exposure.mode"),
+    ] {
+        assert_rejected(&["generate", "--seed", "1", "--out", o, "--biome", biome], &[], &out, expect);
+    }
+    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", &missing], &[], &out, "--biomes: unknown biome");
+    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", "plain,tundra"], &[], &out, "tundra");
+    for args in [
+        &["gt", o, "--resolution", "0x0"][..],
+        &["gt", o, "--resolution", "99999x99999"],
+        &["render", o, "--resolution", "0x90"],
+        &["generate", "--seed", "1", "--out", o, "--resolution", "20000x90"],
+    ] {
+        assert_rejected(args, &[], &out, "--resolution");
+    }
+    assert_rejected(&["generate", "--seed", "1", "--out", o, "--threads", "0"], &[], &out, "--threads");
+    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--jobs", "0"], &[], &out, "--jobs");
+    assert!(!out.exists(), "no scene folder for rejected runs");
+}
+
 #[test]
 fn terrain_bench_writes_csv_and_chart() {
     let tmp = tempfile::tempdir().unwrap();
@@ -401,11 +468,16 @@ fn every_biome_generates_renders_and_sees_its_classes() {
             assert!(lights.contains("inputs:shaping:cone:angle = 22"), "{name}: the flashlight's cone in\n{lights}");
         }
 
-        let image = strata_usd::read_image(&dir.join("render/preview.png")).unwrap();
-        let red = image[0].channel("R").unwrap();
-        let mean = red.iter().sum::<f64>() / red.len() as f64;
-        let spread = red.iter().map(|v| (v - mean).abs()).sum::<f64>() / red.len() as f64;
-        assert!(mean > 0.02 && spread > 0.005, "{name}: a flat render (mean {mean}, spread {spread})");
+        // Metered into range, and with structure that survives averaging 8x8 blocks: a flat
+        // frame's one-sample noise averages away, sky against ground and shade against sun
+        // do not.
+        let image = &strata_usd::read_image(&dir.join("render/preview.png")).unwrap()[0];
+        let luma = strata_bench::frame::luma(&image.pixels, image.channels.len());
+        let mean = strata_bench::frame::image_figures(&luma, image.width, image.height).mean_luma;
+        assert!((70.0..=180.0).contains(&mean), "{name}: mean luma {mean:.1}, not metered");
+        let (blocks, bw, bh) = block_means(&luma, image.width, image.height, 8);
+        let spread = strata_bench::frame::image_figures(&blocks, bw, bh).luma_spread;
+        assert!(spread > 6.0, "{name}: a flat render (8x8 block spread {spread:.1} of 255)");
 
         let manifest: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
@@ -523,4 +595,19 @@ fn culling_leaves_the_ground_truth_as_it_is() {
     for (k, q) in ["depth", "segmentation", "normal"].iter().enumerate() {
         assert!(images[0][k] == images[1][k], "{q} differs between the culled and the unculled scene");
     }
+}
+
+/// The means of `k` x `k` blocks of a `width` x `height` image (whole blocks only).
+fn block_means(values: &[f64], width: usize, height: usize, k: usize) -> (Vec<f64>, usize, usize) {
+    let (bw, bh) = (width / k, height / k);
+    let mut out = vec![0.0; bw * bh];
+    for (b, mean) in out.iter_mut().enumerate() {
+        let (bx, by) = (b % bw, b / bw);
+        let sum: f64 = (0..k)
+            .flat_map(|y| (0..k).map(move |x| (x, y)))
+            .map(|(x, y)| values[(by * k + y) * width + bx * k + x])
+            .sum();
+        *mean = sum / (k * k) as f64;
+    }
+    (out, bw, bh)
 }

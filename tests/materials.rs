@@ -244,6 +244,10 @@ sh.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(1.0)
 sh.CreateInput("ior", Sdf.ValueTypeNames.Float).Set(1.0)
 mat.CreateSurfaceOutput().ConnectToSource(sh.ConnectableAPI(), "surface")
 UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(mat)
+# Exposed by the incident meter, which is what this test checks (not the view's meter).
+settings = s.OverridePrim("/Render/Settings")
+settings.CreateAttribute("strata:exposure:mode", Sdf.ValueTypeNames.Token, False,
+                         Sdf.VariabilityUniform).Set("incident")
 out.Save()
 "#;
 
@@ -263,8 +267,13 @@ fn a_sunlit_grey_card_renders_at_its_albedo() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     ok(&["render", d, "--samples", "64", "--adaptive-threshold", "0"]);
     let render = dir.join("render");
-    let exposure = json(&render.join("render.json"))["exposure"]["film_exposure"].as_f64().unwrap();
-    assert!(exposure > 0.0 && exposure != 1.0, "no exposure metered: {exposure}");
+    let exposure = &json(&render.join("render.json"))["exposure"];
+    assert_eq!(exposure["mode"], "incident", "{exposure}");
+    assert_eq!(exposure["set_by"]["mode"], "overrides.usda", "{exposure}");
+    let film = exposure["film_exposure"].as_f64().unwrap();
+    assert!(film > 0.0 && film != 1.0, "no exposure metered: {film}");
+    let predicted = exposure["sunlit_grey_card_renders_at"].as_f64().unwrap();
+    assert!((predicted - 0.18).abs() < 1e-3, "the incident meter's own card: {predicted}");
     let px = &pixels_by_prim(&render)["/World/GreyCard"];
     assert!(px.len() > 30, "{} card pixels", px.len());
     let exr = render.join("passes.exr");

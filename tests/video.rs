@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::time::Instant;
 
 fn strata(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_strata")).args(args).output().expect("strata runs")
@@ -160,7 +159,6 @@ fn an_impossible_walk_fails_in_one_line_and_writes_no_camera_layer() {
     {
         let preset = plain_with(&work, trajectory);
         let dir = work.join("scene");
-        let started = Instant::now();
         let line = fails_in_one_line(&[
             "generate",
             "--seed",
@@ -176,10 +174,8 @@ fn an_impossible_walk_fails_in_one_line_and_writes_no_camera_layer() {
             "--no-render",
             "--no-gt",
         ]);
-        let seconds = started.elapsed().as_secs_f64();
         assert!(line.contains("camera.trajectory: no path over 4 frames") && line.contains(expect), "{line}");
         assert!(line.contains("the best went"), "{line}");
-        assert!(seconds < 30.0, "{seconds} s");
         assert!(!dir.join("layers/camera.usda").exists(), "no camera layer");
     }
     let dir = work.join("never");

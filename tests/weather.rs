@@ -254,7 +254,10 @@ density = 1.0
 "#;
     let mut means = Vec::new();
     for (name, weather) in [("clear", "[weather]\n"), ("overcast", overcast)] {
-        let preset = preset_with(tmp.path(), name, "plain", weather);
+        // One exposure for both, the incident meter's: metering each view would undo the
+        // difference this test measures.
+        let weather = format!("[camera.exposure]\nmode = \"incident\"\n\n{weather}");
+        let preset = preset_with(tmp.path(), name, "plain", &weather);
         let dir = tmp.path().join(name);
         generate(&dir, &preset, &["--no-gt"]);
         let out = strata(&["render", dir.to_str().unwrap(), "--samples", "4"]);

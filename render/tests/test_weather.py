@@ -48,6 +48,13 @@ def _base_layer(path, pitch, boxes):
     xf = UsdGeom.Xformable(cam)
     xf.AddTranslateOp().Set(Gf.Vec3d(*CAMERA))
     xf.AddRotateXYZOp().Set(Gf.Vec3f(90.0 + pitch, 0.0, 0.0))
+    # These tests compare weather against clear air under one exposure: the incident meter's,
+    # which weather never changes (metering the view would undo what they measure).
+    from pxr import UsdRender
+    settings = UsdRender.Settings.Define(stage, "/Render/Settings")
+    settings.CreateCameraRel().SetTargets([cam.GetPath()])
+    settings.CreateResolutionAttr(Gf.Vec2i(W, H))
+    settings.GetPrim().CreateAttribute("strata:exposure:mode", Sdf.ValueTypeNames.Token).Set("incident")
     ground = UsdGeom.Mesh.Define(stage, "/World/Ground")
     ground.CreatePointsAttr([(-2000, -2000, 0), (2000, -2000, 0), (2000, 2000, 0),
                              (-2000, 2000, 0)])

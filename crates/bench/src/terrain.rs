@@ -65,7 +65,8 @@ pub fn run(opts: &TerrainBenchOptions, log: &mut dyn FnMut(&str)) -> Result<Terr
         let preset = strata_biomes::load(biome).map_err(|e| e.to_string())?;
         let field = TerrainSdf::for_scene(&preset.terrain.shape, Seed(opts.seed));
         let camera_seed = strata_pipeline::stage_seed(Seed(opts.seed), "camera");
-        let placement = place(&preset.camera, &field, camera_seed).map_err(|e| format!("biome {biome}: {e}"))?;
+        let placement = place(&preset.camera, &field, &preset.scatter, Seed(opts.seed), camera_seed)
+            .map_err(|e| format!("biome {biome}: {e}"))?;
         let (w, h) = opts.resolution.unwrap_or((preset.camera.width as u32, preset.camera.height as u32));
         let view = view_at(&preset.camera, placement.position.as_vec3(), placement.yaw_deg, (w, h));
         let mesh = &preset.terrain.mesh;

@@ -282,6 +282,16 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// The figures that track a frame's realism, for a folder of renders: mean and spread of
+    /// sRGB luma, gradient energy, local contrast; with ground truth, the median angle between
+    /// geometric normals 1, 4 and 16 px apart and the plant cover of the lower frame.
+    Frame {
+        /// A scene folder, a folder of scene folders, or a folder of PNG and JPEG images.
+        folder: PathBuf,
+        /// The table to write.
+        #[arg(long, default_value = "docs/bench/frame.csv")]
+        csv: PathBuf,
+    },
     /// Every material family's texture bake time at a size, and its baked against its graph's
     /// mean albedo.
     Materials {
@@ -853,6 +863,11 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Bench { what: BenchCommand::Frame { folder, csv } } => {
+            let rows = strata_bench::frame::run(&folder, &csv, &mut |line| println!("{line}"))?;
+            println!("csv       {} ({} frames)", csv.display(), rows.len());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench { what: BenchCommand::Materials { out, size } } => {
             let bench = strata_bench::materials::run(&out, size as usize, &mut |line| println!("{line}"))?;
             let mut times: Vec<f64> = bench.rows.iter().map(|r| r.seconds).collect();
@@ -1225,6 +1240,7 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
         seconds("render_seconds"),
         megabytes(peak)
     );
+    store_metered_exposure(dir, &report, options.preview_surface)?;
     let step = if options.preview_surface { "render-preview-surface" } else { "render" };
     // A video's frames are preview_NNNN.png, shown together in preview.gif.
     let image = report.get("preview_gif").and_then(|v| v.as_str()).unwrap_or("preview.png");
@@ -1236,6 +1252,23 @@ fn render_scene(dir: &Path, options: &RenderOptions) -> Result<(), Failure> {
     let mut entry = serde_json::json!({ "status": "ran" });
     entry["report"] = report;
     Manifest::record_step(dir, step, entry)?;
+    Ok(())
+}
+
+/// Keeps the exposure a render metered (mode `auto`) in the scene's exposure layer, unless one
+/// is stored already, so that later renders hold it; a preview-surface render's meter is not
+/// the scene's.
+fn store_metered_exposure(dir: &Path, report: &serde_json::Value, preview_surface: bool) -> Result<(), Failure> {
+    let exposure = &report["exposure"];
+    let Some(ev) = exposure["ev"].as_f64().filter(|_| exposure["metered"].is_object()) else {
+        return Ok(());
+    };
+    if preview_surface || strata_pipeline::exposure::is_stored(dir) {
+        return Ok(());
+    }
+    let fps = report["settings"]["fps"].as_f64().unwrap_or(24.0);
+    strata_pipeline::exposure::store(dir, fps, ev)?;
+    println!("exposure  metered {ev:+.2} EV, kept in {}", strata_pipeline::exposure::layer_path(dir).display());
     Ok(())
 }
 
@@ -1299,8 +1332,15 @@ fn parse_tolerance(text: &str) -> Result<f64, String> {
     }
 }
 
+/// The largest image side any command renders or ground-truths (the preset's own bound).
+const MAX_IMAGE_SIDE: u32 = 16384;
+
 fn parse_resolution(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text.split_once('x').ok_or_else(|| format!("`{text}` is not WxH (e.g. 1920x1080)"))?;
     let parse = |s: &str| s.parse::<u32>().map_err(|_| format!("`{text}` is not WxH (e.g. 1920x1080)"));
-    Ok((parse(w)?, parse(h)?))
+    let (w, h) = (parse(w)?, parse(h)?);
+    if !(1..=MAX_IMAGE_SIDE).contains(&w) || !(1..=MAX_IMAGE_SIDE).contains(&h) {
+        return Err(format!("`{text}`: width and height must each be 1..={MAX_IMAGE_SIDE} pixels"));
+    }
+    Ok((w, h))
 }

@@ -1,6 +1,7 @@
 //! The stage framework: each stage reads the composition of the layers below it, writes one
 //! layer, and is skipped when nothing it reads has changed since the last run.
 
+pub mod exposure;
 mod frames;
 mod manifest;
 mod provenance;

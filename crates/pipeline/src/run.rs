@@ -95,7 +95,8 @@ pub fn generate(
 
     let user_layer = dir.join(&contract.user_layer().file);
     if !user_layer.exists() {
-        strata_usd::write_empty_overrides(&user_layer).map_err(|e| GenerateError::Setup(e.to_string()))?;
+        let documentation = "Your overrides: the strongest layer; Strata never rewrites it.";
+        strata_usd::write_empty_layer(&user_layer, documentation).map_err(|e| GenerateError::Setup(e.to_string()))?;
     }
     // The user's layer is the one edited by hand; the stages compose it, so a broken one
     // stops the run before anything is written rather than being skipped in silence.
@@ -195,6 +196,11 @@ pub fn generate(
         below.insert(1, layer);
     }
 
+    // A stage that ran changed what the camera sees: its stored exposure no longer holds.
+    let ran = manifest.stages.values().any(|r| r.status == StageStatus::Ran);
+    if ran || !crate::exposure::layer_path(dir).exists() {
+        crate::exposure::reset(dir).map_err(|e| GenerateError::Setup(e.to_string()))?;
+    }
     let sublayers: Vec<String> = contract.layers.iter().map(|l| l.file.clone()).collect();
     strata_usd::write_root(
         &dir.join(&contract.root),

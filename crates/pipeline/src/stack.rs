@@ -19,7 +19,8 @@ pub struct LayerContract {
     pub name: String,
     /// Path relative to the scene folder.
     pub file: String,
-    /// `user` (never rewritten) or `stage` (written by the stage of the same name).
+    /// `user` (never rewritten), `stage` (written by the stage of the same name) or `render`
+    /// (the exposure the render step metered: `crate::exposure`).
     pub owner: String,
 }
 
@@ -30,6 +31,11 @@ impl StackContract {
 
     pub fn user_layer(&self) -> &LayerContract {
         self.layers.iter().find(|l| l.owner == "user").expect("the contract has a user layer")
+    }
+
+    /// The layer the render step stores its metered exposure in.
+    pub fn exposure_layer(&self) -> &LayerContract {
+        self.layers.iter().find(|l| l.owner == "render").expect("the contract has an exposure layer")
     }
 
     /// Stage layers weakest first: the order stages run in.
@@ -54,8 +60,9 @@ mod tests {
         assert_eq!(c.layers[0].owner, "user", "the user's layer is strongest");
         let order: Vec<_> = c.run_order().map(|l| l.name.as_str()).collect();
         assert_eq!(order.first(), Some(&"camera"), "the camera runs first: terrain meshes for it");
+        assert_eq!(c.layers[1].name, c.exposure_layer().name, "a stored exposure yields only to the user");
         for l in &c.layers {
-            assert!(l.owner == "user" || l.owner == "stage", "{}: owner {}", l.name, l.owner);
+            assert!(["user", "stage", "render"].contains(&l.owner.as_str()), "{}: owner {}", l.name, l.owner);
             assert!(l.file.ends_with(".usda") || l.file.ends_with(".usdc"), "{}", l.file);
         }
     }

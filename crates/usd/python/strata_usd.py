@@ -477,9 +477,9 @@ def write_root(path, tmp_path, sublayers, fps, start, end, render_settings):
         raise IOError(f"cannot write {tmp_path}")
 
 
-def write_empty_overrides(tmp_path):
-    layer = Sdf.Layer.CreateAnonymous("overrides.usda")
-    layer.documentation = "Your overrides: the strongest layer; Strata never rewrites it."
+def write_empty_layer(tmp_path, documentation):
+    layer = Sdf.Layer.CreateAnonymous(os.path.basename(tmp_path))
+    layer.documentation = documentation
     if not layer.Export(tmp_path):
         raise IOError(f"cannot write {tmp_path}")
 

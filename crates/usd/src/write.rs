@@ -677,11 +677,12 @@ pub fn write_root(
     finish_atomic(&tmp, path, result)
 }
 
-/// An empty user layer; the caller makes sure it never overwrites an existing one.
-pub fn write_empty_overrides(path: &Path) -> Result<(), UsdError> {
+/// A layer with no opinions, only `documentation` (the user's layer before any edit, the
+/// exposure layer before a render meters). Replaces whatever is at `path`.
+pub fn write_empty_layer(path: &Path, documentation: &str) -> Result<(), UsdError> {
     let tmp = temporary_path(path);
     let result = with_module(|_, m| {
-        m.getattr("write_empty_overrides")?.call1((tmp.display().to_string(),))?;
+        m.getattr("write_empty_layer")?.call1((tmp.display().to_string(), documentation))?;
         Ok(())
     });
     finish_atomic(&tmp, path, result)

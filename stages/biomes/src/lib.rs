@@ -147,9 +147,14 @@ mod tests {
             for seed in 0..4 {
                 let scene = strata_core::Seed(seed);
                 let field = TerrainSdf::for_scene(&preset.terrain.shape, scene);
-                let placed =
-                    strata_stage_camera::place(&preset.camera, &field, strata_pipeline::stage_seed(scene, "camera"))
-                        .unwrap_or_else(|e| panic!("{name} {seed}: {e}"));
+                let placed = strata_stage_camera::place(
+                    &preset.camera,
+                    &field,
+                    &preset.scatter,
+                    scene,
+                    strata_pipeline::stage_seed(scene, "camera"),
+                )
+                .unwrap_or_else(|e| panic!("{name} {seed}: {e}"));
                 let eye = placed.position.as_vec3();
                 let level = field.water_level().expect("water");
                 let (floor, _) = field.floor_below(eye).unwrap();
@@ -172,7 +177,7 @@ mod tests {
         let (scene, fps) = (strata_core::Seed(1), 24.0);
         let field = TerrainSdf::for_scene(&preset.terrain.shape, scene);
         let seed = strata_pipeline::stage_seed(scene, "camera");
-        let start = place(&preset.camera, &field, seed).unwrap();
+        let start = place(&preset.camera, &field, &preset.scatter, scene, seed).unwrap();
         let run = || walk(&preset.camera, &field, &preset.scatter, (1, 4), fps, scene, seed, &start).unwrap();
         let t = run();
         assert_eq!(t, run(), "deterministic");

@@ -3,10 +3,12 @@
 //! render settings (resolution) into `layers/camera.usda`. Over several frames the camera
 //! walks (`trajectory`): its transform is time-sampled, one sample per frame.
 
+pub mod exposure;
 pub mod trajectory;
+pub mod view;
 
+pub use exposure::{ExposureMode, ExposureParams, Look};
 use glam::{DVec3, Vec3};
-use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
@@ -15,6 +17,7 @@ use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_stage_scatter::ScatterParams;
 use strata_usd::{CameraSpec, Xform};
 pub use trajectory::{Pose, Trajectory, TrajectoryParams};
+pub use view::{Candidate, ViewParams};
 
 pub const CAMERA_PATH: &str = "/World/Cameras/Main";
 /// The stereo partner: a child of the main camera, so it follows any animation of it.
@@ -66,6 +69,12 @@ pub struct CameraParams {
     /// How the camera walks over a frame range (unused for a still image).
     #[serde(default)]
     pub trajectory: TrajectoryParams,
+    /// How bright the frame is: written on the render settings for the render to follow.
+    #[serde(default)]
+    pub exposure: ExposureParams,
+    /// How views are proposed and scored.
+    #[serde(default)]
+    pub view: ViewParams,
 }
 
 /// The camera stays this far below the water surface and above the floor, m.
@@ -90,6 +99,8 @@ impl Params for CameraParams {
         v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1), rendered too");
         v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, m along the camera's right");
         v.section("trajectory", &self.trajectory);
+        v.section("exposure", &self.exposure);
+        v.section("view", &self.view);
     }
 }
 
@@ -105,9 +116,9 @@ pub struct CameraInputs {
     params: CameraParams,
     terrain: TerrainShape,
     frames: (i64, i64),
-    /// Read only when the camera walks (the obstacles it avoids).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    scatter: Option<ScatterParams>,
+    /// What the scatter stage will place: the view search scores its obstacles in view, and
+    /// a walk avoids them.
+    scatter: ScatterParams,
 }
 
 impl Stage for CameraStage {
@@ -118,28 +129,33 @@ impl Stage for CameraStage {
     }
 
     fn version(&self) -> u32 {
-        3
+        4
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<CameraInputs, StageError> {
         let frames = ctx.frames();
-        let scatter = (frames.0 < frames.1).then(|| self.scatter.clone());
-        Ok(CameraInputs { params: self.params.clone(), terrain: self.terrain.clone(), frames, scatter })
+        Ok(CameraInputs {
+            params: self.params.clone(),
+            terrain: self.terrain.clone(),
+            frames,
+            scatter: self.scatter.clone(),
+        })
     }
 
     fn run(&self, inputs: CameraInputs, ctx: &mut StageContext) -> Result<StageReport, StageError> {
         let p = &inputs.params;
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
-        let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus } =
-            place(p, &field, ctx.seed()).map_err(|e| ctx.error(e))?;
+        let (placement, candidates, winner) =
+            choose(p, &field, &inputs.scatter, ctx.scene_seed(), ctx.seed()).map_err(|e| ctx.error(e))?;
+        let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus } = placement;
         // The walk is found before anything is written: a failure leaves no layer.
-        let walked = match &inputs.scatter {
-            Some(scatter) => {
-                let start = Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus };
-                let t = walk(p, &field, scatter, inputs.frames, ctx.fps(), ctx.scene_seed(), ctx.seed(), &start);
-                Some(t.map_err(|e| ctx.error(e))?)
-            }
-            None => None,
+        let (first, last) = inputs.frames;
+        let walked = if first < last {
+            let t =
+                walk(p, &field, &inputs.scatter, inputs.frames, ctx.fps(), ctx.scene_seed(), ctx.seed(), &placement);
+            Some(t.map_err(|e| ctx.error(e))?)
+        } else {
+            None
         };
         let spec = CameraSpec {
             focal_length_mm: p.sensor_width_mm / (2.0 * libm::tan(0.5 * p.horizontal_fov_deg.to_radians())),
@@ -168,6 +184,7 @@ impl Stage for CameraStage {
         let settings = &contract().render_settings;
         w.define("/Render", "Scope", None).map_err(usd)?;
         w.render_settings(settings, CAMERA_PATH, p.width as u32, p.height as u32).map_err(usd)?;
+        p.exposure.author(&w, settings).map_err(usd)?;
         if p.stereo {
             write_stereo_partner(&w, settings, &spec, p.stereo_baseline).map_err(usd)?;
         }
@@ -188,6 +205,8 @@ impl Stage for CameraStage {
             .with("height_above_ground", lift)
             .with("yaw_deg", yaw)
             .with("view_openness", view_openness)
+            .with("view_winner", winner)
+            .with("view_candidates", serde_json::to_value(&candidates).unwrap_or_default())
             .with("focus_distance", focus)
             .with("resolution", vec![p.width, p.height]))
     }
@@ -269,41 +288,40 @@ pub struct Placement {
     pub focus_distance: f64,
 }
 
-pub fn place(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Placement, String> {
-    // On the ground under the origin, or on a cavern's floor; in a cave, no higher than
-    // half way to the ceiling.
-    let (floor, headroom) = field
-        .floor_below(field.camera_anchor())
-        .map_err(|u| format!("no open ground under the camera: {} m into rock", u.depth))?;
-    let mut lift = p.height_above_ground.min(0.5 * f64::from(headroom));
-    let level = field.water_level().map(f64::from);
-    if p.under_water {
-        let level = level.ok_or("camera.under_water needs water: the preset has no [terrain.shape.water]")?;
-        let room = level - f64::from(floor.z);
-        if room < 3.0 * UNDER_WATER_MARGIN {
-            return Err(format!(
-                "camera.under_water: the floor under the camera is {room:.2} m below the water level (at least {} m needed)",
-                3.0 * UNDER_WATER_MARGIN
-            ));
-        }
-        lift = lift.min(room - UNDER_WATER_MARGIN);
-    }
-    let position = floor.as_dvec3() + DVec3::Z * lift;
-    let mut rng = seed.child("heading").rng();
-    let candidates: Vec<f64> =
-        (0..p.view_candidates).map(|_| p.yaw_deg + p.yaw_jitter_deg * (2.0 * rng.random::<f64>() - 1.0)).collect();
-    let water = if p.aim_at_water { level } else { None };
-    let views: Vec<View> = candidates.iter().map(|&yaw| view(field, position, yaw, p, water)).collect();
-    // The water seen first when asked for it, then the openness.
-    let scores: Vec<f32> = views.iter().map(|v| v.water * 100.0 + v.openness).collect();
-    // The first best, so ties resolve the same way everywhere.
-    let best = scores.iter().enumerate().fold(0, |best, (k, s)| if *s > scores[best] { k } else { best });
-    let yaw_deg = candidates[best];
+pub fn place(
+    p: &CameraParams,
+    field: &TerrainSdf,
+    scatter: &ScatterParams,
+    scene_seed: Seed,
+    seed: Seed,
+) -> Result<Placement, String> {
+    choose(p, field, scatter, scene_seed, seed).map(|(placement, _, _)| placement)
+}
+
+/// The placement with every candidate view the search scored, and the winner's index. The
+/// scatter stage's obstacles near the anchor (from its placement code, seeded as that stage
+/// is) are the content views are scored on and the obstacles positions keep clear of.
+pub fn choose(
+    p: &CameraParams,
+    field: &TerrainSdf,
+    scatter: &ScatterParams,
+    scene_seed: Seed,
+    seed: Seed,
+) -> Result<(Placement, Vec<view::Candidate>, usize), String> {
+    let reach = (p.view.position_radius + p.view.content_distance) as f32;
+    let anchor = field.camera_anchor();
+    let scatter_seed = strata_pipeline::stage_seed(scene_seed, "scatter");
+    let obstacles = strata_stage_scatter::obstacles(scatter, field, scatter_seed, anchor, reach);
+    let (candidates, best) = view::search(p, field, &obstacles, seed)?;
+    let winner = &candidates[best];
+    let position = DVec3::from_array(winner.position);
+    let yaw_deg = winner.yaw_deg;
     let focus_distance = field
         .trace(position.as_vec3(), view_frame(p.pitch_deg, yaw_deg).0.as_vec3(), p.far as f32)
         .map_err(|u| format!("camera is {} m under the ground", u.depth))?
         .map_or(0.0, f64::from);
-    Ok(Placement { position, yaw_deg, lift, openness: views[best].openness, focus_distance })
+    let placement = Placement { position, yaw_deg, lift: winner.lift, openness: winner.openness, focus_distance };
+    Ok((placement, candidates, best))
 }
 
 /// The camera's unit forward, right and up for a pitch above the horizon and a heading from
@@ -316,45 +334,9 @@ pub fn view_frame(pitch_deg: f64, yaw_deg: f64) -> (DVec3, DVec3, DVec3) {
     (forward, right, right.cross(forward))
 }
 
-/// What a heading sees, over a grid of rays through the frame.
-struct View {
-    /// Mean log distance to the ground (rays that reach the sky count as far away): a heading
-    /// facing a dune wall or a cliff scores low, one over open land high.
-    openness: f32,
-    /// Share of the rays that meet the water surface (at `level`) before the ground.
-    water: f32,
-}
-
-fn view(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams, level: Option<f64>) -> View {
-    const FAR: f32 = 1000.0;
-    let (forward, right, up) = view_frame(p.pitch_deg, yaw_deg);
-    let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
-    let half_h = half_w * p.height as f64 / p.width as f64;
-    let (nx, ny) = (7, 5);
-    let (mut total, mut wet) = (0.0f32, 0u32);
-    for j in 0..ny {
-        for i in 0..nx {
-            let u = (2.0 * i as f64 / (nx - 1) as f64 - 1.0) * half_w;
-            let v = (2.0 * j as f64 / (ny - 1) as f64 - 1.0) * half_h;
-            let dir = (forward + right * u + up * v).normalize();
-            let hit = field.trace(position.as_vec3(), dir.as_vec3(), FAR).ok().flatten().unwrap_or(FAR);
-            total += libm::logf(hit.clamp(1.0, FAR));
-            if let Some(level) = level
-                && dir.z < 0.0
-                && position.z > level
-                && (level - position.z) / dir.z < f64::from(hit)
-            {
-                wet += 1;
-            }
-        }
-    }
-    let rays = (nx * ny) as f32;
-    View { openness: total / rays, water: wet as f32 / rays }
-}
-
 #[cfg(test)]
 fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
-    view(field, position, yaw_deg, p, None).openness
+    view::see(field, &[], position, yaw_deg, p, None).openness
 }
 
 #[cfg(test)]
@@ -380,6 +362,8 @@ mod tests {
             stereo: false,
             stereo_baseline: 0.075,
             trajectory: TrajectoryParams::default(),
+            exposure: ExposureParams::default(),
+            view: ViewParams::default(),
         }
     }
 

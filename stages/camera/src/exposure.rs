@@ -1,0 +1,100 @@
+//! `[camera.exposure]`: how bright the frame is, written as `StrataExposureAPI` on the render
+//! settings (schemas/schema.usda), where any stronger layer may override it.
+
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor};
+use strata_usd::{LayerWriter, UsdError, Value};
+
+/// How the render chooses the exposure (the schema's `strata:exposure:mode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExposureMode {
+    /// Meter the camera's view for `target_luma`; `strata generate` stores what it metered.
+    #[default]
+    Auto,
+    /// `ev` stops, whatever the lights do.
+    Fixed,
+    /// A 0.18 grey card facing the sun renders at 0.18.
+    Incident,
+}
+
+/// Blender's AgX looks, by the schema's tokens.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Look {
+    #[default]
+    None,
+    Punchy,
+    VeryHighContrast,
+    HighContrast,
+    MediumHighContrast,
+    BaseContrast,
+    MediumLowContrast,
+    LowContrast,
+    VeryLowContrast,
+    Greyscale,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExposureParams {
+    pub mode: ExposureMode,
+    /// Stops of film exposure, for `fixed`.
+    pub ev: f64,
+    /// Mean sRGB luma (0..255) that `auto` meters the view to.
+    pub target_luma: f64,
+    pub look: Look,
+}
+
+impl Default for ExposureParams {
+    fn default() -> Self {
+        ExposureParams { mode: ExposureMode::Auto, ev: 0.0, target_luma: 125.0, look: Look::None }
+    }
+}
+
+impl Params for ExposureParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("ev", self.ev, -16.0..=24.0, "film exposure in stops when mode = \"fixed\"");
+        v.number(
+            "target_luma",
+            self.target_luma,
+            1.0..=254.0,
+            "mean sRGB luma (0..255) that mode = \"auto\" meters to",
+        );
+    }
+}
+
+/// The serde token of a unit enum variant (the schema's spelling).
+fn token<T: Serialize>(value: &T) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+impl ExposureParams {
+    /// Applies `StrataExposureAPI` with these values to the render settings prim.
+    pub fn author(&self, w: &LayerWriter, settings: &str) -> Result<(), UsdError> {
+        let attrs = [
+            ("strata:exposure:mode".to_owned(), Value::Token(token(&self.mode))),
+            ("strata:exposure:ev".to_owned(), Value::Float(self.ev as f32)),
+            ("strata:exposure:targetLuma".to_owned(), Value::Float(self.target_luma as f32)),
+            ("strata:exposure:look".to_owned(), Value::Token(token(&self.look))),
+        ];
+        w.apply_api(settings, "StrataExposureAPI", &attrs, &[])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tokens_are_the_schemas() {
+        let schema = include_str!("../../../schemas/schema.usda");
+        for look in [Look::None, Look::Punchy, Look::MediumHighContrast, Look::VeryLowContrast, Look::Greyscale] {
+            assert!(schema.contains(&format!("\"{}\"", token(&look))), "{look:?} is not a schema token");
+        }
+        for mode in [ExposureMode::Auto, ExposureMode::Fixed, ExposureMode::Incident] {
+            assert!(schema.contains(&format!("\"{}\"", token(&mode))), "{mode:?} is not a schema token");
+        }
+        assert_eq!(token(&Look::MediumHighContrast), "medium_high_contrast");
+    }
+}
