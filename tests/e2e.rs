@@ -360,7 +360,7 @@ fn malformed_presets_and_out_of_range_arguments_are_one_line() {
     let wrong_type = preset("type.toml", &plain.replace("pitch_deg = -8.0", "pitch_deg = \"down\""));
     let empty = preset("empty.toml", "");
     let missing = tmp.path().join("missing.toml").to_str().unwrap().to_owned();
-    let look = preset("look.toml", &format!("{plain}\n[camera.exposure]\nmode = \"bright\"\n"));
+    let look = preset("look.toml", &plain.replace("[camera.exposure]\n", "[camera.exposure]\nmode = \"bright\"\n"));
     for (biome, expect) in [
         (syntax.as_str(), "syntax.toml"),
         (wrong_type.as_str(), "camera.pitch_deg"),
@@ -472,7 +472,7 @@ fn every_biome_generates_renders_and_sees_its_classes() {
         // frame's one-sample noise averages away, sky against ground and shade against sun
         // do not.
         let image = &strata_usd::read_image(&dir.join("render/preview.png")).unwrap()[0];
-        let luma = strata_bench::frame::luma(&image.pixels, image.channels.len());
+        let luma = strata_bench::frame::image_luma(image);
         let mean = strata_bench::frame::image_figures(&luma, image.width, image.height).mean_luma;
         assert!((70.0..=180.0).contains(&mean), "{name}: mean luma {mean:.1}, not metered");
         let (blocks, bw, bh) = block_means(&luma, image.width, image.height, 8);

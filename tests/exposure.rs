@@ -43,7 +43,7 @@ fn render_json(dir: &Path) -> serde_json::Value {
 /// Mean sRGB luma (0..255) of the preview, as `strata bench frame` measures it.
 fn mean_luma(dir: &Path) -> f64 {
     let part = &read_image(&dir.join("render/preview.png")).unwrap()[0];
-    let luma = strata_bench::frame::luma(&part.pixels, part.channels.len());
+    let luma = strata_bench::frame::image_luma(part);
     strata_bench::frame::image_figures(&luma, part.width, part.height).mean_luma
 }
 
@@ -103,7 +103,9 @@ fn a_stored_exposure_lets_a_dimmer_sun_darken_the_frame_and_auto_meters_it_back(
     generate(&dir, "plain");
     let held = render_json(&dir)["exposure"].clone();
     assert_eq!(held["mode"], "fixed", "{held}");
-    assert_eq!(held["ev"], first["ev"], "the stored EV is kept");
+    let ev = |e: &serde_json::Value| e["ev"].as_f64().unwrap();
+    // Stored as a float attribute: equal to f32 precision.
+    assert!((ev(&held) - ev(&first)).abs() < 1e-6, "the stored EV is kept: {held} against {first}");
     assert_eq!(held["set_by"]["ev"], "layers/exposure.usda", "{held}");
     let dim = mean_luma(&dir);
     assert!(dim < 0.6 * bright, "a dimmer sun renders darker: {dim:.1} against {bright:.1}");
@@ -113,7 +115,7 @@ fn a_stored_exposure_lets_a_dimmer_sun_darken_the_frame_and_auto_meters_it_back(
     generate(&dir, "plain");
     let metered = render_json(&dir)["exposure"].clone();
     assert_eq!(metered["set_by"]["mode"], "overrides.usda", "{metered}");
-    assert!(metered["ev"].as_f64().unwrap() > first["ev"].as_f64().unwrap() + 2.0, "{metered}");
+    assert!(ev(&metered) > ev(&first) + 2.0, "{metered}");
     let back = mean_luma(&dir);
     assert!((back - bright).abs() < 0.15 * bright, "metered back: {back:.1} against {bright:.1}");
     let why = ok(&["why", "/Render/Settings.strata:exposure:mode", d]);
@@ -126,7 +128,9 @@ fn an_unknown_look_is_one_line_naming_the_field_and_the_looks() {
     // In a preset: the field and the allowed values, before anything is written.
     let plain = strata_biomes::source("plain").unwrap();
     let preset = tmp.path().join("vivid.toml");
-    std::fs::write(&preset, format!("{plain}\n[camera.exposure]\nlook = \"vivid\"\n")).unwrap();
+    let vivid = plain.replace("[camera.exposure]\nlook = \"high_contrast\"", "[camera.exposure]\nlook = \"vivid\"");
+    assert_ne!(vivid, plain, "the plain preset sets its look");
+    std::fs::write(&preset, vivid).unwrap();
     let dir = tmp.path().join("s");
     let out = strata(&["generate", "--seed", "1", "--biome", preset.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);

@@ -124,6 +124,17 @@ fn a_walk_renders_frames_and_its_flow_warps_frame_2_onto_frame_1() {
     for name in ["preview_0001.png", "preview_0002.png", "preview.gif"] {
         assert!(dir.join("render").join(name).is_file(), "render/{name}");
     }
+    // One exposure for the whole range, metered over its frames: no flicker between them.
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("render/render.json")).unwrap()).unwrap();
+    assert_eq!(report["exposure"]["metered"]["frames"], serde_json::json!([1, 2]), "{}", report["exposure"]);
+    let luma = |name: &str| {
+        let part = &strata_usd::read_image(&dir.join("render").join(name)).unwrap()[0];
+        let luma = strata_bench::frame::image_luma(part);
+        strata_bench::frame::image_figures(&luma, part.width, part.height).mean_luma
+    };
+    let (first, second) = (luma("preview_0001.png"), luma("preview_0002.png"));
+    assert!((second - first).abs() < 0.05 * first, "frame to frame: {first:.1} -> {second:.1}");
     let file = |f: PathBuf| f.to_str().unwrap().to_owned();
     let output = Command::new(repo().join(".venv/bin/python"))
         .args(["-c", WARP])

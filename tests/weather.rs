@@ -254,10 +254,13 @@ density = 1.0
 "#;
     let mut means = Vec::new();
     for (name, weather) in [("clear", "[weather]\n"), ("overcast", overcast)] {
+        let preset = preset_with(tmp.path(), name, "plain", weather);
         // One exposure for both, the incident meter's: metering each view would undo the
         // difference this test measures.
-        let weather = format!("[camera.exposure]\nmode = \"incident\"\n\n{weather}");
-        let preset = preset_with(tmp.path(), name, "plain", &weather);
+        let text = std::fs::read_to_string(&preset).unwrap();
+        assert!(text.contains("[camera.exposure]\n"), "the plain preset sets its look");
+        std::fs::write(&preset, text.replace("[camera.exposure]\n", "[camera.exposure]\nmode = \"incident\"\n"))
+            .unwrap();
         let dir = tmp.path().join(name);
         generate(&dir, &preset, &["--no-gt"]);
         let out = strata(&["render", dir.to_str().unwrap(), "--samples", "4"]);

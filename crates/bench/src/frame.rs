@@ -51,13 +51,19 @@ pub struct FrameRow {
     pub scene: Option<SceneFigures>,
 }
 
-/// sRGB luma on 0..255 of interleaved pixels with `channels` channels in 0..1 (grey images
-/// are their own luma).
-pub fn luma(pixels: &[f64], channels: usize) -> Vec<f64> {
+/// sRGB luma on 0..255 of interleaved pixels with `channels` channels, `full_scale` standing
+/// for 1 (grey images are their own luma).
+pub fn luma(pixels: &[f64], channels: usize, full_scale: f64) -> Vec<f64> {
+    let k = 255.0 / full_scale;
     pixels
         .chunks_exact(channels)
-        .map(|p| if channels >= 3 { 255.0 * (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) } else { 255.0 * p[0] })
+        .map(|p| k * if channels >= 3 { 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] } else { p[0] })
         .collect()
+}
+
+/// The luma of an image file's first part.
+pub fn image_luma(part: &strata_usd::ImagePart) -> Vec<f64> {
+    luma(&part.pixels, part.channels.len(), part.full_scale)
 }
 
 /// The image figures of a luma image `width` x `height`.
@@ -229,7 +235,7 @@ pub fn run(folder: &Path, csv: &Path, log: &mut dyn FnMut(&str)) -> Result<Vec<F
     for (name, image, scene) in frames_in(folder)? {
         let parts = strata_usd::read_image(&image).map_err(|e| format!("{}: {e}", image.display()))?;
         let part = parts.first().ok_or_else(|| format!("{}: no image", image.display()))?;
-        let figures = image_figures(&luma(&part.pixels, part.channels.len()), part.width, part.height);
+        let figures = image_figures(&image_luma(part), part.width, part.height);
         let scene = match scene {
             Some(dir) => scene_figures(&dir)?,
             None => None,

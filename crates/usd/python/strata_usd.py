@@ -1186,7 +1186,8 @@ def _instanced_particles(stage, root, time):
 
 def read_image(path):
     """Every channel of an image (or of each EXR part) as float64, read in its own type and
-    not normalised, so 32-bit ids stay exact: [(part name, channel names, (H, W, C) array)]."""
+    not normalised, so 32-bit ids stay exact: [(part name, channel names, (H, W, C) array,
+    the value that stands for 1 in that type: 255 for 8-bit, 1.0 for float)]."""
     import OpenImageIO as oiio
 
     inp = oiio.ImageInput.open(path)
@@ -1197,7 +1198,10 @@ def read_image(path):
     while inp.seek_subimage(index, 0):
         spec = inp.spec()
         pixels = inp.read_image(spec.format)
-        parts.append((spec.getattribute("name") or "", list(spec.channelnames), np.ascontiguousarray(pixels, dtype=np.float64)))
+        kind = np.asarray(pixels).dtype
+        full_scale = float(np.iinfo(kind).max) if np.issubdtype(kind, np.integer) else 1.0
+        parts.append((spec.getattribute("name") or "", list(spec.channelnames),
+                      np.ascontiguousarray(pixels, dtype=np.float64), full_scale))
         index += 1
     inp.close()
     return parts

@@ -17,6 +17,9 @@ pub struct ImagePart {
     pub height: usize,
     /// Channel-interleaved, row-major, as f64 (exact for f32 and u32 data).
     pub pixels: Vec<f64>,
+    /// The value that stands for 1 in the file's own type: 255 for 8-bit data, 65535 for
+    /// 16-bit, 1 for floating point.
+    pub full_scale: f64,
 }
 
 impl ImagePart {
@@ -34,10 +37,11 @@ pub fn read_image(path: &Path) -> Result<Vec<ImagePart>, UsdError> {
         let parts = m.getattr("read_image")?.call1((path.display().to_string(),))?;
         let mut out = Vec::new();
         for part in parts.try_iter()? {
-            let (name, channels, pixels): (String, Vec<String>, PyReadonlyArray3<'_, f64>) = part?.extract()?;
+            let (name, channels, pixels, full_scale): (String, Vec<String>, PyReadonlyArray3<'_, f64>, f64) =
+                part?.extract()?;
             let view = pixels.as_array();
             let (height, width, _) = view.dim();
-            out.push(ImagePart { name, channels, width, height, pixels: view.iter().copied().collect() });
+            out.push(ImagePart { name, channels, width, height, pixels: view.iter().copied().collect(), full_scale });
         }
         Ok(out)
     })

@@ -336,7 +336,7 @@ pub fn view_frame(pitch_deg: f64, yaw_deg: f64) -> (DVec3, DVec3, DVec3) {
 
 #[cfg(test)]
 fn openness(field: &TerrainSdf, position: DVec3, yaw_deg: f64, p: &CameraParams) -> f32 {
-    view::see(field, &[], position, yaw_deg, p, None).openness
+    view::see(field, &[], (position, 1.7), yaw_deg, p, None).openness
 }
 
 #[cfg(test)]
@@ -378,5 +378,82 @@ mod tests {
         let uphill = openness(&field, eye, 0.0, &params());
         let downhill = openness(&field, eye, 180.0, &params());
         assert!(uphill < downhill, "uphill {uphill} vs downhill {downhill}");
+    }
+
+    fn gentle_field() -> TerrainSdf {
+        let ground =
+            GroundParams { amplitude: 6.0, feature_size: 150.0, octaves: 3, lacunarity: 2.0, gain: 0.5, slope: 0.0 };
+        TerrainSdf::for_scene(&TerrainShape::ground_only(ground), Seed(1))
+    }
+
+    fn tree_at(field: &TerrainSdf, x: f32, y: f32) -> strata_stage_scatter::Obstacle {
+        let z = field.height(x, y);
+        strata_stage_scatter::Obstacle {
+            entry: "tree".into(),
+            id: 0,
+            centre: glam::Vec2::new(x, y),
+            radius: 1.5,
+            bottom: z,
+            top: z + 8.0,
+        }
+    }
+
+    /// A tree ahead of a heading counts as content; behind it, nothing.
+    #[test]
+    fn content_is_what_stands_in_the_frame() {
+        let field = gentle_field();
+        let eye = DVec3::new(0.0, 0.0, f64::from(field.height(0.0, 0.0)) + 1.7);
+        let trees = [tree_at(&field, 15.0, 0.0)];
+        let ahead = view::see(&field, &trees, (eye, 1.7), 0.0, &params(), None);
+        let behind = view::see(&field, &trees, (eye, 1.7), 180.0, &params(), None);
+        assert!(ahead.content > 0.01, "ahead: {}", ahead.content);
+        assert_eq!(behind.content, 0.0);
+    }
+
+    /// The search: deterministic, the winner clear of obstacles and within the sky share, the
+    /// winner the best of those allowed, and a view toward trees preferred over bare ground.
+    #[test]
+    fn the_search_keeps_its_rules_and_prefers_content() {
+        let field = gentle_field();
+        let p = params();
+        let trees: Vec<_> = (0..6).map(|k| tree_at(&field, 20.0 + 4.0 * k as f32, -10.0 + 4.0 * k as f32)).collect();
+        let (candidates, winner) = view::search(&p, &field, &trees, Seed(7)).unwrap();
+        assert_eq!(view::search(&p, &field, &trees, Seed(7)).unwrap(), (candidates.clone(), winner), "deterministic");
+        assert_eq!(
+            candidates.len() as i64,
+            p.view.positions * p.view_candidates,
+            "every position stands on this ground"
+        );
+        let best = &candidates[winner];
+        assert!(best.rejected.is_none() && f64::from(best.sky) <= p.view.max_sky, "{best:?}");
+        let eye = DVec3::from_array(best.position).as_vec3();
+        assert!(trees.iter().all(|t| f64::from(t.distance(eye)) >= p.view.min_obstacle_distance), "{best:?}");
+        assert!(candidates.iter().filter(|c| c.rejected.is_none()).all(|c| c.score <= best.score), "the best wins");
+        assert!(best.content > 0.0, "the trees are in the winning view: {best:?}");
+        let (bare, _) = view::search(&p, &field, &[], Seed(7)).unwrap();
+        assert!(bare.iter().all(|c| c.content == 0.0));
+    }
+
+    /// Sky beyond the limit costs score: looking up, a tight limit moves the choice to the
+    /// view with less sky.
+    #[test]
+    fn sky_beyond_the_limit_costs_score() {
+        let field = gentle_field();
+        let mut p = params();
+        p.pitch_deg = 25.0;
+        p.view.max_sky = 1.0;
+        let (free, free_winner) = view::search(&p, &field, &[], Seed(3)).unwrap();
+        p.view.max_sky = 0.0;
+        let (tight, tight_winner) = view::search(&p, &field, &[], Seed(3)).unwrap();
+        assert!(
+            tight[tight_winner].sky <= free[free_winner].sky,
+            "{:?} against {:?}",
+            tight[tight_winner],
+            free[free_winner]
+        );
+        for (a, b) in free.iter().zip(&tight) {
+            let cost = p.view.sky_penalty * f64::from(a.sky);
+            assert!((a.score - b.score - cost).abs() < 1e-6, "{a:?} {b:?}");
+        }
     }
 }

@@ -21,8 +21,17 @@ pub struct ViewParams {
     /// Positions proposed: the anchor and the rest within `position_radius` of it.
     pub positions: i64,
     pub position_radius: f64,
-    /// Share of the frame the sky may take (Infinigen keeps it at most half).
+    /// Share of the frame the sky may take (Infinigen keeps it at most half); each point of
+    /// share beyond it costs `sky_penalty` points of score.
     pub max_sky: f64,
+    pub sky_penalty: f64,
+    /// The view axis must run at least this far before it meets the ground, m, and at most
+    /// `max_wall` of the frame may be ground nearer than `wall_distance` that rises into the
+    /// view (above the horizon, or below it at less than half the way to a level floor): no
+    /// view into a wall or a slope.
+    pub min_focus_distance: f64,
+    pub wall_distance: f64,
+    pub max_wall: f64,
     /// No position this close to a tree, rock or other obstacle, m.
     pub min_obstacle_distance: f64,
     /// Weight of the depth variance (of log distance) in the score: views with depth.
@@ -40,8 +49,12 @@ impl Default for ViewParams {
             positions: 6,
             position_radius: 25.0,
             max_sky: 0.5,
+            sky_penalty: 100.0,
+            min_focus_distance: 6.0,
+            wall_distance: 20.0,
+            max_wall: 0.1,
             min_obstacle_distance: 1.0,
-            depth_variance_weight: 0.5,
+            depth_variance_weight: 0.2,
             content_weight: 8.0,
             content_distance: 60.0,
         }
@@ -58,6 +71,20 @@ impl Params for ViewParams {
             "how far from the anchor positions are proposed, m",
         );
         v.number("max_sky", self.max_sky, 0.0..=1.0, "share of the frame the sky may take");
+        v.number("sky_penalty", self.sky_penalty, 0.0..=1000.0, "score lost per share of sky beyond max_sky");
+        v.number(
+            "min_focus_distance",
+            self.min_focus_distance,
+            0.0..=1000.0,
+            "the view axis runs this far before the ground, m",
+        );
+        v.number(
+            "wall_distance",
+            self.wall_distance,
+            0.0..=10_000.0,
+            "ground nearer than this rising into the view is a wall, m",
+        );
+        v.number("max_wall", self.max_wall, 0.0..=1.0, "share of the frame a wall may take");
         v.number(
             "min_obstacle_distance",
             self.min_obstacle_distance,
@@ -85,6 +112,8 @@ pub struct Candidate {
     /// Mean log distance to the ground (sky counts as far).
     pub openness: f32,
     pub sky: f32,
+    /// Share of the frame that is ground rising into the view within the wall distance.
+    pub wall: f32,
     /// Variance of the log distance of the rays that meet the ground.
     pub depth_variance: f32,
     /// Share of the rays that meet the water surface before the ground.
@@ -144,8 +173,8 @@ fn positions(p: &CameraParams, field: &TerrainSdf, seed: Seed) -> Result<Vec<(DV
     Ok(out)
 }
 
-/// Every candidate, scored; the index of the winner (the first best of those not rejected, or
-/// the one with the least sky when every one shows too much).
+/// Every candidate, scored; the index of the winner: the first best of those not rejected
+/// (too near an obstacle, facing a wall), or of all when every one is.
 pub fn search(
     p: &CameraParams,
     field: &TerrainSdf,
@@ -162,17 +191,20 @@ pub fn search(
         let eye = position.as_vec3();
         let closest = obstacles.iter().map(|o| o.distance(eye)).fold(f32::INFINITY, f32::min);
         for &yaw_deg in &headings {
-            let seen = see(field, obstacles, position, yaw_deg, p, water);
+            let seen = see(field, obstacles, (position, lift), yaw_deg, p, water);
             let mut rejected = None;
             if f64::from(closest) < p.view.min_obstacle_distance {
                 rejected = Some(format!("{closest:.2} m from an obstacle"));
-            } else if f64::from(seen.sky) > p.view.max_sky {
-                rejected = Some(format!("sky {:.0} % of the frame", 100.0 * seen.sky));
+            } else if let Some(focus) = seen.focus.filter(|f| f64::from(*f) < p.view.min_focus_distance) {
+                rejected = Some(format!("facing the ground {focus:.1} m ahead"));
+            } else if f64::from(seen.wall) > p.view.max_wall {
+                rejected = Some(format!("a wall over {:.0} % of the frame", 100.0 * seen.wall));
             }
             let score = f64::from(seen.water) * 100.0
                 + f64::from(seen.openness)
                 + p.view.depth_variance_weight * f64::from(seen.depth_variance)
                 + p.view.content_weight * f64::from(seen.content)
+                - p.view.sky_penalty * (f64::from(seen.sky) - p.view.max_sky).max(0.0)
                 // The anchor is where the preset meant the camera to stand: ties go to it.
                 + if k == 0 { 1e-3 } else { 0.0 };
             candidates.push(Candidate {
@@ -181,6 +213,7 @@ pub fn search(
                 lift,
                 openness: seen.openness,
                 sky: seen.sky,
+                wall: seen.wall,
                 depth_variance: seen.depth_variance,
                 water: seen.water,
                 content: seen.content,
@@ -198,10 +231,7 @@ pub fn search(
         })
     };
     let winner = first_best(&|c| c.rejected.is_none(), &|c| c.score)
-        .or_else(|| {
-            first_best(&|c| !c.rejected.as_ref().is_some_and(|r| r.contains("obstacle")), &|c| -f64::from(c.sky))
-        })
-        .or_else(|| first_best(&|_| true, &|c| -f64::from(c.sky)))
+        .or_else(|| first_best(&|_| true, &|c| c.score))
         .map(|(i, _)| i)
         .expect("at least the anchor's headings");
     Ok((candidates, winner))
@@ -209,6 +239,10 @@ pub fn search(
 
 /// What a view sees, over a grid of rays through its frame.
 pub(crate) struct Seen {
+    /// Distance along the view axis to the ground (`None`: the sky).
+    pub focus: Option<f32>,
+    /// Share of the rays that meet ground rising into the view within the wall distance.
+    pub wall: f32,
     pub openness: f32,
     pub sky: f32,
     pub depth_variance: f32,
@@ -219,7 +253,7 @@ pub(crate) struct Seen {
 pub(crate) fn see(
     field: &TerrainSdf,
     obstacles: &[Obstacle],
-    position: DVec3,
+    (position, lift): (DVec3, f64),
     yaw_deg: f64,
     p: &CameraParams,
     level: Option<f64>,
@@ -229,7 +263,7 @@ pub(crate) fn see(
     let half_w = libm::tan(0.5 * p.horizontal_fov_deg.to_radians());
     let half_h = half_w * p.height as f64 / p.width as f64;
     let (nx, ny) = (12, 7);
-    let (mut total, mut wet, mut sky) = (0.0f32, 0u32, 0u32);
+    let (mut total, mut wet, mut sky, mut wall) = (0.0f32, 0u32, 0u32, 0u32);
     let mut logs = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
@@ -240,6 +274,12 @@ pub(crate) fn see(
             match hit {
                 Some(d) => logs.push(libm::logf(d.clamp(1.0, FAR))),
                 None => sky += 1,
+            }
+            // Near ground that rises into the view: at or above the horizon, or below it at
+            // less than half the way to a level floor under the camera.
+            let rising = |d: f32| dir.z >= 0.0 || f64::from(d) < 0.5 * lift / -dir.z;
+            if hit.is_some_and(|d| f64::from(d) < p.view.wall_distance && rising(d)) {
+                wall += 1;
             }
             let hit = hit.unwrap_or(FAR);
             total += libm::logf(hit.clamp(1.0, FAR));
@@ -253,9 +293,12 @@ pub(crate) fn see(
         }
     }
     let rays = (nx * ny) as f32;
+    let focus = field.trace(position.as_vec3(), forward.as_vec3(), FAR).ok().flatten();
     let mean = logs.iter().sum::<f32>() / logs.len().max(1) as f32;
     let depth_variance = logs.iter().map(|l| (l - mean).powi(2)).sum::<f32>() / logs.len().max(1) as f32;
     Seen {
+        focus,
+        wall: wall as f32 / rays,
         openness: total / rays,
         sky: sky as f32 / rays,
         depth_variance,

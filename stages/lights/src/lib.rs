@@ -127,10 +127,7 @@ impl Stage for LightsStage {
     }
 
     fn run(&self, p: LightsParams, ctx: &mut StageContext) -> Result<StageReport, StageError> {
-        let mut rng = ctx.seed().child("sun").rng();
-        let mut jitter = |amount: f64| amount * (2.0 * rng.random::<f64>() - 1.0);
-        let elevation = (p.sun_elevation_deg + jitter(p.sun_elevation_jitter_deg)).clamp(0.5, 90.0);
-        let azimuth = (p.sun_azimuth_deg + jitter(p.sun_azimuth_jitter_deg)).rem_euclid(360.0);
+        let (elevation, azimuth) = sun_angles(&p, ctx.seed());
 
         let w = ctx.layer_writer()?;
         let usd = |e| ctx.error(e);
@@ -138,9 +135,7 @@ impl Stage for LightsStage {
         w.define("/World/Lights", "Xform", None).map_err(usd)?;
         w.define(SUN_PATH, "DistantLight", None).map_err(usd)?;
         w.distant_light(SUN_PATH, p.sun_intensity as f32, p.sun_angle_deg as f32, Vec3::ONE).map_err(usd)?;
-        // A DistantLight shines down its local -Z: tilt +Z from the zenith down to the
-        // elevation (towards -Y), then turn -Y to the azimuth.
-        let rotate = Vec3::new((90.0 - elevation) as f32, 0.0, (azimuth + 90.0) as f32);
+        let rotate = sun_rotation(elevation, azimuth);
         w.xform(SUN_PATH, &Xform { translate: DVec3::ZERO, rotate_xyz_deg: rotate, scale: None }).map_err(usd)?;
         provenance(&w, SUN_PATH, "sun", self.version(), ctx.seed(), &p, "lights").map_err(usd)?;
 
@@ -193,6 +188,23 @@ impl Stage for LightsStage {
     }
 }
 
+/// The sun's elevation (0.5..=90) and azimuth (0..360), degrees: the preset's, jittered by
+/// the stage seed.
+pub fn sun_angles(p: &LightsParams, seed: strata_core::Seed) -> (f64, f64) {
+    let mut rng = seed.child("sun").rng();
+    let mut jitter = |amount: f64| amount * (2.0 * rng.random::<f64>() - 1.0);
+    let elevation = (p.sun_elevation_deg + jitter(p.sun_elevation_jitter_deg)).clamp(0.5, 90.0);
+    let azimuth = (p.sun_azimuth_deg + jitter(p.sun_azimuth_jitter_deg)).rem_euclid(360.0);
+    (elevation, azimuth)
+}
+
+/// The DistantLight's rotateXYZ for a sun at `elevation` and `azimuth` (degrees). It shines
+/// down its local -Z: tilt +Z from the zenith down to the elevation (towards -Y), then turn
+/// -Y to the azimuth.
+pub fn sun_rotation(elevation: f64, azimuth: f64) -> Vec3 {
+    Vec3::new((90.0 - elevation) as f32, 0.0, (azimuth + 90.0) as f32)
+}
+
 /// A small sphere light that rides with the camera (its child), `at` in camera space.
 struct CameraLamp {
     name: &'static str,
@@ -213,5 +225,57 @@ impl CameraLamp {
         w.sphere_light(&path, radiance as f32, self.radius, self.color)?;
         w.xform(&path, &Xform { translate: self.at, rotate_xyz_deg: Vec3::ZERO, scale: None })?;
         Ok(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Mat3;
+
+    fn params() -> LightsParams {
+        let text = include_str!("../../biomes/plain.toml");
+        let table: toml::Table = toml::from_str(text).unwrap();
+        table["lights"].clone().try_into().unwrap()
+    }
+
+    /// USD's rotateXYZ: X first, then Y, then Z.
+    fn rotate_xyz(deg: Vec3) -> Mat3 {
+        let r = deg * (std::f32::consts::PI / 180.0);
+        Mat3::from_rotation_z(r.z) * Mat3::from_rotation_y(r.y) * Mat3::from_rotation_x(r.x)
+    }
+
+    /// The light travels from the sun: its -Z is minus the direction to the sun that the sky
+    /// (StrataSkyAPI's elevation and azimuth, counter-clockwise from +x) names.
+    #[test]
+    fn the_sun_lamp_shines_from_where_the_sky_puts_the_sun() {
+        for (elevation, azimuth) in [(45.0, 0.0), (10.0, 90.0), (70.0, 215.0), (0.5, 359.0), (90.0, 30.0)] {
+            let (e, a) = (f64::to_radians(elevation) as f32, f64::to_radians(azimuth) as f32);
+            let to_sun = Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
+            let shines = rotate_xyz(sun_rotation(elevation, azimuth)) * -Vec3::Z;
+            assert!((shines + to_sun).length() < 1e-5, "{elevation}, {azimuth}: {shines} against {to_sun}");
+        }
+    }
+
+    /// The jitter stays within its bounds, and the same seed draws the same sun.
+    #[test]
+    fn the_sun_is_jittered_within_bounds_and_deterministic() {
+        let mut p = params();
+        (p.sun_elevation_deg, p.sun_elevation_jitter_deg, p.sun_azimuth_deg, p.sun_azimuth_jitter_deg) =
+            (40.0, 10.0, 350.0, 30.0);
+        let mut spread = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..200 {
+            let seed = strata_core::Seed(k);
+            let (e, a) = sun_angles(&p, seed);
+            assert_eq!((e, a), sun_angles(&p, seed), "deterministic");
+            assert!((30.0..=50.0).contains(&e), "elevation {e}");
+            let off = (a - 350.0 + 180.0).rem_euclid(360.0) - 180.0;
+            assert!(off.abs() <= 30.0 && (0.0..360.0).contains(&a), "azimuth {a}");
+            spread = (spread.0.min(e), spread.1.max(e));
+        }
+        assert!(spread.1 - spread.0 > 15.0, "the jitter is used: {spread:?}");
+        // Near the horizon the elevation is clamped above it.
+        (p.sun_elevation_deg, p.sun_elevation_jitter_deg) = (1.0, 5.0);
+        assert!((0..50).all(|k| sun_angles(&p, strata_core::Seed(k)).0 >= 0.5));
     }
 }
