@@ -97,7 +97,11 @@ print(json.dumps({"warped": warped, "pixels": pixels, "still": still, "reversed"
 #[test]
 fn a_walk_renders_frames_and_its_flow_warps_frame_2_onto_frame_1() {
     let work = scratch("warp");
-    let preset = plain_with(&work, "speed = 15.0\nturn_rate_deg = 90.0");
+    // The walk starts where the preset's anchor stands, looking the most open way (the view
+    // search's other positions and its content left out): the figures below were measured
+    // from there, over open grass.
+    let walk = "speed = 15.0\nturn_rate_deg = 90.0\n\n[camera.view]\npositions = 1\ncontent_weight = 0.0\ndepth_variance_weight = 0.0";
+    let preset = plain_with(&work, walk);
     let dir = work.join("scene");
     let d = dir.to_str().unwrap();
     let p = preset.to_str().unwrap();

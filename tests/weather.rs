@@ -256,11 +256,15 @@ density = 1.0
     for (name, weather) in [("clear", "[weather]\n"), ("overcast", overcast)] {
         let preset = preset_with(tmp.path(), name, "plain", weather);
         // One exposure for both, the incident meter's: metering each view would undo the
-        // difference this test measures.
-        let text = std::fs::read_to_string(&preset).unwrap();
-        assert!(text.contains("[camera.exposure]\n"), "the plain preset sets its look");
-        std::fs::write(&preset, text.replace("[camera.exposure]\n", "[camera.exposure]\nmode = \"incident\"\n"))
-            .unwrap();
+        // difference this test measures. And the view from the anchor, the most open way,
+        // whose top fifth is sky.
+        let source = std::fs::read_to_string(&preset).unwrap();
+        assert!(source.contains("[camera.exposure]\n"), "the plain preset sets its look");
+        let pinned = source.replace(
+            "[camera.exposure]\n",
+            "[camera.view]\npositions = 1\ncontent_weight = 0.0\n\n[camera.exposure]\nmode = \"incident\"\n",
+        );
+        std::fs::write(&preset, pinned).unwrap();
         let dir = tmp.path().join(name);
         generate(&dir, &preset, &["--no-gt"]);
         let out = strata(&["render", dir.to_str().unwrap(), "--samples", "4"]);

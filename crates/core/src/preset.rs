@@ -58,6 +58,8 @@ pub trait Visitor {
     fn rule(&mut self, _name: &str, _holds: bool, _requirement: &str) {}
     /// An on/off switch (nothing to range-check).
     fn flag(&mut self, _name: &str, _value: bool, _doc: &str) {}
+    /// One of a fixed set of names (checked when the preset is parsed, listed with the others).
+    fn choice(&mut self, _name: &str, _value: &str, _allowed: &[&str], _doc: &str) {}
 }
 
 /// One parameter as `strata params` lists it.
@@ -119,6 +121,15 @@ impl Visitor for Lister {
             path: self.path(name),
             value: value.to_string(),
             range: "true | false".to_owned(),
+            doc: doc.to_owned(),
+            integer: false,
+        });
+    }
+    fn choice(&mut self, name: &str, value: &str, allowed: &[&str], doc: &str) {
+        self.out.push(ParamInfo {
+            path: self.path(name),
+            value: value.to_owned(),
+            range: allowed.join(" | "),
             doc: doc.to_owned(),
             integer: false,
         });

@@ -52,8 +52,28 @@ impl Default for ExposureParams {
     }
 }
 
+const MODES: [ExposureMode; 3] = [ExposureMode::Auto, ExposureMode::Fixed, ExposureMode::Incident];
+const LOOKS: [Look; 10] = [
+    Look::None,
+    Look::Punchy,
+    Look::VeryHighContrast,
+    Look::HighContrast,
+    Look::MediumHighContrast,
+    Look::BaseContrast,
+    Look::MediumLowContrast,
+    Look::LowContrast,
+    Look::VeryLowContrast,
+    Look::Greyscale,
+];
+
 impl Params for ExposureParams {
     fn visit(&self, v: &mut dyn Visitor) {
+        let modes: Vec<String> = MODES.iter().map(token).collect();
+        let looks: Vec<String> = LOOKS.iter().map(token).collect();
+        let modes: Vec<&str> = modes.iter().map(String::as_str).collect();
+        let looks: Vec<&str> = looks.iter().map(String::as_str).collect();
+        v.choice("mode", &token(&self.mode), &modes, "auto: meter the view; fixed: ev; incident: a sunlit grey card");
+        v.choice("look", &token(&self.look), &looks, "the AgX look of the display transform");
         v.number("ev", self.ev, -16.0..=24.0, "film exposure in stops when mode = \"fixed\"");
         v.number(
             "target_luma",
@@ -89,10 +109,10 @@ mod tests {
     #[test]
     fn tokens_are_the_schemas() {
         let schema = include_str!("../../../schemas/schema.usda");
-        for look in [Look::None, Look::Punchy, Look::MediumHighContrast, Look::VeryLowContrast, Look::Greyscale] {
+        for look in LOOKS {
             assert!(schema.contains(&format!("\"{}\"", token(&look))), "{look:?} is not a schema token");
         }
-        for mode in [ExposureMode::Auto, ExposureMode::Fixed, ExposureMode::Incident] {
+        for mode in MODES {
             assert!(schema.contains(&format!("\"{}\"", token(&mode))), "{mode:?} is not a schema token");
         }
         assert_eq!(token(&Look::MediumHighContrast), "medium_high_contrast");
