@@ -1,6 +1,6 @@
 //! `strata bench frame`: the figures that track a frame's realism, for any folder of renders.
 //!
-//! From the image (any PNG or JPEG; a scene folder's `render/preview.png`):
+//! From the image (any PNG or JPEG; a scene folder's `render/preview.png`, where it has one):
 //! - brightness and spread: the mean and standard deviation of sRGB luma, 0..255 (Rec. 709
 //!   weights on the encoded values);
 //! - gradient energy: the mean squared luma gradient (forward differences, levels² per px²);
@@ -46,9 +46,16 @@ pub struct SceneFigures {
 #[derive(Clone, Debug)]
 pub struct FrameRow {
     pub name: String,
-    pub image: PathBuf,
-    pub figures: ImageFigures,
+    /// The image's figures; `None` for a scene folder with ground truth but no render.
+    pub figures: Option<ImageFigures>,
     pub scene: Option<SceneFigures>,
+}
+
+/// What one row is measured from: an image, a scene folder, or both.
+pub struct Frame {
+    pub name: String,
+    pub image: Option<PathBuf>,
+    pub scene: Option<PathBuf>,
 }
 
 /// sRGB luma on 0..255 of interleaved pixels with `channels` channels, `full_scale` standing
@@ -194,13 +201,22 @@ pub fn scene_figures(dir: &Path) -> Result<Option<SceneFigures>, String> {
     }))
 }
 
-/// The images of `folder`: the folder itself when it is a scene (its `render/preview.png`),
-/// else each scene folder in it and each PNG or JPEG in it, by name.
-pub fn frames_in(folder: &Path) -> Result<Vec<(String, PathBuf, Option<PathBuf>)>, String> {
-    let preview = |dir: &Path| dir.join("render/preview.png");
+/// The frames of `folder`: the folder itself when it is a scene (its `render/preview.png`
+/// and ground truth), else each scene folder in it and each PNG or JPEG in it, by name. A
+/// scene with ground truth but no render gives its geometry figures alone.
+pub fn frames_in(folder: &Path) -> Result<Vec<Frame>, String> {
+    let preview = |dir: &Path| Some(dir.join("render/preview.png")).filter(|p| p.is_file());
+    let has_gt = |dir: &Path| dir.join("gt/camera_0/normal_0001.exr").is_file();
     let name = |p: &Path| p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    if preview(folder).is_file() {
-        return Ok(vec![(name(folder), preview(folder), Some(folder.to_owned()))]);
+    let scene = |dir: &Path| {
+        (preview(dir).is_some() || has_gt(dir)).then(|| Frame {
+            name: name(dir),
+            image: preview(dir),
+            scene: Some(dir.to_owned()),
+        })
+    };
+    if let Some(frame) = scene(folder) {
+        return Ok(vec![frame]);
     }
     let entries = std::fs::read_dir(folder).map_err(|e| format!("{}: {e}", folder.display()))?;
     let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -208,13 +224,13 @@ pub fn frames_in(folder: &Path) -> Result<Vec<(String, PathBuf, Option<PathBuf>)
     let image = |p: &Path| {
         p.extension().is_some_and(|e| ["png", "jpg", "jpeg"].contains(&e.to_string_lossy().to_lowercase().as_str()))
     };
-    let frames: Vec<_> = paths
+    let frames: Vec<Frame> = paths
         .into_iter()
         .filter_map(|p| {
-            if preview(&p).is_file() {
-                Some((name(&p), preview(&p), Some(p)))
+            if p.is_dir() {
+                scene(&p)
             } else if p.is_file() && image(&p) {
-                Some((name(&p), p, None))
+                Some(Frame { name: name(&p), image: Some(p), scene: None })
             } else {
                 None
             }
@@ -222,7 +238,7 @@ pub fn frames_in(folder: &Path) -> Result<Vec<(String, PathBuf, Option<PathBuf>)
         .collect();
     if frames.is_empty() {
         return Err(format!(
-            "{}: no renders (no scene folders with render/preview.png, no PNG or JPEG)",
+            "{}: nothing to measure (no scene folders with render/preview.png or gt/, no PNG or JPEG)",
             folder.display()
         ));
     }
@@ -232,15 +248,20 @@ pub fn frames_in(folder: &Path) -> Result<Vec<(String, PathBuf, Option<PathBuf>)
 /// Measures every frame of `folder` and writes `csv`.
 pub fn run(folder: &Path, csv: &Path, log: &mut dyn FnMut(&str)) -> Result<Vec<FrameRow>, String> {
     let mut rows = Vec::new();
-    for (name, image, scene) in frames_in(folder)? {
-        let parts = strata_usd::read_image(&image).map_err(|e| format!("{}: {e}", image.display()))?;
-        let part = parts.first().ok_or_else(|| format!("{}: no image", image.display()))?;
-        let figures = image_figures(&image_luma(part), part.width, part.height);
-        let scene = match scene {
-            Some(dir) => scene_figures(&dir)?,
+    for frame in frames_in(folder)? {
+        let figures = match &frame.image {
+            Some(image) => {
+                let parts = strata_usd::read_image(image).map_err(|e| format!("{}: {e}", image.display()))?;
+                let part = parts.first().ok_or_else(|| format!("{}: no image", image.display()))?;
+                Some(image_figures(&image_luma(part), part.width, part.height))
+            }
             None => None,
         };
-        let row = FrameRow { name, image, figures, scene };
+        let scene = match &frame.scene {
+            Some(dir) => scene_figures(dir)?,
+            None => None,
+        };
+        let row = FrameRow { name: frame.name, figures, scene };
         log(&table_line(&row));
         rows.push(row);
     }
@@ -261,17 +282,19 @@ pub fn csv_text(rows: &[FrameRow]) -> String {
          normal_angle_1px_deg,normal_angle_4px_deg,normal_angle_16px_deg,plant_cover_lower,plant_cover_lower_land\n",
     );
     for r in rows {
-        let f = &r.figures;
+        let f = r.figures.as_ref();
         let angles = r.scene.as_ref().map_or([None; 3], |s| s.normal_angle_deg);
+        let size = |v: fn(&ImageFigures) -> usize| f.map_or(String::new(), |f| v(f).to_string());
+        let figure = |v: fn(&ImageFigures) -> f64, digits| optional(f.map(v), digits);
         text += &format!(
-            "{},{},{},{:.1},{:.1},{:.1},{:.2},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.name,
-            f.width,
-            f.height,
-            f.mean_luma,
-            f.luma_spread,
-            f.gradient_energy,
-            f.local_contrast,
+            size(|f| f.width),
+            size(|f| f.height),
+            figure(|f| f.mean_luma, 1),
+            figure(|f| f.luma_spread, 1),
+            figure(|f| f.gradient_energy, 1),
+            figure(|f| f.local_contrast, 2),
             optional(angles[0], 2),
             optional(angles[1], 2),
             optional(angles[2], 2),
@@ -283,11 +306,13 @@ pub fn csv_text(rows: &[FrameRow]) -> String {
 }
 
 fn table_line(r: &FrameRow) -> String {
-    let f = &r.figures;
-    let mut line = format!(
-        "{:<22} {:>4}x{:<4} luma {:6.1} ± {:5.1}  gradient {:7.1}  local contrast {:5.2}",
-        r.name, f.width, f.height, f.mean_luma, f.luma_spread, f.gradient_energy, f.local_contrast
-    );
+    let mut line = format!("{:<22}", r.name);
+    if let Some(f) = &r.figures {
+        line += &format!(
+            " {:>4}x{:<4} luma {:6.1} ± {:5.1}  gradient {:7.1}  local contrast {:5.2}",
+            f.width, f.height, f.mean_luma, f.luma_spread, f.gradient_energy, f.local_contrast
+        );
+    }
     if let Some(s) = &r.scene {
         let a = s.normal_angle_deg.map(|a| optional(a, 1));
         line += &format!("  normals {}°/{}°/{}°  plants {:.0} %", a[0], a[1], a[2], 100.0 * s.plant_cover);

@@ -130,7 +130,8 @@ pub fn run(opts: &TerrainBenchOptions, log: &mut dyn FnMut(&str)) -> Result<Terr
         }
         let settings = strata_stage_terrain::view_settings(&preset.terrain.mesh, (f64::from(d_min), preset.camera.far));
         let row = measure("stage", format!("preset to {d_view} m"), d_view, &|| {
-            let (m, report) = mesh_terrain(&field, &[(view, settings)], mesh).expect("the camera stands in the open");
+            let (m, report) =
+                mesh_terrain(&field, &[(view, settings)], &[view], mesh).expect("the camera stands in the open");
             (m, report.0.get("sdf_evaluations").and_then(|v| v.as_u64()).unwrap_or(0))
         });
         log_row(log, &row);

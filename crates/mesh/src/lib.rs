@@ -3,6 +3,7 @@
 
 pub mod marching;
 pub mod raycast;
+pub mod refine;
 pub mod skin;
 pub mod spherical;
 

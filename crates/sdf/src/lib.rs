@@ -7,6 +7,7 @@
 
 pub mod caves;
 pub mod cliff;
+pub mod detail;
 pub mod eroded;
 pub mod islands;
 pub mod kernels;
@@ -22,6 +23,7 @@ use strata_core::preset::{Params, Visitor};
 
 pub use caves::{CaveParams, Caves};
 pub use cliff::{Cliff, CliffParams};
+pub use detail::{DetailParams, SurfaceDetail};
 pub use eroded::{ErodedRockParams, ErodedRocks};
 pub use islands::{IslandParams, Islands};
 use kernels::{NOISE_SLOPE, dune_profile, fractal_slope, smooth_max, smooth_min, smoothstep};
@@ -56,6 +58,9 @@ pub struct TerrainShape {
     pub cliff: Option<CliffParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub river: Option<RiverParams>,
+    /// Relief below the field's scales, displaced into the mesh (not in `distance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<DetailParams>,
 }
 
 impl TerrainShape {
@@ -74,6 +79,7 @@ impl TerrainShape {
             snow: None,
             cliff: None,
             river: None,
+            detail: None,
         }
     }
 }
@@ -114,6 +120,9 @@ impl Params for TerrainShape {
         if let Some(r) = &self.river {
             v.section("river", r);
             v.rule("river", self.water.is_some(), "a river needs [terrain.shape.water] for its level");
+        }
+        if let Some(d) = &self.detail {
+            v.section("detail", d);
         }
     }
 }
@@ -304,6 +313,7 @@ pub struct TerrainSdf {
     snow: Option<SnowParams>,
     cliff: Option<Cliff>,
     river: Option<River>,
+    detail: Option<SurfaceDetail>,
     /// Upper bound of |grad h| of the combined height field (without the Voronoi rocks).
     lipschitz: f32,
     /// 1 / sqrt(1 + lipschitz^2): the height field's distance scale.
@@ -444,6 +454,7 @@ impl TerrainSdf {
             snow: shape.snow.clone(),
             cliff: None,
             river,
+            detail: shape.detail.as_ref().map(|d| SurfaceDetail::new(d, seed.child("detail"))),
             lipschitz: lipschitz as f32,
             bare_scale: (1.0 / bare) as f32,
             rock_scale: rock_scale as f32,
@@ -582,6 +593,11 @@ impl TerrainSdf {
 
     pub fn cliff(&self) -> Option<&Cliff> {
         self.cliff.as_ref()
+    }
+
+    /// The relief the mesh is displaced by, below the field's own scales.
+    pub fn detail(&self) -> Option<&SurfaceDetail> {
+        self.detail.as_ref()
     }
 
     pub fn river(&self) -> Option<&River> {

@@ -28,6 +28,7 @@ fn full() -> TerrainShape {
         snow: Some(SnowParams { line: 40.0, fade: 10.0, max_slope: 0.8 }),
         cliff: None,
         river: None,
+        detail: None,
     }
 }
 

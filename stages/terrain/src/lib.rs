@@ -8,11 +8,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_mesh::marching::{UniformGrid, mesh_blocks};
+use strata_mesh::refine::{cull_hidden, refine_to_pixels, weld_slivers};
 use strata_mesh::spherical::in_view_domain;
 use strata_mesh::{Meshed, SphericalSettings, TriMesh, View, spherical_marching_cubes};
 use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
-use strata_sdf::{Attributes, TerrainSdf, TerrainShape};
+use strata_sdf::{Attributes, SurfaceDetail, TerrainSdf, TerrainShape};
 use strata_usd::StageCamera;
 
 mod looks;
@@ -63,6 +64,14 @@ pub struct MeshParams {
     /// Keep sheets and spikes thinner than a view cell (slower meshing).
     #[serde(default)]
     pub thin_features: bool,
+    /// Longest edge on screen the visible surface is refined to, pixels (hidden faces are
+    /// culled first, so the budget buys these); 0 leaves the marching-cubes faces as they are.
+    #[serde(default = "default_edge_pixels")]
+    pub edge_pixels: f64,
+}
+
+fn default_edge_pixels() -> f64 {
+    1.0
 }
 
 fn default_true() -> bool {
@@ -95,6 +104,12 @@ impl Params for MeshParams {
         v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
         v.flag("horizon", self.horizon, "continue the ground past the view distance to the horizon");
         v.flag("thin_features", self.thin_features, "keep sheets and spikes thinner than a view cell (slower)");
+        v.number(
+            "edge_pixels",
+            self.edge_pixels,
+            0.0..=64.0,
+            "longest visible edge on screen after refinement, px (0: none)",
+        );
         v.rule(
             "coarse_cell",
             self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,
@@ -153,7 +168,9 @@ impl Stage for TerrainStage {
             .iter()
             .map(|k| view_of(&k.camera, k.resolution(inputs.resolution), &p.mesh))
             .collect();
-        let (mut mesh, report) = mesh_terrain(&field, &views, &p.mesh).map_err(|e| ctx.error(e))?;
+        // Culling asks every frame's own camera, so nothing a walk sees is lost.
+        let sight: Vec<View> = inputs.views.iter().map(|c| view_of(c, inputs.resolution, &p.mesh).0).collect();
+        let (mut mesh, report) = mesh_terrain(&field, &views, &sight, &p.mesh).map_err(|e| ctx.error(e))?;
         mesh.compute_normals();
         let attrs: Vec<Attributes> = mesh.positions.par_iter().map(|&q| field.attributes(q)).collect();
         let regions =
@@ -279,10 +296,13 @@ pub fn view_settings(mesh: &MeshParams, (near, far): (f64, f64)) -> SphericalSet
 
 /// Fine meshes for every view, then the coarse surround outside all of them. Each view's
 /// cells are as fine as its triangle budget per pixel allows, and never finer than
-/// `pixels_per_cell`.
+/// `pixels_per_cell`. With `edge_pixels` set, the fine mesh then loses what none of the
+/// `sight` cameras can see, is refined to that edge length on screen within the same budget
+/// (new vertices projected onto the field) and is displaced by the field's detail.
 pub fn mesh_terrain(
     field: &TerrainSdf,
     views: &[(View, SphericalSettings)],
+    sight: &[View],
     p: &MeshParams,
 ) -> Result<(TriMesh, StageReport), String> {
     let f = |q: Vec3| field.distance(q);
@@ -322,6 +342,22 @@ pub fn mesh_terrain(
         ppc_used.push(f64::from(s.pixels_per_cell));
         append(&mut out, part.mesh);
     }
+    let marched = out.triangle_count();
+    let (mut culled, mut passes, mut relief) = (0, 0, 0.0f32);
+    if p.edge_pixels > 0.0 && !sight.is_empty() {
+        culled = cull_hidden(&mut out, sight, 0.02);
+        if let Some((first, _)) = views.first() {
+            culled += weld_slivers(&mut out, first, 1.0);
+        }
+        let budget: f64 =
+            views.iter().map(|(v, _)| f64::from(v.width_px) * f64::from(v.height_px)).sum::<f64>() * p.faces_per_pixel;
+        let key: Vec<View> = views.iter().map(|(v, _)| *v).collect();
+        passes =
+            refine_to_pixels(&mut out, &key, p.edge_pixels as f32, budget as usize, 8, &|q| onto_surface(field, q));
+        if let Some(detail) = field.detail() {
+            relief = displace_by_detail(&mut out, detail, &key, p.edge_pixels as f32);
+        }
+    }
     let fine = out.triangle_count();
     if p.shadow_distance > 0.0 {
         let coarse = coarse_surround(field, views, p);
@@ -333,12 +369,60 @@ pub fn mesh_terrain(
         append(&mut out, horizon_ring(field, first));
     }
     report = report
+        .with("marched_triangles", marched)
+        .with("culled_triangles", culled)
+        .with("refine_passes", passes)
+        .with("detail_max_m", f64::from(relief))
         .with("fine_triangles", fine)
         .with("coarse_triangles", near - fine)
         .with("horizon_triangles", out.triangle_count() - near)
         .with("pixels_per_cell", ppc_used)
         .with("sdf_evaluations", evaluations);
     Ok((out, report))
+}
+
+/// The point of the field's zero set nearest `q`, by one Newton step along the gradient
+/// (tetrahedral differences): `q` is a midpoint of a short edge between two surface points.
+fn onto_surface(field: &TerrainSdf, q: Vec3) -> Vec3 {
+    let d = field.distance(q);
+    let e = 0.01f32.max(2.0 * d.abs());
+    let taps = [Vec3::new(1.0, -1.0, -1.0), Vec3::new(-1.0, -1.0, 1.0), Vec3::new(-1.0, 1.0, -1.0), Vec3::ONE];
+    let g = taps.iter().fold(Vec3::ZERO, |g, &k| g + k * field.distance(q + k * e)) / (4.0 * e);
+    let step = g * (d / g.length_squared().max(1e-8));
+    // A step longer than the distance bound allows would leave the surface's neighbourhood.
+    if step.length() <= 4.0 * d.abs() + 1e-4 { q - step } else { q }
+}
+
+/// Moves every vertex along its normal by the field's detail, octaves finer than a few of
+/// its edges (or of `edge_px` pixels at its distance, whichever is longer) left out, so that
+/// no octave is sampled more coarsely than it varies; returns the largest move.
+fn displace_by_detail(mesh: &mut TriMesh, detail: &SurfaceDetail, views: &[View], edge_px: f32) -> f32 {
+    mesh.compute_normals();
+    let (mut sum, mut count) = (vec![0.0f32; mesh.positions.len()], vec![0u32; mesh.positions.len()]);
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let l = mesh.positions[a].distance(mesh.positions[b]);
+            for v in [a, b] {
+                sum[v] += l;
+                count[v] += 1;
+            }
+        }
+    }
+    let moves: Vec<f32> = (0..mesh.positions.len())
+        .into_par_iter()
+        .map(|i| {
+            let q = mesh.positions[i];
+            let pixel = views.iter().map(|v| (q - v.eye).length() * v.pixel_angle()).fold(f32::INFINITY, f32::min);
+            let spacing = sum[i] / count[i].max(1) as f32;
+            detail.offset(q, mesh.normals[i], spacing.max(pixel * edge_px))
+        })
+        .collect();
+    for ((p, n), m) in mesh.positions.iter_mut().zip(&mesh.normals).zip(&moves) {
+        *p += *n * *m;
+    }
+    mesh.normals.clear();
+    moves.iter().fold(0.0, |a, m| a.max(m.abs()))
 }
 
 fn append(out: &mut TriMesh, part: TriMesh) {
@@ -440,6 +524,7 @@ mod tests {
             coarse_cell: 4.0,
             horizon: false,
             thin_features: false,
+            edge_pixels: 0.0,
         }
     }
 
@@ -457,7 +542,7 @@ mod tests {
     fn the_coarse_surround_reaches_every_camera() {
         let field = field();
         let views = [view_from(&field, 0.0, 64), view_from(&field, 500.0, 64)];
-        let (mesh, _) = mesh_terrain(&field, &views, &params()).unwrap();
+        let (mesh, _) = mesh_terrain(&field, &views, &[], &params()).unwrap();
         mesh.check().unwrap();
         for (v, _) in &views {
             // Ground behind the camera is outside its view, so only the surround covers it.
@@ -472,7 +557,7 @@ mod tests {
         let field = field();
         let views = [view_from(&field, 0.0, 64)];
         let p = MeshParams { shadow_distance: 0.0, horizon: true, ..params() };
-        let (mesh, report) = mesh_terrain(&field, &views, &p).unwrap();
+        let (mesh, report) = mesh_terrain(&field, &views, &[], &p).unwrap();
         mesh.check().unwrap();
         assert!(report.0["horizon_triangles"].as_u64().unwrap() > 0);
         let eye = views[0].0.eye;
@@ -494,7 +579,7 @@ mod tests {
         let field = field();
         let views = [view_from(&field, 0.0, 160)];
         let p = MeshParams { pixels_per_cell: 0.5, shadow_distance: 0.0, ..params() };
-        let (mesh, report) = mesh_terrain(&field, &views, &p).unwrap();
+        let (mesh, report) = mesh_terrain(&field, &views, &[], &p).unwrap();
         let pixels = 160.0 * 90.0;
         assert!(
             mesh.triangle_count() as f64 <= 1.05 * p.faces_per_pixel * pixels,

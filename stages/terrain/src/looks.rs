@@ -181,7 +181,9 @@ impl TerrainLooks {
         let moved: Vec<f32> = (0..mesh.positions.len())
             .into_par_iter()
             .map(|i| {
-                let fade = ((0.25 - spacing[i]) / 0.2).clamp(0.0, 1.0);
+                // Relief shows only where vertices sample it finely: sand ripples are 12 cm
+                // long, and vertices further apart than a third of that would alias them.
+                let fade = ((0.06 - spacing[i]) / 0.04).clamp(0.0, 1.0);
                 let d: f32 =
                     relief.iter().zip(&self.weights).filter_map(|(r, w)| r.as_ref().map(|r| w[i] * r[i])).sum();
                 d * fade * fade * (3.0 - 2.0 * fade)

@@ -1,0 +1,213 @@
+//! Surface detail below the field's own scales: a multi-scale relief the terrain stage
+//! displaces its mesh by, along the normal, once the mesh has faces about a pixel wide.
+//!
+//! It is not in `distance`: relief at centimetre scales would cut the field's Lipschitz bound
+//! (and with it every sphere-tracing step) by orders of magnitude. Its octaves are faded out
+//! where they are finer than the mesh can show (`footprint`, metres per pixel), so distant
+//! ground is not aliased into noise; what stays is structure: creased rock (ridged noise),
+//! weathered soil (smooth noise) and bedding ledges on steep faces.
+
+use fastnoise_lite::FastNoiseLite;
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use strata_core::Seed;
+use strata_core::preset::{Params, Visitor};
+
+use crate::kernels::smoothstep;
+use crate::simplex;
+
+/// `[terrain.shape.detail]`: the relief the mesh is displaced by.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetailParams {
+    /// Relief of the 1 m wavelength, m; each octave's is this times its wavelength^hurst.
+    pub amplitude: f64,
+    /// How relief grows with wavelength (1: self-similar; less: rougher at small scales).
+    #[serde(default = "default_hurst")]
+    pub hurst: f64,
+    /// Longest wavelength, m (longer shapes belong in the field).
+    #[serde(default = "default_largest")]
+    pub largest: f64,
+    /// Shortest wavelength, m.
+    #[serde(default = "default_smallest")]
+    pub smallest: f64,
+    /// Share of ridged (creased, rock-like) over smooth (weathered) noise.
+    #[serde(default)]
+    pub ridged: f64,
+    /// Extra relief on steep faces: times (1 + steep_gain * steepness), steepness 0 flat, 1 vertical.
+    #[serde(default)]
+    pub steep_gain: f64,
+    /// Depth of the bedding ledges on steep faces, m (0: none).
+    #[serde(default)]
+    pub ledge_depth: f64,
+    /// Height between bedding ledges, m.
+    #[serde(default = "default_ledge_spacing")]
+    pub ledge_spacing: f64,
+}
+
+fn default_hurst() -> f64 {
+    0.8
+}
+
+fn default_largest() -> f64 {
+    8.0
+}
+
+fn default_smallest() -> f64 {
+    0.01
+}
+
+fn default_ledge_spacing() -> f64 {
+    2.0
+}
+
+impl Params for DetailParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("amplitude", self.amplitude, 0.0..=2.0, "relief of the 1 m wavelength, m");
+        v.number("hurst", self.hurst, 0.3..=1.2, "growth of relief with wavelength (1: self-similar)");
+        v.number("largest", self.largest, 0.05..=64.0, "longest wavelength of the detail, m");
+        v.number("smallest", self.smallest, 0.002..=8.0, "shortest wavelength of the detail, m");
+        v.number("ridged", self.ridged, 0.0..=1.0, "share of creased (ridged) over smooth noise");
+        v.number("steep_gain", self.steep_gain, 0.0..=16.0, "extra relief on steep faces");
+        v.number("ledge_depth", self.ledge_depth, 0.0..=20.0, "depth of bedding ledges on steep faces, m");
+        v.number("ledge_spacing", self.ledge_spacing, 0.1..=100.0, "height between bedding ledges, m");
+        v.rule("smallest", self.smallest <= self.largest, "smallest <= largest");
+    }
+}
+
+/// At most this many octaves (a factor of two apart) between `smallest` and `largest`.
+const MAX_OCTAVES: usize = 16;
+
+/// The detail of one scene: its octaves' noises, drawn from the terrain seed.
+pub struct SurfaceDetail {
+    octaves: Vec<(FastNoiseLite, f32, f32)>,
+    ridged: f32,
+    steep_gain: f32,
+    ledge_depth: f32,
+    ledge_spacing: f32,
+    ledge_warp: FastNoiseLite,
+}
+
+impl SurfaceDetail {
+    pub fn new(p: &DetailParams, seed: Seed) -> SurfaceDetail {
+        let mut octaves = Vec::new();
+        let mut wavelength = p.largest;
+        while wavelength >= p.smallest * 0.999 && octaves.len() < MAX_OCTAVES {
+            let amplitude = p.amplitude * libm::pow(wavelength, p.hurst);
+            let noise = simplex(seed.child("octave").index(octaves.len() as u64), 1.0 / wavelength);
+            octaves.push((noise, wavelength as f32, amplitude as f32));
+            wavelength *= 0.5;
+        }
+        SurfaceDetail {
+            octaves,
+            ridged: p.ridged as f32,
+            steep_gain: p.steep_gain as f32,
+            ledge_depth: p.ledge_depth as f32,
+            ledge_spacing: p.ledge_spacing as f32,
+            ledge_warp: simplex(seed.child("ledges"), 1.0 / (20.0 * p.ledge_spacing)),
+        }
+    }
+
+    /// The largest displacement any point can get, m.
+    pub fn bound(&self) -> f32 {
+        let relief: f32 = self.octaves.iter().map(|o| o.2).sum();
+        relief * (1.0 + self.steep_gain) + self.ledge_depth
+    }
+
+    /// Displacement along the outward unit `normal` at surface point `p`, m, with octaves
+    /// finer than about three `footprint`s (metres per pixel) faded out; 0 shows them all.
+    #[inline]
+    pub fn offset(&self, p: Vec3, normal: Vec3, footprint: f32) -> f32 {
+        // Below twice the footprint an octave would alias; above four it shows in full.
+        let shown = |wavelength: f32| smoothstep((wavelength / footprint.max(1e-9) - 2.0) * 0.5);
+        let steep = (1.0 - normal.z.abs()).clamp(0.0, 1.0);
+        let (mut relief, mut weight) = (0.0f32, 1.0f32);
+        for (noise, wavelength, amplitude) in &self.octaves {
+            let shown = shown(*wavelength);
+            if shown <= 0.0 {
+                // Octaves run from coarse to fine: the rest are finer still.
+                break;
+            }
+            let n = noise.get_noise_3d(p.x, p.y, p.z);
+            // Ridged multifractal (after Musgrave): each octave's crease signal weights the
+            // next, so fine relief gathers on crests and the hollows stay smooth, as on
+            // weathered rock.
+            let signal = (1.0 - n.abs()).powi(2);
+            let ridge = (2.0 * signal - 1.0) * weight;
+            weight = (2.0 * signal).clamp(0.0, 1.0);
+            relief += shown * amplitude * ((1.0 - self.ridged) * n + self.ridged * ridge);
+        }
+        relief *= 1.0 + self.steep_gain * steep;
+        if self.ledge_depth > 0.0 && steep > 0.3 {
+            // Beds of slowly varying height: each face recedes under the bed above it and
+            // steps out at the bedding plane (a sharp cube-law ramp per bed).
+            let bed = p.z / self.ledge_spacing + 0.3 * self.ledge_warp.get_noise_2d(p.x, p.y);
+            let within = bed - bed.floor();
+            let on_face = smoothstep((steep - 0.3) / 0.4);
+            relief -= self.ledge_depth * on_face * shown(self.ledge_spacing) * (1.0 - within).powi(3);
+        }
+        relief
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> DetailParams {
+        DetailParams {
+            amplitude: 0.05,
+            hurst: 0.8,
+            largest: 8.0,
+            smallest: 0.01,
+            ridged: 0.5,
+            steep_gain: 1.0,
+            ledge_depth: 0.3,
+            ledge_spacing: 2.0,
+        }
+    }
+
+    #[test]
+    fn the_offset_stays_within_its_bound_and_varies() {
+        let d = SurfaceDetail::new(&params(), Seed(4));
+        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+        for i in 0..2000 {
+            let p = Vec3::new(i as f32 * 0.37, (i % 17) as f32 * 1.3, (i % 5) as f32 * 0.7);
+            let n = if i % 2 == 0 { Vec3::Z } else { Vec3::X };
+            let o = d.offset(p, n, 0.0);
+            assert!(o.abs() <= d.bound(), "{o} past {}", d.bound());
+            lo = lo.min(o);
+            hi = hi.max(o);
+        }
+        assert!(hi - lo > 0.2, "relief spans only {lo}..{hi}");
+    }
+
+    #[test]
+    fn a_wide_footprint_fades_the_fine_octaves() {
+        let d = SurfaceDetail::new(&DetailParams { ledge_depth: 0.0, ..params() }, Seed(4));
+        // Neighbouring points 2 cm apart differ by the fine octaves only.
+        let rough = |footprint: f32| -> f32 {
+            (0..500)
+                .map(|i| {
+                    let p = Vec3::new(i as f32 * 0.53, 3.0, 0.0);
+                    (d.offset(p, Vec3::Z, footprint) - d.offset(p + Vec3::X * 0.02, Vec3::Z, footprint)).abs()
+                })
+                .sum()
+        };
+        let (wide, narrow, none) = (rough(1.0), rough(0.1), rough(0.0));
+        assert!(wide < 0.4 * none && wide < narrow && narrow < none, "{wide} {narrow} {none}");
+        // Far beyond the largest wavelength nothing is left.
+        assert_eq!(d.offset(Vec3::new(1.0, 2.0, 3.0), Vec3::Z, 100.0), 0.0);
+    }
+
+    #[test]
+    fn ledges_step_on_steep_faces_only() {
+        let d = SurfaceDetail::new(&DetailParams { amplitude: 0.0, ..params() }, Seed(1));
+        let flat: f32 = (0..200).map(|i| d.offset(Vec3::new(0.0, 0.0, i as f32 * 0.05), Vec3::Z, 0.0).abs()).sum();
+        assert_eq!(flat, 0.0);
+        let face: Vec<f32> = (0..200).map(|i| d.offset(Vec3::new(0.0, 0.0, i as f32 * 0.05), Vec3::X, 0.0)).collect();
+        // A bed recedes by up to ledge_depth and steps back out at its plane.
+        let jumps = face.windows(2).filter(|w| (w[1] - w[0]) < -0.1).count();
+        assert!(jumps >= 3, "{jumps} ledges over 10 m of face");
+    }
+}
