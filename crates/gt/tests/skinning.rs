@@ -4,14 +4,14 @@
 //! truth on it; usd-core's own `UsdSkel.BakeSkinning`, run in a separate `.venv` python, is
 //! the reference.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DVec3, Quat, Vec2, Vec3};
 use strata_gt::{Camera, Frame, FrameOptions, GtOptions, Scene};
 use strata_mesh::skin::Influences;
-use strata_usd::{
-    CameraSpec, ComposedStage, JointSample, LayerWriter, PartSubset, PreviewMaterial, SkinnedMeshSpec, Xform,
-};
+use strata_usd::{ComposedStage, JointSample, LayerWriter, PartSubset, PreviewMaterial, SkinnedMeshSpec, Xform};
 
 const FRAMES: (i64, i64) = (1, 4);
 const W: usize = 320;
@@ -114,22 +114,8 @@ fn write_stage(dir: &Path, mesh: &SkinnedMeshSpec) -> PathBuf {
     write_stage_animating(dir, mesh, &[0, 1, 2])
 }
 
-/// `/World` with a 24 mm camera at `eye` looking along +Y, and render settings for it.
 fn side_camera(w: &LayerWriter, eye: DVec3) {
-    w.define("/World", "Xform", None).unwrap();
-    w.define("/World/Camera", "Camera", None).unwrap();
-    let camera = CameraSpec {
-        focal_length_mm: 24.0,
-        horizontal_aperture_mm: 36.0,
-        vertical_aperture_mm: 20.25,
-        near: 0.1,
-        far: 100.0,
-        focus_distance: 0.0,
-    };
-    w.camera("/World/Camera", &camera).unwrap();
-    let view = Xform { translate: eye, rotate_xyz_deg: Vec3::new(90.0, 0.0, 0.0), scale: None };
-    w.xform("/World/Camera", &view).unwrap();
-    w.render_settings("/Render/Settings", "/World/Camera", W as u32, H as u32).unwrap();
+    common::side_camera(w, eye, (W as u32, H as u32));
 }
 
 /// The stage with an animation that names only `animated` (skeleton joint indices, in that
@@ -366,36 +352,12 @@ fn largest_flow_error(path: &Path, prim: &str) -> (usize, f64, f64) {
     (pixels, largest_flow, worst)
 }
 
-/// A walking big cat as the creatures stage writes it (its asset with the refined, skinned
-/// surface; its prim with the gait's SkelAnimation), seen side on from 4 m.
+/// A walking big cat as the creatures stage writes it, seen side on from 4 m.
 fn creature_stage(dir: &Path) -> PathBuf {
-    use strata_creatures::{Genome, Template};
-    use strata_stage_creatures::{CreatureGroup, Origin, Spot, Surface, asset, default_gait, placement};
-    let group: CreatureGroup = toml::from_str("template = \"carnivore\"\ncount = 1").unwrap();
-    let creature = Genome::sample(Template::Carnivore, &group.shape, strata_core::Seed(3)).unwrap().build();
-    let surface = Surface::refine(&creature, 2).unwrap();
-    let file = "assets/cat.usdc";
-    std::fs::create_dir_all(dir.join("assets")).unwrap();
-    std::fs::create_dir_all(dir.join("layers")).unwrap();
-    let aw = LayerWriter::new(&dir.join(file), 24.0).unwrap();
-    let origin =
-        Origin { seed: strata_core::Seed(3), look_seed: strata_core::Seed(3), group: &group, group_name: "cat" };
-    let mut bakes = strata_pipeline::looks::BakeStats::default();
-    asset(&aw, (dir, file), &creature, &surface, None, &origin, &mut bakes).unwrap();
-    aw.save().unwrap();
-    let (lo, hi) = creature.bounds();
-    let gait = default_gait(Template::Carnivore);
-    let animation =
-        strata_creatures::animate(&creature, gait, FRAMES, 24.0, gait.speed(hi.x - lo.x), &|_| 0.0, &surface.soles);
-
-    // Where the creatures stage's layer sits, so that its reference finds the asset.
-    let path = dir.join("layers/cat.usda");
-    let w = LayerWriter::new(&path, 24.0).unwrap();
-    side_camera(&w, DVec3::new(0.4, -4.0, 0.6));
-    let spot = Spot { position: Vec3::ZERO, heading: 0.0, travel: 0.0 };
-    placement(&w, "/World/Cat", file, &spot, &creature, &animation).unwrap();
-    w.save().unwrap();
-    path
+    let spot = strata_stage_creatures::Spot { position: Vec3::ZERO, heading: 0.0, travel: 0.0 };
+    let cat =
+        common::Cast { prim: "/World/Cat".into(), template: strata_creatures::Template::Carnivore, seed: 3, spot };
+    common::creature_stage(dir, &[cat], 2, FRAMES, DVec3::new(0.4, -4.0, 0.6), (W as u32, H as u32))
 }
 
 #[test]

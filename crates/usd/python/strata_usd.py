@@ -353,8 +353,9 @@ class LayerWriter:
         """A polygon mesh skinned by UsdSkel (linear blend): joint influences (`element_size`
         per vertex, or one block for all: a rigid binding), its geomBindTransform (row-vector
         4x4), vertex normals, face-varying `st`; `extras` = (a materialBind GeomSubset per
-        (name, faces, material or None), more float3 vertex primvars as (name, values))."""
-        subsets, vertex_primvars = extras
+        (name, faces, material or None), more float3 vertex primvars as (name, values), and
+        GeomSubsets of family `part` partitioning the faces by part, as (name, faces))."""
+        subsets, vertex_primvars, parts = extras
         mesh = UsdGeom.Mesh.Define(self.stage, path)
         pts = Vt.Vec3fArray.FromNumpy(points)
         mesh.CreatePointsAttr(pts)
@@ -379,6 +380,10 @@ class LayerWriter:
         binding.CreateGeomBindTransformAttr(Gf.Matrix4d(np.asarray(geom_bind, dtype=np.float64).tolist()))
         for name, faces, material_path in subsets:
             self._face_subset(mesh, name, faces, material_path)
+        for name, faces in parts:
+            UsdGeom.Subset.CreateGeomSubset(mesh, name, UsdGeom.Tokens.face,
+                                            Vt.IntArray.FromNumpy(faces.astype(np.int32)), "part",
+                                            UsdGeom.Tokens.partition)
         for name, values in vertex_primvars:
             pv = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(name, Sdf.ValueTypeNames.Float3Array, UsdGeom.Tokens.vertex)
             pv.Set(Vt.Vec3fArray.FromNumpy(values))
@@ -848,12 +853,26 @@ def _gprims(stage, root, t):
 
 def _is_skinned(prim):
     """A mesh that UsdSkel deforms: SkelBindingAPI with joint influences or its own
-    skeleton binding. `skinned_meshes` has these; `meshes` leaves them out."""
+    skeleton binding, under a SkelRoot. `skinned_meshes` has these; `meshes` leaves them out.
+    Outside any SkelRoot no UsdSkel reader poses a mesh, whatever bindings it keeps: a stage
+    baked by `UsdSkel.BakeSkinning` turns its SkelRoots into Xforms and leaves the posed
+    points as time samples, so such meshes are plain meshes at their authored points."""
     if not prim.HasAPI(UsdSkel.BindingAPI):
         return False
     binding = UsdSkel.BindingAPI(prim)
     indices = binding.GetJointIndicesPrimvar()
-    return bool(indices and indices.HasAuthoredValue()) or binding.GetSkeletonRel().HasAuthoredTargets()
+    bound = bool(indices and indices.HasAuthoredValue()) or binding.GetSkeletonRel().HasAuthoredTargets()
+    return bound and _skel_root(prim) is not None
+
+
+def _skel_root(prim):
+    """The nearest SkelRoot above `prim`, or None."""
+    p = prim.GetParent()
+    while p and not p.IsPseudoRoot():
+        if p.IsA(UsdSkel.Root):
+            return p
+        p = p.GetParent()
+    return None
 
 
 def _skel_rel_target(prim, name):
@@ -960,11 +979,6 @@ def skinned_meshes(stage, root, time=None):
         if not (prim.IsA(UsdGeom.Mesh) and _is_skinned(prim)):
             continue
         where = prim.GetPath()
-        p = prim.GetParent()
-        while p and not p.IsPseudoRoot() and not p.IsA(UsdSkel.Root):
-            p = p.GetParent()
-        if not p or not p.IsA(UsdSkel.Root):
-            raise BadPrim(f"mesh {where}: skinned but outside any SkelRoot, where no UsdSkel reader poses it")
         binding = UsdSkel.BindingAPI(prim)
         skel = binding.GetInheritedSkeleton()
         if not skel:

@@ -140,6 +140,9 @@ pub struct SkinnedMeshSpec {
     pub subsets: Vec<PartSubset>,
     /// More vertex primvars of float3 (a rest position for patterns), by name.
     pub vertex_primvars: Vec<(String, Vec<Vec3>)>,
+    /// GeomSubsets of family `part` (a partition of the faces, no materials): which faces
+    /// make each named part, so that a prim's name says what it is (`.../Body/teeth`).
+    pub part_subsets: Vec<(String, Vec<i32>)>,
 }
 
 /// Hair as linear BasisCurves skinned by UsdSkel ([`LayerWriter::skinned_curves`]).
@@ -590,6 +593,8 @@ impl LayerWriter {
                 .iter()
                 .map(|s| (s.name.clone(), PyArray1::from_slice(py, &s.faces), s.material.clone()))
                 .collect();
+            let parts: Vec<_> =
+                mesh.part_subsets.iter().map(|(name, faces)| (name.clone(), PyArray1::from_slice(py, faces))).collect();
             (
                 path,
                 vec3_array(py, &mesh.positions)?,
@@ -602,7 +607,7 @@ impl LayerWriter {
                 mesh.influences.per_point,
                 mesh.geom_bind_transform.to_cols_array_2d(),
                 mesh.skeleton.as_str(),
-                (subsets, primvars),
+                (subsets, primvars, parts),
             )
                 .into_pyobject(py)
         })

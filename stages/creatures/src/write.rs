@@ -79,6 +79,7 @@ pub fn asset(
         write_look(scene_dir, w, Path::new(layer_file), &path, &material, &options, stats)?;
         subsets.push(PartSubset { name: format!("{look}_{k}"), faces, material: Some(path) });
     }
+    let part_subsets = part_subsets(creature, surface, &subsets)?;
     let body = SkinnedMeshSpec {
         positions: surface.positions.clone(),
         face_vertex_counts: surface.face_vertex_counts.clone(),
@@ -90,6 +91,7 @@ pub fn asset(
         skeleton: SKELETON.to_owned(),
         subsets,
         vertex_primvars: vec![(REST_PRIMVAR.to_owned(), surface.positions.clone())],
+        part_subsets,
     };
     w.skinned_mesh(&format!("{ROOT}/Body"), &body, Some(joints.len())).map_err(usd)?;
 
@@ -122,6 +124,28 @@ pub fn asset(
     w.skinned_mesh(&cage_path, &proxy, Some(joints.len())).map_err(usd)?;
     w.set_attrs(&cage_path, &[("purpose".to_owned(), Value::Token("proxy".into()))]).map_err(usd)?;
     Ok(())
+}
+
+/// A GeomSubset per part, named by the part (`teeth`, `eyelid_upper_left`, `claw_2_front_left`),
+/// so that a prim path says which part a face belongs to. A part's name never equals a look
+/// subset's (`<look>_<k>`): both are GeomSubsets of the same mesh.
+fn part_subsets(
+    creature: &Creature,
+    surface: &Surface,
+    looks: &[PartSubset],
+) -> Result<Vec<(String, Vec<i32>)>, String> {
+    let mut faces: Vec<Vec<i32>> = vec![Vec::new(); creature.parts.len()];
+    for (f, &part) in surface.face_parts.iter().enumerate() {
+        faces[part as usize].push(f as i32);
+    }
+    let mut out = Vec::new();
+    for (label, faces) in creature.parts.iter().zip(faces).filter(|(_, f)| !f.is_empty()) {
+        if looks.iter().any(|l| l.name == label.name) {
+            return Err(format!("part {} has the name of a material subset", label.name));
+        }
+        out.push((label.name.clone(), faces));
+    }
+    Ok(out)
 }
 
 /// The creature's prim in the stage's layer: the asset referenced, moved to its spot, and its
