@@ -204,3 +204,23 @@ fn bad_creature_presets_are_one_line_and_write_nothing() {
     let listed = String::from_utf8(strata(&["params", "creatures"]).stdout).unwrap();
     assert!(listed.contains("creatures.groups.deer.shape.body_length"), "{listed}");
 }
+
+#[test]
+fn every_template_is_listed_and_an_unknown_one_is_one_line_naming_them() {
+    let known = "carnivore, herbivore, bird, fish, beetle, crab, lobster, lizard, snake, frog, dragonfly";
+    let tmp = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["asset", "lion", "--no-render", "--out", tmp.path().join("a").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("lion") && stderr.contains(known), "{stderr}");
+    let listed = String::from_utf8(strata(&["params", "creatures"]).stdout).unwrap();
+    for size in ["crab.carapace_width", "lobster.body_length", "lizard.total_length", "snake.total_length"] {
+        assert!(listed.contains(&format!("templates.{size}")), "{size} not in {listed}");
+    }
+    let frog = String::from_utf8(strata(&["params", "frog"]).stdout).unwrap();
+    assert!(frog.contains("templates.frog.hind_leg_ratio") && !frog.contains("templates.crab"), "{frog}");
+}

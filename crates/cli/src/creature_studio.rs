@@ -117,7 +117,11 @@ pub fn write_studio(req: &AssetRequest, templates: &[Template], frames: (i64, i6
     w.define("/World/Assets", "Xform", None).map_err(fail)?;
     for ((name, layer, spot, animation, at, scale), b) in placements.iter().zip(&built) {
         // Fliers and swimmers hover a little over the ground.
-        let lift = if matches!(b.template, Template::Bird | Template::Fish) { 0.5 * tallest } else { 0.0 };
+        let lift = if matches!(b.template, Template::Bird | Template::Fish | Template::Dragonfly) {
+            0.5 * tallest
+        } else {
+            0.0
+        };
         let cell_path = format!("/World/Assets/{name}");
         w.define(&cell_path, "Xform", None).map_err(fail)?;
         let translate = *at + DVec3::Z * f64::from(lift);

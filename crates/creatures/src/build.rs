@@ -69,6 +69,9 @@ pub struct Creature {
     pub skeleton: Skeleton,
     pub feet: Vec<Foot>,
     pub feathers: Vec<Feather>,
+    /// The neck's length over the body's (0 without a neck): what makes a herbivore
+    /// giraffe-like, for its coat.
+    pub neck_ratio: f32,
 }
 
 /// A placed part: its centre line and frames in creature space.
@@ -134,24 +137,35 @@ fn rotation(r: [f64; 3]) -> Quat {
 
 fn look(template: Template, kind: PartKind) -> &'static str {
     use PartKind::*;
+    use Template::*;
+    let arthropod = matches!(template, Beetle | Crab | Lobster | Dragonfly);
+    let skin = match template {
+        Carnivore | Herbivore => "fur",
+        Bird => "feathers",
+        Fish | Lizard | Snake => "scales",
+        Frog => "skin",
+        Beetle | Dragonfly => "chitin",
+        Crab | Lobster => "shell",
+    };
     match kind {
-        Eye => "eye",
+        // Compound eyes are dark facets; a vertebrate's eye has cornea, iris and pupil.
+        Eye if arthropod => "eye",
+        Eye => "eyeball",
         Nose => "nose",
         Horn => "horn",
         Hoof => "hoof",
-        Claw if template == Template::Bird => "scales",
+        Claw if template == Bird => "scales",
         Claw => "claw",
         Beak => "beak",
         Fin => "fin",
+        Membrane => "membrane",
+        Teeth => "teeth",
+        Tongue => "tongue",
+        Mandible if arthropod => skin,
         Mandible => "chitin",
         LegBird => "scales",
-        Jaw if template == Template::Bird => "beak",
-        _ => match template {
-            Template::Carnivore | Template::Herbivore => "fur",
-            Template::Bird => "feathers",
-            Template::Fish => "scales",
-            Template::Beetle => "chitin",
-        },
+        Jaw if template == Bird => "beak",
+        _ => skin,
     }
 }
 
@@ -169,6 +183,8 @@ struct Builder {
     attach_joint: Vec<usize>,
     /// Per part: its size factor with its ancestors' (below 1 while it vanishes).
     scales: Vec<f64>,
+    /// Per part: the sheet's own joint, which moves it rigidly.
+    rigid: Vec<Option<usize>>,
 }
 
 impl Builder {
@@ -195,12 +211,18 @@ impl Builder {
         self.attach_joint.push(attach_joint);
         self.scales.push(scale);
         self.placed.push(None);
+        self.rigid.push(None);
         let values = Values { kind: node.kind, map: &node.params, scale: scale.max(1e-4) as f32 };
         let (origin, rot) = base;
         match parts::shape(node.kind, &values) {
             Shape::Sheet { rows } => {
                 let rows: Vec<Vec<Vec3>> = rows.iter().map(|r| r.iter().map(|&p| origin + rot * p).collect()).collect();
                 self.cage.sheet(id, &rows);
+                // A sheet with a joint (a lid, a wing) turns about its root, rigidly bound.
+                if !node.kind.joints().is_empty() {
+                    let j = self.add_joint(format!("{}_0", node.name), Some(attach_joint), origin, rot);
+                    self.rigid[index] = Some(j);
+                }
             }
             Shape::Tube { centre, profiles, joints } => {
                 let local_frames = frames(&centre);
@@ -224,7 +246,11 @@ impl Builder {
                 let last = centre.len() - 1;
                 let start_pole = centre[0] - frames[0] * Vec3::X * (0.4 * mean(&profiles[0]));
                 let end_pole = centre[last] + frames[last] * Vec3::X * (0.4 * mean(&profiles[last]));
+                let first_uv = self.cage.uvs.len();
                 self.cage.tube(id, &rings, start_pole, end_pole);
+                if node.kind == PartKind::Eye {
+                    polar_uvs(&mut self.cage.uvs[first_uv..]);
+                }
                 let mut placed = Placed { centre, frames, profiles, along, joints: Vec::new(), bound: attach_joint };
                 let mut previous = attach_joint;
                 for (m, &t) in joints.iter().enumerate() {
@@ -252,7 +278,7 @@ impl Builder {
                     let (point, frame) = p.surface(u, v, r);
                     (point, frame, p.joint_for(u))
                 }
-                None => (origin, rot, attach_joint),
+                None => (origin, rot, self.rigid[index].unwrap_or(attach_joint)),
             };
             let child_rot = (frame * rotation(child.attach.rotation)).normalize();
             self.part(child, Some(index), (point, child_rot), joint, scale * child.scale);
@@ -285,6 +311,12 @@ impl Genome {
         creature
     }
 
+    fn neck_ratio(&self) -> f32 {
+        let length = |n: &PartNode| n.params.get("length").copied().unwrap_or(0.0) * n.scale;
+        let neck = self.root.walk().into_iter().find(|n| n.name == "neck").map_or(0.0, length);
+        (neck / length(&self.root).max(1e-9)) as f32
+    }
+
     fn build_as_is(&self) -> Creature {
         let mut b = Builder {
             template: self.template,
@@ -297,6 +329,7 @@ impl Genome {
             feathers: Vec::new(),
             attach_joint: Vec::new(),
             scales: Vec::new(),
+            rigid: Vec::new(),
         };
         let root = b.add_joint("root".into(), None, Vec3::ZERO, Quat::IDENTITY);
         let body_rot = rotation(self.root.attach.rotation);
@@ -336,6 +369,7 @@ impl Genome {
             skeleton: Skeleton { joints: b.joints },
             feet,
             feathers: b.feathers,
+            neck_ratio: self.neck_ratio(),
         }
     }
 }
@@ -351,7 +385,7 @@ impl Builder {
                 self.placed[part].as_ref().map_or(Vec::new(), |pl| pl.joints.iter().map(|j| j.1).collect());
             let mut candidates: Vec<(f32, usize)> = Vec::new();
             if own.is_empty() {
-                candidates.push((1.0, self.attach_joint[part]));
+                candidates.push((1.0, self.rigid[part].unwrap_or(self.attach_joint[part])));
             } else {
                 let placed = self.placed[part].as_ref().expect("a tube");
                 let radius = placed.profiles.iter().flatten().sum::<f32>() / (placed.profiles.len() * RING) as f32;
@@ -482,6 +516,16 @@ fn feather(root: Vec3, dir: Vec3, length: f32) -> (ControlMesh, Vec<Vec2>) {
         .collect();
     b.sheet(0, &rows);
     (b.mesh, b.uvs)
+}
+
+/// An eye's texture coordinates as the angle from its front pole over pi (u: 0 at the
+/// pupil's centre, 1 at the back) and the turn around its axis (v), so that the eyeball
+/// material draws pupil, iris and sclera as rings about the eye's axis. Rings sit evenly
+/// along the eye's axis, so the angle at ring fraction t is acos(2t - 1).
+fn polar_uvs(uvs: &mut [Vec2]) {
+    for uv in uvs {
+        *uv = Vec2::new(libm::acosf((2.0 * uv.y - 1.0).clamp(-1.0, 1.0)) / std::f32::consts::PI, uv.x);
+    }
 }
 
 fn find_mut<'a>(node: &'a mut PartNode, name: &str) -> Option<&'a mut PartNode> {

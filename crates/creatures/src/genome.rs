@@ -95,8 +95,9 @@ impl Params for Genome {
     }
 }
 
+/// Exact at both ends (t = 0 gives `a`, t = 1 gives `b`, bit for bit).
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    a + (b - a) * t
+    a * (1.0 - t) + b * t
 }
 
 impl Genome {

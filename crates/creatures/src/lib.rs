@@ -34,11 +34,28 @@ pub enum Template {
     Bird,
     Fish,
     Beetle,
+    Crab,
+    Lobster,
+    Lizard,
+    Snake,
+    Frog,
+    Dragonfly,
 }
 
 impl Template {
-    pub const ALL: [Template; 5] =
-        [Template::Carnivore, Template::Herbivore, Template::Bird, Template::Fish, Template::Beetle];
+    pub const ALL: [Template; 11] = [
+        Template::Carnivore,
+        Template::Herbivore,
+        Template::Bird,
+        Template::Fish,
+        Template::Beetle,
+        Template::Crab,
+        Template::Lobster,
+        Template::Lizard,
+        Template::Snake,
+        Template::Frog,
+        Template::Dragonfly,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -47,6 +64,12 @@ impl Template {
             Template::Bird => "bird",
             Template::Fish => "fish",
             Template::Beetle => "beetle",
+            Template::Crab => "crab",
+            Template::Lobster => "lobster",
+            Template::Lizard => "lizard",
+            Template::Snake => "snake",
+            Template::Frog => "frog",
+            Template::Dragonfly => "dragonfly",
         }
     }
 }

@@ -49,13 +49,22 @@ fn sizes_are_realistic_and_creatures_stand_on_the_ground() {
         (Template::Bird, 0.2, 0.5),
         (Template::Fish, 0.3, 0.6),
         (Template::Beetle, 0.02, 0.09),
+        (Template::Lizard, 0.2, 0.4),
+        (Template::Snake, 0.9, 1.5),
+        (Template::Lobster, 0.25, 0.75),
+        (Template::Crab, 0.08, 0.4),
+        (Template::Frog, 0.05, 0.2),
+        (Template::Dragonfly, 0.04, 0.12),
     ] {
         for seed in 1..=3 {
             let c = creature(template, seed);
             let length = extent(&c).x;
             assert!((lo..=hi).contains(&length), "{template} {seed}: {length} m nose to tail");
-            let lowest = c.cage.positions.iter().map(|p| p.z).fold(f32::MAX, f32::min);
-            assert!(lowest.abs() < 1e-6, "{template} {seed}: lowest point at {lowest} m");
+            let low =
+                (0..c.cage.positions.len()).min_by(|&a, &b| c.cage.positions[a].z.total_cmp(&c.cage.positions[b].z));
+            let low = low.unwrap();
+            let (lowest, part) = (c.cage.positions[low].z, &c.parts[c.vertex_parts[low] as usize].name);
+            assert!(lowest.abs() < 1e-6, "{template} {seed}: lowest point at {lowest} m ({part})");
             let body = c.parts.iter().position(|p| p.name == "body").unwrap() as u16;
             let body_x: Vec<f32> =
                 c.cage.positions.iter().zip(&c.vertex_parts).filter(|(_, p)| **p == body).map(|(p, _)| p.x).collect();
@@ -71,7 +80,7 @@ fn sizes_are_realistic_and_creatures_stand_on_the_ground() {
 fn closed_parts_wind_outward() {
     for template in Template::ALL {
         let c = creature(template, 3);
-        for (i, label) in c.parts.iter().enumerate().filter(|(_, l)| l.kind != PartKind::Fin) {
+        for (i, label) in c.parts.iter().enumerate().filter(|(_, l)| !l.kind.is_sheet()) {
             let faces = (0..c.face_parts.len()).filter(|&f| c.face_parts[f] as usize == i);
             let volume = strata_creatures::cage::signed_volume(&c.cage, faces);
             assert!(volume > 0.0, "{template} {}: signed volume {volume}", label.name);
@@ -142,7 +151,7 @@ fn a_leg_bends_its_own_vertices_not_the_body() {
 
 #[test]
 fn interpolation_is_continuous_and_exact_at_its_ends() {
-    for template in [Template::Carnivore, Template::Herbivore, Template::Beetle, Template::Bird, Template::Fish] {
+    for template in Template::ALL {
         let (a, b) = (genome(template, 1), genome(template, 2));
         assert_eq!(a.interpolate(&b, 0.0).unwrap(), a, "{template}");
         assert_eq!(a.interpolate(&b, 1.0).unwrap(), b, "{template}");
@@ -207,7 +216,8 @@ fn interpolation_refuses_other_templates_and_out_of_range_t() {
 #[test]
 fn unknown_template_is_one_line_listing_the_names() {
     let err = "lion".parse::<Template>().unwrap_err();
-    assert!(err.contains("\"lion\"") && err.contains("carnivore, herbivore, bird, fish, beetle"), "{err}");
+    let known = "carnivore, herbivore, bird, fish, beetle, crab, lobster, lizard, snake, frog, dragonfly";
+    assert!(err.contains("\"lion\"") && err.contains(known), "{err}");
     assert!(!err.contains('\n'));
     assert_eq!("beetle".parse::<Template>(), Ok(Template::Beetle));
 }
@@ -218,7 +228,8 @@ fn parameters_are_listed_and_range_checked() {
         let params = TemplateParams::defaults(template);
         assert!(violations(&params).0.is_empty(), "{template}: {:?}", violations(&params).0);
         let listed = describe(&params);
-        assert!(listed.iter().any(|p| p.path == "body_length"), "{template}");
+        let sizes = ["body_length", "carapace_width", "total_length", "wingspan"];
+        assert!(listed.iter().any(|p| sizes.contains(&p.path.as_str())), "{template}");
         let g = genome(template, 4);
         assert!(violations(&g).0.is_empty(), "{template}: a drawn genome is in range: {:?}", violations(&g).0);
         assert!(describe(&g).iter().any(|p| p.path == "body.length"), "{template}");

@@ -43,7 +43,7 @@ pub fn coat_for(template: Template) -> Option<Coat> {
     match template {
         Template::Carnivore => Some(Coat { hairs: 0, length: 0.025, width: 0.0006, lie: 0.8 }),
         Template::Herbivore => Some(Coat { hairs: 0, length: 0.03, width: 0.0007, lie: 0.75 }),
-        Template::Bird | Template::Fish | Template::Beetle => None,
+        _ => None,
     }
 }
 

@@ -18,6 +18,8 @@ use crate::params::{CreatureGroup, Habitat};
 const TRIES: u64 = 400;
 /// Steps along a walk at which the ground is checked, m.
 const PATH_STEP: f32 = 0.5;
+/// The highest a shore creature stands above the water, m.
+const SHORE_RISE: f32 = 1.5;
 /// Room kept between a creature and the camera at any frame, m (beyond the creature's size).
 const EYE_CLEARANCE: f32 = 0.3;
 
@@ -54,7 +56,8 @@ pub fn place(
 ) -> Option<Spot> {
     let habitat = group.habitat();
     let water_level = around.field.water_level();
-    if habitat == Habitat::Water && water_level.is_none() {
+    let wet = matches!(habitat, Habitat::Water | Habitat::Shore | Habitat::Seabed | Habitat::OverWater);
+    if wet && water_level.is_none() {
         return None;
     }
     let eye = around.camera.position().as_vec3();
@@ -73,22 +76,30 @@ pub fn place(
         let xy = eye.truncate() + Vec2::from_angle(angle).rotate(forward) * d;
         let heading = rng.random::<f32>() * std::f32::consts::TAU;
         let ground = around.field.height(xy.x, xy.y);
+        let level = water_level.unwrap_or(f32::NEG_INFINITY);
+        let margin = group.depth_margin as f32;
         let z = match habitat {
             Habitat::Ground | Habitat::NearCamera => ground,
             Habitat::Sky => ground + lerp(group.altitude_min as f32, group.altitude_max as f32, rng.random()),
             Habitat::Water => {
-                let level = water_level?;
-                let margin = group.depth_margin as f32;
                 let (lo, hi) = (ground + margin, level - margin - height);
                 if hi <= lo {
                     return None;
                 }
                 lerp(lo, hi, rng.random())
             }
+            Habitat::Shore if ground > level + 0.05 && ground < level + SHORE_RISE => ground,
+            Habitat::Seabed if ground < level - margin - height => ground,
+            // Low over the water: the group's altitudes, kept within a dragonfly's reach.
+            Habitat::OverWater if ground < level - 0.05 => {
+                let (lo, hi) = (group.altitude_min.min(0.4) as f32, group.altitude_max.min(2.0) as f32);
+                level + lerp(lo, hi.max(lo), rng.random())
+            }
+            Habitat::Shore | Habitat::Seabed | Habitat::OverWater => return None,
         };
         let position = Vec3::new(xy.x, xy.y, z);
         let crowded = around.taken.iter().any(|(p, r)| p.distance(position) < r + radius + group.spacing as f32);
-        let walks = matches!(habitat, Habitat::Ground | Habitat::NearCamera);
+        let walks = matches!(habitat, Habitat::Ground | Habitat::NearCamera | Habitat::Shore | Habitat::Seabed);
         let ok = !crowded
             && clear_of_the_camera(around, position, heading, travel, radius + EYE_CLEARANCE)
             && (!walks || walkable(group, around, position, heading, travel, radius))
@@ -119,7 +130,11 @@ fn walkable(group: &CreatureGroup, around: &Surroundings, start: Vec3, heading: 
         let xy = start.truncate() + dir * (s as f32 * PATH_STEP).min(travel);
         let z = field.height(xy.x, xy.y);
         let p = Vec3::new(xy.x, xy.y, z);
-        let dry = field.water_level().is_none_or(|level| z > level + 0.05);
+        // On land the ground is dry; on the seabed it stays under water.
+        let dry = match group.habitat() {
+            Habitat::Seabed => field.water_level().is_some_and(|level| z < level - 0.1),
+            _ => field.water_level().is_none_or(|level| z > level + 0.05),
+        };
         // Open air over the ground: not under a rock mass, an overhang or a cave roof.
         let open = field.distance(p + Vec3::Z * 0.5) > 0.25;
         let clear = around.obstacles.iter().all(|o| o.distance(p) > radius + group.clearance as f32);

@@ -17,15 +17,24 @@ pub enum Habitat {
     Water,
     /// On the ground close to the camera (beetles).
     NearCamera,
+    /// Dry ground just above the water's edge (crabs on coasts, frogs by rivers).
+    Shore,
+    /// On the floor under water (lobsters).
+    Seabed,
+    /// Low in the air over open water (dragonflies).
+    OverWater,
 }
 
 impl Habitat {
     pub fn of(template: Template) -> Habitat {
         match template {
-            Template::Carnivore | Template::Herbivore => Habitat::Ground,
+            Template::Carnivore | Template::Herbivore | Template::Lizard | Template::Snake => Habitat::Ground,
             Template::Bird => Habitat::Sky,
             Template::Fish => Habitat::Water,
             Template::Beetle => Habitat::NearCamera,
+            Template::Crab | Template::Frog => Habitat::Shore,
+            Template::Lobster => Habitat::Seabed,
+            Template::Dragonfly => Habitat::OverWater,
         }
     }
 }
@@ -137,10 +146,15 @@ impl TryFrom<RawGroup> for CreatureGroup {
 
 /// How a template moves unless the preset says otherwise.
 pub fn default_gait(template: Template) -> Gait {
-    match Habitat::of(template) {
-        Habitat::Sky => Gait::Fly,
-        Habitat::Water => Gait::Swim,
-        Habitat::Ground | Habitat::NearCamera => Gait::Walk,
+    match template {
+        Template::Snake => Gait::Slither,
+        Template::Frog => Gait::Hop,
+        _ => match Habitat::of(template) {
+            Habitat::Sky => Gait::Fly,
+            Habitat::OverWater => Gait::Hover,
+            Habitat::Water => Gait::Swim,
+            Habitat::Ground | Habitat::NearCamera | Habitat::Shore | Habitat::Seabed => Gait::Walk,
+        },
     }
 }
 

@@ -71,7 +71,7 @@ pub fn asset(
             continue;
         }
         let path = format!("{ROOT}/Looks/{look}");
-        let material = part_material(creature.template, look, origin.look_seed.child(look))?;
+        let material = part_material(creature, look, origin.look_seed.child(look))?;
         if *look == "fur" {
             fur_color = material.mean_color();
         }

@@ -21,6 +21,8 @@ pub fn all() -> Vec<Family> {
         chitin(),
         horn(),
         bone(),
+        eyeball(),
+        slimy(),
     ]
 }
 
@@ -259,5 +261,63 @@ fn bone() -> Family {
         let (pores, _) = b.voronoi(p, 400.0, 1.0, Feature::F1);
         let c = mottle(b, c, p, 40.0, 0.06);
         Outputs::surface(c, 0.55).bump(pores, 0.0003)
+    })
+}
+
+/// A vertebrate's eye under its cornea: pupil, a streaked iris and the sclera as rings about
+/// the eye's axis. The creature writes an eye's texture coordinates polar (u: the angle from
+/// the eye's front over pi), so the rings follow the eyeball wherever it looks.
+fn eyeball() -> Family {
+    let params = vec![
+        color("sclera_color", [0.80, 0.76, 0.66], 0.05, "the white of the eye"),
+        color("iris_color", [0.48, 0.32, 0.08], 0.35, "iris albedo"),
+        color("pupil_color", [0.01, 0.01, 0.012], 0.0, "pupil albedo"),
+        number("iris_size", 0.3, (0.05, 0.6), 0.1, "iris radius: its angle from the eye's front over pi"),
+        number("pupil_size", 0.45, (0.05, 0.95), 0.15, "pupil radius over the iris radius"),
+    ];
+    Family::new(
+        "eyeball",
+        Group::Creature,
+        "cornea over a streaked iris and pupil (vertebrate eyes)",
+        TILE,
+        params,
+        |b| {
+            let uv = b.uv();
+            let angle = b.component(uv, 0);
+            let iris = par("iris_size");
+            let pupil = b.mul(iris, par("pupil_size"));
+            let in_iris = b.sub(1.0, b.smooth(angle, iris, b.add(iris, 0.025)));
+            let in_pupil = b.sub(1.0, b.smooth(angle, pupil, b.add(pupil, 0.01)));
+            // Fibres radiate from the pupil: noise stretched around the eye's axis.
+            let streaks = b.noise(b.stretch(uv, [3.0, 60.0, 1.0]), 1.0, 2.0, 0.5);
+            let iris_c = b.tint(par("iris_color"), b.add(b.mul(streaks, 0.6), 0.7));
+            let c = b.mix(in_iris, par("sclera_color"), iris_c);
+            let c = b.mix(in_pupil, c, par("pupil_color"));
+            // The cornea: a wet, mirror-like coat over all of it.
+            Outputs::surface(c, 0.04)
+        },
+    )
+}
+
+/// Wet amphibian skin: blotches over a base colour, a pale belly, a glossy film.
+fn slimy() -> Family {
+    let params = vec![
+        color("color", [0.22, 0.30, 0.09], 0.2, "skin albedo"),
+        color("spot_color", [0.05, 0.06, 0.025], 0.25, "blotch albedo"),
+        color("belly_color", [0.66, 0.60, 0.40], 0.1, "pale underside"),
+        number("spot_size", 0.012, (0.001, 0.1), 0.3, "spacing of the blotches, m"),
+        number("spot_radius", 0.3, (0.0, 0.6), 0.2, "blotch radius as a share of the spacing"),
+    ];
+    Family::new("slimy", Group::Creature, "wet, blotched skin with a pale belly (frogs, tongues)", TILE, params, |b| {
+        let p = b.position();
+        let (d, _) = cells(b, p, "spot_size", Feature::F1);
+        let r = par("spot_radius");
+        let spot = b.smooth(d, r, b.mul(r, 0.7));
+        let c = b.mix(spot, par("color"), par("spot_color"));
+        let belly = b.smooth(b.up(), -0.15, -0.55);
+        let c = b.mix(belly, c, par("belly_color"));
+        let c = mottle(b, c, p, 60.0, 0.1);
+        let bumps = b.noise(p, 500.0, 2.0, 0.5);
+        Outputs::surface(c, 0.18).bump(bumps, 0.0002)
     })
 }

@@ -14,6 +14,11 @@ use crate::build::{Creature, Side};
 use crate::parts::PartKind;
 use crate::skeleton::Pose;
 
+mod face;
+mod hop;
+mod hover;
+mod slither;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Gait {
@@ -22,10 +27,14 @@ pub enum Gait {
     Run,
     Swim,
     Fly,
+    Slither,
+    Hop,
+    Hover,
 }
 
 impl Gait {
-    pub const ALL: [Gait; 5] = [Gait::Idle, Gait::Walk, Gait::Run, Gait::Swim, Gait::Fly];
+    pub const ALL: [Gait; 8] =
+        [Gait::Idle, Gait::Walk, Gait::Run, Gait::Swim, Gait::Fly, Gait::Slither, Gait::Hop, Gait::Hover];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -34,6 +43,9 @@ impl Gait {
             Gait::Run => "run",
             Gait::Swim => "swim",
             Gait::Fly => "fly",
+            Gait::Slither => "slither",
+            Gait::Hop => "hop",
+            Gait::Hover => "hover",
         }
     }
 
@@ -46,6 +58,10 @@ impl Gait {
             Gait::Run => 3.0,
             Gait::Swim => 1.2,
             Gait::Fly => 20.0,
+            Gait::Slither => 0.3,
+            // The mean over hops and pauses, and over hovering and darts.
+            Gait::Hop => 1.5,
+            Gait::Hover => 2.5,
         };
         lengths_per_second * length
     }
@@ -84,40 +100,57 @@ pub fn animate(
     ground: &dyn Fn(Vec2) -> f32,
     soles: &[Vec3],
 ) -> Animation {
-    let has_wings = creature.parts.iter().any(|p| p.kind == PartKind::Wing);
-    let gait = match gait {
-        Gait::Idle | Gait::Walk | Gait::Run if creature.feet.is_empty() => Gait::Swim,
-        Gait::Fly if !has_wings => {
-            if creature.feet.is_empty() {
-                Gait::Swim
-            } else {
-                Gait::Walk
-            }
-        }
-        g => g,
-    };
+    let gait = playable(creature, gait);
     let rig = Rig::new(creature);
     let mut samples = Vec::new();
     let mut contacts = Vec::new();
     for frame in frames.0..=frames.1 {
         let t = frame as f64 / fps.max(1e-6);
-        let (deltas, root, planted) = match gait {
-            Gait::Idle | Gait::Walk | Gait::Run => rig.legged(creature, gait, t, f64::from(speed), ground, soles),
-            Gait::Swim => rig.swim(creature, t, f64::from(speed)),
-            Gait::Fly => rig.fly(creature, t, f64::from(speed)),
+        let speed = f64::from(speed);
+        let (mut deltas, root, planted) = match gait {
+            Gait::Idle | Gait::Walk | Gait::Run => rig.legged(creature, gait, t, speed, ground, soles),
+            Gait::Swim => rig.swim(creature, t, speed),
+            Gait::Fly => rig.fly(creature, t, speed),
+            Gait::Slither => rig.slither(creature, t, speed, ground),
+            Gait::Hop => rig.hop(creature, t, speed, ground, soles),
+            Gait::Hover => rig.hover(creature, t, speed),
         };
+        rig.face(creature, gait, t, &mut deltas);
         samples.push(rig.pose(frame as f64, &deltas, root));
         contacts.push(planted);
     }
     Animation { samples, contacts, gait }
 }
 
-struct Rig {
-    parents: Vec<Option<usize>>,
-    bind_rot: Vec<DQuat>,
-    bind_pos: Vec<DVec3>,
+/// The gait a creature can play: one without legs swims (a snake slithers) for Walk, Run,
+/// Idle and Hop; one without wings walks (or swims) for Fly; one without membrane wings flies
+/// for Hover; one without a long spine swims for Slither.
+fn playable(creature: &Creature, gait: Gait) -> Gait {
+    let has = |kind: PartKind| creature.parts.iter().any(|p| p.kind == kind);
+    let legless = creature.feet.is_empty();
+    let crawler = if has(PartKind::BodySerpent) { Gait::Slither } else { Gait::Swim };
+    match gait {
+        Gait::Idle | Gait::Walk | Gait::Run | Gait::Hop if legless => crawler,
+        Gait::Slither if !has(PartKind::BodySerpent) => {
+            if legless {
+                Gait::Swim
+            } else {
+                Gait::Walk
+            }
+        }
+        Gait::Hover if !has(PartKind::Membrane) => playable(creature, Gait::Fly),
+        Gait::Fly if !has(PartKind::Wing) && !has(PartKind::Membrane) => playable(creature, Gait::Walk),
+        Gait::Fly if !has(PartKind::Wing) => Gait::Hover,
+        g => g,
+    }
+}
+
+pub(super) struct Rig {
+    pub(super) parents: Vec<Option<usize>>,
+    pub(super) bind_rot: Vec<DQuat>,
+    pub(super) bind_pos: Vec<DVec3>,
     /// The last segment of each joint's name.
-    names: Vec<String>,
+    pub(super) names: Vec<String>,
 }
 
 impl Rig {
@@ -131,12 +164,12 @@ impl Rig {
         }
     }
 
-    fn joints_of(&self, part_prefix: &str) -> Vec<usize> {
+    pub(super) fn joints_of(&self, part_prefix: &str) -> Vec<usize> {
         (0..self.names.len()).filter(|&i| self.names[i].starts_with(part_prefix)).collect()
     }
 
     /// Every joint's delta: its own where set, else its parent's.
-    fn resolve(&self, set: &[Option<DQuat>]) -> Vec<DQuat> {
+    pub(super) fn resolve(&self, set: &[Option<DQuat>]) -> Vec<DQuat> {
         let mut out: Vec<DQuat> = Vec::with_capacity(set.len());
         for (own, parent) in set.iter().zip(&self.parents) {
             let inherited = parent.map_or(DQuat::IDENTITY, |p| out[p]);
@@ -145,7 +178,7 @@ impl Rig {
         out
     }
 
-    fn positions(&self, deltas: &[DQuat], root: DVec3) -> Vec<DVec3> {
+    pub(super) fn positions(&self, deltas: &[DQuat], root: DVec3) -> Vec<DVec3> {
         let mut out: Vec<DVec3> = Vec::with_capacity(deltas.len());
         for i in 0..deltas.len() {
             out.push(match self.parents[i] {
@@ -242,29 +275,44 @@ impl Rig {
             // A planted foot stays where it landed: its world x is constant over the stance.
             let fx = if moving && down { x - (p / duty) * sweep + sweep / 2.0 + sole.x } else { x + dx + sole.x };
             let target = DVec3::new(fx, sole.y, g(DVec2::new(fx, sole.y)) + lift);
-            let ankle = self.bind_pos[foot.chain[2]];
-            let [hip, knee, ank] = foot.chain;
-            let (d_hip, d_knee) = self.two_bone(
-                foot.chain,
-                positions[hip],
-                deltas[self.parents[hip].expect("a hip has a parent")],
-                target - (sole - ankle),
-            );
-            set[hip] = Some(d_hip);
-            set[knee] = Some(d_knee);
-            set[ank] = Some(DQuat::IDENTITY);
+            self.plant(foot.chain, sole, target, (&positions, &deltas), &mut set);
             planted.push(down);
         }
         (self.resolve(&set), root, planted)
     }
 
-    fn chain_length(&self, [h, k, a]: [usize; 3]) -> f64 {
+    /// Sets a leg's hip and knee so that its sole point `sole` (bind pose) reaches `target`,
+    /// the ankle keeping its bind orientation; `at` holds the positions and deltas before.
+    pub(super) fn plant(
+        &self,
+        chain: [usize; 3],
+        sole: DVec3,
+        target: DVec3,
+        (positions, deltas): (&[DVec3], &[DQuat]),
+        set: &mut [Option<DQuat>],
+    ) {
+        let [hip, knee, ankle] = chain;
+        let parent = deltas[self.parents[hip].expect("a hip has a parent")];
+        let (d_hip, d_knee) = self.two_bone(chain, positions[hip], parent, target - (sole - self.bind_pos[ankle]));
+        set[hip] = Some(d_hip);
+        set[knee] = Some(d_knee);
+        set[ankle] = Some(DQuat::IDENTITY);
+    }
+
+    /// The length of the creature along its X axis (the cage's extent), m.
+    pub(super) fn length(c: &Creature) -> f64 {
+        let xs = c.cage.positions.iter().map(|p| f64::from(p.x));
+        let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+        (hi - lo).max(1e-6)
+    }
+
+    pub(super) fn chain_length(&self, [h, k, a]: [usize; 3]) -> f64 {
         self.bind_pos[h].distance(self.bind_pos[k]) + self.bind_pos[k].distance(self.bind_pos[a])
     }
 
     /// Analytic two-bone IK: hip and knee deltas that put the ankle at `target`, bending in
     /// the bind pose's leg plane as the hip's parent carries it.
-    fn two_bone(&self, [h, k, a]: [usize; 3], hip: DVec3, parent: DQuat, target: DVec3) -> (DQuat, DQuat) {
+    pub(super) fn two_bone(&self, [h, k, a]: [usize; 3], hip: DVec3, parent: DQuat, target: DVec3) -> (DQuat, DQuat) {
         let (hb, kb, ab) = (self.bind_pos[h], self.bind_pos[k], self.bind_pos[a]);
         let (upper, lower) = (kb - hb, ab - kb);
         let (la, lb) = (upper.length(), lower.length());
