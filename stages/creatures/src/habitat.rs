@@ -18,8 +18,10 @@ use crate::params::{CreatureGroup, Habitat};
 const TRIES: u64 = 400;
 /// Steps along a walk at which the ground is checked, m.
 const PATH_STEP: f32 = 0.5;
+/// Air kept clear straight above every step of a walk, m.
+const OPEN_ABOVE: f32 = 3.0;
 /// The highest a shore creature stands above the water, m.
-const SHORE_RISE: f32 = 1.5;
+const SHORE_RISE: f32 = 2.5;
 /// Room kept between a creature and the camera at any frame, m (beyond the creature's size).
 const EYE_CLEARANCE: f32 = 0.3;
 
@@ -135,8 +137,10 @@ fn walkable(group: &CreatureGroup, around: &Surroundings, start: Vec3, heading: 
             Habitat::Seabed => field.water_level().is_some_and(|level| z < level - 0.1),
             _ => field.water_level().is_none_or(|level| z > level + 0.05),
         };
-        // Open air over the ground: not under a rock mass, an overhang or a cave roof.
-        let open = field.distance(p + Vec3::Z * 0.5) > 0.25;
+        // Open air over the ground: not under a rock mass, an overhang or a cave roof. A ray
+        // straight up, not the field's distance: on dunes and shores the field's distance is a
+        // lower bound well under the true one, and refused open ground.
+        let open = matches!(field.trace(p + Vec3::Z * 0.1, Vec3::Z, OPEN_ABOVE), Ok(None));
         let clear = around.obstacles.iter().all(|o| o.distance(p) > radius + group.clearance as f32);
         dry && open && clear && field.slope_at(xy.x, xy.y) <= max_slope
     })
