@@ -137,7 +137,7 @@ pub(super) fn dragonfly(p: &Dragonfly, d: &mut Draw) -> PartNode {
     let abdomen = d.f(p.abdomen_ratio) * body;
     let thorax = 0.22 * body;
     let r = 0.07 * body;
-    let wing = |name: &str, u: f64, length: f64, chord: f64, sweep: f64| {
+    let wing = |name: &str, u: f64, length: f64, chord: f64, sweep: f64, yaw: f64| {
         // Rolled and turned so that the span runs out to the side and the chord fore and aft.
         pair(
             name,
@@ -145,18 +145,19 @@ pub(super) fn dragonfly(p: &Dragonfly, d: &mut Draw) -> PartNode {
             &[
                 ("length", length),
                 ("width", chord),
-                ("tip_width", 0.9),
+                ("tip_width", 0.7),
                 ("sweep", sweep),
                 ("ridge_frequency", 12.0),
                 ("ridge_depth", 0.01),
             ],
-            at(u, 0.08, 0.9, 90.0, -4.0, 90.0),
+            at(u, 0.08, 0.9, 90.0, -4.0, yaw),
             |_| vec![],
         )
     };
     let half = 0.47 * span;
-    let mut children = wing("wing_fore", 0.68, half, 0.2 * half, 0.15);
-    children.extend(wing("wing_hind", 0.4, 0.95 * half, 0.25 * half, 0.1));
+    // Fore wings lean forward, hind wings back, so that the pairs spread apart.
+    let mut children = wing("wing_fore", 0.75, half, 0.17 * half, 0.15, 82.0);
+    children.extend(wing("wing_hind", 0.3, 0.95 * half, 0.21 * half, 0.2, 102.0));
     for k in 0..3 {
         let f = k as f64 / 2.0;
         children.extend(pair(
