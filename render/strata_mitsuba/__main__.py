@@ -1,0 +1,231 @@
+"""Render a USD stage with Mitsuba 3.
+
+    .venv-mitsuba/bin/python -m strata_mitsuba STAGE --out DIR [--resolution WxH]
+        [--samples N] [--seed N] [--frame F] [--variant auto|cuda|llvm|scalar]
+        [--max-depth N] [--blender-python PY] [--blender-script SCRIPT]
+
+Writes DIR/preview.png (8-bit sRGB through an AgX fit), DIR/image.exr (scene-linear RGB,
+the stage's film exposure applied as Cycles applies it), DIR/depth.exr (Z: distance along
+the camera's view axis, the convention of Strata's ground truth; inf where nothing is hit),
+DIR/render.json, and DIR/sky.exr where the stage has a physical sky. Everything is written
+into a temporary folder beside DIR and renamed into place. stdout carries `progress
+<fraction> <message>` lines; a failure is one `mitsuba: error: <what>` line on stderr and
+exit status 1; what could not be translated is one `mitsuba: untranslated: ...` line on
+stderr and the `untranslated` table of render.json.
+"""
+
+import argparse
+import os
+import re
+import resource
+import sys
+import time
+
+PREFIX = "mitsuba"
+DEPTH_SAMPLES = 16
+
+
+def progress(fraction, message):
+    print("progress %.4f %s" % (max(0.0, min(1.0, fraction)), message), flush=True)
+
+
+def fail(message):
+    sys.stdout.flush()
+    print("%s: error: %s" % (PREFIX, " ".join(str(message).split())), file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        fail("bad arguments: %s" % message)
+
+
+def _resolution(text):
+    m = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
+        raise argparse.ArgumentTypeError("--resolution must be WxH with W, H >= 1, got %r" % text)
+    return int(m.group(1)), int(m.group(2))
+
+
+def _positive(text):
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError("must be >= 1, got %s" % text)
+    return v
+
+
+def parse_args(argv):
+    p = _Parser(prog="strata_mitsuba", description=__doc__.split("\n")[1].strip())
+    p.add_argument("stage")
+    p.add_argument("--out", required=True)
+    p.add_argument("--resolution", type=_resolution, default=None)
+    p.add_argument("--samples", type=_positive, default=64)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--frame", type=float, default=None)
+    p.add_argument("--variant", choices=["auto", "cuda", "llvm", "scalar"], default="auto")
+    p.add_argument("--max-depth", type=_positive, default=12)
+    p.add_argument("--blender-python", default=None)
+    p.add_argument("--blender-script", default=None)
+    return p.parse_args(argv)
+
+
+def main(argv):
+    args = parse_args(argv)
+    started = time.time()
+    from . import stage as stage_mod
+    from . import variant as variant_mod
+    progress(0.0, "reading %s" % args.stage)
+    try:
+        stage = stage_mod.open_stage(args.stage)
+    except stage_mod.StageError as e:
+        fail(e)
+    progress(0.02, "loading Mitsuba")
+    try:
+        variant, variant_note = variant_mod.choose(args.variant, stage_mod.instances_geometry(stage))
+    except RuntimeError as e:
+        fail(e)
+    import mitsuba as mi
+    import numpy as np
+
+    from . import exposure, output
+    from .gaps import Gaps
+    from .translate import Builder
+
+    out = os.path.abspath(args.out)
+    tmp = output.partial_dir(out)
+    try:
+        os.makedirs(tmp, exist_ok=True)
+    except OSError as e:
+        fail("cannot create %s: %s" % (tmp, e.strerror))
+    try:
+        t = stage_mod.frame_time(stage, args.frame)
+        settings = stage_mod.render_settings(stage)
+        size = stage_mod.resolution(settings, args.resolution)
+        gaps = Gaps()
+        cam_prim = stage_mod.camera_prim(stage, settings)
+        sensor, cam_info = stage_mod.camera(stage, cam_prim, t, size, gaps)
+        expo = exposure.read(settings)
+        t_read = time.time()
+        progress(0.05, "translating the stage")
+        builder = Builder(stage, t, gaps, args)
+        shapes = builder.build(tmp, out if os.path.isdir(out) else None, progress)
+        t_translate = time.time()
+        progress(0.4, "building Mitsuba's scene (%d shapes and instances)" % len(shapes))
+        inner = {"type": "volpath" if builder.media else "path", "max_depth": args.max_depth,
+                 "rr_depth": 5}
+        scene_dict = dict(shapes, type="scene", sensor=sensor, integrator=inner)
+        scene = mi.load_dict(scene_dict)
+        del scene_dict, shapes
+        t_load = time.time()
+        progress(0.45, "rendering %dx%d at %d spp (%s)" % (size[0], size[1], args.samples, variant))
+        rgb = np.array(mi.render(scene, spp=args.samples, seed=args.seed), dtype=np.float64)[:, :, :3]
+        t_render = time.time()
+        # Depth by its own pass of primary rays (the `depth` integrator): the `aov`
+        # integrator around `path` rendered 900 times slower in scalar_rgb (37 s against
+        # 0.04 s for a 64x36 frame at 1 spp of seed 3's plain). Box-filtered over
+        # DEPTH_SAMPLES jittered samples a pixel, it is the depth at the pixel's centre to
+        # second order away from edges.
+        progress(0.9, "depth")
+        ray_t = np.array(mi.render(scene, integrator=mi.load_dict({"type": "depth"}),
+                                   spp=DEPTH_SAMPLES, seed=args.seed), dtype=np.float64)[:, :, 0]
+        t_depth = time.time()
+    except (stage_mod.StageError, exposure.ExposureError) as e:
+        output.shutil.rmtree(tmp, ignore_errors=True)
+        fail(e)
+    except Exception as e:  # noqa: BLE001 - Mitsuba's own errors are RuntimeErrors
+        output.shutil.rmtree(tmp, ignore_errors=True)
+        if type(e).__name__ == "SkyError":
+            fail(e)
+        raise
+
+    progress(0.95, "saving")
+    hit = np.isfinite(ray_t) & (ray_t > 0)
+    depth = np.where(hit, ray_t * stage_mod.z_factor(cam_info, size), np.inf)
+    ev_report = {"mode": expo["mode"], "look": expo["look"]}
+    if expo["mode"] == "fixed":
+        ev = expo["ev"]
+    elif expo["mode"] == "incident":
+        ev = _incident_ev(stage, t, builder, tmp)
+    else:
+        ev = exposure.meter(rgb, expo["targetLuma"])
+        ev_report["metered_luma"] = round(exposure.mean_luma(exposure.agx(rgb[::4, ::4] * 2.0 ** ev)), 2)
+    film = 2.0 ** ev
+    ev_report.update(ev=ev, film_exposure=film, note=exposure.NOTES[expo["mode"]])
+    if expo["look"] != "none":
+        gaps.add("AgX look %s (the base AgX curve used in the preview)" % expo["look"],
+                 str(settings.GetPath()) if settings else "/")
+    output.write_exr(os.path.join(tmp, "image.exr"), rgb * film, "RGB")
+    output.write_exr(os.path.join(tmp, "depth.exr"), depth, "Z")
+    output.write_png(os.path.join(tmp, "preview.png"), exposure.agx(rgb * film))
+    line = gaps.line()
+    report = {
+        "stage": os.path.abspath(args.stage),
+        "renderer": "mitsuba",
+        "mitsuba_version": mi.__version__,
+        "variant": variant,
+        "variant_note": variant_note,
+        "settings": {"resolution": list(size), "samples": args.samples, "seed": args.seed,
+                     "depth_samples": DEPTH_SAMPLES,
+                     "integrator": inner["type"], "max_depth": args.max_depth,
+                     "rr_depth": inner["rr_depth"], "rfilter": "box",
+                     "time_code": None if t.IsDefault() else t.GetValue()},
+        "camera": cam_info,
+        "exposure": ev_report,
+        "sky": builder.sky_report,
+        "scene": dict(builder.stats, materials=builder.materials.stats["materials"],
+                      textures=builder.materials.stats["textures"],
+                      texture_bytes=builder.materials.stats["texture_bytes"]),
+        "untranslated": gaps.report(),
+        "notes": builder.notes,
+        "outputs": {"preview": "preview.png", "image": "image.exr", "depth": "depth.exr"},
+        "outputs_note": "image.exr: scene-linear Rec.709 radiance x film_exposure (divide by it "
+                        "for radiance); depth.exr Z: distance along the view axis (Mitsuba's "
+                        "depth AOV is along the ray; scaled by each pixel centre's cosine), "
+                        "box-filtered over the pixel's samples, inf where no surface",
+        "read_seconds": round(t_read - started, 4),
+        "translate_seconds": round(t_translate - t_read, 4),
+        "load_seconds": round(t_load - t_translate, 4),
+        "render_seconds": round(t_render - t_load, 4),
+        "depth_seconds": round(t_depth - t_render, 4),
+        "save_seconds": round(time.time() - t_depth, 4),
+        "peak_memory_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+    }
+    output.write_json(os.path.join(tmp, "render.json"), report)
+    output.commit(tmp, out)
+    if line:
+        print(line, file=sys.stderr, flush=True)
+    progress(1.0, "done")
+    return 0
+
+
+def _incident_ev(stage, t, builder, tmp):
+    """pi / (sun irradiance + the sky's irradiance on a card facing the sun), as stops."""
+    import math
+
+    import numpy as np
+    from pxr import Gf, UsdGeom, UsdLux
+
+    from . import exposure, lights
+    for prim in stage.Traverse():
+        if prim.IsA(UsdLux.DistantLight):
+            e, colour = lights.scale_of(prim, t)
+            m = UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(t)
+            to_sun = Gf.Vec3d(m.GetRow3(2)).GetNormalized()
+            total = e * (0.2126 * colour[0] + 0.7152 * colour[1] + 0.0722 * colour[2])
+            sky_file = os.path.join(tmp, "sky.exr")
+            if os.path.isfile(sky_file):
+                import mitsuba as mi
+                total += exposure.sky_irradiance(np.array(mi.Bitmap(sky_file)), list(to_sun))
+            return math.log2(math.pi / total) if total > 0 else 0.0
+    return 0.0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except SystemExit:
+        raise
+    except Exception as e:  # noqa: BLE001
+        import traceback
+        traceback.print_exc()
+        fail("%s: %s" % (type(e).__name__, e))
