@@ -1,7 +1,7 @@
 """Render a USD stage with Mitsuba 3.
 
     .venv-mitsuba/bin/python -m strata_mitsuba STAGE --out DIR [--resolution WxH]
-        [--samples N] [--seed N] [--frame F] [--variant auto|cuda|llvm|scalar]
+        [--samples N] [--seed N] [--frame F] [--variant auto|cpu|cuda|llvm|scalar]
         [--max-depth N] [--blender-python PY] [--blender-script SCRIPT]
 
 Writes DIR/preview.png (8-bit sRGB through an AgX fit), DIR/image.exr (scene-linear RGB,
@@ -62,7 +62,7 @@ def parse_args(argv):
     p.add_argument("--samples", type=_positive, default=64)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--frame", type=float, default=None)
-    p.add_argument("--variant", choices=["auto", "cuda", "llvm", "scalar"], default="auto")
+    p.add_argument("--variant", choices=["auto", "cpu", "cuda", "llvm", "scalar"], default="auto")
     p.add_argument("--max-depth", type=_positive, default=12)
     p.add_argument("--blender-python", default=None)
     p.add_argument("--blender-script", default=None)

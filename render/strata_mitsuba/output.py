@@ -19,7 +19,8 @@ def write_exr(path, array, channels):
     arr = np.ascontiguousarray(array, dtype=np.float32)
     if arr.ndim == 2:
         arr = arr[:, :, None]
-    fmt = {1: mi.Bitmap.PixelFormat.Y, 3: mi.Bitmap.PixelFormat.RGB}[arr.shape[2]]
+    # A one-channel Y bitmap would be written as "Y" whatever its name: MultiChannel keeps it.
+    fmt = {1: mi.Bitmap.PixelFormat.MultiChannel, 3: mi.Bitmap.PixelFormat.RGB}[arr.shape[2]]
     mi.Bitmap(arr, pixel_format=fmt, channel_names=list(channels)).write(path)
 
 

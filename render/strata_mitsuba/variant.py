@@ -32,9 +32,10 @@ INSTANCED_NOTE = "the stage instances geometry, which Mitsuba's JIT variants tra
 
 
 def choose(wanted, instanced=False):
-    """Sets and returns the variant for `wanted` (auto, cuda, llvm, scalar), with a note on
-    why, or raises RuntimeError naming what is missing. `auto` takes scalar_rgb for a stage
-    with instances, else CUDA where a GPU is present, else LLVM, else scalar."""
+    """Sets and returns the variant for `wanted` (auto, cpu, cuda, llvm, scalar), with a note
+    on why, or raises RuntimeError naming what is missing. `auto` takes scalar_rgb for a
+    stage with instances, else CUDA where a GPU is present, else LLVM, else scalar; `cpu` the
+    same without CUDA."""
     if "DRJIT_LIBLLVM_PATH" not in os.environ:
         lib = _newest_libllvm()
         if lib:
@@ -42,9 +43,10 @@ def choose(wanted, instanced=False):
     import mitsuba as mi
     available = set(mi.variants())
     order = {"auto": ["cuda_ad_rgb", "llvm_ad_rgb", "scalar_rgb"], "cuda": ["cuda_ad_rgb"],
-             "llvm": ["llvm_ad_rgb"], "scalar": ["scalar_rgb"]}[wanted]
+             "cpu": ["llvm_ad_rgb", "scalar_rgb"], "llvm": ["llvm_ad_rgb"],
+             "scalar": ["scalar_rgb"]}[wanted]
     tried = []
-    if wanted == "auto" and instanced:
+    if wanted in ("auto", "cpu") and instanced:
         order, tried = ["scalar_rgb"], [INSTANCED_NOTE]
     for v in order:
         if v not in available:

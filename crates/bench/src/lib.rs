@@ -7,6 +7,7 @@ pub mod chart;
 pub mod frame;
 pub mod gt;
 pub mod materials;
+pub mod mitsuba;
 pub mod plants;
 pub mod render;
 pub mod stability;

@@ -4,6 +4,7 @@ mod asset;
 mod creature_studio;
 mod diff;
 mod materials;
+mod mitsuba;
 mod why;
 
 use std::path::{Path, PathBuf};
@@ -70,19 +71,24 @@ enum Command {
         #[arg(long, value_parser = parse_frames)]
         frames: Option<(i64, i64)>,
     },
-    /// Render a generated scene with Blender Cycles into DIR/render/.
+    /// Render a generated scene with Blender Cycles into DIR/render/ (or with Mitsuba 3 into
+    /// DIR/render-mitsuba/, from a scene folder or any stage file).
     Render {
         dir: PathBuf,
-        /// Cycles samples per pixel [default: 16, denoised; given samples are not denoised
-        /// unless --denoise is given too].
+        /// cycles (Blender) or mitsuba (Mitsuba 3 reading the composed stage through usd-core).
+        #[arg(long, value_enum, default_value = "cycles")]
+        renderer: RendererArg,
+        /// Samples per pixel [Cycles: 16, denoised; given samples are not denoised unless
+        /// --denoise is given too. Mitsuba: 64].
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
         samples: Option<u32>,
         /// Image size WxH [default: the stage's render settings].
         #[arg(long, value_parser = parse_resolution)]
         resolution: Option<(u32, u32)>,
-        #[arg(long, value_enum, default_value = "cpu")]
-        device: DeviceArg,
-        /// Cycles' sampling seed.
+        /// Render device [Cycles: cpu; Mitsuba: a GPU where the stage allows one, else cpu].
+        #[arg(long, value_enum)]
+        device: Option<DeviceArg>,
+        /// The sampling seed (Cycles' or Mitsuba's).
         #[arg(long, default_value_t = 0)]
         render_seed: u64,
         /// Adaptive sampling noise threshold (0 turns adaptive sampling off).
@@ -282,6 +288,18 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Mitsuba 3 against Cycles (--preview-surface) on one scene folder: time and peak memory
+    /// of each, each semantic class's mean radiance, Mitsuba's depth against ground truth.
+    Mitsuba {
+        dir: PathBuf,
+        #[arg(long, value_parser = parse_resolution, default_value = "960x540")]
+        resolution: (u32, u32),
+        #[arg(long, default_value_t = 64)]
+        samples: u32,
+        /// The timing table; the per-class table goes beside it as <stem>_classes.csv.
+        #[arg(long, default_value = "docs/bench/mitsuba.csv")]
+        csv: PathBuf,
+    },
     /// The figures that track a frame's realism, for a folder of renders: mean and spread of
     /// sRGB luma, gradient energy, local contrast; with ground truth, the median angle between
     /// geometric normals 1, 4 and 16 px apart and the plant cover of the lower frame.
@@ -478,6 +496,12 @@ fn parse_noise_level(s: &str) -> Result<f64, String> {
     }
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum RendererArg {
+    Cycles,
+    Mitsuba,
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum DeviceArg {
     Cpu,
@@ -506,7 +530,7 @@ fn emit(text: &str) -> Result<(), Failure> {
 }
 
 /// A failure to report: a one-line message and the exit code.
-struct Failure(String, u8);
+pub(crate) struct Failure(pub(crate) String, pub(crate) u8);
 
 impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Failure {
@@ -577,7 +601,7 @@ fn report_usd_diagnostics() {
 
 /// Checks every layer a stage composes before a command works on it: a broken or missing
 /// layer stops the command with one line; opinions that have no effect are warnings.
-fn check_stack(stage: &Path) -> Result<(), Failure> {
+pub(crate) fn check_stack(stage: &Path) -> Result<(), Failure> {
     if let Some(dir) = stage.parent().filter(|d| d.join(&contract().root) == stage) {
         let _ = SCENE_LOG.set(dir.to_owned());
     }
@@ -593,7 +617,7 @@ fn check_stack(stage: &Path) -> Result<(), Failure> {
 }
 
 /// The root layer of a scene folder, or the stage file itself.
-fn stage_of(target: &Path) -> PathBuf {
+pub(crate) fn stage_of(target: &Path) -> PathBuf {
     if target.is_dir() { target.join(&contract().root) } else { target.to_owned() }
 }
 
@@ -769,6 +793,7 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
         }
         Command::Render {
             dir,
+            renderer: RendererArg::Mitsuba,
             samples,
             resolution,
             device,
@@ -778,6 +803,49 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             frames,
             preview_surface,
         } => {
+            let cycles_only = [
+                (adaptive_threshold.is_some(), "--adaptive-threshold"),
+                (denoise, "--denoise"),
+                (preview_surface, "--preview-surface (Mitsuba reads only the UsdPreviewSurface networks)"),
+                (matches!(device, Some(DeviceArg::Optix)), "--device optix (Mitsuba's GPU is --device cuda)"),
+            ];
+            if let Some((_, flag)) = cycles_only.iter().find(|(given, _)| *given) {
+                return Err(Failure(format!("{flag} is Cycles-only; not with --renderer mitsuba"), 2));
+            }
+            let frame = match frames {
+                Some((a, b)) if a != b => {
+                    return Err(Failure(format!("--frames {a}:{b}: Mitsuba renders one frame (--frames F:F)"), 2));
+                }
+                other => other.map(|(a, _)| a),
+            };
+            let variant = match device {
+                None => strata_render::MitsubaVariant::Auto,
+                Some(DeviceArg::Cpu) => strata_render::MitsubaVariant::Cpu,
+                Some(_) => strata_render::MitsubaVariant::Cuda,
+            };
+            let options = strata_render::MitsubaOptions {
+                samples: samples.unwrap_or(mitsuba::DEFAULT_SAMPLES),
+                resolution,
+                seed: render_seed,
+                frame,
+                variant,
+            };
+            mitsuba::render(&dir, &options)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Render {
+            dir,
+            renderer: RendererArg::Cycles,
+            samples,
+            resolution,
+            device,
+            render_seed,
+            adaptive_threshold,
+            denoise,
+            frames,
+            preview_surface,
+        } => {
+            let device = device.unwrap_or(DeviceArg::Cpu);
             if let Some(t) = adaptive_threshold.filter(|t| !(t.is_finite() && (0.0..=1.0).contains(t))) {
                 return Err(Failure(format!("--adaptive-threshold {t}: must be in 0 ..= 1"), 2));
             }
@@ -861,6 +929,20 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             for (name, description) in strata_biomes::builtin() {
                 println!("{name:<12} {description}");
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what: BenchCommand::Mitsuba { dir, resolution, samples, csv } } => {
+            check_stack(&stage_of(&dir))?;
+            let options = strata_bench::mitsuba::MitsubaBenchOptions { resolution, samples, csv: csv.clone() };
+            let (_, comparison) = strata_bench::mitsuba::run(&dir, &options, &mut |line| println!("{line}"))?;
+            for c in &comparison.classes {
+                println!("class     {:<12} {:>7} px  {:5.1} %", c.class, c.pixels, 100.0 * c.relative_difference());
+            }
+            println!(
+                "depth     median relative difference {:.2e} over {} px",
+                comparison.depth_median, comparison.depth_pixels
+            );
+            println!("csv       {} and {}", csv.display(), strata_bench::mitsuba::classes_csv(&csv).display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { what: BenchCommand::Frame { folder, csv } } => {
@@ -1321,7 +1403,7 @@ fn keep_preset(dir: &Path, biome: &str, resolution: Option<(u32, u32)>, stereo: 
     Ok(strata_imagefiles::write_file(&dir.join(why::PRESET_FILE), text.as_bytes())?)
 }
 
-fn megabytes(bytes: Option<u64>) -> String {
+pub(crate) fn megabytes(bytes: Option<u64>) -> String {
     bytes.map_or(String::new(), |b| format!(", peak {:.0} MB", b as f64 / 1e6))
 }
 

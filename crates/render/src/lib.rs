@@ -1,15 +1,16 @@
 //! The render step: Blender Cycles in its own process (`.venv-blender`, `render/`), never in
-//! this one, because Blender's USD and usd-core's cannot share a process. Progress lines
-//! from Blender (`progress <fraction> <message>`) are relayed to a progress bar.
+//! this one, because Blender's USD and usd-core's cannot share a process; Mitsuba 3, the
+//! second renderer, likewise (`.venv-mitsuba`, `render/strata_mitsuba`, [`mitsuba`]). Progress
+//! lines from either (`progress <fraction> <message>`) are relayed to a progress bar.
 
-use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
-use strata_core::progress::Progress;
-
+pub mod mitsuba;
 mod preview;
+mod process;
 mod vdb;
+pub use mitsuba::{MITSUBA_DIR, MitsubaOptions, MitsubaVariant, render_mitsuba};
 pub use preview::{read_rgba, write_preview_gif};
 pub use vdb::{DenseVdb, VdbGrid, VdbGridInfo, VdbReport, read_vdb_dense, vdb_info, write_vdb};
 
@@ -74,16 +75,17 @@ pub enum RenderError {
 /// and `STRATA_RENDER_DIR` or the source tree's `render/` (a long run can pin a copy of the
 /// scripts while the tree changes).
 fn locations() -> (PathBuf, PathBuf) {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let from_env =
-        |name: &str, default: &str| std::env::var_os(name).map(PathBuf::from).unwrap_or_else(|| root.join(default));
     (from_env("STRATA_VENV_BLENDER", ".venv-blender"), from_env("STRATA_RENDER_DIR", "render"))
 }
 
-/// The Blender environment's Python and the path of `render/<program>`, or the error that
-/// says to bootstrap.
-fn blender_program(program: &str) -> Result<(PathBuf, PathBuf), RenderError> {
-    let (venv, render_dir) = locations();
+/// `name`'s path from the environment, else `default` under the source tree.
+fn from_env(name: &str, default: &str) -> PathBuf {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    std::env::var_os(name).map(PathBuf::from).unwrap_or_else(|| root.join(default))
+}
+
+/// `venv`'s Python, or the error that says to bootstrap.
+fn venv_python(venv: &Path) -> Result<PathBuf, RenderError> {
     let python = venv.join("bin/python");
     if !python.is_file() {
         return Err(RenderError::Environment(format!(
@@ -91,7 +93,14 @@ fn blender_program(program: &str) -> Result<(PathBuf, PathBuf), RenderError> {
             venv.display()
         )));
     }
-    Ok((python, render_dir.join(program)))
+    Ok(python)
+}
+
+/// The Blender environment's Python and the path of `render/<program>`, or the error that
+/// says to bootstrap.
+fn blender_program(program: &str) -> Result<(PathBuf, PathBuf), RenderError> {
+    let (venv, render_dir) = locations();
+    Ok((venv_python(&venv)?, render_dir.join(program)))
 }
 
 /// Renders `scene_dir/scene.usda` into `scene_dir/render/` and returns Blender's report
@@ -128,34 +137,7 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
     if options.camera_images && !options.preview_surface {
         cmd.arg("--image-dir").arg(scene_dir.join(CAMERA_IMAGES));
     }
-    let mut child = cmd
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| RenderError::Failed(format!("cannot start {}: {e}", python.display())))?;
-
-    // Drain stderr on its own thread so a chatty Blender cannot block on a full pipe.
-    let mut stderr = child.stderr.take().expect("piped");
-    let errors = std::thread::spawn(move || {
-        let mut text = String::new();
-        let _ = stderr.read_to_string(&mut text);
-        text
-    });
-    let progress = Progress::new("render", 1000);
-    for line in BufReader::new(child.stdout.take().expect("piped")).lines().map_while(Result::ok) {
-        match parse_progress(&line) {
-            Some((fraction, message)) => {
-                progress.set(fraction, message);
-            }
-            None => println!("{line}"),
-        }
-    }
-    progress.finish();
-    let status = child.wait().map_err(|e| RenderError::Failed(e.to_string()))?;
-    let errors = errors.join().unwrap_or_default();
-    if !status.success() {
-        return Err(RenderError::Failed(failure_line(&errors)));
-    }
+    process::run(&mut cmd, "render", "render: error:")?;
     let report = out.join("render.json");
     let text =
         std::fs::read_to_string(&report).map_err(|e| RenderError::Failed(format!("{}: {e}", report.display())))?;
@@ -165,47 +147,4 @@ pub fn render(scene_dir: &Path, options: &RenderOptions) -> Result<serde_json::V
         report["preview_gif"] = gif.file_name().map(|n| n.to_string_lossy().into_owned()).into();
     }
     Ok(report)
-}
-
-/// `progress 0.25 rendering` -> (0.25, "rendering").
-fn parse_progress(line: &str) -> Option<(f64, &str)> {
-    let rest = line.strip_prefix("progress ")?;
-    let (fraction, message) = rest.split_once(' ').unwrap_or((rest, ""));
-    fraction.parse::<f64>().ok().filter(|f| (0.0..=1.0).contains(f)).map(|f| (f, message))
-}
-
-/// The one line that says what went wrong: Blender's own `render: error:` line if it wrote
-/// one, else the last line it printed.
-fn failure_line(stderr: &str) -> String {
-    error_line(stderr, "render: error:")
-}
-
-/// The last line of `stderr` that starts with `prefix`, without it, else the last line.
-fn error_line(stderr: &str, prefix: &str) -> String {
-    let lines: Vec<&str> = stderr.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-    let chosen = lines.iter().rev().find(|l| l.starts_with(prefix)).or(lines.last());
-    chosen.map_or("Blender exited with an error and said nothing".to_owned(), |l| {
-        l.trim_start_matches(prefix).trim().to_owned()
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn progress_lines_parse() {
-        assert_eq!(parse_progress("progress 0.5 rendering sample 4/8"), Some((0.5, "rendering sample 4/8")));
-        assert_eq!(parse_progress("progress 1"), Some((1.0, "")));
-        assert_eq!(parse_progress("progress 1.5 no"), None);
-        assert_eq!(parse_progress("Fra:1 Mem:12M"), None);
-    }
-
-    #[test]
-    fn failure_prefers_blenders_own_error_line() {
-        let text = "Read blend\nrender: error: scene.usda: no camera\nwarning: something\n";
-        assert_eq!(failure_line(text), "scene.usda: no camera");
-        assert_eq!(failure_line("a\nlast words\n"), "last words");
-        assert!(failure_line("").contains("said nothing"));
-    }
 }

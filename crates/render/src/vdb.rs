@@ -12,7 +12,8 @@ use std::process::Command;
 use serde::Deserialize;
 use serde_json::json;
 
-use crate::{RenderError, blender_program, error_line};
+use crate::process::error_line;
+use crate::{RenderError, blender_program};
 
 /// One dense float grid to write as a fog volume.
 #[derive(Clone, Copy, Debug)]
