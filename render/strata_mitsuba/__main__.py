@@ -22,7 +22,7 @@ import sys
 import time
 
 PREFIX = "mitsuba"
-DEPTH_SAMPLES = 16
+
 
 
 def progress(fraction, message):
@@ -120,14 +120,12 @@ def main(argv):
         progress(0.45, "rendering %dx%d at %d spp (%s)" % (size[0], size[1], args.samples, variant))
         rgb = np.array(mi.render(scene, spp=args.samples, seed=args.seed), dtype=np.float64)[:, :, :3]
         t_render = time.time()
-        # Depth by its own pass of primary rays (the `depth` integrator): the `aov`
-        # integrator around `path` rendered 900 times slower in scalar_rgb (37 s against
-        # 0.04 s for a 64x36 frame at 1 spp of seed 3's plain). Box-filtered over
-        # DEPTH_SAMPLES jittered samples a pixel, it is the depth at the pixel's centre to
-        # second order away from edges.
+        # Depth by rays through the pixel centres, as Strata's ground truth samples them (the
+        # `aov` integrator around `path` rendered 900 times slower in scalar_rgb, and a
+        # box-filtered depth over jittered samples is off by the depth's curvature inside the
+        # pixel: a median 3.3e-3 on the desert's grazing ground at 320x180).
         progress(0.9, "depth")
-        ray_t = np.array(mi.render(scene, integrator=mi.load_dict({"type": "depth"}),
-                                   spp=DEPTH_SAMPLES, seed=args.seed), dtype=np.float64)[:, :, 0]
+        ray_t = pixel_centre_depth(scene, size, variant)
         t_depth = time.time()
     except (stage_mod.StageError, exposure.ExposureError) as e:
         output.shutil.rmtree(tmp, ignore_errors=True)
@@ -140,7 +138,8 @@ def main(argv):
 
     progress(0.95, "saving")
     hit = np.isfinite(ray_t) & (ray_t > 0)
-    depth = np.where(hit, ray_t * stage_mod.z_factor(cam_info, size), np.inf)
+    # Mitsuba's camera rays start on the near clipping plane: its t leaves out near / cos.
+    depth = np.where(hit, ray_t * stage_mod.z_factor(cam_info, size) + cam_info["clip"][0], np.inf)
     ev_report = {"mode": expo["mode"], "look": expo["look"]}
     if expo["mode"] == "fixed":
         ev = expo["ev"]
@@ -165,7 +164,6 @@ def main(argv):
         "variant": variant,
         "variant_note": variant_note,
         "settings": {"resolution": list(size), "samples": args.samples, "seed": args.seed,
-                     "depth_samples": DEPTH_SAMPLES,
                      "integrator": inner["type"], "max_depth": args.max_depth,
                      "rr_depth": inner["rr_depth"], "rfilter": "box",
                      "time_code": None if t.IsDefault() else t.GetValue()},
@@ -179,9 +177,9 @@ def main(argv):
         "notes": builder.notes,
         "outputs": {"preview": "preview.png", "image": "image.exr", "depth": "depth.exr"},
         "outputs_note": "image.exr: scene-linear Rec.709 radiance x film_exposure (divide by it "
-                        "for radiance); depth.exr Z: distance along the view axis (Mitsuba's "
-                        "depth AOV is along the ray; scaled by each pixel centre's cosine), "
-                        "box-filtered over the pixel's samples, inf where no surface",
+                        "for radiance); depth.exr Z: distance along the view axis of the first "
+                        "surface a ray through the pixel's centre meets (Mitsuba's ray "
+                        "intersection, scaled by the centre's cosine), inf where none",
         "read_seconds": round(t_read - started, 4),
         "translate_seconds": round(t_translate - t_read, 4),
         "load_seconds": round(t_load - t_translate, 4),
@@ -196,6 +194,32 @@ def main(argv):
         print(line, file=sys.stderr, flush=True)
     progress(1.0, "done")
     return 0
+
+
+def pixel_centre_depth(scene, size, variant):
+    """Distance along the ray through each pixel's centre to the first surface (inf: none)."""
+    import mitsuba as mi
+    import numpy as np
+    w, h = size
+    sensor = scene.sensors()[0]
+    if variant.startswith("scalar"):
+        out = np.full((h, w), np.inf)
+        centre = mi.Point2f(0.5, 0.5)
+        for y in range(h):
+            for x in range(w):
+                ray, _ = sensor.sample_ray(0.0, 0.5, mi.Point2f((x + 0.5) / w, (y + 0.5) / h), centre)
+                si = scene.ray_intersect(ray)
+                if si.is_valid():
+                    out[y, x] = si.t
+        return out
+    xs, ys = np.meshgrid((np.arange(w) + 0.5) / w, (np.arange(h) + 0.5) / h)
+    n = w * h
+    ray, _ = sensor.sample_ray(mi.Float(np.zeros(n, np.float32)), mi.Float(np.full(n, 0.5, np.float32)),
+                               mi.Point2f(xs.ravel().astype(np.float32), ys.ravel().astype(np.float32)),
+                               mi.Point2f(np.full(n, 0.5, np.float32), np.full(n, 0.5, np.float32)))
+    si = scene.ray_intersect(ray)
+    t = np.where(np.array(si.is_valid()), np.array(si.t), np.inf)
+    return t.reshape(h, w)
 
 
 def _incident_ev(stage, t, builder, tmp):
