@@ -168,7 +168,7 @@ fn size_of(gt: &Path, n: usize) -> Result<(usize, usize), String> {
     let path = first_frame(&gt.join("camera_0"), "depth")?;
     let parts = strata_usd::read_image(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let part = parts.first().ok_or_else(|| format!("{}: empty", path.display()))?;
-    if part.width == 0 || n % part.width != 0 {
+    if part.width == 0 || !n.is_multiple_of(part.width) {
         return Err(format!("{}: width {} does not divide {n} pixels", path.display(), part.width));
     }
     Ok((part.width, n / part.width))
