@@ -165,15 +165,18 @@ fn a_missing_environment_or_a_cycles_flag_is_one_line() {
     assert!(!tmp.path().join("render-mitsuba").exists(), "a refused render wrote output");
 }
 
-/// Seed 1's plain at 160x90: each class's mean radiance within 15 % of Cycles' fallback
-/// render (the target of the second renderer), Mitsuba's depth within 1e-3 of the ground
-/// truth's (median over pixels away from edges).
+/// Seed 1's plain at 160x90, its weather off (Mitsuba does not draw the clouds, a stated gap,
+/// and their shadow darkened Cycles' ground threefold on seed 3): each class's mean radiance
+/// within 15 % of Cycles' fallback render (the target of the second renderer), Mitsuba's
+/// depth within 1e-3 of the ground truth's (median over pixels away from edges).
 #[test]
 fn a_generated_scene_agrees_with_cycles_per_class_and_with_ground_truth_depth() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
     ok(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render"]);
+    let muted = "#usda 1.0\nover \"World\" {\n    over \"Weather\" (active = false) {}\n}\n";
+    std::fs::write(dir.join("overrides.usda"), muted).unwrap();
     ok(&["render", d, "--preview-surface", "--samples", "8"]);
     ok(&["render", d, "--renderer", "mitsuba", "--samples", "8"]);
     let cmp = strata_bench::mitsuba::compare(
