@@ -166,12 +166,9 @@ fn a_missing_environment_or_a_cycles_flag_is_one_line() {
 }
 
 /// Seed 1's plain at 160x90, its weather off (Mitsuba does not draw the clouds, a stated gap,
-/// and their shadow darkened Cycles' ground threefold on seed 3): each class's mean radiance
-/// within 15 % of Cycles' fallback render (the target of the second renderer), Mitsuba's
-/// depth within 1e-3 of the ground truth's (median over pixels away from edges).
-#[test]
-#[ignore = "the 15 % target is not met yet: Mitsuba's principled BSDF renders rough ground ~21 % brighter than Blender's (docs/bench/mitsuba_classes.csv); run with --ignored"]
-fn a_generated_scene_agrees_with_cycles_per_class_and_with_ground_truth_depth() {
+/// and their shadow darkened Cycles' ground threefold on seed 3), rendered by Cycles' fallback
+/// and by Mitsuba: the comparison per class (classes over 200 pixels) and of depth.
+fn plain_against_cycles() -> strata_bench::mitsuba::Comparison {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
@@ -186,13 +183,16 @@ fn a_generated_scene_agrees_with_cycles_per_class_and_with_ground_truth_depth() 
         &dir.join("render-mitsuba"),
     )
     .unwrap();
-    assert!(cmp.depth_pixels > 1000, "{} interior pixels", cmp.depth_pixels);
-    assert!(cmp.depth_median < 1e-3, "median relative depth difference {}", cmp.depth_median);
-    let compared: Vec<_> = cmp.classes.iter().filter(|c| c.pixels > 200).collect();
-    assert!(compared.iter().any(|c| c.class == "terrain") && compared.len() >= 2, "{:?}", cmp.classes);
-    let worst: Vec<String> = compared
+    let compared = cmp.classes.iter().filter(|c| c.pixels > 200).count();
+    assert!(cmp.classes.iter().any(|c| c.class == "terrain" && c.pixels > 200) && compared >= 2, "{:?}", cmp.classes);
+    cmp
+}
+
+/// The classes whose mean radiance differs from Cycles' by `limit` or more, described.
+fn classes_off_by(cmp: &strata_bench::mitsuba::Comparison, limit: f64) -> Vec<String> {
+    cmp.classes
         .iter()
-        .filter(|c| c.relative_difference() >= 0.15)
+        .filter(|c| c.pixels > 200 && c.relative_difference() >= limit)
         .map(|c| {
             format!(
                 "{}: cycles {:.4?} mitsuba {:.4?} ({:.1}%)",
@@ -202,6 +202,25 @@ fn a_generated_scene_agrees_with_cycles_per_class_and_with_ground_truth_depth() 
                 100.0 * c.relative_difference()
             )
         })
-        .collect();
-    assert!(worst.is_empty(), "{}", worst.join("; "));
+        .collect()
+}
+
+/// What CI holds the translator to today: depth within 1e-3 of the ground truth's (median
+/// over pixels away from edges) and no class's colour off by 30 % or more: a lost texture, a
+/// light or a material translated wrong fails it. The 15 % target is the ignored test below.
+#[test]
+fn a_generated_scene_has_ground_truth_depth_and_cycles_colours_within_30_percent() {
+    let cmp = plain_against_cycles();
+    assert!(cmp.depth_pixels > 1000, "{} interior pixels", cmp.depth_pixels);
+    assert!(cmp.depth_median < 1e-3, "median relative depth difference {}", cmp.depth_median);
+    let off = classes_off_by(&cmp, 0.30);
+    assert!(off.is_empty(), "{}", off.join("; "));
+}
+
+/// The second renderer's target: each class's mean radiance within 15 % of Cycles' fallback.
+#[test]
+#[ignore = "the 15 % target is not met yet: Mitsuba's principled BSDF renders rough ground ~21 % brighter than Blender's (docs/bench/mitsuba_classes.csv); run with --ignored"]
+fn a_generated_scene_agrees_with_cycles_per_class_within_15_percent() {
+    let off = classes_off_by(&plain_against_cycles(), 0.15);
+    assert!(off.is_empty(), "{}", off.join("; "));
 }
