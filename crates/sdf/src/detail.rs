@@ -75,6 +75,9 @@ impl Params for DetailParams {
     }
 }
 
+/// Near the camera the displacement stays under about this share of the distance to it.
+const NEAR_SHARE: f32 = 0.03;
+
 /// At most this many octaves (a factor of two apart) between `smallest` and `largest`.
 const MAX_OCTAVES: usize = 16;
 
@@ -112,6 +115,16 @@ impl SurfaceDetail {
     pub fn bound(&self) -> f32 {
         let relief: f32 = self.octaves.iter().map(|o| o.2).sum();
         relief * (1.0 + self.steep_gain) + self.ledge_depth
+    }
+
+    /// The displacement of a point `distance` metres from the nearest camera: `offset`, softly
+    /// held under 3 % of that distance. Near the camera a metre of hummock would move the
+    /// ground under its feet and the mesh's edge into the frame; far away it is a pixel.
+    /// The terrain stage and scatter both call this, so instances stand on the mesh.
+    #[inline]
+    pub fn offset_seen_from(&self, p: Vec3, normal: Vec3, footprint: f32, distance: f32) -> f32 {
+        let o = self.offset(p, normal, footprint);
+        o / (1.0 + o.abs() / (NEAR_SHARE * distance).max(1e-6))
     }
 
     /// Displacement along the outward unit `normal` at surface point `p`, m, with octaves
@@ -198,6 +211,17 @@ mod tests {
         assert!(wide < 0.4 * none && wide < narrow && narrow < none, "{wide} {narrow} {none}");
         // Far beyond the largest wavelength nothing is left.
         assert_eq!(d.offset(Vec3::new(1.0, 2.0, 3.0), Vec3::Z, 100.0), 0.0);
+    }
+
+    #[test]
+    fn near_the_camera_the_offset_is_held_to_a_share_of_the_distance() {
+        let d = SurfaceDetail::new(&params(), Seed(4));
+        for i in 0..500 {
+            let p = Vec3::new(i as f32 * 0.41, 1.0, 0.0);
+            let (far, near) = (d.offset_seen_from(p, Vec3::Z, 0.0, 1e4), d.offset_seen_from(p, Vec3::Z, 0.0, 2.0));
+            assert!((far - d.offset(p, Vec3::Z, 0.0)).abs() < 1e-3 * (1.0 + far.abs()), "{far}");
+            assert!(near.abs() < 0.06 && near.abs() <= far.abs() + 1e-6, "{near} at 2 m");
+        }
     }
 
     #[test]

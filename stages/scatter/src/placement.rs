@@ -412,8 +412,13 @@ fn settle(
     let (ground, a) = surface_point(p.surface, field, xy)?;
     let normal = field_normal(field, ground);
     // The terrain mesh carries the field's detail; stand where it is, at full detail (the
-    // camera's near ground, where a float would show).
-    let ground = ground + normal * field.detail().map_or(0.0, |d| d.offset(ground, normal, 0.0));
+    // camera's near ground, where a float would show), held near the cameras as the mesh is.
+    let ground = ground
+        + normal
+            * field.detail().map_or(0.0, |d| {
+                let distance = eyes.points.iter().map(|e| e.distance(ground)).fold(f32::INFINITY, f32::min);
+                d.offset_seen_from(ground, normal, 0.0, distance)
+            });
     let slope = libm::acosf(normal.z.clamp(-1.0, 1.0)).to_degrees();
     if slope < p.slope_min_deg as f32 || slope > p.slope_max_deg as f32 {
         return None;

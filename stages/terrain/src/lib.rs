@@ -140,7 +140,7 @@ impl Stage for TerrainStage {
     }
 
     fn version(&self) -> u32 {
-        4
+        5
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<TerrainInputs, StageError> {
@@ -395,7 +395,9 @@ fn onto_surface(field: &TerrainSdf, q: Vec3) -> Vec3 {
 
 /// Moves every vertex along its normal by the field's detail, octaves finer than a few of
 /// its edges (or of `edge_px` pixels at its distance, whichever is longer) left out, so that
-/// no octave is sampled more coarsely than it varies; returns the largest move.
+/// no octave is sampled more coarsely than it varies; held down near the cameras as scatter
+/// holds it, and faded out towards the mesh's open edges, which must stay where marching
+/// cubes put them (the frame's edge lies a cell inside them). Returns the largest move.
 fn displace_by_detail(mesh: &mut TriMesh, detail: &SurfaceDetail, views: &[View], edge_px: f32) -> f32 {
     mesh.compute_normals();
     let (mut sum, mut count) = (vec![0.0f32; mesh.positions.len()], vec![0u32; mesh.positions.len()]);
@@ -409,13 +411,17 @@ fn displace_by_detail(mesh: &mut TriMesh, detail: &SurfaceDetail, views: &[View]
             }
         }
     }
+    let rings = rings_from_boundary(mesh, BOUNDARY_RINGS);
     let moves: Vec<f32> = (0..mesh.positions.len())
         .into_par_iter()
         .map(|i| {
             let q = mesh.positions[i];
+            let distance = views.iter().map(|v| (q - v.eye).length()).fold(f32::INFINITY, f32::min);
             let pixel = views.iter().map(|v| (q - v.eye).length() * v.pixel_angle()).fold(f32::INFINITY, f32::min);
             let spacing = sum[i] / count[i].max(1) as f32;
-            detail.offset(q, mesh.normals[i], spacing.max(pixel * edge_px))
+            let edge = f32::from(rings[i]) / f32::from(BOUNDARY_RINGS);
+            let fade = edge * edge * (3.0 - 2.0 * edge);
+            fade * detail.offset_seen_from(q, mesh.normals[i], spacing.max(pixel * edge_px), distance)
         })
         .collect();
     for ((p, n), m) in mesh.positions.iter_mut().zip(&mesh.normals).zip(&moves) {
@@ -423,6 +429,58 @@ fn displace_by_detail(mesh: &mut TriMesh, detail: &SurfaceDetail, views: &[View]
     }
     mesh.normals.clear();
     moves.iter().fold(0.0, |a, m| a.max(m.abs()))
+}
+
+/// Rings of vertices over which the detail fades in from the mesh's open edges.
+const BOUNDARY_RINGS: u8 = 8;
+
+/// Per vertex, how many edges it lies from the nearest open edge, up to `limit`.
+fn rings_from_boundary(mesh: &TriMesh, limit: u8) -> Vec<u8> {
+    let n = mesh.positions.len();
+    let mut ring = vec![limit; n];
+    let mut frontier: Vec<u32> = Vec::new();
+    for (a, b) in mesh.open_edges() {
+        for v in [a, b] {
+            if ring[v as usize] != 0 {
+                ring[v as usize] = 0;
+                frontier.push(v);
+            }
+        }
+    }
+    // Neighbours in compressed rows: each triangle's three edges, both ways.
+    let mut start = vec![0u32; n + 1];
+    for t in &mesh.triangles {
+        for &v in t {
+            start[v as usize + 1] += 2;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut next = vec![0u32; start[n] as usize];
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (v, a, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let at = fill[v as usize] as usize;
+            next[at] = a;
+            next[at + 1] = b;
+            fill[v as usize] += 2;
+        }
+    }
+    for r in 1..limit {
+        let mut reached = Vec::new();
+        for v in frontier {
+            for &w in &next[start[v as usize] as usize..start[v as usize + 1] as usize] {
+                if ring[w as usize] > r {
+                    ring[w as usize] = r;
+                    reached.push(w);
+                }
+            }
+        }
+        frontier = reached;
+    }
+    ring
 }
 
 fn append(out: &mut TriMesh, part: TriMesh) {
@@ -572,6 +630,43 @@ mod tests {
             assert!((q.truncate() - eye.truncate()).length() >= 0.999 * p.view_distance as f32);
             assert!((q.z - field.height(q.x, q.y)).abs() < 1e-3 && n.z > 0.0, "{q} {n}");
         }
+    }
+
+    #[test]
+    fn culled_refined_and_detailed_meshes_are_the_same_at_any_thread_count() {
+        let mut shape = TerrainShape::ground_only(GroundParams {
+            amplitude: 4.0,
+            feature_size: 150.0,
+            octaves: 3,
+            lacunarity: 2.0,
+            gain: 0.5,
+            slope: 0.0,
+        });
+        shape.detail = Some(strata_sdf::DetailParams {
+            amplitude: 0.05,
+            hurst: 0.8,
+            largest: 8.0,
+            smallest: 0.02,
+            ridged: 0.6,
+            steep_gain: 2.0,
+            ledge_depth: 0.3,
+            ledge_spacing: 2.0,
+        });
+        let field = TerrainSdf::for_scene(&shape, Seed(3));
+        let views = [view_from(&field, 0.0, 96)];
+        let p = MeshParams { shadow_distance: 0.0, edge_pixels: 1.0, ..params() };
+        let mesh_with = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| mesh_terrain(&field, &views, &[views[0].0], &p).unwrap())
+        };
+        let (one, report) = mesh_with(1);
+        let (four, _) = mesh_with(4);
+        assert!(report.0["culled_triangles"].as_u64().unwrap() > 0, "{report:?}");
+        assert!(report.0["detail_max_m"].as_f64().unwrap() > 0.0, "{report:?}");
+        assert_eq!(one.triangles, four.triangles);
+        let bits = |m: &TriMesh| m.positions.iter().flat_map(|q| q.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+        assert!(bits(&one) == bits(&four), "positions differ between 1 and 4 threads");
+        one.check().unwrap();
     }
 
     #[test]
