@@ -23,30 +23,13 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import strata_cli  # noqa: E402
 
 VIEW_TRANSFORM = "AgX"
 
 
-def progress(fraction, message):
-    print("progress %.4f %s" % (max(0.0, min(1.0, fraction)), message), flush=True)
-
-
 def fail(message):
-    sys.stdout.flush()
-    print("render: error: %s" % " ".join(str(message).split()), file=sys.stderr, flush=True)
-    sys.exit(1)
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        fail("bad arguments: %s" % message)
-
-
-def _resolution(text):
-    m = re.fullmatch(r"(\d+)x(\d+)", text)
-    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
-        raise argparse.ArgumentTypeError("--resolution must be WxH with W, H >= 1, got %r" % text)
-    return int(m.group(1)), int(m.group(2))
+    strata_cli.fail("render", message)
 
 
 def _frames(text):
@@ -65,10 +48,10 @@ def _positive(text):
 
 
 def parse_args(argv):
-    p = _Parser(prog="strata_render.py", description=__doc__.split("\n")[0])
+    p = strata_cli.parser("render", prog="strata_render.py", description=__doc__.split("\n")[0])
     p.add_argument("scene")
     p.add_argument("--out", required=True)
-    p.add_argument("--resolution", type=_resolution, required=True)
+    p.add_argument("--resolution", type=strata_cli.resolution, required=True)
     p.add_argument("--samples", type=_positive, required=True)
     p.add_argument("--adaptive-threshold", type=float, default=0.01)
     p.add_argument("--denoiser", choices=["none", "oidn"], default="none")
@@ -188,7 +171,7 @@ class RenderProgress:
         f = self.lo + (self.hi - self.lo) * done / total
         if f - self.last >= 0.01 or done == total:
             self.last = f
-            progress(f, "%s sample %d/%d" % (self.label, done, total))
+            strata_cli.progress(f, "%s sample %d/%d" % (self.label, done, total))
 
 
 def save_outputs(bpy, scene, exr_path, png_path):
@@ -243,7 +226,7 @@ def weather_report(ctx, scene):
 
 def main(argv):
     args = parse_args(argv)
-    progress(0.0, "importing %s" % args.scene)
+    strata_cli.progress(0.0, "importing %s" % args.scene)
     import strata_pipeline as sp   # imports bpy (after PXR_PLUGINPATH_NAME)
     import strata_exposure
     import bpy
@@ -261,7 +244,7 @@ def main(argv):
     # import = factory reset + Blender's USD import; setup = the fixes (sky calibration too)
     # and the Cycles settings.
     t_import = t0 + ctx["timings"]["import"]
-    progress(0.15, "setup")
+    strata_cli.progress(0.15, "setup")
     scene = ctx["scene"]
     settings = configure_cycles(bpy, scene, args)
     device = select_device(bpy, scene, args.device)
@@ -294,7 +277,7 @@ def main(argv):
             lo = 0.2 + span * (k * len(cameras) + i)
             handler = RenderProgress(lo, lo + span * 0.95, name)
             bpy.app.handlers.render_stats.append(handler)
-            progress(lo, "rendering %s" % name)
+            strata_cli.progress(lo, "rendering %s" % name)
             t = time.time()
             try:
                 bpy.ops.render.render(write_still=False)
@@ -303,7 +286,7 @@ def main(argv):
             finally:
                 bpy.app.handlers.render_stats.remove(handler)
             render_seconds += time.time() - t
-            progress(lo + span * 0.95, "saving %s" % name)
+            strata_cli.progress(lo + span * 0.95, "saving %s" % name)
             try:
                 if i == 0:
                     suffix = "" if len(frames) == 1 else "_%04d" % frame
@@ -371,7 +354,7 @@ def main(argv):
         json.dump(report, f, indent=2, sort_keys=True)
         f.write("\n")
     os.replace(os.path.join(out, "render.json.tmp"), os.path.join(out, "render.json"))
-    progress(1.0, "done")
+    strata_cli.progress(1.0, "done")
     return 0
 
 

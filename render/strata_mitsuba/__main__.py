@@ -16,35 +16,18 @@ stderr and the `untranslated` table of render.json.
 
 import argparse
 import os
-import re
 import resource
 import sys
 import time
+
+import strata_cli
 
 PREFIX = "mitsuba"
 
 
 
-def progress(fraction, message):
-    print("progress %.4f %s" % (max(0.0, min(1.0, fraction)), message), flush=True)
-
-
 def fail(message):
-    sys.stdout.flush()
-    print("%s: error: %s" % (PREFIX, " ".join(str(message).split())), file=sys.stderr, flush=True)
-    sys.exit(1)
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        fail("bad arguments: %s" % message)
-
-
-def _resolution(text):
-    m = re.fullmatch(r"(\d+)x(\d+)", text)
-    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
-        raise argparse.ArgumentTypeError("--resolution must be WxH with W, H >= 1, got %r" % text)
-    return int(m.group(1)), int(m.group(2))
+    strata_cli.fail(PREFIX, message)
 
 
 def _positive(text):
@@ -55,10 +38,10 @@ def _positive(text):
 
 
 def parse_args(argv):
-    p = _Parser(prog="strata_mitsuba", description=__doc__.split("\n")[1].strip())
+    p = strata_cli.parser(PREFIX, prog="strata_mitsuba", description=__doc__.split("\n")[1].strip())
     p.add_argument("stage")
     p.add_argument("--out", required=True)
-    p.add_argument("--resolution", type=_resolution, default=None)
+    p.add_argument("--resolution", type=strata_cli.resolution, default=None)
     p.add_argument("--samples", type=_positive, default=64)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--frame", type=float, default=None)
@@ -74,12 +57,12 @@ def main(argv):
     started = time.time()
     from . import stage as stage_mod
     from . import variant as variant_mod
-    progress(0.0, "reading %s" % args.stage)
+    strata_cli.progress(0.0, "reading %s" % args.stage)
     try:
         stage = stage_mod.open_stage(args.stage)
     except stage_mod.StageError as e:
         fail(e)
-    progress(0.02, "loading Mitsuba")
+    strata_cli.progress(0.02, "loading Mitsuba")
     try:
         variant, variant_note = variant_mod.choose(args.variant, stage_mod.instances_geometry(stage))
     except RuntimeError as e:
@@ -106,25 +89,25 @@ def main(argv):
         sensor, cam_info = stage_mod.camera(stage, cam_prim, t, size, gaps)
         expo = exposure.read(settings)
         t_read = time.time()
-        progress(0.05, "translating the stage")
+        strata_cli.progress(0.05, "translating the stage")
         builder = Builder(stage, t, gaps, args)
-        shapes = builder.build(tmp, out if os.path.isdir(out) else None, progress)
+        shapes = builder.build(tmp, out if os.path.isdir(out) else None, strata_cli.progress)
         t_translate = time.time()
-        progress(0.4, "building Mitsuba's scene (%d shapes and instances)" % len(shapes))
+        strata_cli.progress(0.4, "building Mitsuba's scene (%d shapes and instances)" % len(shapes))
         inner = {"type": "volpath" if builder.media else "path", "max_depth": args.max_depth,
                  "rr_depth": 5}
         scene_dict = dict(shapes, type="scene", sensor=sensor, integrator=inner)
         scene = mi.load_dict(scene_dict)
         del scene_dict, shapes
         t_load = time.time()
-        progress(0.45, "rendering %dx%d at %d spp (%s)" % (size[0], size[1], args.samples, variant))
+        strata_cli.progress(0.45, "rendering %dx%d at %d spp (%s)" % (size[0], size[1], args.samples, variant))
         rgb = np.array(mi.render(scene, spp=args.samples, seed=args.seed), dtype=np.float64)[:, :, :3]
         t_render = time.time()
         # Depth by rays through the pixel centres, as Strata's ground truth samples them (the
         # `aov` integrator around `path` rendered 900 times slower in scalar_rgb, and a
         # box-filtered depth over jittered samples is off by the depth's curvature inside the
         # pixel: a median 3.3e-3 on the desert's grazing ground at 320x180).
-        progress(0.9, "depth")
+        strata_cli.progress(0.9, "depth")
         ray_t = pixel_centre_depth(scene, size, variant)
         t_depth = time.time()
     except (stage_mod.StageError, exposure.ExposureError) as e:
@@ -136,7 +119,7 @@ def main(argv):
             fail(e)
         raise
 
-    progress(0.95, "saving")
+    strata_cli.progress(0.95, "saving")
     hit = np.isfinite(ray_t) & (ray_t > 0)
     # Mitsuba's camera rays start on the near clipping plane: its t leaves out near / cos.
     depth = np.where(hit, ray_t * stage_mod.z_factor(cam_info, size) + cam_info["clip"][0], np.inf)
@@ -192,7 +175,7 @@ def main(argv):
     output.commit(tmp, out)
     if line:
         print(line, file=sys.stderr, flush=True)
-    progress(1.0, "done")
+    strata_cli.progress(1.0, "done")
     return 0
 
 
