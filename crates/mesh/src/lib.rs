@@ -88,15 +88,18 @@ impl TriMesh {
         uses.values().filter(|&&k| k == 1).count()
     }
 
-    /// Edges used by exactly one triangle, as (lower, higher) vertex pairs, sorted.
+    /// Edges used by exactly one triangle, as (lower, higher) vertex pairs, sorted. Found by
+    /// sorting every edge's key, which stays fast on meshes of millions of triangles.
     pub fn open_edges(&self) -> Vec<(u32, u32)> {
-        let mut uses: std::collections::BTreeMap<(u32, u32), u32> = std::collections::BTreeMap::new();
-        for &[a, b, c] in &self.triangles {
-            for (u, v) in [(a, b), (b, c), (c, a)] {
-                *uses.entry((u.min(v), u.max(v))).or_default() += 1;
-            }
-        }
-        uses.into_iter().filter(|&(_, k)| k == 1).map(|(e, _)| e).collect()
+        use rayon::prelude::*;
+        let key = |a: u32, b: u32| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+        let mut keys: Vec<u64> =
+            self.triangles.par_iter().flat_map_iter(|&[a, b, c]| [key(a, b), key(b, c), key(c, a)]).collect();
+        keys.par_sort_unstable();
+        keys.chunk_by(|x, y| x == y)
+            .filter(|run| run.len() == 1)
+            .map(|run| ((run[0] >> 32) as u32, run[0] as u32))
+            .collect()
     }
 
     /// Checks that the mesh is an oriented 2-manifold (with boundary): every edge has at most

@@ -434,23 +434,12 @@ fn displace_by_detail(mesh: &mut TriMesh, detail: &SurfaceDetail, views: &[View]
 /// Rings of vertices over which the detail fades in from the mesh's open edges.
 const BOUNDARY_RINGS: u8 = 8;
 
-fn edge_key(a: u32, b: u32) -> u64 {
-    (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
-}
-
 /// Per vertex, how many edges it lies from the nearest open edge, up to `limit`.
 fn rings_from_boundary(mesh: &TriMesh, limit: u8) -> Vec<u8> {
     let n = mesh.positions.len();
     let mut ring = vec![limit; n];
     let mut frontier: Vec<u32> = Vec::new();
-    // Open edges: those one triangle uses, found by sorting every edge's key (a map over
-    // millions of edges costs seconds).
-    let mut keys: Vec<u64> =
-        mesh.triangles.par_iter().flat_map_iter(|t| (0..3).map(move |k| edge_key(t[k], t[(k + 1) % 3]))).collect();
-    keys.par_sort_unstable();
-    let open =
-        keys.chunk_by(|a, b| a == b).filter(|run| run.len() == 1).map(|run| ((run[0] >> 32) as u32, run[0] as u32));
-    for (a, b) in open {
+    for (a, b) in mesh.open_edges() {
         for v in [a, b] {
             if ring[v as usize] != 0 {
                 ring[v as usize] = 0;
