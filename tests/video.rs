@@ -164,14 +164,20 @@ fn a_walk_renders_frames_and_its_flow_warps_frame_2_onto_frame_1() {
 }
 
 /// A walk that cannot be found (every boulder and tree closer than 500 m is too close, or no
-/// tries at all) fails at once with one line of statistics and leaves no camera layer; so do
-/// frame ranges that make no sense.
+/// tries at all) fails at once with one line of statistics and leaves no camera layer; so do an
+/// unknown policy and frame ranges that make no sense.
 #[test]
 fn an_impossible_walk_fails_in_one_line_and_writes_no_camera_layer() {
     let work = scratch("impossible");
-    for (trajectory, expect) in
-        [("min_obstacle_distance = 500.0", "within 500 m of an obstacle"), ("tries = 0", "after 0 tries")]
-    {
+    for (trajectory, expect) in [
+        (
+            "min_obstacle_distance = 500.0",
+            "no random_walk path over 4 frames after 32 tries (32 came too near an obstacle",
+        ),
+        ("tries = 0", "no random_walk path over 4 frames after 0 tries (none tried"),
+        ("policy = \"rrt\"\nmin_obstacle_distance = 500.0", "no rrt path over 4 frames"),
+        ("policy = \"sideways\"", "`camera.trajectory.policy`: unknown variant `sideways`, expected one of"),
+    ] {
         let preset = plain_with(&work, trajectory);
         let dir = work.join("scene");
         let line = fails_in_one_line(&[
@@ -189,8 +195,12 @@ fn an_impossible_walk_fails_in_one_line_and_writes_no_camera_layer() {
             "--no-render",
             "--no-gt",
         ]);
-        assert!(line.contains("camera.trajectory: no path over 4 frames") && line.contains(expect), "{line}");
-        assert!(line.contains("the best went"), "{line}");
+        assert!(line.contains(expect), "{line}");
+        if !trajectory.contains("sideways") {
+            assert!(line.contains("the best went"), "{line}");
+        } else {
+            assert!(line.contains("`go_to`, `rrt`, `bezier`"), "the allowed values: {line}");
+        }
         assert!(!dir.join("layers/camera.usda").exists(), "no camera layer");
     }
     let dir = work.join("never");

@@ -71,7 +71,7 @@ mod tests {
             * DMat4::from_rotation_z(yaw_deg.to_radians())
             * DMat4::from_rotation_y(-std::f64::consts::FRAC_PI_2);
         StageCamera {
-            path: "/World/Cameras/Main".into(),
+            path: crate::paths::CAMERA_PATH.into(),
             to_world,
             focal_length_mm: 25.0,
             horizontal_aperture_mm: 36.0,

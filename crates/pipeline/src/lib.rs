@@ -4,6 +4,7 @@
 pub mod exposure;
 mod frames;
 mod manifest;
+pub mod paths;
 mod provenance;
 mod run;
 mod stack;

@@ -679,6 +679,16 @@ def cameras(stage, time=None):
     return out
 
 
+def world_position(stage, path, time=None):
+    """The world-space origin of the xformable prim at `path` at `time`, or None without one."""
+    prim = stage.GetPrimAtPath(path)
+    if not prim or not prim.IsA(UsdGeom.Xformable):
+        return None
+    m = UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(_time(time))
+    t = m.ExtractTranslation()
+    return (t[0], t[1], t[2])
+
+
 def render_resolution(stage):
     """(camera path, width, height) from the stage's render settings, or None."""
     path = stage.GetMetadata("renderSettingsPrimPath")

@@ -255,6 +255,15 @@ impl ComposedStage {
         })
     }
 
+    /// The world-space origin of the xformable prim at `path` at `time`, `None` without one.
+    pub fn world_position_at(&self, path: &str, time: Option<f64>) -> Result<Option<glam::DVec3>, UsdError> {
+        with_module(|py, m| {
+            let found: Option<(f64, f64, f64)> =
+                m.getattr("world_position")?.call1((self.obj.bind(py), path, time))?.extract()?;
+            Ok(found.map(|(x, y, z)| glam::DVec3::new(x, y, z)))
+        })
+    }
+
     pub fn render_resolution(&self) -> Result<Option<RenderResolution>, UsdError> {
         with_module(|py, m| {
             let found: Option<(String, u32, u32, Vec<String>)> =

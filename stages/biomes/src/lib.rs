@@ -6,8 +6,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, PresetError, Visitor, from_toml};
 use strata_gt::GtParams;
-use strata_stage_camera::CameraParams;
-use strata_stage_creatures::CreaturesParams;
+use strata_stage_camera::{CameraParams, Policy};
+use strata_stage_creatures::{CreaturesParams, Habitat};
 use strata_stage_lights::LightsParams;
 use strata_stage_scatter::ScatterParams;
 use strata_stage_terrain::TerrainParams;
@@ -62,6 +62,12 @@ impl Params for Preset {
         v.section("lights", &self.lights);
         v.section("weather", &self.weather);
         v.section("gt", &self.gt);
+        let walker = self.creatures.groups.values().any(|g| g.count > 0 && g.habitat() == Habitat::Ground);
+        v.rule(
+            "camera.trajectory.policy",
+            self.camera.trajectory.policy != Policy::Follow || walker,
+            "\"follow\" only with a [creatures] group that walks on open ground (carnivores, herbivores)",
+        );
     }
 }
 
@@ -169,6 +175,24 @@ mod tests {
     /// A 4-frame walk on the default scene: above the terrain by the clearance, away from
     /// every obstacle placement the scatter stage may make, within the speed and turn-rate
     /// bounds, moving, and the same on a second run.
+    /// `follow` needs someone to follow: a preset without a walking group is refused, naming
+    /// the field.
+    #[test]
+    fn follow_needs_a_walker() {
+        use strata_core::preset::Validate;
+        let mut preset = load("plain").unwrap();
+        preset.camera.trajectory.policy = Policy::Follow;
+        assert!(preset.validate().is_ok(), "the plain has deer");
+        for group in preset.creatures.groups.values_mut() {
+            if group.habitat() == Habitat::Ground {
+                group.count = 0;
+            }
+        }
+        let err = preset.validate().unwrap_err().0;
+        assert_eq!(err.len(), 1, "{err:?}");
+        assert!(err[0].0 == "camera.trajectory.policy" && err[0].1.contains("follow"), "{err:?}");
+    }
+
     #[test]
     fn a_four_frame_walk_on_the_plain_keeps_its_bounds() {
         use strata_sdf::TerrainSdf;

@@ -5,6 +5,8 @@ use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_usd::{LayerWriter, UsdError, Value};
 
+use crate::token;
+
 /// How the render chooses the exposure (the schema's `strata:exposure:mode`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -82,11 +84,6 @@ impl Params for ExposureParams {
             "mean sRGB luma (0..255) that mode = \"auto\" meters to",
         );
     }
-}
-
-/// The serde token of a unit enum variant (the schema's spelling).
-fn token<T: Serialize>(value: &T) -> String {
-    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
 }
 
 impl ExposureParams {

@@ -16,12 +16,15 @@ use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
 use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_stage_scatter::ScatterParams;
 use strata_usd::{CameraSpec, Xform};
-pub use trajectory::{Pose, Trajectory, TrajectoryParams};
+pub use trajectory::{POLICIES, Policy, Pose, Trajectory, TrajectoryParams};
 pub use view::{Candidate, ViewParams};
 
-pub const CAMERA_PATH: &str = "/World/Cameras/Main";
-/// The stereo partner: a child of the main camera, so it follows any animation of it.
-pub const STEREO_PATH: &str = "/World/Cameras/Main/Right";
+pub use strata_pipeline::paths::{CAMERA_PATH, STEREO_PATH, SUBJECT_PATH};
+
+/// The serde token of a unit enum variant (the preset's and the schema's spelling).
+pub(crate) fn token<T: Serialize>(value: &T) -> String {
+    serde_json::to_value(value).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
 
 fn default_stereo_baseline() -> f64 {
     0.075
@@ -129,7 +132,7 @@ impl Stage for CameraStage {
     }
 
     fn version(&self) -> u32 {
-        4
+        5
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<CameraInputs, StageError> {
@@ -147,7 +150,7 @@ impl Stage for CameraStage {
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
         let (placement, candidates, winner) =
             choose(p, &field, &inputs.scatter, ctx.scene_seed(), ctx.seed()).map_err(|e| ctx.error(e))?;
-        let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus } = placement;
+        let Placement { position, yaw_deg: yaw, lift, openness: view_openness, focus_distance: focus, .. } = placement;
         // The walk is found before anything is written: a failure leaves no layer.
         let (first, last) = inputs.frames;
         let walked = if first < last {
@@ -171,16 +174,22 @@ impl Stage for CameraStage {
         w.define("/World/Cameras", "Scope", None).map_err(usd)?;
         w.define(CAMERA_PATH, "Camera", None).map_err(usd)?;
         w.camera(CAMERA_PATH, &spec).map_err(usd)?;
+        let time = |k: usize| (inputs.frames.0 + k as i64) as f64;
         match &walked {
             None => w.xform(CAMERA_PATH, &pose_xform(&Pose { position, pitch_deg: p.pitch_deg, yaw_deg: yaw })),
             Some(t) => {
-                let first = inputs.frames.0;
                 let samples: Vec<(f64, Xform)> =
-                    t.poses.iter().enumerate().map(|(k, pose)| ((first + k as i64) as f64, pose_xform(pose))).collect();
+                    t.poses.iter().enumerate().map(|(k, pose)| (time(k), pose_xform(pose))).collect();
                 w.xform_samples(CAMERA_PATH, &samples)
             }
         }
         .map_err(usd)?;
+        if let Some(subject) = walked.as_ref().and_then(|t| t.subject.as_ref()) {
+            let at = |q: &DVec3| Xform { translate: *q, rotate_xyz_deg: Vec3::ZERO, scale: None };
+            let samples: Vec<(f64, Xform)> = subject.iter().enumerate().map(|(k, q)| (time(k), at(q))).collect();
+            w.define(SUBJECT_PATH, "Xform", None).map_err(usd)?;
+            w.xform_samples(SUBJECT_PATH, &samples).map_err(usd)?;
+        }
         let settings = &contract().render_settings;
         w.define("/Render", "Scope", None).map_err(usd)?;
         w.render_settings(settings, CAMERA_PATH, p.width as u32, p.height as u32).map_err(usd)?;
@@ -263,6 +272,7 @@ pub fn walk(
     );
     let walk = trajectory::Walk {
         start: Pose { position, pitch_deg: p.pitch_deg, yaw_deg: start.yaw_deg },
+        proposals: &start.proposals,
         lift: start.lift,
         frames,
         fps,
@@ -277,7 +287,7 @@ pub fn walk(
 
 /// Where the camera stands and looks, a pure function of the preset, the terrain and the
 /// stage seed (so benchmarks can stand where the stage does).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Placement {
     pub position: DVec3,
     pub yaw_deg: f64,
@@ -286,6 +296,9 @@ pub struct Placement {
     pub openness: f32,
     /// Distance to the ground along the view axis, 0 when it meets the sky.
     pub focus_distance: f64,
+    /// The search's best view from each other position, best first: where `go_to` and `rrt`
+    /// head.
+    pub proposals: Vec<Pose>,
 }
 
 pub fn place(
@@ -320,8 +333,24 @@ pub fn choose(
         .trace(position.as_vec3(), view_frame(p.pitch_deg, yaw_deg).0.as_vec3(), p.far as f32)
         .map_err(|u| format!("camera is {} m under the ground", u.depth))?
         .map_or(0.0, f64::from);
-    let placement = Placement { position, yaw_deg, lift: winner.lift, openness: winner.openness, focus_distance };
+    let proposals = proposals(&candidates, best, p.pitch_deg);
+    let placement =
+        Placement { position, yaw_deg, lift: winner.lift, openness: winner.openness, focus_distance, proposals };
     Ok((placement, candidates, best))
+}
+
+/// The best allowed view from each position but the winner's, best first (ties by order).
+fn proposals(candidates: &[view::Candidate], winner: usize, pitch_deg: f64) -> Vec<Pose> {
+    let mut best: Vec<&view::Candidate> = Vec::new();
+    for c in candidates.iter().filter(|c| c.rejected.is_none() && c.position != candidates[winner].position) {
+        match best.iter_mut().find(|b| b.position == c.position) {
+            Some(b) if c.score > b.score => *b = c,
+            Some(_) => {}
+            None => best.push(c),
+        }
+    }
+    best.sort_by(|a, b| b.score.total_cmp(&a.score));
+    best.iter().map(|c| Pose { position: DVec3::from_array(c.position), pitch_deg, yaw_deg: c.yaw_deg }).collect()
 }
 
 /// The camera's unit forward, right and up for a pitch above the horizon and a heading from

@@ -25,6 +25,7 @@ use serde::Serialize;
 use strata_core::Seed;
 use strata_creatures::{Creature, Genome};
 use strata_pipeline::looks::BakeStats;
+use strata_pipeline::paths::SUBJECT_PATH;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, key_views, stage_seed};
 use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_stage_scatter::{CameraView, ScatterParams, Sphere, obstacles};
@@ -58,6 +59,9 @@ pub struct CreaturesInputs {
     width: u32,
     frames: (i64, i64),
     fps: f64,
+    /// Where a `follow` camera's subject stands at every frame (empty without one): the first
+    /// walker walks there.
+    subject: Vec<[f64; 3]>,
     #[serde(skip)]
     views: Vec<StageCamera>,
 }
@@ -82,13 +86,20 @@ impl Stage for CreaturesStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<CreaturesInputs, StageError> {
         let stage = ctx.composed()?;
         let views = ctx.cameras_over_frames(&stage)?;
         let width = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(DEFAULT_WIDTH, |r| r.width);
+        let (first, last) = ctx.frames();
+        let subject = (first..=last)
+            .map(|frame| stage.world_position_at(SUBJECT_PATH, Some(frame as f64)))
+            .collect::<Result<Option<Vec<_>>, _>>()
+            .map_err(|e| ctx.error(e))?
+            .filter(|_| first < last)
+            .map_or_else(Vec::new, |at| at.iter().map(|q| q.to_array()).collect());
         Ok(CreaturesInputs {
             params: self.params.clone(),
             terrain: self.terrain.clone(),
@@ -97,6 +108,7 @@ impl Stage for CreaturesStage {
             width,
             frames: ctx.frames(),
             fps: ctx.fps(),
+            subject,
             views,
         })
     }
@@ -133,6 +145,7 @@ impl Stage for CreaturesStage {
         let mut taken: Vec<(Vec3, f32)> = Vec::new();
         let mut kept: Vec<Kept> = Vec::new();
         let mut left_out = 0usize;
+        let mut subject_free = !inputs.subject.is_empty();
         for (&(group, g, k), built) in jobs.iter().zip(built) {
             let creature = built.map_err(|e| ctx.error(format!("creatures.groups.{group}: {e}")))?;
             let (lo, hi) = creature.bounds();
@@ -141,7 +154,16 @@ impl Stage for CreaturesStage {
             let around =
                 Surroundings { field: &field, camera: first, obstacles: &blocking, taken: &taken, eyes: &eyes };
             let spot_seed = creature_seed(seed, group, k).child("spot");
-            let Some(spot) = place(g, spot_seed, &around, radius, hi.z - lo.z, speed * duration) else {
+            // The first walker walks where a following camera's subject does, at its pace.
+            let follows = subject_free && g.habitat() == Habitat::Ground;
+            let (spot, speed) = if follows {
+                subject_free = false;
+                let spot = subject_spot(&inputs.subject);
+                (Some(spot), spot.travel / duration.max(f32::EPSILON))
+            } else {
+                (place(g, spot_seed, &around, radius, hi.z - lo.z, speed * duration), speed)
+            };
+            let Some(spot) = spot else {
                 left_out += 1;
                 continue;
             };
@@ -259,6 +281,14 @@ struct Placement<'a> {
 
 /// `layers/creatures.usdc`: `/World/Creatures` and each creature's prim (written after the
 /// assets it references).
+/// A straight walk from the subject's first position to its last: the camera's `follow`
+/// policy draws the subject's path as one.
+fn subject_spot(subject: &[[f64; 3]]) -> Spot {
+    let (a, b) = (DVec3::from_array(subject[0]).as_vec3(), DVec3::from_array(subject[subject.len() - 1]).as_vec3());
+    let d = (b - a).truncate();
+    Spot { position: a, heading: d.y.atan2(d.x), travel: d.length() }
+}
+
 fn write_layer(ctx: &mut StageContext, placements: &[Placement]) -> Result<(), StageError> {
     let w = ctx.layer_writer()?;
     let usd = |e| ctx.error(e);
