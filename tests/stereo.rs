@@ -172,3 +172,77 @@ fn without_stereo_the_camera_layer_has_no_partner_and_no_products() {
     assert!(layer.contains("def Camera \"Main\""), "{layer}");
     assert!(!layer.contains("Right") && !layer.contains("RenderProduct") && !layer.contains("products"), "{layer}");
 }
+
+/// The plain with a `[camera.rig]` of its own, as a preset file in `dir`.
+fn plain_with_rig(dir: &Path, rig: &str) -> std::path::PathBuf {
+    let preset = dir.join("rig.toml");
+    std::fs::write(&preset, format!("{}\n[camera.rig]\n{rig}\n", strata_biomes::source("plain").unwrap())).unwrap();
+    preset
+}
+
+/// A ring rig of three: a camera and a render product per view, and ground truth for each
+/// view that differs from the main one's (each stands elsewhere on the arc).
+#[test]
+fn a_ring_rig_is_ground_truthed_for_every_view() {
+    let tmp = tempfile::tempdir().unwrap();
+    let preset = plain_with_rig(tmp.path(), "kind = \"ring\"\ncount = 3\narc_deg = 40");
+    let dir = tmp.path().join("ring");
+    let out = strata(&[
+        "generate",
+        "--seed",
+        "4",
+        "--biome",
+        preset.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--resolution",
+        "64x36",
+        "--no-render",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let layer = std::fs::read_to_string(dir.join("layers/camera.usda")).unwrap();
+    for name in ["View_1", "View_2", "camera_0", "camera_1", "camera_2"] {
+        assert!(layer.contains(&format!("\"{name}\"")), "{name} in {layer}");
+    }
+    let depth = |k: usize| channel(&dir.join(format!("gt/camera_{k}/depth_0001.exr")), "Z");
+    let main = depth(0);
+    for k in 1..=2 {
+        let view = depth(k);
+        assert_eq!(view.len(), main.len());
+        let differ = main.iter().zip(&view).filter(|(a, b)| (*a - *b).abs() > 0.01 * a.abs().max(1.0)).count();
+        assert!(differ > main.len() / 4, "view {k} differs from the main one at {differ} pixels only");
+    }
+}
+
+#[test]
+fn an_unknown_rig_or_a_rig_beside_stereo_is_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (rig, expect) in [
+        ("kind = \"dome\"", "`camera.rig.kind`: unknown variant `dome`, expected one of `single`, `ring`, `grid`"),
+        ("kind = \"grid\"\nrows = 2", "camera.rig.rows"),
+    ] {
+        let preset = plain_with_rig(tmp.path(), rig);
+        let dir = tmp.path().join("never");
+        let out =
+            strata(&["generate", "--seed", "1", "--biome", preset.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.trim().lines().count() == 1 && stderr.contains(expect), "{stderr}");
+        assert!(!dir.exists(), "nothing written");
+    }
+    let preset = plain_with_rig(tmp.path(), "kind = \"ring\"");
+    let dir = tmp.path().join("both");
+    let out = strata(&[
+        "generate",
+        "--seed",
+        "1",
+        "--biome",
+        preset.to_str().unwrap(),
+        "--stereo",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = text(&out.stderr);
+    assert!(!out.status.success() && stderr.trim().lines().count() == 1, "{stderr}");
+    assert!(stderr.contains("camera.stereo") && !dir.exists(), "{stderr}");
+}

@@ -640,7 +640,13 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
             frames,
         } => {
             let mut preset = preset_for(&biome, resolution)?;
-            preset.camera.stereo |= stereo;
+            if stereo {
+                preset.camera.stereo = true;
+                if let Err(v) = preset.validate() {
+                    let (field, message) = &v.0[0];
+                    return Err(Failure(format!("--stereo: {field}: {message}"), 2));
+                }
+            }
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(usize::from(n)).build_global()?;
             }

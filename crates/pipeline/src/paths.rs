@@ -8,3 +8,5 @@ pub const STEREO_PATH: &str = "/World/Cameras/Main/Right";
 /// What a `follow` trajectory keeps in view: an Xform on the ground at every frame, which the
 /// creatures stage puts a walker on.
 pub const SUBJECT_PATH: &str = "/World/Cameras/Subject";
+/// A rig's other views, `View_1` to `View_<n>`, beside the main camera.
+pub const RIG_PATH: &str = "/World/Cameras/View";

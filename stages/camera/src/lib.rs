@@ -4,11 +4,13 @@
 //! walks (`trajectory`): its transform is time-sampled, one sample per frame.
 
 pub mod exposure;
+pub mod rig;
 pub mod trajectory;
 pub mod view;
 
 pub use exposure::{ExposureMode, ExposureParams, Look};
 use glam::{DVec3, Vec3};
+pub use rig::{RigKind, RigParams};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
@@ -19,7 +21,7 @@ use strata_usd::{CameraSpec, Xform};
 pub use trajectory::{POLICIES, Policy, Pose, Trajectory, TrajectoryParams};
 pub use view::{Candidate, ViewParams};
 
-pub use strata_pipeline::paths::{CAMERA_PATH, STEREO_PATH, SUBJECT_PATH};
+pub use strata_pipeline::paths::{CAMERA_PATH, RIG_PATH, STEREO_PATH, SUBJECT_PATH};
 
 /// The serde token of a unit enum variant (the preset's and the schema's spelling).
 pub(crate) fn token<T: Serialize>(value: &T) -> String {
@@ -78,6 +80,9 @@ pub struct CameraParams {
     /// How views are proposed and scored.
     #[serde(default)]
     pub view: ViewParams,
+    /// More views of the same moment (multi-view stereo ring, grid).
+    #[serde(default)]
+    pub rig: RigParams,
 }
 
 /// The camera stays this far below the water surface and above the floor, m.
@@ -104,6 +109,8 @@ impl Params for CameraParams {
         v.section("trajectory", &self.trajectory);
         v.section("exposure", &self.exposure);
         v.section("view", &self.view);
+        v.section("rig", &self.rig);
+        v.rule("stereo", !self.stereo || self.rig.kind == RigKind::Single, "no stereo pair beside a ring or grid rig");
     }
 }
 
@@ -160,6 +167,10 @@ impl Stage for CameraStage {
         } else {
             None
         };
+        let still = [Pose { position, pitch_deg: p.pitch_deg, yaw_deg: yaw }];
+        let main_poses = walked.as_ref().map_or(&still[..], |t| &t.poses);
+        let views = rig_views(p, &field, &inputs.scatter, ctx.scene_seed(), main_poses, focus, lift)
+            .map_err(|e| ctx.error(e))?;
         let spec = CameraSpec {
             focal_length_mm: p.sensor_width_mm / (2.0 * libm::tan(0.5 * p.horizontal_fov_deg.to_radians())),
             horizontal_aperture_mm: p.sensor_width_mm,
@@ -197,6 +208,9 @@ impl Stage for CameraStage {
         if p.stereo {
             write_stereo_partner(&w, settings, &spec, p.stereo_baseline).map_err(usd)?;
         }
+        if !views.is_empty() {
+            write_rig(&w, settings, &spec, &views, inputs.frames).map_err(usd)?;
+        }
         w.save().map_err(usd)?;
         let report = StageReport::default();
         let report = match &walked {
@@ -217,8 +231,72 @@ impl Stage for CameraStage {
             .with("view_winner", winner)
             .with("view_candidates", serde_json::to_value(&candidates).unwrap_or_default())
             .with("focus_distance", focus)
-            .with("resolution", vec![p.width, p.height]))
+            .with("resolution", vec![p.width, p.height])
+            .with("rig_views", views.len()))
     }
+}
+
+/// The rig's views beside the main camera's `poses` (none for a single camera), checked
+/// against the obstacles the scatter stage will place near them.
+#[allow(clippy::too_many_arguments)]
+fn rig_views(
+    p: &CameraParams,
+    field: &TerrainSdf,
+    scatter: &ScatterParams,
+    scene_seed: Seed,
+    poses: &[Pose],
+    focus: f64,
+    lift: f64,
+) -> Result<Vec<Vec<Pose>>, String> {
+    if p.rig.kind == RigKind::Single {
+        return Ok(Vec::new());
+    }
+    let span = poses.iter().map(|q| q.position.distance(poses[0].position)).fold(0.0, f64::max);
+    let reach = (2.0 * focus.max(20.0) + span + p.rig.spacing * p.rig.rows.max(p.rig.columns) as f64) as f32;
+    let seed = strata_pipeline::stage_seed(scene_seed, "scatter");
+    let obstacles = strata_stage_scatter::obstacles(scatter, field, seed, poses[0].position.as_vec3(), reach);
+    let ground = rig::Ground {
+        field,
+        obstacles: &obstacles,
+        clearance: p.trajectory.clearance.max(p.near),
+        min_obstacle_distance: p.trajectory.min_obstacle_distance,
+        lift,
+    };
+    rig::views(&p.rig, poses, focus, &ground)
+}
+
+/// The rig's views as cameras `View_<k>` beside the main one (a pose each, or a sample per
+/// frame), and a render product per camera (camera_0 the main one).
+fn write_rig(
+    w: &strata_usd::LayerWriter,
+    settings: &str,
+    spec: &CameraSpec,
+    views: &[Vec<Pose>],
+    (first, _): (i64, i64),
+) -> Result<(), strata_usd::UsdError> {
+    let paths: Vec<String> = (1..=views.len()).map(|k| format!("{RIG_PATH}_{k}")).collect();
+    for (path, poses) in paths.iter().zip(views) {
+        w.define(path, "Camera", None)?;
+        w.camera(path, spec)?;
+        match poses.as_slice() {
+            [still] => w.xform(path, &pose_xform(still))?,
+            walk => {
+                let samples: Vec<(f64, Xform)> =
+                    walk.iter().enumerate().map(|(k, pose)| ((first + k as i64) as f64, pose_xform(pose))).collect();
+                w.xform_samples(path, &samples)?
+            }
+        }
+    }
+    let names: Vec<(String, String)> =
+        (0..=views.len()).map(|k| (format!("/Render/camera_{k}"), format!("camera_{k}"))).collect();
+    let products: Vec<(&str, &str, &str)> = names
+        .iter()
+        .enumerate()
+        .map(|(k, (product, name))| {
+            (product.as_str(), if k == 0 { CAMERA_PATH } else { paths[k - 1].as_str() }, name.as_str())
+        })
+        .collect();
+    w.render_products(settings, &products)
 }
 
 /// The partner camera under the main one, `baseline` along its +X (right), same lens, and a
@@ -393,6 +471,7 @@ mod tests {
             trajectory: TrajectoryParams::default(),
             exposure: ExposureParams::default(),
             view: ViewParams::default(),
+            rig: RigParams::default(),
         }
     }
 

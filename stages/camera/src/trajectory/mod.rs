@@ -20,6 +20,8 @@
 
 mod keyed;
 mod path;
+#[cfg(test)]
+pub(crate) use path::angle_between;
 mod random_walk;
 mod rrt;
 

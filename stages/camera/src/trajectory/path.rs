@@ -95,7 +95,7 @@ pub(super) enum Gaze<'a> {
 }
 
 /// The signed difference `to - from` in degrees, in -180..180.
-pub(super) fn angle_between(from: f64, to: f64) -> f64 {
+pub(crate) fn angle_between(from: f64, to: f64) -> f64 {
     (to - from + 540.0).rem_euclid(360.0) - 180.0
 }
 
