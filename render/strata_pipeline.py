@@ -30,6 +30,7 @@ _set_plugin_path()
 import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
 import strata_exposure  # noqa: E402
 import strata_skel  # noqa: E402
+import strata_surface_weather  # noqa: E402
 import strata_water  # noqa: E402
 
 BUNDLED_PXR = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib",
@@ -79,7 +80,7 @@ def read_stage(stage):
     from pxr import Usd, UsdGeom, UsdLux, UsdRender  # Blender's bundled USD
     info = {"lights": {}, "materials": {}, "labels": {}, "instancers": {}, "cameras": [],
             "sky": None, "volumes": {}, "fog": None, "precipitation": {}, "water": None,
-            "skeletons": {}, "skinned_meshes": {}, "curves": {}}
+            "surfaces": None, "skeletons": {}, "skinned_meshes": {}, "curves": {}}
     info["fps"] = stage.GetFramesPerSecond() if stage.HasAuthoredMetadata("framesPerSecond") \
         else stage.GetTimeCodesPerSecond()
     info["time_codes_per_second"] = stage.GetTimeCodesPerSecond()
@@ -189,6 +190,8 @@ def read_stage(stage):
         strata_skel.read(prim, path, t, info)
         if info["water"] is None:
             info["water"] = strata_water.read(prim, t)
+        if path == "/World/Weather":
+            info["surfaces"] = strata_surface_weather.read(prim, t)
         if prim.IsA(UsdGeom.PointInstancer):
             pi = UsdGeom.PointInstancer(prim)
             ids = pi.GetIdsAttr().Get(t)
@@ -1093,7 +1096,8 @@ def import_stage(path, resolution=None, fixes=None, progress=None, preview_surfa
              ("fix_curves", strata_skel.fix_curves),
              ("fix_clouds", fix_clouds), ("fix_fog", fix_fog),
              ("fix_precipitation", fix_precipitation),
-             ("fix_water", strata_water.fix_water)]
+             ("fix_water", strata_water.fix_water),
+             ("fix_surface_weather", strata_surface_weather.fix_surface_weather)]
     ctx["fixed"] = {}
     ctx["timings"] = {"import": time.time() - t0}
     t1 = time.time()

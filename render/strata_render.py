@@ -342,6 +342,8 @@ def main(argv):
                         "/ the sky's own sun-disc irradiance (strata_pipeline.fix_sky)"},
         "weather": weather_report(ctx, scene),
         "water": ctx["fixed"].get("fix_water"),
+        "surfaces": {k: v for k, v in (ctx["fixed"].get("fix_surface_weather") or {}).items()
+                     if k != "materials"},
         "skeletons": ctx["fixed"].get("fix_skeletons") or {},
         "curves": ctx["fixed"].get("fix_curves") or {},
         "materials": {k: {"material": v[0], "family": v[1], "shader": v[2]}

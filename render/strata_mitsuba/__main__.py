@@ -136,6 +136,11 @@ def main(argv):
     if expo["look"] != "none":
         gaps.add("AgX look %s (the base AgX curve used in the preview)" % expo["look"],
                  str(settings.GetPath()) if settings else "/")
+    weather = stage.GetPrimAtPath("/World/Weather")
+    for name in ("strata:weather:wetness", "strata:weather:snowCover"):
+        amount = weather.GetAttribute(name).Get(t) if weather and weather.HasAttribute(name) else None
+        if amount:
+            gaps.add("%s (wet and snowy surfaces are Cycles only)" % name, "/World/Weather")
     output.write_exr(os.path.join(tmp, "image.exr"), rgb * film, "RGB")
     output.write_exr(os.path.join(tmp, "depth.exr"), depth, "Z")
     output.write_png(os.path.join(tmp, "preview.png"), exposure.agx(rgb * film))

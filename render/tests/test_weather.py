@@ -32,9 +32,10 @@ SUN = {"elevation": 35.0, "azimuth": 120.0}
 # Stages.
 # --------------------------------------------------------------------------------------------
 
-def _base_layer(path, pitch, boxes):
-    """Camera at CAMERA looking along +Y, `pitch` degrees above level; a 4 km grey ground; a
-    3 W/m2 sun with the physical sky that agrees; dark boxes (centre, half-size)."""
+def _base_layer(path, pitch, boxes, grey_ground=False):
+    """Camera at CAMERA looking along +Y, `pitch` degrees above level; a 4 km grey ground (with
+    `grey_ground`, bound to a rough 0.3 grey UsdPreviewSurface, the boxes too); a 3 W/m2 sun with
+    the physical sky that agrees; dark boxes (centre, half-size)."""
     from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdShade
     stage = Usd.Stage.CreateNew(path)
     UsdGeom.SetStageUpAxis(stage, "Z")
@@ -66,9 +67,17 @@ def _base_layer(path, pitch, boxes):
     shader.CreateIdAttr("UsdPreviewSurface")
     shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(0.03, 0.03, 0.03))
     dark.CreateSurfaceOutput().ConnectToSource(shader.ConnectableAPI(), "surface")
+    grey = UsdShade.Material.Define(stage, "/World/Looks/Grey")
+    surface = UsdShade.Shader.Define(stage, "/World/Looks/Grey/Surface")
+    surface.CreateIdAttr("UsdPreviewSurface")
+    surface.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(0.3, 0.3, 0.3))
+    surface.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.7)
+    grey.CreateSurfaceOutput().ConnectToSource(surface.ConnectableAPI(), "surface")
+    if grey_ground:
+        UsdShade.MaterialBindingAPI.Apply(ground.GetPrim()).Bind(grey)
     for i, (centre, half) in enumerate(boxes):
         box = _box_mesh(stage, "/World/Box_%d" % i, centre, half)
-        UsdShade.MaterialBindingAPI.Apply(box.GetPrim()).Bind(dark)
+        UsdShade.MaterialBindingAPI.Apply(box.GetPrim()).Bind(grey if grey_ground else dark)
     sun = UsdLux.DistantLight.Define(stage, "/World/Lights/Sun")
     sun.CreateIntensityAttr(3.0)
     sun.CreateAngleAttr(0.53)
@@ -189,20 +198,21 @@ def _add_leaves(stage, frames):
     _label(instancer.GetPrim(), "leaves")
 
 
-def build_stage(folder, pitch=0.0, boxes=(), clouds=(), fog=None, points=None, leaves=None):
+def build_stage(folder, pitch=0.0, boxes=(), clouds=(), fog=None, points=None, leaves=None,
+                surfaces=None, grey_ground=False):
     """scene.usda in `folder` over layers/base.usda and, when there is weather,
     layers/weather.usda with the VDBs in assets/weather/ (the weather stage's layout; every
     prim on the way typed, as the contract asks). clouds: [(centre, radius, voxel, density)];
     fog: strata:fog:* values; points: {kind: {frame: [(x, y, z, width)]}}; leaves:
-    {frame: [(x, y, z)]}."""
+    {frame: [(x, y, z)]}; surfaces: {"wetness": w, "snowCover": s} on /World/Weather."""
     from pxr import Usd, UsdGeom
     os.makedirs(os.path.join(folder, "layers"), exist_ok=True)
-    _base_layer(os.path.join(folder, "layers", "base.usda"), pitch, boxes)
+    _base_layer(os.path.join(folder, "layers", "base.usda"), pitch, boxes, grey_ground)
     scene = Usd.Stage.CreateNew(os.path.join(folder, "scene.usda"))
     UsdGeom.SetStageUpAxis(scene, "Z")
     UsdGeom.SetStageMetersPerUnit(scene, 1.0)
     layers = ["layers/base.usda"]
-    if clouds or fog or points or leaves:
+    if clouds or fog or points or leaves or surfaces:
         weather = Usd.Stage.CreateNew(os.path.join(folder, "layers", "weather.usda"))
         UsdGeom.Xform.Define(weather, "/World")
         for scope in ("/World/Weather", "/World/Weather/Clouds",
@@ -219,6 +229,8 @@ def build_stage(folder, pitch=0.0, boxes=(), clouds=(), fog=None, points=None, l
             _add_points(weather, kind, frames)
         if leaves:
             _add_leaves(weather, leaves)
+        for name, value in (surfaces or {}).items():
+            _float_attr(weather.GetPrimAtPath("/World/Weather"), "strata:weather:" + name, value)
         weather.GetRootLayer().Save()
         layers.insert(0, "layers/weather.usda")
     scene.GetRootLayer().subLayerPaths = layers
@@ -635,6 +647,55 @@ def _retype(folder, path, type_name=None, kind=None):
     if kind is not None:
         prim.GetAttribute("strata:precipitation:kind").Set(kind)
     stage.GetRootLayer().Save()
+
+
+# A grey box on grey ground seen from above: its top and the ground look up, its side does not.
+SLAB = ((1.5, 5.0, 0.5), 0.5)
+SLAB_PITCH = -30.0
+
+
+class SurfaceWeatherTest(unittest.TestCase):
+    """Wet and snowy surfaces (strata_surface_weather), on a grey ground and box."""
+
+    def _render(self, name, **surfaces):
+        return render(name, pitch=SLAB_PITCH, boxes=[SLAB], grey_ground=True,
+                      surfaces=surfaces or None)
+
+    def _faces(self, img):
+        """Median luminance of the ground (the lowest fifth), the box's top and its -x side."""
+        lum = luminance(img)
+        (x, y, z), half = SLAB
+        at = lambda p: float(np.median(lum[disc_mask(p, 1.5, pitch=SLAB_PITCH)]))
+        return (float(np.median(lum[int(0.8 * H):, :])), at((x, y, z + half)),
+                at((x - half, y - 0.3 * half, z)))
+
+    def test_rain_darkens_the_ground_by_a_fifth_to_two_fifths_and_walls_less(self):
+        dry, dry_report = self._render("dry")
+        wet, report = self._render("wet", wetness=0.8, snowCover=0.0)
+        (g0, _, w0), (g1, _, w1) = self._faces(dry), self._faces(wet)
+        darker = 1.0 - g1 / g0
+        self.assertGreater(darker, 0.2, (g0, g1))
+        self.assertLess(darker, 0.4, (g0, g1))
+        self.assertLess(1.0 - w1 / w0, 0.6 * darker, "walls hold less water: %s" % ((w0, w1),))
+        self.assertAlmostEqual(report["surfaces"]["wetness"], 0.8, places=6)
+        self.assertEqual(report["surfaces"]["snowCover"], 0.0)
+        self.assertAlmostEqual(report["exposure"]["film_exposure"],
+                               dry_report["exposure"]["film_exposure"], places=6)
+
+    def test_snow_whitens_upward_faces_more_than_walls(self):
+        dry, _ = self._render("dry")
+        snowy, _ = self._render("snowy", snowCover=1.0)
+        (g0, t0, w0), (g1, t1, w1) = self._faces(dry), self._faces(snowy)
+        self.assertGreater(g1 / g0, 1.25, (g0, g1))
+        self.assertGreater(t1 / t0, 1.25, (t0, t1))
+        # The side brightens only by what the white ground sends it.
+        self.assertLess(w1 / w0 - 1.0, 0.7 * (t1 / t0 - 1.0), ((w0, w1), (t0, t1)))
+
+    def test_zero_amounts_leave_the_materials_alone(self):
+        dry, _ = self._render("dry")
+        none, report = self._render("none", wetness=0.0, snowCover=0.0)
+        self.assertLessEqual(np.abs(dry - none).max(), 1.0 / 255.0)
+        self.assertEqual(report["surfaces"], {"wetness": 0.0, "snowCover": 0.0})
 
 
 class NoWeatherTest(unittest.TestCase):

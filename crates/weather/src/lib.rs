@@ -27,7 +27,7 @@ pub mod precipitation;
 pub mod wind;
 
 pub use clouds::{CloudField, CloudParams, CloudType, DenseGrid, suggested_voxel_size, voxelize};
-pub use fog::{FogParams, HeightFog};
+pub use fog::{FogParams, HeightFog, Rgb};
 pub use names::UnknownName;
 pub use ocean::{OceanParams, OceanSpectrum, OceanTile};
 pub use precipitation::{Frame, Precipitation, PrecipitationKind, PrecipitationParams, ViewVolume};

@@ -13,7 +13,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_usd::{StageCamera, Value};
-use strata_weather::Wind;
+use strata_weather::{PrecipitationKind, Wind};
 
 pub use params::{CloudsParams, FogChoice, OceanChoice, PrecipitationChoice, WeatherParams, WindParams};
 
@@ -107,7 +107,7 @@ impl Stage for WeatherStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<WeatherInputs, StageError> {
@@ -168,8 +168,10 @@ impl Stage for WeatherStage {
         if let Some(made) = &clouds {
             clouds::author(&w, made, &p.clouds).map_err(usd)?;
         }
-        if draw.fog {
-            let f = &p.fog.params;
+        let kind = draw.precipitation.then_some(p.precipitation.params.kind);
+        let haze = (kind == Some(PrecipitationKind::Dust) && p.precipitation.haze_distance > 0.0)
+            .then(|| dust_haze(p.precipitation.haze_distance, camera.position().z));
+        if let Some(f) = draw.fog.then_some(&p.fog.params).or(haze.as_ref()) {
             w.define(FOG_PATH, "Scope", None).map_err(usd)?;
             w.set_attrs(
                 FOG_PATH,
@@ -184,6 +186,21 @@ impl Stage for WeatherStage {
             .map_err(usd)?;
             w.semantic_label(FOG_PATH, "fog").map_err(usd)?;
         }
+        // Surfaces under the weather: wet in rain, snow on their upward faces while it snows.
+        // Attributes on the weather prim, so any stronger layer can dry or whiten a scene.
+        let (wetness, snow) = match kind {
+            Some(PrecipitationKind::Rain) => (p.precipitation.wetness, 0.0),
+            Some(PrecipitationKind::Snow) => (0.0, p.precipitation.snow_cover),
+            _ => (0.0, 0.0),
+        };
+        w.set_attrs(
+            WEATHER_PATH,
+            &[
+                ("strata:weather:wetness".to_owned(), Value::Float(wetness as f32)),
+                ("strata:weather:snowCover".to_owned(), Value::Float(snow as f32)),
+            ],
+        )
+        .map_err(usd)?;
         if draw.precipitation {
             let files = leaves::LayerFiles { scene_dir: ctx.scene_dir(), layer_file: ctx.layer_file() };
             let counts =
@@ -207,6 +224,18 @@ impl Stage for WeatherStage {
         .filter_map(|(on, name)| on.then_some(name))
         .collect();
         Ok(report.with("elements", shown).with("wind_speed", wind.speed).with("wind_direction_deg", wind.direction_deg))
+    }
+}
+
+/// Dust's haze as height fog: pale tan, at full density up to a little above the camera, with
+/// the extinction that halves a surface's contrast `distance` metres away.
+fn dust_haze(distance: f64, camera_z: f64) -> strata_weather::FogParams {
+    strata_weather::FogParams {
+        density: std::f64::consts::LN_2 / distance,
+        falloff_height: 150.0,
+        base_altitude: camera_z + 20.0,
+        color: strata_weather::Rgb { r: 0.86, g: 0.76, b: 0.6 },
+        anisotropy: 0.5,
     }
 }
 

@@ -84,11 +84,23 @@ pub struct FogChoice {
 pub struct PrecipitationChoice {
     pub chance: f64,
     pub params: PrecipitationParams,
+    /// How wet every surface is while it rains, 0 (dry) to 1 (soaked).
+    pub wetness: f64,
+    /// How much of the upward faces snow covers while it snows, 0 to 1.
+    pub snow_cover: f64,
+    /// Dust's haze: the distance at which it halves a far surface's contrast, m (0: none).
+    pub haze_distance: f64,
 }
 
 impl Default for PrecipitationChoice {
     fn default() -> Self {
-        PrecipitationChoice { chance: 0.0, params: PrecipitationParams::default() }
+        PrecipitationChoice {
+            chance: 0.0,
+            params: PrecipitationParams::default(),
+            wetness: 0.8,
+            snow_cover: 0.7,
+            haze_distance: 800.0,
+        }
     }
 }
 
@@ -150,6 +162,14 @@ impl Params for PrecipitationChoice {
     fn visit(&self, v: &mut dyn Visitor) {
         v.number("chance", self.chance, CHANCE, "chance that a seed has this rain, snow, dust or leaves");
         v.section("params", &self.params);
+        v.number("wetness", self.wetness, 0.0..=1.0, "how wet surfaces are in rain (0 dry, 1 soaked)");
+        v.number("snow_cover", self.snow_cover, 0.0..=1.0, "share of upward faces snow covers while it snows");
+        v.number(
+            "haze_distance",
+            self.haze_distance,
+            0.0..=100_000.0,
+            "dust: distance at which its haze halves contrast, m (0: none)",
+        );
     }
 }
 
