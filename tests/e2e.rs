@@ -345,6 +345,23 @@ fn bad_input_is_one_line_and_writes_nothing() {
 
 /// Each class of malformed preset, and each range check of the command line, tried as a new
 /// user would: one line naming what and where, a non-zero exit, nothing written.
+/// A reader that stops early (`strata params | head`) ends a listing quietly: no panic,
+/// nothing on stderr. The pipe's reading end is closed before the listing starts, so every write
+/// meets it closed.
+#[test]
+fn a_closed_pipe_ends_a_listing_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strata"))
+        .args(["params"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked") && stderr.trim().is_empty(), "{stderr}");
+}
+
 #[test]
 fn malformed_presets_and_out_of_range_arguments_are_one_line() {
     let tmp = tempfile::tempdir().unwrap();
