@@ -1,5 +1,8 @@
 //! A grass tuft: curved, tapering blades (ribbons folded along the midrib) from a common base,
-//! after Infinigen's Grass Tuft and its named parameters.
+//! after Infinigen's Grass Tuft and its named parameters. Green and dry blades mix by
+//! `dry_share`; a wide `base_spread` makes a sod patch, the far field's cover. Far keeps a
+//! third of the blades, each three times as wide: the blade area, and so the ground it hides,
+//! stays the same.
 
 use std::f32::consts::TAU;
 use std::ops::RangeInclusive;
@@ -20,7 +23,7 @@ use strata_core::preset::{clamp_count as count, clamp_real as real};
 /// The tuft's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.2, 0.8);
 
-const NUM_BLADES: RangeInclusive<i64> = 4..=60;
+const NUM_BLADES: RangeInclusive<i64> = 4..=240;
 const LENGTH_MEAN: RangeInclusive<f64> = 0.2..=0.8;
 const LENGTH_STD: RangeInclusive<f64> = 0.0..=0.4;
 const CURL_MEAN: RangeInclusive<f64> = 0.0..=1.6;
@@ -30,8 +33,13 @@ const BLADE_WIDTH: RangeInclusive<f64> = 0.002..=0.015;
 const BLADE_WIDTH_VARIANCE: RangeInclusive<f64> = 0.0..=0.5;
 const TAPER_MEAN: RangeInclusive<f64> = 0.2..=2.0;
 const TAPER_VARIANCE: RangeInclusive<f64> = 0.0..=0.5;
-const BASE_SPREAD: RangeInclusive<f64> = 0.0..=0.06;
+const BASE_SPREAD: RangeInclusive<f64> = 0.0..=0.6;
 const BASE_ANGLE_VARIANCE: RangeInclusive<f64> = 0.0..=0.8;
+const DRY_SHARE: RangeInclusive<f64> = 0.0..=1.0;
+
+/// Living and straw-dry blade colours (linear albedo).
+const GREEN: Vec3 = Vec3::new(0.05, 0.16, 0.03);
+const DRY: Vec3 = Vec3::new(0.28, 0.22, 0.09);
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -48,6 +56,7 @@ pub struct GrassParams {
     pub taper_variance: f64,
     pub base_spread: f64,
     pub base_angle_variance: f64,
+    pub dry_share: f64,
 }
 
 impl Default for GrassParams {
@@ -65,6 +74,7 @@ impl Default for GrassParams {
             taper_variance: 0.2,
             base_spread: 0.015,
             base_angle_variance: 0.3,
+            dry_share: 0.15,
         }
     }
 }
@@ -93,6 +103,7 @@ impl Params for GrassParams {
             BASE_ANGLE_VARIANCE,
             "spread of the blades' lean from vertical, radians",
         );
+        v.number("dry_share", self.dry_share, DRY_SHARE, "share of straw-dry blades among the green");
     }
 }
 
@@ -109,8 +120,12 @@ pub fn species() -> Species<GrassParams> {
 fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
     let blades = count(p.num_blades, NUM_BLADES);
     let (blades, segments, across_quads) = match detail {
-        Detail::Near => (blades, 8, 2),
+        Detail::Near => (blades, 6, 2),
         Detail::Far => (blades.div_ceil(3), 3, 1),
+    };
+    let far_widening = match detail {
+        Detail::Near => 1.0,
+        Detail::Far => 3.0,
     };
     let length_mean = real(p.length_mean, LENGTH_MEAN);
     let length_std = real(p.length_std, LENGTH_STD);
@@ -121,8 +136,8 @@ fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
     let (taper_mean, taper_variance) = (real(p.taper_mean, TAPER_MEAN), real(p.taper_variance, TAPER_VARIANCE));
     let spread = real(p.base_spread, BASE_SPREAD);
     let lean_spread = real(p.base_angle_variance, BASE_ANGLE_VARIANCE);
+    let dry_share = real(p.dry_share, DRY_SHARE);
 
-    let green = Vec3::new(0.05, 0.16, 0.03);
     let mut mesh = TriMesh::default();
     for b in 0..blades {
         // Far blades are drawn from the same stream as Near's every third blade.
@@ -136,7 +151,7 @@ fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
         let lean = (lean_spread * gauss(&mut rng)).abs().min(1.2);
         let length = length_mean * (1.0 + length_std * gauss(&mut rng)).clamp(0.3, 1.8);
         let curl = (curl_mean + curl_std * gauss(&mut rng)).clamp(0.0, 2.5);
-        let blade_width = width * (1.0 + width_variance * gauss(&mut rng)).clamp(0.4, 1.8);
+        let blade_width = far_widening * width * (1.0 + width_variance * gauss(&mut rng)).clamp(0.4, 1.8);
         let taper = (taper_mean * (1.0 + taper_variance * gauss(&mut rng))).max(0.1);
         let mut path = curve(root.with_z(0.0), length, segments, |t| {
             heading(azimuth, (lean + curl * libm::powf(t, curl_power)).min(2.2))
@@ -144,11 +159,12 @@ fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
         keep_above(&mut path, 0.0);
         let side = across(azimuth);
         let mut blade = geom::ribbon(&path, |t| blade_width * libm::powf(1.0 - t, taper), |_| side, 0.35, across_quads);
-        let colour = vary(&mut rng, green, 0.15);
+        let base = if unit(&mut rng) < dry_share { GREEN.lerp(DRY, between(&mut rng, 0.6, 1.0)) } else { GREEN };
+        let colour = vary(&mut rng, base, 0.15);
         blade = painted_along(blade, colour * 0.6, colour * between(&mut rng, 1.0, 1.25));
         geom::append(&mut mesh, &blade);
     }
-    let mut plant = plant([part("Blades", leaf(green), true, mesh)]);
+    let mut plant = plant([part("Blades", leaf(GREEN), true, mesh)]);
     fit(&mut plant, Measure::Height, HEIGHT.0, HEIGHT.1);
     plant
 }

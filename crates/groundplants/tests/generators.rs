@@ -11,12 +11,15 @@ use strata_plants::{Detail, Plant, PlantGenerator};
 /// Most triangles a generator may emit at Near.
 fn budget(name: &str) -> usize {
     match name {
-        "grass" => 3_000,
+        "grass" => 6_000,
         "fern" => 20_000,
         "daisy" | "tulip" | "bellflower" => 8_000,
         "mushroom" => 20_000,
         "pine_cone" | "moss" => 10_000,
         name if name.starts_with("cactus") => 60_000,
+        // Up to 1024 leaves of 32 triangles and their stalks, a stem, a branched ear.
+        "fallen_tree" | "hollow_tree" | "rotten_tree" | "stump" => 3_000,
+        "agave" | "banana_plant" | "taro" | "tall_grass" | "maize" | "wheat" | "tussock" | "veratrum" => 45_000,
         other => panic!("no budget for {other}"),
     }
 }
@@ -44,7 +47,7 @@ fn validate(g: &dyn PlantGenerator, plant: &Plant, detail: Detail) -> Result<(),
                 return Err(format!("{what}: degenerate triangle"));
             }
         }
-        if ["Body", "Cap", "Scales", "Moss", "Center"].contains(&part.name) && m.open_edge_count() != 0 {
+        if ["Body", "Cap", "Scales", "Moss", "Center", "Bark"].contains(&part.name) && m.open_edge_count() != 0 {
             return Err(format!("{what}: a closed body with open edges"));
         }
         if ["Blades", "Leaves", "Petals", "Gills"].contains(&part.name) != part.double_sided {

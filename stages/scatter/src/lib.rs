@@ -112,7 +112,7 @@ impl Stage for ScatterStage {
     }
 
     fn version(&self) -> u32 {
-        5
+        6
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<ScatterInputs, StageError> {

@@ -56,6 +56,9 @@ pub struct Placement {
     pub camera_clearance: f64,
     pub patch_size: f64,
     pub patch_cover: f64,
+    /// Feature size of the noise that picks the variant (0: each instance's own draw), m:
+    /// neighbours share a variant, so a grass's dry and green tufts come in clumps.
+    pub variant_patch_size: f64,
     pub slope_min_deg: f64,
     pub slope_max_deg: f64,
     pub altitude_min: f64,
@@ -111,6 +114,8 @@ struct RawPlacement {
     patch_size: f64,
     #[serde(default = "one")]
     patch_cover: f64,
+    #[serde(default)]
+    variant_patch_size: f64,
     #[serde(default)]
     slope_min_deg: f64,
     #[serde(default = "default_slope_max")]
@@ -209,6 +214,7 @@ impl TryFrom<RawPlacement> for Placement {
             camera_clearance: r.camera_clearance,
             patch_size: r.patch_size,
             patch_cover: r.patch_cover,
+            variant_patch_size: r.variant_patch_size,
             slope_min_deg: r.slope_min_deg,
             slope_max_deg: r.slope_max_deg,
             altitude_min: r.altitude_min,
@@ -256,6 +262,12 @@ impl Params for Placement {
         v.number("camera_clearance", self.camera_clearance, 0.0..=100.0, "none within this of a camera, m (xy)");
         v.number("patch_size", self.patch_size, 0.5..=10_000.0, "feature size of the noise that clusters them, m");
         v.number("patch_cover", self.patch_cover, 0.0..=1.0, "share of the ground in patches (1: everywhere)");
+        v.number(
+            "variant_patch_size",
+            self.variant_patch_size,
+            0.0..=10_000.0,
+            "feature size of the noise that picks the variant (0: random), m",
+        );
         v.number("slope_min_deg", self.slope_min_deg, 0.0..=90.0, "none on flatter ground, degrees");
         v.number("slope_max_deg", self.slope_max_deg, 0.0..=90.0, "none on steeper ground, degrees");
         v.rule("slope_max_deg", self.slope_min_deg <= self.slope_max_deg, "slope_min_deg <= slope_max_deg");
@@ -308,6 +320,9 @@ pub fn place(p: &Placement, seed: Seed, field: &TerrainSdf, eyes: &Eyes, near: O
     };
     let (lo, hi) = (lo - Vec2::splat(reach), hi + Vec2::splat(reach));
     let patches = patch_noise(seed.child("patches"), p.patch_size as f32);
+    let variant_patches =
+        (p.variant_patch_size > 0.0).then(|| patch_noise(seed.child("variant_patches"), p.variant_patch_size as f32));
+    let noise = Noise { patches: &patches, variants: variant_patches.as_ref() };
     let near_grid = near.map(|points| NearGrid::new(points, p.near_radius as f32));
     let chunk = (CHUNK_TILES * TILE_FACTOR * p.min_distance as f32).max(32.0);
     // Chunks in a fixed order, each independent; the sampler's tiles make the samples the
@@ -331,7 +346,7 @@ pub fn place(p: &Placement, seed: Seed, field: &TerrainSdf, eyes: &Eyes, near: O
             // A sample on a shared edge comes from both chunks, with one id: deduplicated below.
             poisson_disk(seed, p.min_distance as f32, a, b)
                 .into_iter()
-                .filter_map(|s| settle(p, s, field, eyes, &patches, near_grid.as_ref()))
+                .filter_map(|s| settle(p, s, field, eyes, &noise, near_grid.as_ref()))
                 .collect::<Vec<_>>()
         })
         .collect();
@@ -365,20 +380,38 @@ fn in_some_frustum(cameras: &[StageCamera], field: &TerrainSdf, a: Vec2, b: Vec2
     })
 }
 
+/// The noise fields of one entry: its patches, and the one that picks variants, if any.
+struct Noise<'a> {
+    patches: &'a FastNoiseLite,
+    variants: Option<&'a FastNoiseLite>,
+}
+
+impl Noise<'_> {
+    /// The variant at `xy`: the noise's level cut into `variants` bands (stretched, since
+    /// fBm rarely nears its extremes), or the instance's own draw `own`.
+    fn variant(&self, xy: Vec2, variants: u32, own: u32) -> u32 {
+        self.variants.map_or(own, |n| {
+            let level = (0.5 + 0.8 * n.get_noise_2d(xy.x, xy.y)).clamp(0.0, 0.999);
+            (level * variants as f32) as u32
+        })
+    }
+}
+
 /// The sample's instance if every mask lets it stand there.
 fn settle(
     p: &Placement,
     s: strata_scatter::Sample,
     field: &TerrainSdf,
     eyes: &Eyes,
-    patches: &FastNoiseLite,
+    noise: &Noise,
     near: Option<&NearGrid>,
 ) -> Option<Placed> {
     let mut rng = s.seed.rng();
     // Draw everything first, in a fixed order, so that no mask changes another's draws.
     let keep: f64 = rng.random();
     let gate: f32 = rng.random();
-    let variant = rng.random_range(0..p.variants.max(1) as u32);
+    let variants = p.variants.max(1) as u32;
+    let variant = noise.variant(s.position, variants, rng.random_range(0..variants));
     let scale = (p.scale_min * libm::pow(p.scale_max / p.scale_min, rng.random::<f64>())) as f32;
     let spin = rng.random::<f32>() * std::f32::consts::TAU;
     let tilt_axis = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, 0.0).normalize_or(Vec3::X);
@@ -391,7 +424,7 @@ fn settle(
     let xy = s.position;
     if p.patch_cover < 1.0 {
         // Noise in -1..1 mapped to a share of the ground; a soft edge, dithered by `gate`.
-        let n = 0.5 * (patches.get_noise_2d(xy.x, xy.y) + 1.0);
+        let n = 0.5 * (noise.patches.get_noise_2d(xy.x, xy.y) + 1.0);
         let edge = 0.08;
         let inside = ((p.patch_cover as f32 + edge - n) / (2.0 * edge)).clamp(0.0, 1.0);
         if gate >= inside {

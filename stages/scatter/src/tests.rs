@@ -110,3 +110,27 @@ fn every_catalogued_generator_has_a_unique_name() {
     let unique: BTreeSet<&str> = names.iter().copied().collect();
     assert_eq!(unique.len(), names.len(), "{names:?}");
 }
+
+#[test]
+fn variant_noise_makes_clumps() {
+    let field = field();
+    let eyes = [Vec3::new(0.0, 0.0, 30.0)];
+    // The share of instances whose nearest neighbour has the same variant.
+    let same_as_neighbour = |extra: &str| {
+        let placed = place(&placement(extra), Seed(6), &field, &Eyes { points: &eyes, cameras: &[] }, None);
+        let same = placed
+            .iter()
+            .filter(|b| {
+                let nearest = placed
+                    .iter()
+                    .filter(|o| o.id != b.id)
+                    .min_by(|x, y| x.position.distance(b.position).total_cmp(&y.position.distance(b.position)));
+                nearest.is_some_and(|o| o.variant == b.variant)
+            })
+            .count();
+        same as f64 / placed.len().max(1) as f64
+    };
+    let random = same_as_neighbour("variants = 8");
+    let clumped = same_as_neighbour("variants = 8\nvariant_patch_size = 40.0");
+    assert!(random < 0.2 && clumped > 0.4, "same variant as the nearest: {random} drawn, {clumped} by noise");
+}
