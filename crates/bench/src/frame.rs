@@ -10,7 +10,9 @@
 //! - geometric detail: the median angle between the geometric normals of pixels 1, 4 and 16 px
 //!   apart (horizontally and vertically, both on a surface: the sky is left out);
 //! - plant cover: the share of the lowest 45 % of the frame whose class is a plant, of all of
-//!   it and of its land (water and sky left out).
+//!   it and of its land (water and sky left out);
+//! - the sky's share of the frame, and how many classes besides terrain and sky cover at
+//!   least 0.1 % of it (the view search's content).
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +24,8 @@ pub const PLANT_CLASSES: &[&str] = &["tree", "bush", "grass", "flower", "fern", 
 pub const NORMAL_DISTANCES: [usize; 3] = [1, 4, 16];
 /// The lowest share of the frame plant cover is measured on.
 pub const LOWER_SHARE: f64 = 0.45;
+/// The least share of the frame a class covers to count as seen.
+pub const SEEN_SHARE: f64 = 0.001;
 const CONTRAST_WINDOW: usize = 7;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +45,10 @@ pub struct SceneFigures {
     /// Plant share of the lower frame, and of its land.
     pub plant_cover: f64,
     pub plant_cover_of_land: Option<f64>,
+    /// The sky's share of the whole frame.
+    pub sky_share: f64,
+    /// Classes besides terrain and sky covering at least [`SEEN_SHARE`] of the frame.
+    pub classes_seen: usize,
 }
 
 #[derive(Clone, Debug)]
@@ -194,10 +202,19 @@ pub fn scene_figures(dir: &Path) -> Result<Option<SceneFigures>, String> {
     let count = |keep: &dyn Fn(f64) -> bool| lower.iter().filter(|&&c| keep(c)).count() as f64;
     let plant = count(&|c| plants.contains(&c));
     let land = count(&|c| c != background && !water.contains(&c));
+    let share = |id: f64| semantic.iter().filter(|&&c| c == id).count() as f64 / semantic.len().max(1) as f64;
+    let terrain = ids(&["terrain"]);
+    let classes_seen = classes
+        .values()
+        .filter_map(|id| id.as_f64())
+        .filter(|id| !terrain.contains(id) && *id != background && share(*id) >= SEEN_SHARE)
+        .count();
     Ok(Some(SceneFigures {
         normal_angle_deg,
         plant_cover: plant / lower.len().max(1) as f64,
         plant_cover_of_land: (land > 0.0).then(|| plant / land),
+        sky_share: share(background),
+        classes_seen,
     }))
 }
 
@@ -279,7 +296,8 @@ fn optional(v: Option<f64>, digits: usize) -> String {
 pub fn csv_text(rows: &[FrameRow]) -> String {
     let mut text = String::from(
         "frame,width,height,mean_luma,luma_spread,gradient_energy,local_contrast,\
-         normal_angle_1px_deg,normal_angle_4px_deg,normal_angle_16px_deg,plant_cover_lower,plant_cover_lower_land\n",
+         normal_angle_1px_deg,normal_angle_4px_deg,normal_angle_16px_deg,plant_cover_lower,plant_cover_lower_land,\
+         sky_share,classes_seen\n",
     );
     for r in rows {
         let f = r.figures.as_ref();
@@ -287,7 +305,7 @@ pub fn csv_text(rows: &[FrameRow]) -> String {
         let size = |v: fn(&ImageFigures) -> usize| f.map_or(String::new(), |f| v(f).to_string());
         let figure = |v: fn(&ImageFigures) -> f64, digits| optional(f.map(v), digits);
         text += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.name,
             size(|f| f.width),
             size(|f| f.height),
@@ -300,6 +318,8 @@ pub fn csv_text(rows: &[FrameRow]) -> String {
             optional(angles[2], 2),
             optional(r.scene.as_ref().map(|s| s.plant_cover), 3),
             optional(r.scene.as_ref().and_then(|s| s.plant_cover_of_land), 3),
+            optional(r.scene.as_ref().map(|s| s.sky_share), 3),
+            r.scene.as_ref().map_or(String::new(), |s| s.classes_seen.to_string()),
         );
     }
     text
@@ -315,7 +335,15 @@ fn table_line(r: &FrameRow) -> String {
     }
     if let Some(s) = &r.scene {
         let a = s.normal_angle_deg.map(|a| optional(a, 1));
-        line += &format!("  normals {}°/{}°/{}°  plants {:.0} %", a[0], a[1], a[2], 100.0 * s.plant_cover);
+        line += &format!(
+            "  normals {}°/{}°/{}°  plants {:.0} %  sky {:.0} %  classes {}",
+            a[0],
+            a[1],
+            a[2],
+            100.0 * s.plant_cover,
+            100.0 * s.sky_share,
+            s.classes_seen
+        );
     }
     line
 }
