@@ -5,8 +5,8 @@ use glam::{DVec3, Vec3};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
+use strata_pipeline::paths::CAMERA_PATH;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
-use strata_stage_camera::CAMERA_PATH;
 use strata_usd::{Value, Xform};
 
 pub const SUN_PATH: &str = "/World/Lights/Sun";
