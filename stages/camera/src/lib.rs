@@ -110,7 +110,11 @@ impl Params for CameraParams {
         v.section("exposure", &self.exposure);
         v.section("view", &self.view);
         v.section("rig", &self.rig);
-        v.rule("stereo", !self.stereo || self.rig.kind == RigKind::Single, "no stereo pair beside a ring or grid rig");
+        v.rule(
+            "stereo",
+            !self.stereo || self.rig.kind == RigKind::Single,
+            "rig.kind = \"single\" (a stereo pair is a rig of its own)",
+        );
     }
 }
 
