@@ -13,6 +13,15 @@
 //! | `cactus_columnar`, `cactus_globular`, `cactus_prickly_pear` | cactus | `Body`, `Spines` |
 //! | `pine_cone` | pine_cone | `Scales`, `Stem` (stalk) |
 //! | `moss` | moss | `Moss` (mound), `Strands` (Near only) |
+//! | `agave`, `banana_plant`, `taro`, `veratrum` | monocot | `Leaves`, `Stem` (with stalks), `Ear` (veratrum) |
+//! | `tall_grass`, `maize`, `wheat`, `tussock` | grass | `Leaves`, `Stem`, `Ear` (not tussock) |
+//! | `fallen_tree`, `hollow_tree`, `rotten_tree`, `stump` | dead_wood | `Bark` (one closed solid) |
+//! | `dandelion` | flower | `Stem`, `Leaves`, `Center` (the head's core), `Pappus` (seeds) |
+//! | `pebbles`, `boulder_pile` | pebbles, boulder | `Stones` (closed stones) |
+//! | `lichen` | lichen | `Thallus` |
+//! | `ivy` | ivy | `Stem`, `Leaves` |
+//! | `slime_mold` | slime_mold | `Plasmodium` |
+//! | `shelf_fungus` | mushroom | `Cap` (closed brackets) |
 //!
 //! Thin surfaces (blades, leaves, petals, gills) are double-sided; bodies (cactus bodies, caps,
 //! cone scales, the moss mound, flower centres) are closed manifolds. `Detail::Far` keeps the
@@ -22,30 +31,40 @@
 
 mod assemble;
 mod cactus;
+mod cover;
+mod dandelion;
+mod deadwood;
 mod fern;
 mod flower;
 mod grass;
 mod loft;
 mod look;
+mod monocot;
 mod moss;
 mod mushroom;
 mod paths;
 mod pine_cone;
+mod stones;
 
 pub use assemble::Measure;
 pub use cactus::columnar::ColumnarParams;
 pub use cactus::globular::GlobularParams;
 pub use cactus::prickly_pear::PricklyPearParams;
 pub use cactus::spines::SpineParams;
+pub use cover::{ivy::IvyParams, lichen::LichenParams, shelf_fungus::ShelfFungusParams, slime_mold::SlimeMoldParams};
+pub use dandelion::DandelionParams;
+pub use deadwood::DeadWoodParams;
 pub use fern::FernParams;
 pub use flower::bellflower::BellflowerParams;
 pub use flower::daisy::DaisyParams;
 pub use flower::stem::StemParams;
 pub use flower::tulip::TulipParams;
 pub use grass::GrassParams;
+pub use monocot::MonocotParams;
 pub use moss::MossParams;
 pub use mushroom::MushroomParams;
 pub use pine_cone::PineConeParams;
+pub use stones::StonesParams;
 
 use strata_plants::PlantGenerator;
 // The plant crates share one set of draws.
@@ -53,7 +72,7 @@ use strata_plants::random;
 
 /// Every ground-plant generator, in a fixed order.
 pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
-    vec![
+    let mut all: Vec<Box<dyn PlantGenerator>> = vec![
         Box::new(grass::species()),
         Box::new(fern::species()),
         Box::new(flower::daisy::species()),
@@ -65,7 +84,17 @@ pub fn generators() -> Vec<Box<dyn PlantGenerator>> {
         Box::new(cactus::prickly_pear::species()),
         Box::new(pine_cone::species()),
         Box::new(moss::species()),
-    ]
+        Box::new(dandelion::species()),
+        Box::new(stones::pebbles()),
+        Box::new(stones::boulder_pile()),
+        Box::new(cover::lichen::species()),
+        Box::new(cover::ivy::species()),
+        Box::new(cover::slime_mold::species()),
+        Box::new(cover::shelf_fungus::species()),
+    ];
+    all.extend(monocot::species().into_iter().map(|s| Box::new(s) as Box<dyn PlantGenerator>));
+    all.extend(deadwood::species().into_iter().map(|s| Box::new(s) as Box<dyn PlantGenerator>));
+    all
 }
 
 /// The size range each generator promises (by name): which extent, and its bounds in metres.
@@ -80,7 +109,17 @@ pub fn size_range(name: &str) -> Option<(Measure, f32, f32)> {
         "cactus_prickly_pear" => (Measure::Height, cactus::prickly_pear::HEIGHT_RANGE),
         "pine_cone" => (Measure::Across, pine_cone::LENGTH),
         "moss" => (Measure::Across, moss::ACROSS),
-        _ => return None,
+        "dandelion" => (Measure::Height, dandelion::HEIGHT),
+        // What the parameters' ranges allow.
+        "pebbles" | "boulder_pile" => (Measure::Across, (0.005, 30.0)),
+        "lichen" => (Measure::Across, (0.005, 1.6)),
+        "ivy" => (Measure::Across, (0.01, 12.0)),
+        "slime_mold" => (Measure::Across, (0.005, 4.0)),
+        "shelf_fungus" => (Measure::Height, (0.005, 2.0)),
+        other => match monocot::height(other) {
+            Some(range) => (Measure::Height, range),
+            None => deadwood::height(other)?,
+        },
     };
     Some((measure, lo, hi))
 }
@@ -137,5 +176,18 @@ mod tests {
         survives(super::cactus::prickly_pear::species());
         survives(super::pine_cone::species());
         survives(super::moss::species());
+        for species in super::monocot::species() {
+            survives(species);
+        }
+        for species in super::deadwood::species() {
+            survives(species);
+        }
+        survives(super::dandelion::species());
+        survives(super::stones::pebbles());
+        survives(super::stones::boulder_pile());
+        survives(super::cover::lichen::species());
+        survives(super::cover::ivy::species());
+        survives(super::cover::slime_mold::species());
+        survives(super::cover::shelf_fungus::species());
     }
 }

@@ -19,6 +19,10 @@ fn budget(name: &str) -> usize {
         name if name.starts_with("cactus") => 60_000,
         // Up to 1024 leaves of 32 triangles and their stalks, a stem, a branched ear.
         "fallen_tree" | "hollow_tree" | "rotten_tree" | "stump" => 3_000,
+        "dandelion" | "shelf_fungus" => 6_000,
+        "lichen" => 10_000,
+        "pebbles" | "boulder_pile" => 40_000,
+        "ivy" | "slime_mold" => 60_000,
         "agave" | "banana_plant" | "taro" | "tall_grass" | "maize" | "wheat" | "tussock" | "veratrum" => 45_000,
         other => panic!("no budget for {other}"),
     }
@@ -47,10 +51,12 @@ fn validate(g: &dyn PlantGenerator, plant: &Plant, detail: Detail) -> Result<(),
                 return Err(format!("{what}: degenerate triangle"));
             }
         }
-        if ["Body", "Cap", "Scales", "Moss", "Center", "Bark"].contains(&part.name) && m.open_edge_count() != 0 {
+        if ["Body", "Cap", "Scales", "Moss", "Center", "Bark", "Stones"].contains(&part.name)
+            && m.open_edge_count() != 0
+        {
             return Err(format!("{what}: a closed body with open edges"));
         }
-        if ["Blades", "Leaves", "Petals", "Gills"].contains(&part.name) != part.double_sided {
+        if ["Blades", "Leaves", "Petals", "Gills", "Pappus", "Thallus"].contains(&part.name) != part.double_sided {
             return Err(format!("{what}: thin surfaces and only they are double-sided"));
         }
     }
@@ -109,7 +115,7 @@ fn every_named_parameter_changes_the_output() {
 
 #[test]
 fn materials_are_plausible() {
-    let families = ["leaf", "petal", "stem", "cactus", "spine", "mushroom", "bark", "moss"];
+    let families = ["leaf", "petal", "stem", "cactus", "spine", "mushroom", "bark", "moss", "limestone", "granite"];
     for g in generators() {
         for seed in 0..4 {
             for part in g.generate(Seed(seed), Detail::Near).parts {
