@@ -1,4 +1,4 @@
-//! Contract tests over the built corals (bush, twig, tube): determinism, valid closed
+//! Contract tests over the built corals (bush, twig, tube, elkhorn, fan, star): determinism, valid closed
 //! geometry for random in-range parameters, every named parameter mattering, Far lighter
 //! than Near, real sizes, coral materials.
 
@@ -8,7 +8,7 @@ use strata_core::Seed;
 use strata_plants::contract;
 use strata_plants::{Detail, Plant, PlantGenerator};
 
-const BUILT: [&str; 3] = ["bush_coral", "twig_coral", "tube_coral"];
+const BUILT: [&str; 6] = ["bush_coral", "twig_coral", "tube_coral", "elkhorn_coral", "fan_coral", "star_coral"];
 
 /// Most triangles a built coral may emit at Near.
 const BUDGET: usize = 50_000;
@@ -68,10 +68,11 @@ fn defaults_are_valid_and_deterministic() {
 }
 
 #[test]
-fn tree_corals_carry_tentacles_and_the_sponge_does_not() {
+fn bush_and_twig_corals_carry_tentacles_and_the_others_do_not() {
     for g in built() {
         let parts = g.generate(Seed(3), Detail::Near).parts.len();
-        assert_eq!(parts, if g.name() == "tube_coral" { 1 } else { 2 }, "{}", g.name());
+        let polyps = ["bush_coral", "twig_coral"].contains(&g.name());
+        assert_eq!(parts, if polyps { 2 } else { 1 }, "{}", g.name());
     }
 }
 
@@ -87,6 +88,19 @@ fn bush_coral_is_taller_than_twig_coral_is() {
 }
 
 #[test]
+fn elkhorn_branches_are_plates_and_the_fan_is_flat() {
+    let extent = |name: &str| {
+        let g = built().into_iter().find(|g| g.name() == name).unwrap();
+        let (lo, hi) = g.generate(Seed(4), Detail::Near).bounds().unwrap();
+        hi - lo
+    };
+    let fan = extent("fan_coral");
+    assert!(fan.y < 0.25 * fan.x.max(fan.z), "a fan {fan} deep");
+    let (elkhorn, bush) = (extent("elkhorn_coral"), extent("bush_coral"));
+    assert!(elkhorn.z / elkhorn.x.max(elkhorn.y) < bush.z / bush.x.max(bush.y), "elkhorn {elkhorn}, bush {bush}");
+}
+
+#[test]
 fn far_is_at_most_a_quarter_of_near() {
     for g in built() {
         contract::assert_far_is_at_most_a_quarter(g.as_ref(), 4);
@@ -96,8 +110,9 @@ fn far_is_at_most_a_quarter_of_near() {
 #[test]
 fn every_named_parameter_changes_the_output() {
     for g in built() {
-        // Tentacle parameters only show where there are tentacles.
-        let with_tentacles = g.with_overrides(&toml::toml! { [tentacles] density = 900.0 }).unwrap();
+        // Tentacle parameters only show where there are tentacles (a dome has none).
+        let dense = toml::toml! { [tentacles] density = 900.0 };
+        let with_tentacles = if g.name() == "star_coral" { g } else { g.with_overrides(&dense).unwrap() };
         contract::assert_every_parameter_matters(with_tentacles.as_ref(), Seed(5), contract::nudged);
     }
 }

@@ -1,7 +1,9 @@
 //! Tree corals by branching, after Infinigen's Tree Coral: primary branches rise from the
 //! base, each carries secondary branches, each secondary tertiary ones, every branch a
 //! closed tube thinning toward its tip. Bush coral (Acropora, staghorn) grows tall and
-//! upward; twig coral (Oculina) spreads low and wanders.
+//! upward; twig coral (Oculina) spreads low and wanders; elkhorn coral (Acropora palmata)
+//! spreads broad branches flattened into plates (`flatness`); fan coral (a gorgonian) keeps
+//! every branch in one plane (`planarity`), a lattice of thin twigs.
 
 use std::f32::consts::TAU;
 use std::ops::RangeInclusive;
@@ -30,6 +32,8 @@ const BASE_RADIUS: RangeInclusive<f64> = 0.003..=0.04;
 const RADIUS_DECAY_RATIO: RangeInclusive<f64> = 0.3..=0.95;
 const UPWARD_PULL: RangeInclusive<f64> = 0.0..=1.0;
 const WANDER: RangeInclusive<f64> = 0.0..=0.8;
+const FLATNESS: RangeInclusive<f64> = 0.0..=0.85;
+const PLANARITY: RangeInclusive<f64> = 0.0..=1.0;
 
 /// Path points of a branch at each level, before detail thins them (the same curves at
 /// Near and Far); Far keeps every `FAR_STRIDE`-th.
@@ -54,6 +58,8 @@ pub struct TreeCoralParams {
     pub radius_decay_ratio: f64,
     pub upward_pull: f64,
     pub wander: f64,
+    pub flatness: f64,
+    pub planarity: f64,
     pub tentacles: TentacleParams,
 }
 
@@ -95,6 +101,8 @@ impl Params for TreeCoralParams {
         );
         v.number("upward_pull", self.upward_pull, UPWARD_PULL, "how strongly branches turn toward straight up");
         v.number("wander", self.wander, WANDER, "random bending of branches as they grow");
+        v.number("flatness", self.flatness, FLATNESS, "branches flattened into plates facing up (elkhorn)");
+        v.number("planarity", self.planarity, PLANARITY, "branches kept in one upright plane (a fan)");
         v.section("tentacles", &self.tentacles);
     }
 }
@@ -116,6 +124,8 @@ pub fn bush_coral() -> Species<TreeCoralParams> {
             radius_decay_ratio: 0.75,
             upward_pull: 0.5,
             wander: 0.15,
+            flatness: 0.0,
+            planarity: 0.0,
             tentacles: TentacleParams { density: 700.0, ..TentacleParams::default() },
         },
         build,
@@ -139,6 +149,8 @@ pub fn twig_coral() -> Species<TreeCoralParams> {
             radius_decay_ratio: 0.7,
             upward_pull: 0.08,
             wander: 0.45,
+            flatness: 0.0,
+            planarity: 0.0,
             tentacles: TentacleParams {
                 density: 1200.0,
                 min_distance: 0.009,
@@ -146,6 +158,56 @@ pub fn twig_coral() -> Species<TreeCoralParams> {
                 color: 1,
                 ..TentacleParams::default()
             },
+        },
+        build,
+    }
+}
+
+pub fn elkhorn_coral() -> Species<TreeCoralParams> {
+    Species {
+        name: "elkhorn_coral",
+        class: "coral",
+        description: "an elkhorn coral (Acropora palmata): broad branches spreading out, flattened into plates",
+        params: TreeCoralParams {
+            branch_count: 4,
+            secondary_branch_count: 3,
+            tertiary_branch_count: 2,
+            horizontal_span: 1.8,
+            length: 0.4,
+            secondary_length: 0.6,
+            tertiary_length: 0.5,
+            base_radius: 0.035,
+            radius_decay_ratio: 0.8,
+            upward_pull: 0.2,
+            wander: 0.2,
+            flatness: 0.7,
+            planarity: 0.0,
+            tentacles: TentacleParams { density: 0.0, ..TentacleParams::default() },
+        },
+        build,
+    }
+}
+
+pub fn fan_coral() -> Species<TreeCoralParams> {
+    Species {
+        name: "fan_coral",
+        class: "coral",
+        description: "a sea fan (gorgonian): thin branches and twigs spread in one upright plane",
+        params: TreeCoralParams {
+            branch_count: 4,
+            secondary_branch_count: 5,
+            tertiary_branch_count: 4,
+            horizontal_span: 0.7,
+            length: 0.35,
+            secondary_length: 0.6,
+            tertiary_length: 0.55,
+            base_radius: 0.007,
+            radius_decay_ratio: 0.7,
+            upward_pull: 0.35,
+            wander: 0.3,
+            flatness: 0.0,
+            planarity: 1.0,
+            tentacles: TentacleParams { density: 0.0, ..TentacleParams::default() },
         },
         build,
     }
@@ -163,18 +225,21 @@ struct Growth {
     upward: f32,
     wander: f32,
     decay: f32,
+    /// Share of each heading's y removed: 1 grows in the xz plane.
+    planarity: f32,
 }
 
 impl Growth {
     /// A branch of `length` from `start` toward `dir`, bending toward up and at random,
     /// never into the ground; its radius falls from `radius` to `radius * decay` at the tip.
-    fn branch(&self, rng: &mut Rng, level: usize, start: Vec3, mut dir: Vec3, length: f32, radius: f32) -> Branch {
+    fn branch(&self, rng: &mut Rng, level: usize, start: Vec3, dir: Vec3, length: f32, radius: f32) -> Branch {
         let steps = STEPS[level];
         let step = length / steps as f32;
         let mut path = vec![start];
+        let mut dir = self.in_plane(dir);
         for _ in 0..steps {
             let bend = random_unit(rng) * self.wander + Vec3::Z * 0.35 * self.upward;
-            dir = (dir + bend * 0.5).try_normalize().unwrap_or(dir);
+            dir = self.in_plane((dir + bend * 0.5).try_normalize().unwrap_or(dir));
             let mut next = *path.last().unwrap() + dir * step;
             if next.z < radius {
                 next.z = radius;
@@ -186,6 +251,11 @@ impl Growth {
             .map(|i| (radius * (1.0 - (1.0 - self.decay) * i as f32 / steps as f32)).max(THINNEST))
             .collect();
         Branch { level, path, radii }
+    }
+
+    /// `dir` turned toward the growth plane by the planarity (up where it lies across it).
+    fn in_plane(&self, dir: Vec3) -> Vec3 {
+        Vec3::new(dir.x, dir.y * (1.0 - self.planarity), dir.z).try_normalize().unwrap_or(Vec3::Z)
     }
 
     /// `count` children along `parent`, spread from a third of the way up to near its tip,
@@ -222,7 +292,9 @@ fn build(p: &TreeCoralParams, seed: Seed, detail: Detail) -> Plant {
         upward: real(p.upward_pull, UPWARD_PULL),
         wander: real(p.wander, WANDER),
         decay: real(p.radius_decay_ratio, RADIUS_DECAY_RATIO),
+        planarity: real(p.planarity, PLANARITY),
     };
+    let flatness = real(p.flatness, FLATNESS);
 
     let mut rng = seed.child("branches").rng();
     let mut branches = Vec::new();
@@ -251,11 +323,29 @@ fn build(p: &TreeCoralParams, seed: Seed, detail: Detail) -> Plant {
         let kept: Vec<usize> = (0..=last).filter(|&i| i % stride == 0 || i == last).collect();
         let path: Vec<Vec3> = kept.iter().map(|&i| branch.path[i]).collect();
         let radii: Vec<f32> = kept.iter().map(|&i| branch.radii[i]).collect();
-        geom::append(&mut body, &closed_tube(&path, &radii, sides));
+        let mut tube = closed_tube(&path, &radii, sides);
+        flatten(&mut tube, &path, flatness);
+        geom::append(&mut body, &tube);
     }
     fit_size(&mut body);
     body.uvs = box_uvs(&body.positions, &body.normals);
     let color = pick_color(seed);
     shade_by_height(&mut body, color, 0.5);
     coral(body, color, &p.tentacles, seed, detail)
+}
+
+/// Squashes a branch's tube toward the plate through its path that faces up: each vertex's
+/// offset from the nearest path point loses `flatness` of its part across that plate.
+fn flatten(tube: &mut TriMesh, path: &[Vec3], flatness: f32) {
+    if flatness <= 0.0 || path.len() < 2 {
+        return;
+    }
+    for (v, n) in tube.positions.iter_mut().zip(tube.normals.iter_mut()) {
+        let i = (0..path.len()).min_by(|&a, &b| path[a].distance(*v).total_cmp(&path[b].distance(*v))).unwrap_or(0);
+        let tangent = (path[(i + 1).min(path.len() - 1)] - path[i.saturating_sub(1)]).normalize_or(Vec3::X);
+        let across = (Vec3::Z - tangent * tangent.z).normalize_or(Vec3::Z);
+        let offset = *v - path[i];
+        *v -= across * offset.dot(across) * flatness;
+        *n = (*n + across * n.dot(across) * (1.0 / (1.0 - flatness) - 1.0)).normalize_or(*n);
+    }
 }
