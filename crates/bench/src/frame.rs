@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use crate::write_atomic;
 
 /// Classes counted as plant cover.
-pub const PLANT_CLASSES: &[&str] = &["tree", "bush", "grass", "flower", "fern", "moss", "cactus", "kelp", "seaweed"];
+pub const PLANT_CLASSES: &[&str] =
+    &["tree", "bush", "grass", "flower", "fern", "moss", "cactus", "kelp", "seaweed", "monocot", "ivy"];
 /// Pixel distances of the normal-angle figure.
 pub const NORMAL_DISTANCES: [usize; 3] = [1, 4, 16];
 /// The lowest share of the frame plant cover is measured on.

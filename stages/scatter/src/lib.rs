@@ -6,11 +6,13 @@
 
 mod catalogue;
 mod cull;
+mod new_generators;
 mod obstacles;
 mod placement;
 mod write;
 
 pub use catalogue::{catalogue, find};
+pub use new_generators::ADDED_FOR_INFINIGEN;
 pub use obstacles::{BLOCKING_CLASSES, Obstacle, obstacles};
 pub use placement::{Placed, Placement, Surface};
 pub use write::{AssetOrigin, write_plant_asset};

@@ -19,7 +19,7 @@ use crate::ScatterParams;
 use crate::placement::{self, Eyes, Placed};
 
 /// Generator classes whose instances are large enough to stand in a camera's way.
-pub const BLOCKING_CLASSES: &[&str] = &["tree", "bush", "boulder", "cactus", "coral", "crystal", "kelp"];
+pub const BLOCKING_CLASSES: &[&str] = &["tree", "bush", "boulder", "cactus", "coral", "crystal", "kelp", "dead_wood"];
 
 /// One instance as an upright cylinder around its bounding box, in world space.
 #[derive(Clone, Debug, PartialEq)]

@@ -134,3 +134,39 @@ fn variant_noise_makes_clumps() {
     let clumped = same_as_neighbour("variants = 8\nvariant_patch_size = 40.0");
     assert!(random < 0.2 && clumped > 0.4, "same variant as the nearest: {random} drawn, {clumped} by noise");
 }
+
+/// Most triangles one of the added generators may emit at its defaults, Near.
+fn added_budget(name: &str) -> usize {
+    match name {
+        "tussock" => 25_000,
+        "star_coral" | "pebbles" | "boulder_pile" => 40_000,
+        "elkhorn_coral" | "fan_coral" => 50_000,
+        _ => 12_000,
+    }
+}
+
+#[test]
+fn every_added_generator_builds_closed_where_it_should_within_its_budget() {
+    // Solids are closed; blades, leaves, petals, thalli and the like are open sheets.
+    const SOLIDS: [&str; 5] = ["Bark", "Stones", "Cap", "Center", "Body"];
+    for name in crate::ADDED_FOR_INFINIGEN {
+        let g = find(name).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!strata_core::preset::describe(g.params()).is_empty(), "{name}: no parameters to list");
+        let mut triangles = Vec::new();
+        for detail in Detail::ALL {
+            let plant = g.generate(Seed(1), detail);
+            assert!(!plant.parts.is_empty(), "{name} {detail:?}: nothing built");
+            for part in &plant.parts {
+                let what = format!("{name} {detail:?} {}", part.name);
+                part.mesh.check().unwrap_or_else(|e| panic!("{what}: {e}"));
+                part.mesh.check_manifold().unwrap_or_else(|e| panic!("{what}: {e}"));
+                if SOLIDS.contains(&part.name) {
+                    assert_eq!(part.mesh.open_edge_count(), 0, "{what}: a solid with open edges");
+                }
+            }
+            triangles.push(plant.triangle_count());
+        }
+        assert!(triangles[0] <= added_budget(name), "{name}: {} triangles at Near", triangles[0]);
+        assert!(triangles[1] * 4 <= triangles[0], "{name}: Far {} of Near {}", triangles[1], triangles[0]);
+    }
+}
