@@ -10,20 +10,52 @@ use crate::{Detail, Plant, PlantGenerator, Species, palm};
 
 const NEAR_TREE_TWIGS: usize = 240_000;
 
-const BROADLEAF: Look =
-    Look { species: 0.0, bark_tint: Vec3::new(1.0, 0.85, 0.7), twig_budget: NEAR_TREE_TWIGS, bark_budget: 60_000 };
-const CONIFER: Look =
-    Look { species: 1.0, bark_tint: Vec3::new(1.0, 0.75, 0.6), twig_budget: NEAR_TREE_TWIGS, bark_budget: 60_000 };
-const PALM: Look = Look { species: 2.0, bark_tint: Vec3::new(1.0, 0.9, 0.75), twig_budget: 0, bark_budget: 0 };
-const BIRCH: Look =
-    Look { species: 3.0, bark_tint: Vec3::new(1.0, 0.98, 0.93), twig_budget: NEAR_TREE_TWIGS, bark_budget: 60_000 };
-const DEAD: Look =
-    Look { species: 4.0, bark_tint: Vec3::new(1.0, 0.95, 0.88), twig_budget: 120_000, bark_budget: 90_000 };
-const BUSH: Look =
-    Look { species: 5.0, bark_tint: Vec3::new(1.0, 0.85, 0.7), twig_budget: 55_000, bark_budget: 40_000 };
-const DRY_SHRUB: Look =
-    Look { species: 6.0, bark_tint: Vec3::new(1.0, 0.92, 0.82), twig_budget: 40_000, bark_budget: 30_000 };
-const LITTER: Look = Look { species: 7.0, bark_tint: Vec3::new(1.0, 0.85, 0.7), twig_budget: 0, bark_budget: 0 };
+const BROADLEAF: Look = Look {
+    species: 0.0,
+    bark_family: "bark",
+    bark_tint: Vec3::new(1.0, 0.85, 0.7),
+    twig_budget: NEAR_TREE_TWIGS,
+    bark_budget: 60_000,
+};
+const CONIFER: Look = Look {
+    species: 1.0,
+    bark_family: "bark",
+    bark_tint: Vec3::new(1.0, 0.75, 0.6),
+    twig_budget: NEAR_TREE_TWIGS,
+    bark_budget: 60_000,
+};
+const PALM: Look =
+    Look { species: 2.0, bark_family: "bark", bark_tint: Vec3::new(1.0, 0.9, 0.75), twig_budget: 0, bark_budget: 0 };
+const BIRCH: Look = Look {
+    species: 3.0,
+    bark_family: "birch_bark",
+    bark_tint: Vec3::new(1.0, 0.98, 0.93),
+    twig_budget: NEAR_TREE_TWIGS,
+    bark_budget: 60_000,
+};
+const DEAD: Look = Look {
+    species: 4.0,
+    bark_family: "bark",
+    bark_tint: Vec3::new(1.0, 0.95, 0.88),
+    twig_budget: 120_000,
+    bark_budget: 90_000,
+};
+const BUSH: Look = Look {
+    species: 5.0,
+    bark_family: "bark",
+    bark_tint: Vec3::new(1.0, 0.85, 0.7),
+    twig_budget: 55_000,
+    bark_budget: 40_000,
+};
+const DRY_SHRUB: Look = Look {
+    species: 6.0,
+    bark_family: "bark",
+    bark_tint: Vec3::new(1.0, 0.92, 0.82),
+    twig_budget: 40_000,
+    bark_budget: 30_000,
+};
+const LITTER: Look =
+    Look { species: 7.0, bark_family: "bark", bark_tint: Vec3::new(1.0, 0.85, 0.7), twig_budget: 0, bark_budget: 0 };
 
 /// The broadleaf's skeleton: the base the other trees and bushes change a few fields of.
 fn broadleaf_skeleton() -> SkeletonParams {

@@ -21,6 +21,8 @@ pub struct Look {
     pub species: f32,
     /// Bark hue; scaled so its mean is the `bark_albedo` parameter.
     pub bark_tint: Vec3,
+    /// The bark's material family (`bark`; the birch's own `birch_bark`).
+    pub bark_family: &'static str,
     pub twig_budget: usize,
     /// Triangle budget of the branch tubes at `Near`.
     pub bark_budget: usize,
@@ -135,7 +137,7 @@ fn skin(skeleton: &Skeleton, detail: Detail, budget: usize) -> TriMesh {
 pub fn bark_material(p: &BarkParams, look: &Look) -> Material {
     let tint = look.bark_tint / ((look.bark_tint.x + look.bark_tint.y + look.bark_tint.z) / 3.0);
     Material {
-        family: "bark",
+        family: look.bark_family,
         base_color: (tint * clamp_real(p.bark_albedo, 0.03..=0.7)).min(Vec3::ONE),
         roughness: 0.9,
         translucency: 0.0,

@@ -206,7 +206,8 @@ fn materials_are_physical_and_parts_are_named() {
             let c = m.base_color;
             match part.name {
                 "Bark" => {
-                    assert_eq!(m.family, "bark");
+                    let family = if generator.name() == "birch" { "birch_bark" } else { "bark" };
+                    assert_eq!(m.family, family);
                     assert!(!part.double_sided);
                     let mean = (c.x + c.y + c.z) / 3.0;
                     let (lo, hi) = if generator.name() == "birch" { (0.45, 0.65) } else { (0.05, 0.35) };

@@ -3,7 +3,7 @@
 //! where it has them (per leaf, per blade), varied per instance. Bump only.
 
 use super::{bands, mottle, part_color, part_params};
-use crate::graph::{Outputs, par};
+use crate::graph::{Builder, In, MathOp, Outputs, par};
 use crate::{Family, Group, number};
 
 pub fn all() -> Vec<Family> {
@@ -11,6 +11,7 @@ pub fn all() -> Vec<Family> {
     let solid = |name, doc, rgb| surface(name, doc, rgb, 25.0, (0.75, 1.2), 0.003, 0.6, 0.0);
     vec![
         bark(),
+        birch_bark(),
         thin("leaf", "leaf blades: fine veins, light let through", [0.08, 0.16, 0.04]),
         thin("petal", "petals: fine veins, light let through", [0.55, 0.25, 0.35]),
         thin("moss", "moss cushions", [0.10, 0.17, 0.04]),
@@ -73,6 +74,38 @@ fn bark() -> Family {
             let c = b.tint(c, furrow);
             let c = mottle(b, c, uv, 2.0, 0.1);
             Outputs::surface(c, par("roughness")).bump(r, 0.006)
+        },
+    )
+}
+
+/// `x` mapped to 0..1 by a steep ramp from `from` over `width`: a noise cut into spots.
+fn ramp(b: &Builder, x: In, from: f32, width: f32) -> In {
+    let t = b.mul(b.add(x, -from), 1.0 / width);
+    b.math(MathOp::Minimum, b.math(MathOp::Maximum, t, 0.0), 1.0)
+}
+
+fn birch_bark() -> Family {
+    let mut params = part_params([0.62, 0.60, 0.55], 0.7, 0.0);
+    params.push(number("lenticel_scale", 0.03, (0.005, 0.3), 0.2, "spacing of the dark lenticel dashes, m"));
+    Family::new(
+        "birch_bark",
+        Group::Plant,
+        "white birch bark with dark lenticel dashes across the stem and black scars (st in metres)",
+        0.5,
+        params,
+        |b| {
+            // Dashes: a noise stretched around the stem (u) and fine along it (v).
+            let uv = b.uv();
+            let per_metre = b.math(MathOp::Divide, 1.0, par("lenticel_scale"));
+            let dashes = b.noise(b.stretch(uv, [0.12, 1.0, 1.0]), per_metre, 2.0, 0.5);
+            let lenticels = ramp(b, dashes, 0.62, 0.08);
+            // Scars: large black patches where branches fell.
+            let scars = ramp(b, b.noise(uv, 4.0, 3.0, 0.6), 0.7, 0.06);
+            let dark = b.add(b.mul(lenticels, 0.8), b.mul(scars, 0.9));
+            let keep = b.math(MathOp::Maximum, b.add(b.mul(dark, -1.0), 1.0), 0.06);
+            let c = b.tint(part_color(b), keep);
+            let c = mottle(b, c, uv, 6.0, 0.08);
+            Outputs::surface(c, par("roughness")).bump(dark, 0.002)
         },
     )
 }
