@@ -114,7 +114,7 @@ impl Stage for ScatterStage {
     }
 
     fn version(&self) -> u32 {
-        6
+        7
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<ScatterInputs, StageError> {
