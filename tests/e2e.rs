@@ -325,14 +325,10 @@ fn bad_input_is_one_line_and_writes_nothing() {
         "unknown generator `grasss`",
     );
     let shape = tmp.path().join("shape.toml");
-    std::fs::write(
-        &shape,
-        plain.replace(
-            "[scatter.generators.grass]",
-            "[scatter.generators.grass.shape]\nnum_blades = 9999\n\n[scatter.generators.grass]",
-        ),
-    )
-    .unwrap();
+    // The plain's grass (its first generator with a blade count) asks for far too many blades.
+    let blades = plain.replacen("num_blades = ", "num_blades = 9999\n# was ", 1);
+    assert_ne!(blades, plain, "the plain's grass sets num_blades");
+    std::fs::write(&shape, blades).unwrap();
     assert_rejected(
         &["generate", "--seed", "1", "--out", o, "--biome", shape.to_str().unwrap()],
         &[],
@@ -343,8 +339,6 @@ fn bad_input_is_one_line_and_writes_nothing() {
     assert!(!out.exists(), "a rejected benchmark writes nothing");
 }
 
-/// Each class of malformed preset, and each range check of the command line, tried as a new
-/// user would: one line naming what and where, a non-zero exit, nothing written.
 /// A reader that stops early (`strata params | head`) ends a listing quietly: no panic,
 /// nothing on stderr. The pipe's reading end is closed before the listing starts, so every write
 /// meets it closed.
@@ -362,6 +356,8 @@ fn a_closed_pipe_ends_a_listing_quietly() {
     assert!(!stderr.contains("panicked") && stderr.trim().is_empty(), "{stderr}");
 }
 
+/// Each class of malformed preset, and each range check of the command line, tried as a new
+/// user would: one line naming what and where, a non-zero exit, nothing written.
 #[test]
 fn malformed_presets_and_out_of_range_arguments_are_one_line() {
     let tmp = tempfile::tempdir().unwrap();
