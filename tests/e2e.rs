@@ -46,7 +46,7 @@ fn manifest_status(dir: &Path) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     // A tiny reader for the fields tested, so the tests do not trust the writer's own parser.
     let stages = &text[text.find("\"stages\"").unwrap()..];
-    for stage in ["camera", "terrain", "scatter", "creatures", "weather", "lights"] {
+    for stage in ["camera", "terrain", "scatter", "creatures", "fluids", "weather", "lights"] {
         let at = stages.find(&format!("\"{stage}\": {{")).unwrap_or_else(|| panic!("{stage} in manifest"));
         let rest = &stages[at..];
         let status = rest.split("\"status\": \"").nth(1).unwrap().split('"').next().unwrap();

@@ -65,7 +65,8 @@ impl Summary {
     /// The printed table: time per stage, then failures by reason.
     pub fn table(&self) -> String {
         let mut out = format!("{:<10} {:>7} {:>10} {:>10}\n", "stage", "scenes", "median s", "p95 s");
-        let order = ["camera", "terrain", "scatter", "creatures", "weather", "lights", "render", "gt", "total"];
+        let order =
+            ["camera", "terrain", "scatter", "creatures", "fluids", "weather", "lights", "render", "gt", "total"];
         let mut names: Vec<&String> = self.stage_percentiles.keys().collect();
         names.sort_by_key(|n| order.iter().position(|o| o == n).unwrap_or(order.len()));
         for name in names {

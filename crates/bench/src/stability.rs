@@ -93,7 +93,7 @@ pub fn run(
     Ok(StabilityBench { scenes: summary.scenes, biomes: rows, csv, biomes_csv, chart, batch_json })
 }
 
-const STAGES: [&str; 7] = ["camera", "terrain", "scatter", "creatures", "weather", "lights", "gt"];
+const STAGES: [&str; 8] = ["camera", "terrain", "scatter", "creatures", "fluids", "weather", "lights", "gt"];
 
 fn scenes_csv(scenes: &[SummaryScene]) -> String {
     let mut text = format!(

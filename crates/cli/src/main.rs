@@ -1384,9 +1384,14 @@ fn generate_scene(
         terrain: preset.terrain.shape.clone(),
         scatter: preset.scatter.clone(),
     };
+    let fluids = strata_stage_fluids::FluidsStage {
+        params: preset.fluids.clone(),
+        terrain: preset.terrain.shape.clone(),
+        scatter: preset.scatter.clone(),
+    };
     let weather = strata_stage_weather::WeatherStage { params: preset.weather.clone() };
     let lights = strata_stage_lights::LightsStage { params: preset.lights.clone() };
-    let stages: [&dyn DynStage; 6] = [&camera, &terrain, &scatter, &creatures, &weather, &lights];
+    let stages: [&dyn DynStage; 7] = [&camera, &terrain, &scatter, &creatures, &fluids, &weather, &lights];
     let scene = SceneSpec { dir: dir.to_owned(), seed, biome: biome.to_owned(), fps: 24.0, frames };
     let manifest = generate(&scene, &stages, options, |name, record| {
         let status = match record.status {

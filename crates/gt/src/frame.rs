@@ -145,9 +145,17 @@ pub struct Flow {
     pub scene: Vec<[f32; 3]>,
 }
 
-/// Where a surface point of frame t is at frame t+1: the same barycentric point of the same
-/// triangle (meshes and instances), or the same local point (spheres).
+/// Where a surface point of frame t is at frame t+1: carried by its mesh's velocities where it
+/// has them (a liquid's points stay while its water moves), else the same barycentric point of
+/// the same triangle (meshes and instances), or the same local point (spheres).
 fn follow(scene: &Scene, shape: Shape, next: &Scene, next_shape: Shape, hit: &Hit, world: DVec3) -> Option<DVec3> {
+    if let Shape::Mesh(m) = shape
+        && let Some(velocities) = scene.mesh_velocities.get(&m)
+    {
+        let tri = scene.meshes[m as usize].triangles.get(hit.triangle as usize)?;
+        let v = tri.iter().zip(hit.bary).map(|(&i, b)| velocities[i as usize].as_dvec3() * b).sum::<DVec3>();
+        return Some(world + v);
+    }
     match (shape, next_shape) {
         (Shape::Sphere(a), Shape::Sphere(b)) => {
             let local = scene.spheres[a as usize].to_world.inverse().transform_point3(world);

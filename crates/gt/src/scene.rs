@@ -57,6 +57,9 @@ pub struct Scene {
     pub meshes: Vec<MeshObject>,
     pub spheres: Vec<SphereObject>,
     pub instancers: Vec<InstancerObject>,
+    /// Per-point velocities, m per time code, of the meshes (by index) that author them: a
+    /// liquid surface, whose points stay where they are while its water moves.
+    pub mesh_velocities: BTreeMap<u32, Vec<Vec3>>,
 }
 
 /// Where an object's geometry lives in a [`Scene`].
@@ -72,7 +75,12 @@ impl Scene {
     /// of a `UsdGeom.Points` too, as an exact sphere of its width (an object per particle id).
     pub fn load(stage: &ComposedStage, time: f64, particles: bool) -> Result<Scene, UsdError> {
         let mut scene = Scene::default();
+        let mut velocities: BTreeMap<String, Vec<Vec3>> =
+            stage.mesh_velocities_at("/", Some(time))?.into_iter().collect();
         for m in stage.meshes_at("/", Some(time))? {
+            if let Some(v) = velocities.remove(&m.path).filter(|v| v.len() == m.mesh.positions.len()) {
+                scene.mesh_velocities.insert(scene.meshes.len() as u32, v);
+            }
             let object = scene.add_object(m.path, None, m.class, m.generator);
             scene.meshes.push(MeshObject { object, positions: m.mesh.positions, triangles: m.mesh.triangles });
         }

@@ -169,6 +169,36 @@ class LayerWriter:
                                 *(Vt.FloatArray.FromNumpy(v) for v in values))))
         _set_samples(attrs, rows)
 
+    def mesh_samples(self, path, samples):
+        """A mesh whose topology may change at every time (a liquid surface): [(time, points,
+        triangles, normals, velocities, primvar names, their values, st or None)], the first
+        also as default."""
+        mesh = UsdGeom.Mesh.Define(self.stage, path)
+        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+        primvars = UsdGeom.PrimvarsAPI(mesh)
+        names = samples[0][5] if samples else []
+        attrs = [mesh.CreatePointsAttr(), mesh.CreateFaceVertexCountsAttr(), mesh.CreateFaceVertexIndicesAttr(),
+                 mesh.CreateNormalsAttr(), mesh.CreateVelocitiesAttr(), mesh.CreateExtentAttr()]
+        mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        attrs += [primvars.CreatePrimvar(n, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex).GetAttr()
+                  for n in names]
+        with_st = bool(samples) and samples[0][7] is not None
+        if with_st:
+            attrs.append(primvars.CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray,
+                                                UsdGeom.Tokens.vertex).GetAttr())
+        rows = []
+        for time, points, triangles, normals, velocities, sample_names, values, st in samples:
+            if list(sample_names) != list(names):
+                raise ValueError(f"{path} at {time}: primvars {list(sample_names)} differ from {list(names)}")
+            p = Vt.Vec3fArray.FromNumpy(points)
+            counts = Vt.IntArray.FromNumpy(np.full(len(triangles), 3, dtype=np.int32))
+            rows.append((time, (p, counts, Vt.IntArray.FromNumpy(triangles.reshape(-1)),
+                                Vt.Vec3fArray.FromNumpy(normals), Vt.Vec3fArray.FromNumpy(velocities),
+                                UsdGeom.PointBased.ComputeExtent(p), *(Vt.FloatArray.FromNumpy(v) for v in values),
+                                *([Vt.Vec2fArray.FromNumpy(st)] if with_st else []))))
+        _set_samples(attrs, rows)
+
     def volume(self, path, fields):
         """A Volume with an OpenVDBAsset child per (field name, file path)."""
         from pxr import UsdVol
@@ -1028,6 +1058,26 @@ def meshes(stage, root, time=None):
             continue
         m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
         out.append((str(prim.GetPath()), _world(arrays[0], m).astype(np.float32, copy=False), arrays[1]) + _labels(prim))
+    return out
+
+
+def mesh_velocities(stage, root, time=None):
+    """World-space `velocities` of the (unskinned) meshes under `root` that author one per point,
+    per time code (m per frame, not per second): (path, (n,3) float32)."""
+    t = _time(time)
+    cache = UsdGeom.XformCache(t)
+    per_code = 1.0 / (stage.GetTimeCodesPerSecond() or 24.0)
+    out = []
+    for prim in _gprims(stage, root, t):
+        if not prim.IsA(UsdGeom.Mesh) or _is_skinned(prim):
+            continue
+        mesh = UsdGeom.Mesh(prim)
+        velocities, points = mesh.GetVelocitiesAttr().Get(t), mesh.GetPointsAttr().Get(t)
+        if velocities is None or points is None or len(velocities) != len(points):
+            continue
+        m = np.array(cache.GetLocalToWorldTransform(prim), dtype=np.float64)
+        v = np.asarray(velocities, dtype=np.float64).reshape(-1, 3) @ m[:3, :3] * per_code
+        out.append((str(prim.GetPath()), v.astype(np.float32)))
     return out
 
 

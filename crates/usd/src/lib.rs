@@ -24,6 +24,6 @@ pub use read::{
 };
 pub use why::{GeneratorInfo, InstanceWhy, Opinion, PrimOpinion, PropertyOpinions, Why, why};
 pub use write::{
-    CameraSpec, Instances, InstancesSample, JointSample, LayerWriter, PartSubset, PointsSample, PreviewMaterial,
-    PreviewTextures, SkinnedCurvesSpec, SkinnedMeshSpec, Value, Xform, write_empty_layer, write_root,
+    CameraSpec, Instances, InstancesSample, JointSample, LayerWriter, MeshSample, PartSubset, PointsSample,
+    PreviewMaterial, PreviewTextures, SkinnedCurvesSpec, SkinnedMeshSpec, Value, Xform, write_empty_layer, write_root,
 };

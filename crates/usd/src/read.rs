@@ -307,6 +307,23 @@ impl ComposedStage {
         })
     }
 
+    /// World-space velocities of the meshes under `root` that author `velocities`, one per
+    /// point, in metres per time code (a liquid surface whose points stay while its water
+    /// moves): (path, velocities).
+    pub fn mesh_velocities_at(&self, root: &str, time: Option<f64>) -> Result<Vec<(String, Vec<Vec3>)>, UsdError> {
+        with_module(|py, m| {
+            let found = m.getattr("mesh_velocities")?.call1((self.obj.bind(py), root, time))?;
+            let mut out = Vec::new();
+            for item in found.try_iter()? {
+                let (path, v): (String, PyReadonlyArray2<'_, f32>) = item?.extract()?;
+                let flat = v.as_array();
+                let velocities = flat.outer_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
+                out.push((path, velocities));
+            }
+            Ok(out)
+        })
+    }
+
     /// Meshes under `root` that UsdSkel skins, at a time code (never also in [`Self::meshes_at`]).
     /// A mesh bound to a missing skeleton, a joint index out of range or an animation whose
     /// channels do not match its joints is an error naming the prim.

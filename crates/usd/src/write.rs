@@ -99,6 +99,17 @@ pub struct PointsSample<'a> {
     pub ids: &'a [i64],
 }
 
+/// One time sample of a mesh whose topology may change ([`LayerWriter::mesh_samples`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MeshSample<'a> {
+    pub time: f64,
+    /// Points, triangles, normals, float attributes (the same names at every sample) and, if
+    /// any, texture coordinates (`st`, at every sample or none).
+    pub mesh: &'a TriMesh,
+    /// m/s, one per point.
+    pub velocities: &'a [Vec3],
+}
+
 /// One time sample of a `UsdSkel.Animation`: joint-local transforms in the animation's joint
 /// order ([`LayerWriter::skel_animation`]).
 #[derive(Clone, Copy, Debug)]
@@ -430,6 +441,43 @@ impl LayerWriter {
                     let names = PyList::new(py, m.attributes.iter().map(|(n, _)| n.as_str()))?;
                     let values = PyList::new(py, m.attributes.iter().map(|(_, v)| PyArray1::from_slice(py, v)))?;
                     (*t, vec3_array(py, &m.positions)?, vec3_array(py, &m.normals)?, names, values).into_pyobject(py)
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            (path, rows).into_pyobject(py)
+        })
+    }
+
+    /// A mesh whose points, faces, normals, `velocities` and float primvars are all sampled
+    /// at each time code (a liquid surface: its topology follows the water); the first sample
+    /// is also the default value.
+    pub fn mesh_samples(&self, path: &str, samples: &[MeshSample]) -> Result<(), UsdError> {
+        for s in samples {
+            s.mesh.check().map_err(|e| UsdError::Python(format!("mesh {path} at {}: {e}", s.time)))?;
+            if s.velocities.len() != s.mesh.positions.len() || s.mesh.normals.len() != s.mesh.positions.len() {
+                return Err(UsdError::Python(format!(
+                    "mesh {path} at {}: not one velocity and normal per point",
+                    s.time
+                )));
+            }
+        }
+        self.call("mesh_samples", |py| {
+            let rows = samples
+                .iter()
+                .map(|s| {
+                    let m = s.mesh;
+                    let tris: Vec<i32> = m.triangles.iter().flatten().map(|&i| i as i32).collect();
+                    let tris = PyArray1::from_vec(py, tris).reshape([m.triangles.len(), 3])?;
+                    let names = PyList::new(py, m.attributes.iter().map(|(n, _)| n.as_str()))?;
+                    let values = PyList::new(py, m.attributes.iter().map(|(_, v)| PyArray1::from_slice(py, v)))?;
+                    let st = if m.uvs.is_empty() {
+                        None
+                    } else {
+                        let flat: Vec<f32> = m.uvs.iter().flat_map(|t| t.to_array()).collect();
+                        Some(PyArray1::from_vec(py, flat).reshape([m.uvs.len(), 2])?)
+                    };
+                    let arrays = (vec3_array(py, &m.positions)?, tris, vec3_array(py, &m.normals)?);
+                    (s.time, arrays.0, arrays.1, arrays.2, vec3_array(py, s.velocities)?, names, values, st)
+                        .into_pyobject(py)
                 })
                 .collect::<PyResult<Vec<_>>>()?;
             (path, rows).into_pyobject(py)

@@ -8,6 +8,7 @@ use strata_core::preset::{Params, PresetError, Visitor, from_toml};
 use strata_gt::GtParams;
 use strata_stage_camera::CameraParams;
 use strata_stage_creatures::CreaturesParams;
+use strata_stage_fluids::FluidsParams;
 use strata_stage_lights::LightsParams;
 use strata_stage_scatter::ScatterParams;
 use strata_stage_terrain::TerrainParams;
@@ -29,6 +30,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("volcanic", include_str!("../volcanic.toml")),
     ("cliff", include_str!("../cliff.toml")),
     ("river", include_str!("../river.toml")),
+    ("simulated_river", include_str!("../simulated_river.toml")),
     ("under_water", include_str!("../under_water.toml")),
     ("coral_reef", include_str!("../coral_reef.toml")),
     ("kelp_forest", include_str!("../kelp_forest.toml")),
@@ -45,6 +47,9 @@ pub struct Preset {
     /// Creatures by group; optional in a preset file (none: no animals).
     #[serde(default)]
     pub creatures: CreaturesParams,
+    /// Simulated flows; optional in a preset file (none: nothing flows).
+    #[serde(default)]
+    pub fluids: FluidsParams,
     /// Weather; optional in a preset file (none: a clear, calm day).
     #[serde(default)]
     pub weather: WeatherParams,
@@ -60,6 +65,7 @@ impl Params for Preset {
         v.section("scatter", &self.scatter);
         v.section("creatures", &self.creatures);
         v.section("lights", &self.lights);
+        v.section("fluids", &self.fluids);
         v.section("weather", &self.weather);
         v.section("gt", &self.gt);
     }
@@ -216,7 +222,7 @@ mod tests {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic, cliff, river, under_water, coral_reef, kelp_forest; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic, cliff, river, simulated_river, under_water, coral_reef, kelp_forest; or give the path of a .toml preset)"
         );
     }
 

@@ -1,0 +1,217 @@
+//! The `[fluids]` preset section: which flow a scene has, where, at what resolution, and the
+//! liquid parameters of the supplement's Table 5 (viscosity, viscosity exponent, surface
+//! tension, flow amount, inflow velocity, spray particle scale, FLIP ratio, vorticity).
+
+use serde::{Deserialize, Serialize};
+use strata_core::preset::{Params, Visitor};
+use strata_fluids::{FlowParams, WhitewaterParams};
+
+/// What flows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowKind {
+    /// Nothing: the stage writes an empty layer.
+    #[default]
+    None,
+    /// The terrain's river: an inflow upstream, its still water held downstream.
+    River,
+    /// Water poured at the top of a slope, finding its own way down (a tilted river, cascades).
+    Slope,
+    /// Lava welling from a vent.
+    Lava,
+}
+
+impl FlowKind {
+    pub const NAMES: &'static [&'static str] = &["none", "river", "slope", "lava"];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FluidsParams {
+    pub kind: FlowKind,
+    /// Chance that a seed has the flow.
+    pub chance: f64,
+    /// Frames with time samples in a still (motion blur and flow look one frame on).
+    pub frames: i64,
+    /// Side of a simulation cell, m: the resolution knob (cost grows as its inverse cube).
+    pub cell: f64,
+    /// The simulated region: along the flow and across it, m.
+    pub length: f64,
+    pub width: f64,
+    /// Centre of the region from the camera along its view (0: where it first sees water), m.
+    pub distance: f64,
+    /// Flow amount: the inflow's discharge, m^3/s.
+    pub flow_amount: f64,
+    /// Velocity coord: the speed the inflow enters at, m/s.
+    pub inflow_speed: f64,
+    /// Manning roughness of the bed, s/m^(1/3).
+    pub manning: f64,
+    pub viscosity: f64,
+    pub viscosity_exponent: f64,
+    /// Bingham yield stress over density, m^2/s^2 (lava's crust holds it back).
+    pub yield_stress: f64,
+    pub vorticity: f64,
+    /// The settle: simulated from rest until the flow changes by less than `settle_tolerance`
+    /// m/s per second, at most `settle_max` seconds.
+    pub settle_max: f64,
+    pub settle_tolerance: f64,
+    /// Steps per simulated second past which the run counts as blown up (the CFL condition
+    /// asking for ever shorter steps).
+    pub max_steps_per_second: f64,
+    pub whitewater: WhitewaterChoice,
+}
+
+impl Default for FluidsParams {
+    fn default() -> Self {
+        FluidsParams {
+            kind: FlowKind::None,
+            chance: 1.0,
+            frames: 2,
+            cell: 0.5,
+            length: 160.0,
+            width: 80.0,
+            distance: 0.0,
+            flow_amount: 40.0,
+            inflow_speed: 1.0,
+            manning: 0.03,
+            viscosity: 1.0,
+            viscosity_exponent: 6.0,
+            yield_stress: 0.0,
+            vorticity: 0.3,
+            settle_max: 90.0,
+            settle_tolerance: 0.01,
+            max_steps_per_second: 20_000.0,
+            whitewater: WhitewaterChoice::default(),
+        }
+    }
+}
+
+impl FluidsParams {
+    pub fn flow(&self) -> FlowParams {
+        FlowParams {
+            manning: self.manning,
+            viscosity: self.viscosity,
+            viscosity_exponent: self.viscosity_exponent,
+            yield_stress: self.yield_stress,
+            vorticity: self.vorticity,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WhitewaterChoice {
+    pub enabled: bool,
+    pub rate: f64,
+    pub surface_tension: f64,
+    pub spray_particle_scale: f64,
+    pub flip_ratio: f64,
+    pub lifetime: f64,
+    pub max_particles: i64,
+}
+
+impl Default for WhitewaterChoice {
+    fn default() -> Self {
+        WhitewaterChoice {
+            enabled: true,
+            rate: 30.0,
+            surface_tension: 0.072,
+            spray_particle_scale: 0.015,
+            flip_ratio: 0.9,
+            lifetime: 3.0,
+            max_particles: 60_000,
+        }
+    }
+}
+
+impl WhitewaterChoice {
+    pub fn params(&self) -> WhitewaterParams {
+        WhitewaterParams {
+            rate: self.rate,
+            surface_tension: self.surface_tension,
+            spray_particle_scale: self.spray_particle_scale,
+            flip_ratio: self.flip_ratio,
+            lifetime: self.lifetime,
+            max_particles: self.max_particles.max(0) as usize,
+        }
+    }
+}
+
+impl Params for FluidsParams {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.choice(
+            "kind",
+            self.kind.name(),
+            FlowKind::NAMES,
+            "what flows: none, the terrain's river, water down a slope, lava",
+        );
+        v.number("chance", self.chance, 0.0..=1.0, "chance that a seed has the flow");
+        v.integer("frames", self.frames, 0..=10_000, "frames with time samples in a still (0 or 1: none)");
+        v.number("cell", self.cell, 0.05..=10.0, "side of a simulation cell, m (the resolution knob)");
+        v.number("length", self.length, 4.0..=5000.0, "the simulated region along the flow, m");
+        v.number("width", self.width, 4.0..=5000.0, "the simulated region across the flow, m");
+        v.number(
+            "distance",
+            self.distance,
+            0.0..=5000.0,
+            "region centre from the camera along its view, m (0: the first water it sees)",
+        );
+        v.number("flow_amount", self.flow_amount, 0.0..=10_000.0, "flow amount: the inflow's discharge, m^3/s");
+        v.number("inflow_speed", self.inflow_speed, 0.0..=20.0, "velocity coord: the inflow's speed, m/s");
+        v.number("manning", self.manning, 0.0..=0.2, "Manning roughness of the bed, s/m^(1/3)");
+        v.number(
+            "viscosity",
+            self.viscosity,
+            0.0..=10.0,
+            "viscosity base: nu = viscosity * 10^-viscosity_exponent m^2/s",
+        );
+        v.number(
+            "viscosity_exponent",
+            self.viscosity_exponent,
+            -6.0..=10.0,
+            "viscosity exponent (water 6, lava -2 to -4)",
+        );
+        v.number("yield_stress", self.yield_stress, 0.0..=1000.0, "Bingham yield stress over density, m^2/s^2");
+        v.number("vorticity", self.vorticity, 0.0..=2.0, "vorticity confinement: keeps eddies spinning");
+        v.number("settle_max", self.settle_max, 0.0..=3600.0, "longest settle from rest before the first frame, s");
+        v.number(
+            "settle_tolerance",
+            self.settle_tolerance,
+            1e-5..=1.0,
+            "settled when the flow changes less, m/s per s",
+        );
+        v.number(
+            "max_steps_per_second",
+            self.max_steps_per_second,
+            1.0..=1e6,
+            "steps per simulated second past which the run has blown up",
+        );
+        v.section("whitewater", &self.whitewater);
+    }
+}
+
+impl Params for WhitewaterChoice {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.flag("enabled", self.enabled, "foam and spray particles where the water is white");
+        v.number("rate", self.rate, 0.0..=10_000.0, "particles per m^2 per s where the water is fully white");
+        v.number("surface_tension", self.surface_tension, 0.001..=1.0, "surface tension, N/m (higher: less spray)");
+        v.number(
+            "spray_particle_scale",
+            self.spray_particle_scale,
+            0.001..=0.5,
+            "spray droplet diameter, m (foam: twice)",
+        );
+        v.number(
+            "flip_ratio",
+            self.flip_ratio,
+            0.0..=1.0,
+            "FLIP ratio: share of its own velocity a particle keeps per second",
+        );
+        v.number("lifetime", self.lifetime, 0.1..=60.0, "seconds a foam fleck lives");
+        v.integer("max_particles", self.max_particles, 0..=2_000_000, "most particles alive at once");
+    }
+}
