@@ -4,6 +4,7 @@
 use std::path::Path;
 
 pub mod chart;
+pub mod fluids;
 pub mod frame;
 pub mod gt;
 pub mod materials;

@@ -320,6 +320,19 @@ enum BenchCommand {
         #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=8192))]
         size: u32,
     },
+    /// The shallow-water solver's cost against its cell size on a river like simulated_river's:
+    /// wall time per simulated second, and a clip (settle plus 48 frames) projected from it.
+    Fluids {
+        /// Output folder for fluids.csv and fluids.png.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Cell sizes to time, m.
+        #[arg(long, value_delimiter = ',', default_value = "2,1,0.5,0.25")]
+        cells: Vec<f64>,
+        /// Simulated seconds timed at each size.
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
+    },
     /// Every scatter generator's time per asset and triangles, at each level of detail.
     Plants {
         /// Output folder for plants.csv and plants.png.
@@ -962,6 +975,17 @@ fn run(command: Command) -> Result<ExitCode, Failure> {
                 times[times.len() - 1]
             );
             println!("csv       {}", bench.csv.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what: BenchCommand::Fluids { out, cells, seconds } } => {
+            if let Some(bad) = cells.iter().find(|c| !(0.05..=10.0).contains(*c)) {
+                return Err(Failure(format!("--cells {bad}: a cell is 0.05..=10 m"), 2));
+            }
+            if !(0.1..=3600.0).contains(&seconds) {
+                return Err(Failure(format!("--seconds {seconds}: 0.1..=3600"), 2));
+            }
+            let bench = strata_bench::fluids::run(&out, &cells, seconds, &mut |line| println!("{line}"))?;
+            println!("wrote {} and {}", bench.csv.display(), bench.chart.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { what: BenchCommand::Plants { out, seeds } } => {

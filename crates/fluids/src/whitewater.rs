@@ -47,7 +47,7 @@ pub struct Particle {
 /// Velocity differences below / above these give no / full trapped-air potential, m/s.
 const TRAPPED_AIR: (f64, f64) = (0.3, 2.0);
 /// Kinetic energies per mass giving no / full potential, J/kg.
-const KINETIC: (f64, f64) = (0.3, 6.0);
+const KINETIC: (f64, f64) = (0.1, 2.0);
 /// Droplets break up above this Weber number (rho u^2 d / sigma).
 const CRITICAL_WEBER: f64 = 12.0;
 const WATER_DENSITY: f64 = 1000.0;

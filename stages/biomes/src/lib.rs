@@ -31,6 +31,7 @@ const BUILTIN: &[(&str, &str)] = &[
     ("cliff", include_str!("../cliff.toml")),
     ("river", include_str!("../river.toml")),
     ("simulated_river", include_str!("../simulated_river.toml")),
+    ("tilted_river", include_str!("../tilted_river.toml")),
     ("under_water", include_str!("../under_water.toml")),
     ("coral_reef", include_str!("../coral_reef.toml")),
     ("kelp_forest", include_str!("../kelp_forest.toml")),
@@ -222,7 +223,7 @@ mod tests {
         let e = load("tundra").unwrap_err().to_string();
         assert_eq!(
             e,
-            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic, cliff, river, simulated_river, under_water, coral_reef, kelp_forest; or give the path of a .toml preset)"
+            "preset tundra: unknown biome (built-in: plain, mountain, desert, canyon, cave, coast, arctic, islands, forest, snowy_forest, tropical, volcanic, cliff, river, simulated_river, tilted_river, under_water, coral_reef, kelp_forest; or give the path of a .toml preset)"
         );
     }
 

@@ -55,8 +55,10 @@ pub struct FluidsParams {
     /// Bingham yield stress over density, m^2/s^2 (lava's crust holds it back).
     pub yield_stress: f64,
     pub vorticity: f64,
-    /// The settle: simulated from rest until the flow changes by less than `settle_tolerance`
-    /// m/s per second, at most `settle_max` seconds.
+    /// The settle: simulated from rest for at least `settle_min` seconds and until the flow
+    /// changes by less than `settle_tolerance` m/s per second, at most `settle_max` seconds
+    /// (a lava flow that never settles is as old as `settle_min` says).
+    pub settle_min: f64,
     pub settle_max: f64,
     pub settle_tolerance: f64,
     /// Steps per simulated second past which the run counts as blown up (the CFL condition
@@ -82,6 +84,7 @@ impl Default for FluidsParams {
             viscosity_exponent: 6.0,
             yield_stress: 0.0,
             vorticity: 0.3,
+            settle_min: 5.0,
             settle_max: 90.0,
             settle_tolerance: 0.01,
             max_steps_per_second: 20_000.0,
@@ -177,6 +180,7 @@ impl Params for FluidsParams {
         );
         v.number("yield_stress", self.yield_stress, 0.0..=1000.0, "Bingham yield stress over density, m^2/s^2");
         v.number("vorticity", self.vorticity, 0.0..=2.0, "vorticity confinement: keeps eddies spinning");
+        v.number("settle_min", self.settle_min, 0.0..=3600.0, "shortest settle from rest before the first frame, s");
         v.number("settle_max", self.settle_max, 0.0..=3600.0, "longest settle from rest before the first frame, s");
         v.number(
             "settle_tolerance",
@@ -190,6 +194,7 @@ impl Params for FluidsParams {
             1.0..=1e6,
             "steps per simulated second past which the run has blown up",
         );
+        v.rule("settle_min", self.settle_min <= self.settle_max, "at most settle_max");
         v.section("whitewater", &self.whitewater);
     }
 }

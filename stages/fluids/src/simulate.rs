@@ -39,7 +39,7 @@ pub fn run(mut sw: ShallowWater, p: &FluidsParams, seed: Seed, codes: &[f64], fp
         let now = FlowFrame::of(&sw);
         change = mean_change(&previous, &now) / window;
         previous = now;
-        if change < p.settle_tolerance {
+        if settled >= p.settle_min && change < p.settle_tolerance {
             break;
         }
     }

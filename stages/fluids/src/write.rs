@@ -76,6 +76,10 @@ pub fn whitewater(w: &LayerWriter, root: &str, frames: &[Sampled], widths: (f32,
                 ids: &s.ids,
             })
             .collect();
+        // Blender's importer fails on a Points prim that never has a point.
+        if sets.iter().all(|s| s.ids.is_empty()) {
+            continue;
+        }
         let path = format!("{root}/{name}");
         w.points(&path, &samples)?;
         w.semantic_label(&path, "whitewater")?;
