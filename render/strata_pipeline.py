@@ -213,7 +213,8 @@ def _typeless_ancestor(prim):
 
 
 # Where a weather prim leaves an attribute out (the contract in render/README.md).
-VOLUME_DEFAULTS = {"density": 1.0, "albedo": (1.0, 1.0, 1.0), "anisotropy": 0.0}
+VOLUME_DEFAULTS = {"density": 1.0, "albedo": (1.0, 1.0, 1.0), "anisotropy": 0.0, "blackbody": 0.0,
+                   "maxTemperature": 1500.0}
 FOG_DEFAULTS = {"density": 0.0, "falloffHeight": 200.0, "baseAltitude": 0.0,
                 "albedo": (1.0, 1.0, 1.0), "anisotropy": 0.0}
 
@@ -859,7 +860,9 @@ def _volume_grid(obj, path, spec):
 def fix_clouds(scene, ctx):
     """Volumes (clouds): the importer reads the VDB but gives no shader. Each gets a Principled
     Volume: Density Attribute = its density grid, Density = strata:volume:density (grid value x
-    it = extinction, 1/m), Color = strata:volume:albedo, Anisotropy = strata:volume:anisotropy.
+    it = extinction, 1/m), Color = strata:volume:albedo, Anisotropy = strata:volume:anisotropy;
+    with strata:volume:blackbody > 0 and a temperature field (fire), blackbody emission at
+    strata:volume:maxTemperature times that grid.
     Cycles' volume (and total) bounces rise to CLOUD_VOLUME_BOUNCES when there is a cloud."""
     done = {}
     for path, spec in sorted(ctx["info"]["volumes"].items()):
@@ -869,6 +872,12 @@ def fix_clouds(scene, ctx):
                                                spec["anisotropy"])
             node.inputs["Density"].default_value = spec["density"]
             node.inputs["Density Attribute"].default_value = grid
+            # Fire glows by blackbody: Cycles multiplies Temperature by the temperature grid.
+            temperature = spec["fields"].get("temperature")
+            if spec["blackbody"] > 0.0 and temperature is not None:
+                node.inputs["Blackbody Intensity"].default_value = spec["blackbody"]
+                node.inputs["Temperature Attribute"].default_value = temperature["grid"]
+                node.inputs["Temperature"].default_value = spec["maxTemperature"]
             obj.data.materials.clear()
             obj.data.materials.append(mat)
             done[path] = obj

@@ -40,12 +40,22 @@ fn generate(dir: &Path, preset: &Path, extra: &[&str]) -> Output {
     strata(&args)
 }
 
-/// The coarse river over two frames with its ground truth, generated once.
+/// A small, young smoke plume in front of the camera.
+const SMOKE: &str =
+    "[fluids.smoke]\nchance = 1.0\ndistance = 4.0\noffset = 0.0\nvoxels = 16\nage = 2.0\nextinction = 5.0\n";
+
+fn with_smoke(preset: PathBuf) -> PathBuf {
+    let body = std::fs::read_to_string(&preset).unwrap();
+    std::fs::write(&preset, format!("{body}\n{SMOKE}")).unwrap();
+    preset
+}
+
+/// The coarse river and the smoke over two frames with their ground truth, generated once.
 fn river() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let root = tempfile::tempdir().unwrap().keep();
-        let p = preset(&root, "coarse_river", "");
+        let p = with_smoke(preset(&root, "coarse_river", ""));
         let dir = root.join("river");
         let out = generate(&dir, &p, &[]);
         assert!(out.status.success(), "generate: {}", text(&out.stderr));
@@ -111,7 +121,7 @@ fn a_rerun_is_a_cache_hit_and_one_or_two_threads_write_the_same_layer() {
     let copy = tmp.path().join("river");
     copy_dir(dir, &copy);
     let layer = std::fs::read(copy.join("layers/fluids.usdc")).unwrap();
-    let p = preset(tmp.path(), "coarse_river", "");
+    let p = with_smoke(preset(tmp.path(), "coarse_river", ""));
     let out = generate(&copy, &p, &["--no-gt"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert_eq!(manifest(&copy)["stages"]["fluids"]["status"], "skipped", "{}", text(&out.stdout));
@@ -163,4 +173,23 @@ fn a_blown_up_simulation_is_one_line_and_writes_no_layer() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     assert!(!layers.iter().any(|l| l.contains("fluids")), "{layers:?}");
+}
+
+#[test]
+fn smoke_is_a_volume_with_three_fields_and_ground_truth_sees_its_optical_depth() {
+    let dir = river();
+    let stage = strata_usd::ComposedStage::open(&dir.join("scene.usda")).unwrap();
+    let volumes = stage.volumes_at("/World/Fluids", Some(1.0)).unwrap();
+    let smoke = volumes.iter().find(|v| v.path == "/World/Fluids/Smoke").expect("a smoke volume");
+    let mut fields: Vec<&str> = smoke.fields.iter().map(|f| f.name.as_str()).collect();
+    fields.sort();
+    assert_eq!(fields, ["density", "flame", "temperature"]);
+    let parts = strata_usd::read_image(&dir.join("gt/camera_0/media_0001.exr")).unwrap();
+    let depth = parts.iter().find_map(|p| p.channel("opticalDepth")).unwrap();
+    let (w, h) = (parts[0].width, parts[0].height);
+    // The plume stands 4 m ahead on the bank, low in the middle of the frame; the haze in
+    // front of that near ground is far thinner.
+    let centre = (h / 2..h).flat_map(|y| (w / 3..2 * w / 3).map(move |x| y * w + x));
+    let thickest = centre.map(|i| depth[i]).fold(0.0f64, f64::max);
+    assert!(thickest > 0.5, "optical depth through the smoke at most {thickest}");
 }

@@ -5,6 +5,7 @@
 //!   volumes with wetting and drying.
 //! - [`surface`]: one frame's liquid surface as a mesh with velocities and foam.
 //! - [`whitewater`]: foam and spray particles emitted where the flow is white.
+//! - [`smoke`]: fire and smoke on a voxel grid by stable fluids.
 //! - [`grid`]: the square cells they share.
 //!
 //! Why shallow water and not FLIP: a river, a cascade and a lava flow are shallow (depth far
@@ -17,11 +18,13 @@
 
 pub mod grid;
 pub mod shallow;
+pub mod smoke;
 pub mod surface;
 pub mod whitewater;
 
 pub use grid::Grid;
 pub use shallow::{Edge, Edges, FlowParams, ShallowWater, Source, State};
+pub use smoke::{Smoke, SmokeParams, VoxelBox};
 pub use surface::{FlowFrame, Surface, surface};
 pub use whitewater::{Whitewater, WhitewaterParams};
 

@@ -190,3 +190,47 @@ fn a_rock_in_a_stream_makes_a_surface_and_whitewater() {
     let spray = white.particles.iter().filter(|p| p.kind == whitewater::Kind::Spray).count();
     assert!(white.particles.len() > 20 && spray > 0, "{} particles, {spray} spray", white.particles.len());
 }
+
+fn fire(threads: usize) -> Smoke {
+    let grid = VoxelBox { dims: [16, 16, 32], cell: 0.25, origin: glam::DVec3::ZERO };
+    let params = SmokeParams {
+        max_temp: 1500.0,
+        gas_heat: 1.0,
+        buoyancy: 12.0,
+        burn_rate: 3.0,
+        flame_vorticity: 0.5,
+        smoke_vorticity: 0.2,
+        dissolve_speed: 0.1,
+        noise_scale: 1.0,
+        noise_strength: 1.0,
+        wind: (0.5, 0.0),
+        fuel: 4.0,
+        smoke: 0.5,
+    };
+    let emitter = (6..10).flat_map(|i| (6..10).map(move |j| i + 16 * j + 256)).collect();
+    let mut s = Smoke::new(grid, params, emitter, strata_core::Seed(9));
+    with_threads(threads, || s.advance(2.0, 1.0 / 48.0)).unwrap();
+    s
+}
+
+/// The fire burns hot at its base, its smoke rises above it, and the run has the same bits on
+/// one thread or three.
+#[test]
+fn a_fire_burns_rises_and_is_the_same_on_any_thread_count() {
+    let one = fire(1);
+    let three = fire(3);
+    assert!(one.density == three.density && one.temperature == three.temperature && one.flame == three.flame);
+    let nxy = 16 * 16;
+    let layer_sum = |f: &[f32], k: usize| f[k * nxy..(k + 1) * nxy].iter().map(|&v| f64::from(v)).sum::<f64>();
+    let height = |f: &[f32]| {
+        let total: f64 = (0..32).map(|k| layer_sum(f, k)).sum();
+        (0..32).map(|k| k as f64 * layer_sum(f, k)).sum::<f64>() / total
+    };
+    // Emitted one voxel up, the smoke reaches 1.5 m (6 voxels) above it in 2 s.
+    let top = (0..32).rev().find(|&k| layer_sum(&one.density, k) > 0.1).unwrap();
+    assert!(top >= 7 && height(&one.density) > 3.0, "smoke rises: top {top}, mean {} voxels", height(&one.density));
+    let hottest = one.temperature.iter().copied().fold(0.0f32, f32::max);
+    let flame = one.flame.iter().copied().fold(0.0f32, f32::max);
+    assert!(hottest > 0.3 && flame > 0.1, "hot {hottest}, flame {flame}");
+    assert!(one.density.iter().all(|d| d.is_finite() && *d >= 0.0));
+}

@@ -5,6 +5,7 @@
 
 mod domain;
 pub mod params;
+mod plume;
 mod simulate;
 mod write;
 
@@ -16,7 +17,7 @@ use strata_stage_scatter::ScatterParams;
 use strata_stage_weather::Frames;
 use strata_usd::StageCamera;
 
-pub use params::{FlowKind, FluidsParams, WhitewaterChoice};
+pub use params::{FlowKind, FluidsParams, PlumeChoice, WhitewaterChoice};
 
 pub const FLUIDS_PATH: &str = "/World/Fluids";
 /// The terrain's flat water: a river's simulated region replaces it.
@@ -87,6 +88,23 @@ impl Stage for FluidsStage {
         let shown = p.kind != FlowKind::None && seed.child("chance").rng().random::<f64>() < p.chance;
         let mut report = StageReport::default().with("flow", if shown { p.kind.name() } else { "none" });
         let simulated = if shown { Some(self.simulate(&inputs, ctx, &mut report)?) } else { None };
+        // The plumes' files are written before the layer: a failure leaves no layer behind.
+        let mut plumes = Vec::new();
+        for (name, choice) in [("Fire", &p.fire), ("Smoke", &p.smoke)] {
+            if seed.child(name).rng().random::<f64>() >= choice.chance {
+                continue;
+            }
+            let camera = inputs.views.first().ok_or_else(|| ctx.error("the stage has no camera"))?;
+            let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
+            let (eye, forward) = (camera.position().as_vec3(), camera.forward().as_vec3());
+            let made = plume::write_plume(ctx, name, choice, &field, eye, forward, seed.child(name))?;
+            let key = name.to_lowercase();
+            report = report
+                .with(&format!("{key}_voxels"), made.active_voxels)
+                .with(&format!("{key}_max_density"), made.max_density)
+                .with(&format!("{key}_max_flame"), made.max_flame);
+            plumes.push((made, choice));
+        }
 
         let w = ctx.layer_writer()?;
         let usd = |e| ctx.error(e);
@@ -108,6 +126,9 @@ impl Stage for FluidsStage {
                 write::still_water(&w, &format!("{FLUIDS_PATH}/StillWater"), water, &domain.grid).map_err(usd)?;
                 w.hide(WATER_PATH).map_err(usd)?;
             }
+        }
+        for (made, choice) in &plumes {
+            plume::author(&w, FLUIDS_PATH, made, choice).map_err(usd)?;
         }
         w.save().map_err(usd)?;
         Ok(report)

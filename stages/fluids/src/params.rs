@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
-use strata_fluids::{FlowParams, WhitewaterParams};
+use strata_fluids::{FlowParams, SmokeParams, WhitewaterParams};
 
 /// What flows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,6 +65,8 @@ pub struct FluidsParams {
     /// asking for ever shorter steps).
     pub max_steps_per_second: f64,
     pub whitewater: WhitewaterChoice,
+    pub fire: PlumeChoice,
+    pub smoke: PlumeChoice,
 }
 
 impl Default for FluidsParams {
@@ -89,6 +91,8 @@ impl Default for FluidsParams {
             settle_tolerance: 0.01,
             max_steps_per_second: 20_000.0,
             whitewater: WhitewaterChoice::default(),
+            fire: PlumeChoice::fire(),
+            smoke: PlumeChoice::smoke(),
         }
     }
 }
@@ -196,6 +200,8 @@ impl Params for FluidsParams {
         );
         v.rule("settle_min", self.settle_min <= self.settle_max, "at most settle_max");
         v.section("whitewater", &self.whitewater);
+        v.section("fire", &self.fire);
+        v.section("smoke", &self.smoke);
     }
 }
 
@@ -218,5 +224,152 @@ impl Params for WhitewaterChoice {
         );
         v.number("lifetime", self.lifetime, 0.1..=60.0, "seconds a foam fleck lives");
         v.integer("max_particles", self.max_particles, 0..=2_000_000, "most particles alive at once");
+    }
+}
+
+/// A fire or a smoke plume (`[fluids.fire]`, `[fluids.smoke]`): where, how big, how old, and
+/// Table 5's fire and smoke parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlumeChoice {
+    pub chance: f64,
+    /// From the camera along its view, and to its left, m.
+    pub distance: f64,
+    pub offset: f64,
+    /// Radius of the burning or smoking ground, m.
+    pub radius: f64,
+    /// Half the box's height (its width), m; voxels along its height.
+    pub extent: f64,
+    pub voxels: i64,
+    /// Seconds it has burnt before the first frame.
+    pub age: f64,
+    pub max_temp: f64,
+    pub gas_heat: f64,
+    pub buoyancy: f64,
+    pub burn_rate: f64,
+    pub flame_vorticity: f64,
+    pub smoke_vorticity: f64,
+    pub dissolve_speed: f64,
+    pub noise_scale: f64,
+    pub noise_strength: f64,
+    /// Turbulence strength and scale in Table 5 are the noise's; the laminar wind is this.
+    pub wind_speed: f64,
+    pub wind_direction_deg: f64,
+    /// Fuel and smoke emitted per second per voxel of the emitter.
+    pub fuel: f64,
+    pub smoke: f64,
+    /// Extinction at density 1, 1/m, and the soot's single-scattering albedo.
+    pub extinction: f64,
+    pub albedo: f64,
+    /// Surface emission: blackbody intensity of the hot gas (0: no glow).
+    pub surface_emission: f64,
+}
+
+impl PlumeChoice {
+    pub fn fire() -> PlumeChoice {
+        PlumeChoice {
+            chance: 0.0,
+            distance: 12.0,
+            offset: 0.0,
+            radius: 0.6,
+            extent: 3.0,
+            voxels: 48,
+            age: 4.0,
+            max_temp: 1500.0,
+            gas_heat: 1.0,
+            buoyancy: 12.0,
+            burn_rate: 3.0,
+            flame_vorticity: 0.6,
+            smoke_vorticity: 0.2,
+            dissolve_speed: 0.15,
+            noise_scale: 1.0,
+            noise_strength: 1.5,
+            wind_speed: 0.5,
+            wind_direction_deg: 0.0,
+            fuel: 4.0,
+            smoke: 0.3,
+            extinction: 3.0,
+            albedo: 0.3,
+            surface_emission: 1.0,
+        }
+    }
+
+    pub fn smoke() -> PlumeChoice {
+        PlumeChoice {
+            distance: 20.0,
+            offset: 6.0,
+            radius: 1.0,
+            extent: 6.0,
+            age: 6.0,
+            buoyancy: 6.0,
+            fuel: 0.0,
+            smoke: 1.5,
+            extinction: 1.5,
+            albedo: 0.6,
+            surface_emission: 0.0,
+            ..PlumeChoice::fire()
+        }
+    }
+
+    pub fn params(&self) -> SmokeParams {
+        let w = self.wind_direction_deg.to_radians();
+        SmokeParams {
+            max_temp: self.max_temp,
+            gas_heat: self.gas_heat,
+            buoyancy: self.buoyancy,
+            burn_rate: self.burn_rate,
+            flame_vorticity: self.flame_vorticity,
+            smoke_vorticity: self.smoke_vorticity,
+            dissolve_speed: self.dissolve_speed,
+            noise_scale: self.noise_scale,
+            noise_strength: self.noise_strength,
+            wind: (self.wind_speed * libm::cos(w), self.wind_speed * libm::sin(w)),
+            fuel: self.fuel,
+            smoke: self.smoke,
+        }
+    }
+}
+
+impl Default for PlumeChoice {
+    fn default() -> Self {
+        PlumeChoice::fire()
+    }
+}
+
+impl Params for PlumeChoice {
+    fn visit(&self, v: &mut dyn Visitor) {
+        v.number("chance", self.chance, 0.0..=1.0, "chance that a seed has it");
+        v.number("distance", self.distance, 0.0..=1000.0, "from the camera along its view, m");
+        v.number("offset", self.offset, -1000.0..=1000.0, "to the left of the view's line, m");
+        v.number("radius", self.radius, 0.05..=50.0, "radius of the burning or smoking ground, m");
+        v.number("extent", self.extent, 0.5..=200.0, "the box: half its height, its width, m");
+        v.integer("voxels", self.voxels, 8..=512, "voxels along the box's height");
+        v.number("age", self.age, 0.0..=600.0, "seconds it has burnt before the first frame");
+        v.number("max_temp", self.max_temp, 300.0..=4000.0, "max temp: blackbody temperature of the hottest gas, K");
+        v.number("gas_heat", self.gas_heat, 0.0..=10.0, "gas heat: temperature a unit of burnt fuel gives");
+        v.number("buoyancy", self.buoyancy, 0.0..=100.0, "buoyancy: upward acceleration per unit temperature, m/s^2");
+        v.number("burn_rate", self.burn_rate, 0.0..=100.0, "burn rate: share of the fuel burnt per second");
+        v.number("flame_vorticity", self.flame_vorticity, 0.0..=10.0, "flame vorticity: confinement in the flame");
+        v.number("smoke_vorticity", self.smoke_vorticity, 0.0..=10.0, "smoke vorticity: confinement in the smoke");
+        v.number(
+            "dissolve_speed",
+            self.dissolve_speed,
+            0.0..=10.0,
+            "dissolve speed: share of smoke thinning per second",
+        );
+        v.number("noise_scale", self.noise_scale, 0.05..=100.0, "noise scale: turbulence feature size, m");
+        v.number("noise_strength", self.noise_strength, 0.0..=100.0, "noise strength: turbulence acceleration, m/s^2");
+        v.number("wind_speed", self.wind_speed, 0.0..=40.0, "laminar wind the plume leans into, m/s");
+        v.number("wind_direction_deg", self.wind_direction_deg, -360.0..=360.0, "wind direction, degrees from +x");
+        v.number("fuel", self.fuel, 0.0..=100.0, "fuel emitted per second per voxel (0: smoke only)");
+        v.number("smoke", self.smoke, 0.0..=100.0, "smoke emitted per second per voxel");
+        v.number("extinction", self.extinction, 0.0..=100.0, "extinction at density 1, 1/m");
+        v.number("albedo", self.albedo, 0.0..=1.0, "single-scattering albedo of the smoke");
+        v.number(
+            "surface_emission",
+            self.surface_emission,
+            0.0..=100.0,
+            "surface emission: blackbody intensity of the hot gas",
+        );
     }
 }
