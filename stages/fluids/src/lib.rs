@@ -17,7 +17,7 @@ use strata_stage_scatter::ScatterParams;
 use strata_stage_weather::Frames;
 use strata_usd::StageCamera;
 
-pub use params::{FlowKind, FluidsParams, PlumeChoice, WhitewaterChoice};
+pub use params::{Fire, FlowKind, FluidsParams, PlumeChoice, PlumeKind, SmokeOnly, WhitewaterChoice};
 
 pub const FLUIDS_PATH: &str = "/World/Fluids";
 /// The terrain's flat water: a river's simulated region replaces it.
@@ -90,14 +90,15 @@ impl Stage for FluidsStage {
         let simulated = if shown { Some(self.simulate(&inputs, ctx, &mut report)?) } else { None };
         // The plumes' files are written before the layer: a failure leaves no layer behind.
         let mut plumes = Vec::new();
-        for (name, choice) in [("Fire", &p.fire), ("Smoke", &p.smoke)] {
+        // The kind only picked each table's defaults: from here on both are plumes alike.
+        for (name, choice) in [("Fire", p.fire.clone()), ("Smoke", p.smoke.clone().retyped())] {
             if seed.child(name).rng().random::<f64>() >= choice.chance {
                 continue;
             }
             let camera = inputs.views.first().ok_or_else(|| ctx.error("the stage has no camera"))?;
             let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
             let (eye, forward) = (camera.position().as_vec3(), camera.forward().as_vec3());
-            let made = plume::write_plume(ctx, name, choice, &field, eye, forward, seed.child(name))?;
+            let made = plume::write_plume(ctx, name, &choice, &field, eye, forward, seed.child(name))?;
             let key = name.to_lowercase();
             report = report
                 .with(&format!("{key}_voxels"), made.active_voxels)

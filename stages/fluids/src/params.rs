@@ -65,8 +65,8 @@ pub struct FluidsParams {
     /// asking for ever shorter steps).
     pub max_steps_per_second: f64,
     pub whitewater: WhitewaterChoice,
-    pub fire: PlumeChoice,
-    pub smoke: PlumeChoice,
+    pub fire: PlumeChoice<Fire>,
+    pub smoke: PlumeChoice<SmokeOnly>,
 }
 
 impl Default for FluidsParams {
@@ -91,8 +91,8 @@ impl Default for FluidsParams {
             settle_tolerance: 0.01,
             max_steps_per_second: 20_000.0,
             whitewater: WhitewaterChoice::default(),
-            fire: PlumeChoice::fire(),
-            smoke: PlumeChoice::smoke(),
+            fire: PlumeChoice::default(),
+            smoke: PlumeChoice::default(),
         }
     }
 }
@@ -227,11 +227,23 @@ impl Params for WhitewaterChoice {
     }
 }
 
+/// Which plume a [`PlumeChoice`] is: its defaults (a table gives only what it changes).
+pub trait PlumeKind {
+    fn defaults() -> PlumeChoice<Self>
+    where
+        Self: Sized;
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fire;
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmokeOnly;
+
 /// A fire or a smoke plume (`[fluids.fire]`, `[fluids.smoke]`): where, how big, how old, and
 /// Table 5's fire and smoke parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PlumeChoice {
+#[serde(deny_unknown_fields, default, bound = "K: PlumeKind")]
+pub struct PlumeChoice<K: PlumeKind> {
     pub chance: f64,
     /// From the camera along its view, and to its left, m.
     pub distance: f64,
@@ -263,10 +275,12 @@ pub struct PlumeChoice {
     pub albedo: f64,
     /// Surface emission: blackbody intensity of the hot gas (0: no glow).
     pub surface_emission: f64,
+    #[serde(skip)]
+    kind: std::marker::PhantomData<K>,
 }
 
-impl PlumeChoice {
-    pub fn fire() -> PlumeChoice {
+impl PlumeKind for Fire {
+    fn defaults() -> PlumeChoice<Fire> {
         PlumeChoice {
             chance: 0.0,
             distance: 12.0,
@@ -275,7 +289,7 @@ impl PlumeChoice {
             extent: 3.0,
             voxels: 48,
             age: 4.0,
-            max_temp: 1500.0,
+            max_temp: 1800.0,
             gas_heat: 1.0,
             buoyancy: 12.0,
             burn_rate: 3.0,
@@ -290,11 +304,15 @@ impl PlumeChoice {
             smoke: 0.3,
             extinction: 3.0,
             albedo: 0.3,
-            surface_emission: 1.0,
+            surface_emission: 8.0,
+            kind: std::marker::PhantomData,
         }
     }
+}
 
-    pub fn smoke() -> PlumeChoice {
+impl PlumeKind for SmokeOnly {
+    fn defaults() -> PlumeChoice<SmokeOnly> {
+        let f = Fire::defaults();
         PlumeChoice {
             distance: 20.0,
             offset: 6.0,
@@ -307,7 +325,66 @@ impl PlumeChoice {
             extinction: 1.5,
             albedo: 0.6,
             surface_emission: 0.0,
-            ..PlumeChoice::fire()
+            kind: std::marker::PhantomData,
+            ..f.retyped()
+        }
+    }
+}
+
+impl<K: PlumeKind> PlumeChoice<K> {
+    /// The same values for another kind.
+    pub fn retyped<L: PlumeKind>(self) -> PlumeChoice<L> {
+        let PlumeChoice {
+            chance,
+            distance,
+            offset,
+            radius,
+            extent,
+            voxels,
+            age,
+            max_temp,
+            gas_heat,
+            buoyancy,
+            burn_rate,
+            flame_vorticity,
+            smoke_vorticity,
+            dissolve_speed,
+            noise_scale,
+            noise_strength,
+            wind_speed,
+            wind_direction_deg,
+            fuel,
+            smoke,
+            extinction,
+            albedo,
+            surface_emission,
+            kind: _,
+        } = self;
+        PlumeChoice {
+            chance,
+            distance,
+            offset,
+            radius,
+            extent,
+            voxels,
+            age,
+            max_temp,
+            gas_heat,
+            buoyancy,
+            burn_rate,
+            flame_vorticity,
+            smoke_vorticity,
+            dissolve_speed,
+            noise_scale,
+            noise_strength,
+            wind_speed,
+            wind_direction_deg,
+            fuel,
+            smoke,
+            extinction,
+            albedo,
+            surface_emission,
+            kind: std::marker::PhantomData,
         }
     }
 
@@ -330,13 +407,13 @@ impl PlumeChoice {
     }
 }
 
-impl Default for PlumeChoice {
+impl<K: PlumeKind> Default for PlumeChoice<K> {
     fn default() -> Self {
-        PlumeChoice::fire()
+        K::defaults()
     }
 }
 
-impl Params for PlumeChoice {
+impl<K: PlumeKind> Params for PlumeChoice<K> {
     fn visit(&self, v: &mut dyn Visitor) {
         v.number("chance", self.chance, 0.0..=1.0, "chance that a seed has it");
         v.number("distance", self.distance, 0.0..=1000.0, "from the camera along its view, m");

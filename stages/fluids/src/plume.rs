@@ -10,7 +10,7 @@ use strata_pipeline::{StageContext, StageError};
 use strata_sdf::TerrainSdf;
 use strata_usd::{LayerWriter, UsdError, Value};
 
-use crate::params::PlumeChoice;
+use crate::params::{PlumeChoice, PlumeKind};
 
 /// A plume written to its VDB file.
 pub struct Made {
@@ -27,7 +27,7 @@ pub struct Made {
 pub fn write_plume(
     ctx: &mut StageContext,
     name: &'static str,
-    p: &PlumeChoice,
+    p: &PlumeChoice<impl PlumeKind>,
     field: &TerrainSdf,
     eye: Vec3,
     forward: Vec3,
@@ -71,7 +71,7 @@ pub fn write_plume(
 }
 
 /// The Volume prim: its three fields, and the medium's parameters for renderers.
-pub fn author(w: &LayerWriter, root: &str, made: &Made, p: &PlumeChoice) -> Result<(), UsdError> {
+pub fn author(w: &LayerWriter, root: &str, made: &Made, p: &PlumeChoice<impl PlumeKind>) -> Result<(), UsdError> {
     let path = format!("{root}/{}", made.name);
     let file = format!("../{}", made.file);
     w.volume(&path, &[("density", &file), ("temperature", &file), ("flame", &file)])?;
