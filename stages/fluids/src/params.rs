@@ -290,7 +290,7 @@ impl PlumeKind for Fire {
             voxels: 48,
             age: 4.0,
             max_temp: 1800.0,
-            gas_heat: 1.0,
+            gas_heat: 3.0,
             buoyancy: 12.0,
             burn_rate: 3.0,
             flame_vorticity: 0.6,
