@@ -143,7 +143,7 @@ fn generated_scene_validates_with_the_stage_metadata() {
          print(len(s.GetRootLayer().subLayerPaths), *s.GetRootLayer().subLayerPaths[:2])",
         &[dir.join("scene.usda").to_str().unwrap()],
     );
-    assert_eq!(root, "Z 1.0 /World\n8 overrides.usda layers/exposure.usda\n");
+    assert_eq!(root, "Z 1.0 /World\n9 overrides.usda layers/exposure.usda\n");
 
     // Layers are relocatable: no absolute path, host name or temp folder inside any of them.
     let needle = dir.to_str().unwrap().as_bytes();

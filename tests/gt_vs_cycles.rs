@@ -43,7 +43,7 @@ fn median_relative_depth_difference(dir: &Path, interior: &[bool]) -> f64 {
         .filter(|&i| interior[i] && depth[i].is_finite())
         .map(|i| (blender_z[i] - depth[i]).abs() / depth[i])
         .collect();
-    // At 160x90 the grass leaves few pixels away from every edge; a thousand give a firm median.
+    // Grass leaves few pixels away from every edge; a thousand give a firm median.
     assert!(rel.len() > 1000, "{} interior pixels", rel.len());
     rel.sort_by(f64::total_cmp);
     rel[rel.len() / 2]
@@ -54,11 +54,12 @@ fn depth_and_object_masks_agree_with_blenders_passes() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
-    strata(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render", "--no-gt"]);
+    // 320x180: the plain's ground is dense grass, which leaves few pixels of one object at 160x90.
+    strata(&["generate", "--seed", "1", "--out", d, "--resolution", "320x180", "--no-render", "--no-gt"]);
     strata(&["render", d, "--samples", "2"]);
     strata(&["gt", d]);
 
-    let (w, h) = (160, 90);
+    let (w, h) = (320, 180);
     let blender_index = channel(&dir.join("render/passes.exr"), "ViewLayer.Object Index.X");
     let depth = channel(&dir.join("gt/camera_0/depth_0001.exr"), "Z");
     let instance = channel(&dir.join("gt/camera_0/segmentation_0001.exr"), "instance");

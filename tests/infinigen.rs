@@ -19,7 +19,21 @@ fn infinigen_tools_read_a_strata_scene() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("scene");
     let dir = scene.to_str().unwrap();
-    strata(&["generate", "--seed", "1", "--resolution", "320x180", "--out", dir, "--no-render", "--no-gt"]);
+    // The mountain: normals from depth by finite differences are only meaningful on surfaces
+    // wider than a pixel, and the plain's ground is now dense grass.
+    strata(&[
+        "generate",
+        "--seed",
+        "1",
+        "--biome",
+        "mountain",
+        "--resolution",
+        "320x180",
+        "--out",
+        dir,
+        "--no-render",
+        "--no-gt",
+    ]);
     strata(&["render", dir, "--samples", "1", "--frames", "1:2"]);
     strata(&["gt", dir, "--frames", "1:2"]);
     // Strata's own files stay in gt/, Infinigen's tree is the scene folder's frames/.

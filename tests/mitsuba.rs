@@ -165,14 +165,15 @@ fn a_missing_environment_or_a_cycles_flag_is_one_line() {
     assert!(!tmp.path().join("render-mitsuba").exists(), "a refused render wrote output");
 }
 
-/// Seed 1's plain at 160x90, its weather off (Mitsuba does not draw the clouds, a stated gap,
+/// Seed 1's plain at 320x180 (at 160x90 its dense grass leaves too few pixels away from every
+/// edge), its weather off (Mitsuba does not draw the clouds, a stated gap,
 /// and their shadow darkened Cycles' ground threefold on seed 3), rendered by Cycles' fallback
 /// and by Mitsuba: the comparison per class (classes over 200 pixels) and of depth.
 fn plain_against_cycles() -> strata_bench::mitsuba::Comparison {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     let d = dir.to_str().unwrap();
-    ok(&["generate", "--seed", "1", "--out", d, "--resolution", "160x90", "--no-render"]);
+    ok(&["generate", "--seed", "1", "--out", d, "--resolution", "320x180", "--no-render"]);
     let muted = "#usda 1.0\nover \"World\" {\n    over \"Weather\" (active = false) {}\n}\n";
     std::fs::write(dir.join("overrides.usda"), muted).unwrap();
     ok(&["render", d, "--preview-surface", "--samples", "8"]);

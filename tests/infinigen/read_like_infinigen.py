@@ -17,7 +17,7 @@ from infinigen.tools.compress_masks import recover
 from infinigen.tools.dataset_loader import InfinigenSceneDataset, get_frame_path, get_imagetypes_available
 
 # Median angle between Infinigen's normals from depth and K and our SurfaceNormal_png, in
-# degrees. Measured on this scene (seed 1, 320x180): 6.97 (finite differences over one pixel
+# degrees. Measured on this scene (the mountain, seed 1, 320x180): 5.31 (finite differences over one pixel
 # of a fine relief, shifted half a pixel by depth_to_normals' resize); the OpenCV-axis normals
 # written before gave about 160.
 MAX_MEDIAN_ANGLE_DEG = 15.0
