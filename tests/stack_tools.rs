@@ -257,7 +257,7 @@ fn seed_against_seed_is_summarised_per_layer() {
         &out[..300]
     );
     assert!(
-        out.contains("stages with other inputs: camera, creatures, lights, scatter, terrain, weather"),
+        out.contains("stages with other inputs: camera, creatures, fluids, lights, scatter, terrain, weather"),
         "{}",
         &out[..600]
     );
@@ -296,7 +296,8 @@ fn why_names_every_layer_and_value_and_the_generator() {
     assert!(why.contains("lights.lamp_power, default (not in preset.toml)"), "{why}");
 
     let scatter = text(&strata(&["cat", dir.join("layers/scatter.usdc").to_str().unwrap()]).stdout);
-    let ids = scatter.split("int64[] ids = [").nth(1).expect("the boulders' ids");
+    let boulder = scatter.split("PointInstancer \"boulder\"").nth(1).expect("the boulder instancer");
+    let ids = boulder.split("int64[] ids = [").nth(1).expect("the boulders' ids");
     let first_id = ids.split([',', ']']).next().unwrap().trim().to_owned();
     let out = strata(&["why", "/World/Scatter/boulder", d, "--instance", &first_id]);
     let instance = text(&out.stdout);
