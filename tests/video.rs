@@ -155,10 +155,11 @@ fn a_walk_renders_frames_and_its_flow_warps_frame_2_onto_frame_1() {
     let e: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let (warped, still, reversed) =
         (e["warped"].as_f64().unwrap(), e["still"].as_f64().unwrap(), e["reversed"].as_f64().unwrap());
-    // Measured (seed 1): warped 0.0082, still 0.0223, reversed 0.0311 over 7516 pixels moving
-    // 1 to 17.5 px; what remains is render noise and sub-pixel grass.
+    // Measured (seed 1): warped 0.0202, still 0.0387, reversed 0.0372 over 6382 pixels moving
+    // up to 17.8 px; what remains is render noise and sub-pixel grass (0.0082 against 0.0223
+    // and 0.0311 before the plain's grass grew dense).
     assert!(e["pixels"].as_u64().unwrap() >= 2000, "co-visible moving pixels: {e}");
-    assert!(warped < 0.015, "photometric error after warping: {e}");
+    assert!(warped < 0.03, "photometric error after warping: {e}");
     assert!(warped < 0.6 * still && warped < 0.6 * reversed, "the flow must beat the controls: {e}");
     let _ = std::fs::remove_dir_all(&work);
 }
