@@ -13,23 +13,14 @@ import os
 import sys
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(HERE)
-SCHEMAS = os.path.join(REPO, "schemas")
+import strata_schema
 
-
-def _set_plugin_path():
-    paths = [p for p in os.environ.get("PXR_PLUGINPATH_NAME", "").split(os.pathsep) if p]
-    if not any(os.path.realpath(p) == os.path.realpath(SCHEMAS) for p in paths):
-        paths.insert(0, SCHEMAS)
-    os.environ["PXR_PLUGINPATH_NAME"] = os.pathsep.join(paths)
-
-
-_set_plugin_path()
+strata_schema.register_plugins()
 
 import bpy  # noqa: E402  (after PXR_PLUGINPATH_NAME)
 import strata_exposure  # noqa: E402
 import strata_skel  # noqa: E402
+from strata_schema import has_api, read_api  # noqa: E402
 import strata_surface_weather  # noqa: E402
 import strata_water  # noqa: E402
 
@@ -215,28 +206,12 @@ def _typeless_ancestor(prim):
     return None
 
 
-# Where a weather prim leaves an attribute out (the contract in render/README.md).
-VOLUME_DEFAULTS = {"density": 1.0, "albedo": (1.0, 1.0, 1.0), "anisotropy": 0.0, "blackbody": 0.0,
-                   "maxTemperature": 1500.0}
-FOG_DEFAULTS = {"density": 0.0, "falloffHeight": 200.0, "baseAltitude": 0.0,
-                "albedo": (1.0, 1.0, 1.0), "anisotropy": 0.0}
-
-
-def _read_attrs(prim, namespace, defaults, t):
-    """{key: strata:<namespace>:<key>} at time t, floats and colours as plain tuples."""
-    out = {}
-    for key, default in defaults.items():
-        v = _val(prim, "strata:%s:%s" % (namespace, key), default, t)
-        out[key] = tuple(float(c) for c in v) if isinstance(default, tuple) else float(v)
-    return out
-
-
 def _read_weather(prim, path, t, info):
     """Clouds (UsdVol Volumes: their strata:volume:* and the grid name of each field), the
     fog (the first prim with strata:fog:density) and precipitation Points (their kind)."""
     from pxr import UsdGeom, UsdVol
     if prim.IsA(UsdVol.Volume):
-        volume = _read_attrs(prim, "volume", VOLUME_DEFAULTS, t)
+        volume = read_api(prim, "StrataVolumeAPI", t)
         volume["fields"] = {}
         for field, target in UsdVol.Volume(prim).GetFieldPaths().items():
             asset = prim.GetStage().GetPrimAtPath(target)
@@ -244,11 +219,10 @@ def _read_weather(prim, path, t, info):
             volume["fields"][str(field)] = {"grid": str(_val(asset, "fieldName", field, t)),
                                             "file": file.path if file is not None else ""}
         info["volumes"][path] = volume
-    if info["fog"] is None and prim.HasAttribute("strata:fog:density"):
-        info["fog"] = dict(_read_attrs(prim, "fog", FOG_DEFAULTS, t), path=path)
-    kind = _val(prim, "strata:precipitation:kind", None, t)
-    if kind is not None and prim.IsA(UsdGeom.Points):
-        info["precipitation"][path] = str(kind)
+    if info["fog"] is None and has_api(prim, "StrataFogAPI"):
+        info["fog"] = dict(read_api(prim, "StrataFogAPI", t), path=path)
+    if prim.IsA(UsdGeom.Points) and has_api(prim, "StrataPrecipitationAPI"):
+        info["precipitation"][path] = read_api(prim, "StrataPrecipitationAPI", t)["kind"]
 
 
 def _register_hook():

@@ -16,8 +16,7 @@ other see-through surfaces (transmission) are left alone.
 """
 
 import bpy
-
-ATTRS = {"wetness": "strata:weather:wetness", "snowCover": "strata:weather:snowCover"}
+from strata_schema import has_api, read_api
 
 # An upward face at wetness 1 keeps this share of its albedo, and its roughness goes to
 # WET_ROUGHNESS (a film of water on it).
@@ -33,13 +32,10 @@ SNOW_FROM, SNOW_FULL = 0.45, 0.8
 
 def read(prim, t):
     """The weather prim's surface amounts (0 where unauthored), or None when it has neither."""
-    if not any(prim.HasAttribute(a) for a in ATTRS.values()):
+    if not has_api(prim, "StrataWeatherAPI"):
         return None
-    out = {}
-    for key, name in ATTRS.items():
-        value = prim.GetAttribute(name).Get(t) if prim.HasAttribute(name) else None
-        out[key] = min(max(float(value), 0.0), 1.0) if value is not None else 0.0
-    return out
+    weather = read_api(prim, "StrataWeatherAPI", t)
+    return {key: min(max(weather[key], 0.0), 1.0) for key in ("wetness", "snowCover")}
 
 
 def _source(nt, socket, kind):

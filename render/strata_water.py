@@ -15,6 +15,7 @@ adding any; `caustics` sets the contrast.
 import math
 
 import bpy
+from strata_schema import has_api, read_api
 
 
 def _sp():
@@ -22,9 +23,6 @@ def _sp():
     import strata_pipeline
     return strata_pipeline
 
-# strata:water:* and their values when unauthored.
-WATER_DEFAULTS = {"absorption": (0.0, 0.0, 0.0), "scattering": (0.0, 0.0, 0.0), "anisotropy": 0.0,
-                  "caustics": 0.0, "causticScale": 1.0}
 # The medium reaches where the clearest channel's transmittance is this small (or the far clip).
 NEGLIGIBLE_TRANSMITTANCE = 1e-4
 # Metres below the surface the gobo plane sits: under the flat water, above what lies below.
@@ -39,9 +37,9 @@ LUMINANCE = (0.2126, 0.7152, 0.0722)
 
 def read(prim, t):
     """The prim's medium, or None when it has none (the render reads it from read_stage)."""
-    if not prim.HasAttribute("strata:water:absorption"):
+    if not has_api(prim, "StrataWaterMediumAPI"):
         return None
-    return dict(_sp()._read_attrs(prim, "water", WATER_DEFAULTS, t), path=str(prim.GetPath()))
+    return dict(read_api(prim, "StrataWaterMediumAPI", t), path=str(prim.GetPath()))
 
 
 def extinction(water):

@@ -49,6 +49,39 @@ EXPECTED = {
         "strata:sky:ozoneDensity": ("float", V, 1.0),
         "strata:sky:sun": (None, U, None),
     },
+    "StrataFogAPI": {
+        "strata:fog:density": ("float", V, 0.0),
+        "strata:fog:falloffHeight": ("float", V, 200.0),
+        "strata:fog:baseAltitude": ("float", V, 0.0),
+        "strata:fog:albedo": ("color3f", V, (1.0, 1.0, 1.0)),
+        "strata:fog:anisotropy": ("float", V, 0.0),
+    },
+    "StrataWaterMediumAPI": {
+        "strata:water:absorption": ("color3f", V, (0.0, 0.0, 0.0)),
+        "strata:water:scattering": ("color3f", V, (0.0, 0.0, 0.0)),
+        "strata:water:anisotropy": ("float", V, 0.0),
+        "strata:water:caustics": ("float", V, 0.0),
+        "strata:water:causticScale": ("float", V, 1.0),
+    },
+    "StrataVolumeAPI": {
+        "strata:volume:density": ("float", V, 1.0),
+        "strata:volume:albedo": ("color3f", V, (1.0, 1.0, 1.0)),
+        "strata:volume:anisotropy": ("float", V, 0.0),
+        "strata:volume:blackbody": ("float", V, 0.0),
+        "strata:volume:maxTemperature": ("float", V, 1500.0),
+        "strata:volume:kind": ("token", U, None),
+        "strata:volume:voxelSize": ("float", U, None),
+    },
+    "StrataPrecipitationAPI": {
+        "strata:precipitation:kind": ("token", U, "rain"),
+    },
+    "StrataWeatherAPI": {
+        "strata:weather:windSpeed": ("double", V, 0.0),
+        "strata:weather:windDirection": ("double", V, 0.0),
+        "strata:weather:windVelocity": ("vector3f", V, (0.0, 0.0, 0.0)),
+        "strata:weather:wetness": ("float", V, 0.0),
+        "strata:weather:snowCover": ("float", V, 0.0),
+    },
 }
 SKY_MODELS = ["multipleScattering", "singleScattering"]
 
@@ -136,7 +169,7 @@ def _check_blender_import(path, check):
         bpy.utils.unregister_class(StrataCheckHook)
     check(result == {"FINISHED"}, "Blender's USD import returned %s" % result)
     print("Blender USDHook saw: %s" % seen)
-    for name in EXPECTED:
+    for name in ("StrataGeneratorAPI", "StrataMaterialAPI", "StrataSkyAPI"):
         check(seen.get(name) is True, "Blender USDHook: HasAPI(%s) is %r" % (name, seen.get(name)))
     check(seen.get("sunElevation") == 12.5 and seen.get("sunAzimuth") == 0,
           "Blender USDHook: sky attributes %r" % seen)

@@ -21,6 +21,9 @@ import sys
 import time
 
 import strata_cli
+import strata_schema
+
+strata_schema.register_plugins()  # before anything imports pxr
 
 PREFIX = "mitsuba"
 
@@ -69,6 +72,8 @@ def main(argv):
         fail(e)
     import mitsuba as mi
     import numpy as np
+
+    from strata_schema import read_api
 
     from . import exposure, output
     from .gaps import Gaps
@@ -137,10 +142,10 @@ def main(argv):
         gaps.add("AgX look %s (the base AgX curve used in the preview)" % expo["look"],
                  str(settings.GetPath()) if settings else "/")
     weather = stage.GetPrimAtPath("/World/Weather")
-    for name in ("strata:weather:wetness", "strata:weather:snowCover"):
-        amount = weather.GetAttribute(name).Get(t) if weather and weather.HasAttribute(name) else None
-        if amount:
-            gaps.add("%s (wet and snowy surfaces are Cycles only)" % name, "/World/Weather")
+    surfaces = read_api(weather, "StrataWeatherAPI", t) if weather else {}
+    for name in ("wetness", "snowCover"):
+        if surfaces.get(name):
+            gaps.add("strata:weather:%s (wet and snowy surfaces are Cycles only)" % name, "/World/Weather")
     output.write_exr(os.path.join(tmp, "image.exr"), rgb * film, "RGB")
     output.write_exr(os.path.join(tmp, "depth.exr"), depth, "Z")
     output.write_png(os.path.join(tmp, "preview.png"), exposure.agx(rgb * film))

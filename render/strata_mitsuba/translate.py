@@ -4,6 +4,7 @@ dome. Anything else that renders is named in the gaps."""
 
 import numpy as np
 from pxr import Usd, UsdGeom, UsdLux, UsdShade, UsdVol
+from strata_schema import has_api
 
 from . import geometry, lights, sky, volumes
 from .materials import Materials
@@ -15,8 +16,8 @@ _SILENT = {"", "Xform", "Scope", "Camera", "Material", "Shader", "NodeGraph", "G
            "RenderProduct", "RenderVar", "OpenVDBAsset", "Field3DAsset", "GeometryLight"}
 _LIGHTS = {"DistantLight", "SphereLight", "RectLight", "DiskLight"}
 # Strata's own attributes that describe media a USD reader does not know.
-_STRATA_MEDIA = (("strata:fog:density", "height fog (strata:fog:*)"),
-                 ("strata:water:absorption", "water medium and caustics (strata:water:*)"))
+_STRATA_MEDIA = (("StrataFogAPI", "height fog (StrataFogAPI)"),
+                 ("StrataWaterMediumAPI", "water medium and caustics (StrataWaterMediumAPI)"))
 
 
 class Builder:
@@ -190,8 +191,8 @@ class Builder:
             path = str(prim.GetPath())
             if prim.IsPseudoRoot():
                 continue
-            for attr, what in _STRATA_MEDIA:
-                if prim.HasAttribute(attr):
+            for schema, what in _STRATA_MEDIA:
+                if has_api(prim, schema):
                     self.gaps.add(what, path)
             if not renderable(prim, self.t):
                 prims.PruneChildren()

@@ -6,6 +6,7 @@
 //! stage runs, because the view it metered has changed.
 
 use std::path::{Path, PathBuf};
+use strata_usd::tokens;
 
 use strata_usd::{LayerWriter, UsdError, Value};
 
@@ -26,7 +27,7 @@ pub fn reset(dir: &Path) -> Result<(), UsdError> {
 
 /// Whether the layer holds a metered EV.
 pub fn is_stored(dir: &Path) -> bool {
-    std::fs::read_to_string(layer_path(dir)).is_ok_and(|text| text.contains("strata:exposure:ev"))
+    std::fs::read_to_string(layer_path(dir)).is_ok_and(|text| text.contains(tokens::exposure::EV))
 }
 
 /// Stores `ev` (stops) as the scene's fixed exposure.
@@ -37,8 +38,8 @@ pub fn store(dir: &Path, fps: f64, ev: f64) -> Result<(), UsdError> {
     w.set_attrs(
         settings,
         &[
-            ("strata:exposure:mode".to_owned(), Value::Token("fixed".to_owned())),
-            ("strata:exposure:ev".to_owned(), Value::Float(ev as f32)),
+            (tokens::exposure::MODE.to_owned(), Value::Token("fixed".to_owned())),
+            (tokens::exposure::EV.to_owned(), Value::Float(ev as f32)),
         ],
     )?;
     w.save()?;

@@ -6,6 +6,7 @@
 
 use std::path::Path;
 use std::time::Instant;
+use strata_usd::tokens;
 
 use strata_materials::{Group, Material, ParamValue, bake};
 use strata_usd::{LayerWriter, PreviewMaterial, PreviewTextures, Value};
@@ -106,23 +107,23 @@ pub fn write_look(
         w.set_attrs(&format!("{path}/PreviewSurface"), &input).map_err(usd)?;
     }
     let mut attrs = vec![
-        ("strata:material:family".to_owned(), Value::Token(family.name.to_owned())),
-        ("strata:material:seed".to_owned(), Value::UInt64(material.seed.0)),
-        ("strata:material:graph".to_owned(), Value::Str(family.graph.to_json())),
-        ("strata:material:tileSize".to_owned(), Value::Float(family.tile)),
+        (tokens::material::FAMILY.to_owned(), Value::Token(family.name.to_owned())),
+        (tokens::material::SEED.to_owned(), Value::UInt64(material.seed.0)),
+        (tokens::material::GRAPH.to_owned(), Value::Str(family.graph.to_json())),
+        (tokens::material::TILE_SIZE.to_owned(), Value::Float(family.tile)),
         (
-            "strata:material:displacement".to_owned(),
+            tokens::material::DISPLACEMENT.to_owned(),
             Value::Token(if family.displaces() { "geometry" } else { "bump" }.to_owned()),
         ),
     ];
     if let Some(weight) = &options.weight_primvar {
-        attrs.push(("strata:material:weightPrimvar".to_owned(), Value::Token(weight.clone())));
+        attrs.push((tokens::material::WEIGHT_PRIMVAR.to_owned(), Value::Token(weight.clone())));
     }
     if let Some(relief) = &options.relief_primvar {
-        attrs.push(("strata:material:reliefPrimvar".to_owned(), Value::Token(relief.clone())));
+        attrs.push((tokens::material::RELIEF_PRIMVAR.to_owned(), Value::Token(relief.clone())));
     }
     if let Some(rest) = &options.rest_primvar {
-        attrs.push(("strata:material:restPrimvar".to_owned(), Value::Token(rest.clone())));
+        attrs.push((tokens::material::REST_PRIMVAR.to_owned(), Value::Token(rest.clone())));
     }
     for (name, v) in &material.values {
         let value = match v {
@@ -131,7 +132,7 @@ pub fn write_look(
         };
         attrs.push((format!("strata:material:params:{name}"), value));
     }
-    w.apply_api(path, "StrataMaterialAPI", &attrs, &[]).map_err(usd)
+    w.apply_api(path, tokens::material::API, &attrs, &[]).map_err(usd)
 }
 
 #[cfg(test)]

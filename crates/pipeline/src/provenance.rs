@@ -4,6 +4,7 @@
 
 use strata_core::Seed;
 use strata_core::preset::{Params, describe};
+use strata_usd::tokens;
 use strata_usd::{LayerWriter, UsdError, Value};
 
 pub fn provenance(
@@ -16,10 +17,10 @@ pub fn provenance(
     preset_section: &str,
 ) -> Result<(), UsdError> {
     let mut attrs = vec![
-        ("strata:generator:name".to_owned(), Value::Token(generator.to_owned())),
-        ("strata:generator:version".to_owned(), Value::Int(version as i32)),
-        ("strata:generator:seed".to_owned(), Value::UInt64(seed.0)),
-        ("strata:generator:preset".to_owned(), Value::Str(preset_section.to_owned())),
+        (tokens::generator::NAME.to_owned(), Value::Token(generator.to_owned())),
+        (tokens::generator::VERSION.to_owned(), Value::Int(version as i32)),
+        (tokens::generator::SEED.to_owned(), Value::UInt64(seed.0)),
+        (tokens::generator::PRESET.to_owned(), Value::Str(preset_section.to_owned())),
     ];
     for p in describe(params) {
         let value = match (p.integer, p.value.parse::<i64>(), p.value.parse::<f64>()) {
@@ -29,5 +30,5 @@ pub fn provenance(
         };
         attrs.push((format!("strata:generator:params:{}", p.path.replace('.', ":")), value));
     }
-    writer.apply_api(path, "StrataGeneratorAPI", &attrs, &[])
+    writer.apply_api(path, tokens::generator::API, &attrs, &[])
 }

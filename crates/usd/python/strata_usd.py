@@ -481,6 +481,7 @@ _VALUE_TYPES = {
     "double": Sdf.ValueTypeNames.Double,
     "bool": Sdf.ValueTypeNames.Bool,
     "color3f": Sdf.ValueTypeNames.Color3f,
+    "vector3f": Sdf.ValueTypeNames.Vector3f,
 }
 
 
@@ -488,7 +489,7 @@ def set_attr(prim, name, type_name, value):
     attr = prim.GetAttribute(name)
     if not attr:
         attr = prim.CreateAttribute(name, _VALUE_TYPES[type_name], custom=False, variability=Sdf.VariabilityUniform)
-    attr.Set(Gf.Vec3f(*value) if type_name == "color3f" else value)
+    attr.Set(Gf.Vec3f(*value) if type_name in ("color3f", "vector3f") else value)
 
 
 def write_root(path, tmp_path, sublayers, fps, start, end, render_settings):
@@ -1159,16 +1160,26 @@ def _prims_below(start):
     return [p for p in (Usd.PrimRange(start) if start else []) if not p.IsPseudoRoot()]
 
 
+def _api_value(prim, schema, name):
+    """A property of an API schema: its authored value, else the schema's fallback
+    (schemas/schema.usda states it once for every reader), else None."""
+    attr = prim.GetAttribute(name)
+    if attr and attr.HasAuthoredValue():
+        return attr.Get()
+    definition = Usd.SchemaRegistry().FindAppliedAPIPrimDefinition(schema)
+    return definition.GetAttributeFallbackValue(name) if definition else None
+
+
 def fogs(stage, root):
-    """Prims carrying height fog (`strata:fog:*`): (path, density, falloffHeight, baseAltitude)."""
+    """Prims carrying height fog (StrataFogAPI): (path, density, falloffHeight, baseAltitude)."""
     out = []
     start = stage.GetPrimAtPath(root)
     for prim in _prims_below(start):
         density = prim.GetAttribute("strata:fog:density")
-        if density and density.HasValue() and _is_rendered(prim):
-            falloff, base = (prim.GetAttribute(f"strata:fog:{n}") for n in ("falloffHeight", "baseAltitude"))
-            out.append((str(prim.GetPath()), float(density.Get()), float(falloff.Get() if falloff else 0.0),
-                        float(base.Get() if base else 0.0)))
+        if density and density.HasAuthoredValue() and _is_rendered(prim):
+            values = (_api_value(prim, "StrataFogAPI", "strata:fog:" + n)
+                      for n in ("density", "falloffHeight", "baseAltitude"))
+            out.append((str(prim.GetPath()), *(float(v) for v in values)))
     return out
 
 
@@ -1181,23 +1192,22 @@ def waters(stage, root):
     cache = UsdGeom.XformCache()
     for prim in _prims_below(start):
         absorption = prim.GetAttribute("strata:water:absorption")
-        if not (absorption and absorption.HasValue()):
+        if not (absorption and absorption.HasAuthoredValue()):
             continue
-        scattering = prim.GetAttribute("strata:water:scattering")
+        scattering = _api_value(prim, "StrataWaterMediumAPI", "strata:water:scattering")
         points = UsdGeom.PointBased(prim).GetPointsAttr().Get() if prim.IsA(UsdGeom.PointBased) else None
         if not points:
             continue
         m = cache.GetLocalToWorldTransform(prim)
         level = max(m.Transform(p)[2] for p in points)
         out.append((str(prim.GetPath()), float(level), tuple(float(c) for c in absorption.Get()),
-                    tuple(float(c) for c in scattering.Get()) if scattering and scattering.HasValue()
-                    else (0.0, 0.0, 0.0)))
+                    tuple(float(c) for c in scattering)))
     return out
 
 
 def _is_precipitation(prim):
     """Particles the weather layer writes (rain, snow, dust, windy leaves)."""
-    return prim.HasAttribute("strata:precipitation:kind")
+    return prim.HasAPI("StrataPrecipitationAPI") or prim.HasAttribute("strata:precipitation:kind")
 
 
 def instancers(stage, root, time=None, precipitation=False):

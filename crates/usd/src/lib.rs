@@ -7,6 +7,7 @@ mod env;
 mod image;
 mod inspect;
 mod read;
+pub mod tokens;
 mod why;
 mod write;
 

@@ -216,6 +216,7 @@ pub enum Value {
     Double(f64),
     Bool(bool),
     Color3(Vec3),
+    Vector3(Vec3),
 }
 
 impl Value {
@@ -230,6 +231,7 @@ impl Value {
             Value::Double(_) => "double",
             Value::Bool(_) => "bool",
             Value::Color3(_) => "color3f",
+            Value::Vector3(_) => "vector3f",
         }
     }
 
@@ -242,7 +244,7 @@ impl Value {
             Value::Float(v) => v.into_pyobject(py)?.into_any(),
             Value::Double(v) => v.into_pyobject(py)?.into_any(),
             Value::Bool(v) => v.into_pyobject(py)?.to_owned().into_any(),
-            Value::Color3(c) => c.to_array().into_pyobject(py)?.into_any(),
+            Value::Color3(c) | Value::Vector3(c) => c.to_array().into_pyobject(py)?.into_any(),
         })
     }
 }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
+use strata_usd::tokens;
 use strata_usd::{LayerWriter, UsdError, Value};
 
 use crate::token;
@@ -90,12 +91,12 @@ impl ExposureParams {
     /// Applies `StrataExposureAPI` with these values to the render settings prim.
     pub fn author(&self, w: &LayerWriter, settings: &str) -> Result<(), UsdError> {
         let attrs = [
-            ("strata:exposure:mode".to_owned(), Value::Token(token(&self.mode))),
-            ("strata:exposure:ev".to_owned(), Value::Float(self.ev as f32)),
-            ("strata:exposure:targetLuma".to_owned(), Value::Float(self.target_luma as f32)),
-            ("strata:exposure:look".to_owned(), Value::Token(token(&self.look))),
+            (tokens::exposure::MODE.to_owned(), Value::Token(token(&self.mode))),
+            (tokens::exposure::EV.to_owned(), Value::Float(self.ev as f32)),
+            (tokens::exposure::TARGET_LUMA.to_owned(), Value::Float(self.target_luma as f32)),
+            (tokens::exposure::LOOK.to_owned(), Value::Token(token(&self.look))),
         ];
-        w.apply_api(settings, "StrataExposureAPI", &attrs, &[])
+        w.apply_api(settings, tokens::exposure::API, &attrs, &[])
     }
 }
 

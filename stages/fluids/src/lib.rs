@@ -60,7 +60,7 @@ impl Stage for FluidsStage {
     }
 
     fn version(&self) -> u32 {
-        1
+        2
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<FluidsInputs, StageError> {

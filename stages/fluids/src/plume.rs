@@ -8,6 +8,7 @@ use strata_core::Seed;
 use strata_fluids::{Smoke, VoxelBox};
 use strata_pipeline::{StageContext, StageError};
 use strata_sdf::TerrainSdf;
+use strata_usd::tokens;
 use strata_usd::{LayerWriter, UsdError, Value};
 
 use crate::params::{PlumeChoice, PlumeKind};
@@ -75,16 +76,18 @@ pub fn author(w: &LayerWriter, root: &str, made: &Made, p: &PlumeChoice<impl Plu
     let path = format!("{root}/{}", made.name);
     let file = format!("../{}", made.file);
     w.volume(&path, &[("density", &file), ("temperature", &file), ("flame", &file)])?;
-    w.set_attrs(
+    w.apply_api(
         &path,
+        tokens::volume::API,
         &[
-            ("strata:volume:density".to_owned(), Value::Float(p.extinction as f32)),
-            ("strata:volume:albedo".to_owned(), Value::Color3(Vec3::splat(p.albedo as f32))),
-            ("strata:volume:anisotropy".to_owned(), Value::Float(0.0)),
-            ("strata:volume:blackbody".to_owned(), Value::Float(p.surface_emission as f32)),
-            ("strata:volume:maxTemperature".to_owned(), Value::Float(p.max_temp as f32)),
-            ("strata:volume:voxelSize".to_owned(), Value::Float(made.voxel_size)),
+            (tokens::volume::DENSITY.to_owned(), Value::Float(p.extinction as f32)),
+            (tokens::volume::ALBEDO.to_owned(), Value::Color3(Vec3::splat(p.albedo as f32))),
+            (tokens::volume::ANISOTROPY.to_owned(), Value::Float(0.0)),
+            (tokens::volume::BLACKBODY.to_owned(), Value::Float(p.surface_emission as f32)),
+            (tokens::volume::MAX_TEMPERATURE.to_owned(), Value::Float(p.max_temp as f32)),
+            (tokens::volume::VOXEL_SIZE.to_owned(), Value::Float(made.voxel_size)),
         ],
+        &[],
     )?;
     w.semantic_label(&path, &made.name.to_lowercase())
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::paths::CAMERA_PATH;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
+use strata_usd::tokens;
 use strata_usd::{Value, Xform};
 
 pub const SUN_PATH: &str = "/World/Lights/Sun";
@@ -143,18 +144,18 @@ impl Stage for LightsStage {
         w.dome_light(SKY_PATH, p.sky_intensity as f32, Vec3::ONE).map_err(usd)?;
         let f = |v: f64| Value::Float(v as f32);
         let sky = [
-            ("strata:sky:model".to_owned(), Value::Token("multipleScattering".into())),
-            ("strata:sky:sunElevation".to_owned(), f(elevation)),
-            ("strata:sky:sunAzimuth".to_owned(), f(azimuth)),
-            ("strata:sky:sunAngularDiameter".to_owned(), f(p.sun_angle_deg)),
-            ("strata:sky:sunIntensity".to_owned(), f(1.0)),
-            ("strata:sky:sunDisc".to_owned(), Value::Bool(true)),
-            ("strata:sky:altitude".to_owned(), f(p.altitude)),
-            ("strata:sky:airDensity".to_owned(), f(p.air_density)),
-            ("strata:sky:dustDensity".to_owned(), f(p.dust_density)),
-            ("strata:sky:ozoneDensity".to_owned(), f(p.ozone_density)),
+            (tokens::sky::MODEL.to_owned(), Value::Token("multipleScattering".into())),
+            (tokens::sky::SUN_ELEVATION.to_owned(), f(elevation)),
+            (tokens::sky::SUN_AZIMUTH.to_owned(), f(azimuth)),
+            (tokens::sky::SUN_ANGULAR_DIAMETER.to_owned(), f(p.sun_angle_deg)),
+            (tokens::sky::SUN_INTENSITY.to_owned(), f(1.0)),
+            (tokens::sky::SUN_DISC.to_owned(), Value::Bool(true)),
+            (tokens::sky::ALTITUDE.to_owned(), f(p.altitude)),
+            (tokens::sky::AIR_DENSITY.to_owned(), f(p.air_density)),
+            (tokens::sky::DUST_DENSITY.to_owned(), f(p.dust_density)),
+            (tokens::sky::OZONE_DENSITY.to_owned(), f(p.ozone_density)),
         ];
-        w.apply_api(SKY_PATH, "StrataSkyAPI", &sky, &[("strata:sky:sun", SUN_PATH)]).map_err(usd)?;
+        w.apply_api(SKY_PATH, tokens::sky::API, &sky, &[(tokens::sky::SUN, SUN_PATH)]).map_err(usd)?;
         if p.lamp_power > 0.0 {
             // A hand's width above the lens (camera space: +Y is up).
             let lamp = CameraLamp {

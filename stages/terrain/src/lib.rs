@@ -140,7 +140,7 @@ impl Stage for TerrainStage {
     }
 
     fn version(&self) -> u32 {
-        5
+        6
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<TerrainInputs, StageError> {
@@ -231,7 +231,8 @@ impl Stage for TerrainStage {
             w.mesh(WATER_PATH, &water).map_err(usd)?;
             w.semantic_label(WATER_PATH, "water").map_err(usd)?;
             if let Some(medium) = &p.medium {
-                w.set_attrs(WATER_PATH, &medium.attributes()).map_err(usd)?;
+                w.apply_api(WATER_PATH, strata_usd::tokens::water_medium::API, &medium.attributes(), &[])
+                    .map_err(usd)?;
             }
             write_look(&scene_dir, &w, &layer_file, WATER_LOOK_PATH, &material, &LookOptions::default(), &mut stats)
                 .map_err(|e| ctx.error(e))?;

@@ -7,6 +7,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
 use strata_usd::Value;
+use strata_usd::tokens;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -55,11 +56,11 @@ impl WaterMedium {
     pub fn attributes(&self) -> Vec<(String, Value)> {
         let rgb = |c: [f64; 3]| Value::Color3(Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32));
         vec![
-            ("strata:water:absorption".to_owned(), rgb(self.absorption())),
-            ("strata:water:scattering".to_owned(), rgb(self.scattering())),
-            ("strata:water:anisotropy".to_owned(), Value::Float(self.anisotropy as f32)),
-            ("strata:water:caustics".to_owned(), Value::Float(self.caustics as f32)),
-            ("strata:water:causticScale".to_owned(), Value::Float(self.caustic_scale as f32)),
+            (tokens::water_medium::ABSORPTION.to_owned(), rgb(self.absorption())),
+            (tokens::water_medium::SCATTERING.to_owned(), rgb(self.scattering())),
+            (tokens::water_medium::ANISOTROPY.to_owned(), Value::Float(self.anisotropy as f32)),
+            (tokens::water_medium::CAUSTICS.to_owned(), Value::Float(self.caustics as f32)),
+            (tokens::water_medium::CAUSTIC_SCALE.to_owned(), Value::Float(self.caustic_scale as f32)),
         ]
     }
 }

@@ -4,6 +4,7 @@
 use glam::Vec2;
 use strata_core::Seed;
 use strata_pipeline::{StageContext, StageError};
+use strata_usd::tokens;
 use strata_usd::{LayerWriter, StageCamera, UsdError, Value};
 use strata_weather::{CloudField, voxelize};
 
@@ -54,15 +55,17 @@ pub fn author(w: &LayerWriter, made: &Made, p: &CloudsParams) -> Result<(), UsdE
     let path = format!("{CLOUDS_PATH}/{CLOUD_NAME}");
     w.define(CLOUDS_PATH, "Scope", None)?;
     w.volume(&path, &[("density", &format!("../{CLOUD_FILE}"))])?;
-    w.set_attrs(
+    w.apply_api(
         &path,
+        tokens::volume::API,
         &[
-            ("strata:volume:density".to_owned(), Value::Float(CLOUD_EXTINCTION * p.params.density as f32)),
-            ("strata:volume:albedo".to_owned(), Value::Color3(glam::Vec3::splat(0.98))),
-            ("strata:volume:anisotropy".to_owned(), Value::Float(p.params.anisotropy())),
-            ("strata:volume:kind".to_owned(), Value::Token(p.kind.to_string())),
-            ("strata:volume:voxelSize".to_owned(), Value::Float(made.voxel_size)),
+            (tokens::volume::DENSITY.to_owned(), Value::Float(CLOUD_EXTINCTION * p.params.density as f32)),
+            (tokens::volume::ALBEDO.to_owned(), Value::Color3(glam::Vec3::splat(0.98))),
+            (tokens::volume::ANISOTROPY.to_owned(), Value::Float(p.params.anisotropy())),
+            (tokens::volume::KIND.to_owned(), Value::Token(p.kind.to_string())),
+            (tokens::volume::VOXEL_SIZE.to_owned(), Value::Float(made.voxel_size)),
         ],
+        &[],
     )?;
     w.semantic_label(&path, "cloud")
 }

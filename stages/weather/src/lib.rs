@@ -12,6 +12,7 @@ pub mod particles;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
+use strata_usd::tokens;
 use strata_usd::{StageCamera, Value};
 use strata_weather::{PrecipitationKind, Wind};
 
@@ -107,7 +108,7 @@ impl Stage for WeatherStage {
     }
 
     fn version(&self) -> u32 {
-        2
+        3
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<WeatherInputs, StageError> {
@@ -153,14 +154,16 @@ impl Stage for WeatherStage {
         w.define(WEATHER_PATH, "Scope", None).map_err(usd)?;
         let wind = draw.wind;
         let velocity = wind.velocity();
-        w.set_attrs(
+        w.apply_api(
             WEATHER_PATH,
+            tokens::weather::API,
             &[
                 // Doubles: the wind with these digits makes the same waves and particles again.
-                ("strata:weather:windSpeed".to_owned(), Value::Double(wind.speed)),
-                ("strata:weather:windDirection".to_owned(), Value::Double(wind.direction_deg)),
-                ("strata:weather:windVelocity".to_owned(), Value::Color3(velocity)),
+                (tokens::weather::WIND_SPEED.to_owned(), Value::Double(wind.speed)),
+                (tokens::weather::WIND_DIRECTION.to_owned(), Value::Double(wind.direction_deg)),
+                (tokens::weather::WIND_VELOCITY.to_owned(), Value::Vector3(velocity)),
             ],
+            &[],
         )
         .map_err(usd)?;
         provenance(&w, WEATHER_PATH, "weather", self.version(), seed, p, "weather").map_err(usd)?;
@@ -173,15 +176,17 @@ impl Stage for WeatherStage {
             .then(|| dust_haze(p.precipitation.haze_distance, camera.position().z));
         if let Some(f) = draw.fog.then_some(&p.fog.params).or(haze.as_ref()) {
             w.define(FOG_PATH, "Scope", None).map_err(usd)?;
-            w.set_attrs(
+            w.apply_api(
                 FOG_PATH,
+                tokens::fog::API,
                 &[
-                    ("strata:fog:density".to_owned(), Value::Float(f.density as f32)),
-                    ("strata:fog:falloffHeight".to_owned(), Value::Float(f.falloff_height as f32)),
-                    ("strata:fog:baseAltitude".to_owned(), Value::Float(f.base_altitude as f32)),
-                    ("strata:fog:albedo".to_owned(), Value::Color3(Vec3::from(f.color.clamped()))),
-                    ("strata:fog:anisotropy".to_owned(), Value::Float(f.anisotropy as f32)),
+                    (tokens::fog::DENSITY.to_owned(), Value::Float(f.density as f32)),
+                    (tokens::fog::FALLOFF_HEIGHT.to_owned(), Value::Float(f.falloff_height as f32)),
+                    (tokens::fog::BASE_ALTITUDE.to_owned(), Value::Float(f.base_altitude as f32)),
+                    (tokens::fog::ALBEDO.to_owned(), Value::Color3(Vec3::from(f.color.clamped()))),
+                    (tokens::fog::ANISOTROPY.to_owned(), Value::Float(f.anisotropy as f32)),
                 ],
+                &[],
             )
             .map_err(usd)?;
             w.semantic_label(FOG_PATH, "fog").map_err(usd)?;
@@ -196,8 +201,8 @@ impl Stage for WeatherStage {
         w.set_attrs(
             WEATHER_PATH,
             &[
-                ("strata:weather:wetness".to_owned(), Value::Float(wetness as f32)),
-                ("strata:weather:snowCover".to_owned(), Value::Float(snow as f32)),
+                (tokens::weather::WETNESS.to_owned(), Value::Float(wetness as f32)),
+                (tokens::weather::SNOW_COVER.to_owned(), Value::Float(snow as f32)),
             ],
         )
         .map_err(usd)?;

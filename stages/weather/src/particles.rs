@@ -3,6 +3,7 @@
 //! particle is smaller than a pixel.
 
 use strata_core::Seed;
+use strata_usd::tokens;
 use strata_usd::{LayerWriter, PointsSample, StageCamera, UsdError};
 use strata_weather::{Precipitation, PrecipitationKind, PrecipitationParams, ViewVolume, Wind};
 
@@ -92,8 +93,8 @@ pub fn author(
             .collect();
         w.points(&path, &samples).map_err(usd)?;
     }
-    w.set_attrs(&path, &[("strata:precipitation:kind".to_owned(), strata_usd::Value::Token(kind.clone()))])
-        .map_err(usd)?;
+    let kind_attr = (tokens::precipitation::KIND.to_owned(), strata_usd::Value::Token(kind.clone()));
+    w.apply_api(&path, tokens::precipitation::API, &[kind_attr], &[]).map_err(usd)?;
     w.semantic_label(&path, &kind).map_err(usd)?;
     Ok(made.iter().map(|m| m.positions.len()).collect())
 }
