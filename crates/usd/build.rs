@@ -3,8 +3,5 @@
 // without one the loader would silently pick up a system libpython of another build.
 fn main() {
     pyo3_build_config::add_libpython_rpath_link_args();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let root = root.canonicalize().expect("workspace root exists");
-    println!("cargo:rustc-env=STRATA_SOURCE_ROOT={}", root.display());
     println!("cargo:rerun-if-changed=build.rs");
 }

@@ -31,7 +31,7 @@ pub struct PlantBench {
 pub fn run(out: &Path, seeds: u32, log: &mut dyn FnMut(&str)) -> Result<PlantBench, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut rows = Vec::new();
-    for g in strata_stage_scatter::catalogue() {
+    for g in strata_placement::catalogue() {
         for detail in Detail::ALL {
             let mut times = Vec::new();
             let mut triangles = Vec::new();

@@ -60,6 +60,30 @@ pub fn key_views(cameras: &[StageCamera]) -> Vec<KeyView> {
         .collect()
 }
 
+/// The frames a simulated layer (weather, fluids) samples: time codes from the scene's first
+/// frame, and their times in seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frames {
+    pub codes: Vec<f64>,
+    pub fps: f64,
+}
+
+impl Frames {
+    /// A still scene samples the preset's `frames` from its frame (motion for blur and flow); a
+    /// video samples every frame and the one after its last (flow looks one frame ahead), or
+    /// the preset's `frames` if that is more.
+    pub fn new((first, last): (i64, i64), preset_frames: i64, fps: f64) -> Frames {
+        let video = if last > first { last - first + 2 } else { 1 };
+        let count = preset_frames.max(video).max(1);
+        Frames { codes: (first..first + count).map(|f| f as f64).collect(), fps }
+    }
+
+    /// Seconds since the first frame.
+    pub fn seconds(&self, code: f64) -> f32 {
+        ((code - self.codes[0]) / self.fps) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +121,17 @@ mod tests {
         // Frames that turn past the angle, or walk past the spacing, start new views.
         assert_eq!(key_views(&[camera(0.0, 0.0), camera(0.0, 30.0)]).len(), 2);
         assert_eq!(key_views(&[camera(0.0, 0.0), camera(2.0, 0.0)]).len(), 2);
+    }
+
+    #[test]
+    fn a_video_samples_every_frame_and_the_next() {
+        let codes = |range, preset| Frames::new(range, preset, 24.0).codes;
+        // A still keeps the preset's samples (motion for blur), from its frame.
+        assert_eq!(codes((1, 1), 2), [1.0, 2.0]);
+        assert_eq!(codes((1, 1), 0), [1.0]);
+        // A video: every frame and one more for the flow of the last; more if the preset asks.
+        assert_eq!(codes((1, 4), 2), [1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(codes((10, 11), 5), [10.0, 11.0, 12.0, 13.0, 14.0]);
+        assert_eq!(Frames::new((10, 11), 2, 24.0).seconds(11.0), 1.0 / 24.0);
     }
 }

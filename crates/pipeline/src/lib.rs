@@ -9,12 +9,14 @@ mod provenance;
 mod run;
 mod stack;
 mod stage;
+mod water;
 
 pub mod looks;
 
-pub use frames::{KEY_ANGLE_DEG, KEY_SPACING, KeyView, key_views};
+pub use frames::{Frames, KEY_ANGLE_DEG, KEY_SPACING, KeyView, key_views};
 pub use manifest::{Manifest, StageRecord, StageStatus};
 pub use provenance::provenance;
 pub use run::{GenerateError, MAX_FRAMES, RunOptions, SceneSpec, check_frames, generate, stage_seed};
 pub use stack::{LayerContract, StackContract, contract};
 pub use stage::{DynStage, Prepared, Stage, StageContext, StageError, StageReport};
+pub use water::TerrainWater;

@@ -10,3 +10,5 @@ pub const STEREO_PATH: &str = "/World/Cameras/Main/Right";
 pub const SUBJECT_PATH: &str = "/World/Cameras/Subject";
 /// A rig's other views, `View_1` to `View_<n>`, beside the main camera.
 pub const RIG_PATH: &str = "/World/Cameras/View";
+/// The terrain's flat water: the terrain stage writes it, weather and fluids replace parts of it.
+pub const WATER_PATH: &str = "/World/Terrain/Water";

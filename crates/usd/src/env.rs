@@ -57,7 +57,10 @@ pub struct Environment {
 /// The environment this process uses: `STRATA_VENV` and `STRATA_SCHEMAS` when set, else the
 /// source tree's `.venv` and `schemas/`.
 pub fn environment() -> Environment {
-    let root = Path::new(env!("STRATA_SOURCE_ROOT"));
+    // The source tree, through a variable cargo itself tracks: a build script's output would be
+    // reused by a copy of the target folder in another checkout, naming the first one.
+    let tree = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let root = tree.canonicalize().unwrap_or_else(|_| tree.to_path_buf());
     let pick = |var: &str, default: PathBuf| std::env::var_os(var).map(PathBuf::from).unwrap_or(default);
     Environment { venv: pick("STRATA_VENV", root.join(".venv")), schemas: pick("STRATA_SCHEMAS", root.join("schemas")) }
 }

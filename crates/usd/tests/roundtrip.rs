@@ -143,3 +143,31 @@ fn unreadable_layer_names_its_path() {
     let err = cat(std::path::Path::new("/nonexistent/x.usdc")).unwrap_err().to_string();
     assert!(err.starts_with("/nonexistent/x.usdc:"), "{err}");
 }
+
+/// A fog authored by hand with only its density reads with StrataFogAPI's fallbacks, the values
+/// the render side reads too (schemas/schema.usda states them once); an applied schema with a
+/// value overrides them.
+#[test]
+fn unauthored_fog_values_are_the_schemas_fallbacks() {
+    let dir = tempfile::tempdir().unwrap();
+    let layer = dir.path().join("fog.usda");
+    let w = LayerWriter::new(&layer, 24.0).unwrap();
+    w.define("/World", "Xform", None).unwrap();
+    w.define("/World/HandFog", "Scope", None).unwrap();
+    w.set_attrs("/World/HandFog", &[(strata_usd::tokens::fog::DENSITY.into(), Value::Float(0.02))]).unwrap();
+    w.define("/World/Fog", "Scope", None).unwrap();
+    let attrs = [
+        (strata_usd::tokens::fog::DENSITY.into(), Value::Float(0.01)),
+        (strata_usd::tokens::fog::FALLOFF_HEIGHT.into(), Value::Float(35.0)),
+    ];
+    w.apply_api("/World/Fog", strata_usd::tokens::fog::API, &attrs, &[]).unwrap();
+    w.save().unwrap();
+
+    let stage = ComposedStage::open(&layer).unwrap();
+    let fogs = stage.fogs("/World").unwrap();
+    let by_path = |p: &str| fogs.iter().find(|f| f.0 == p).unwrap_or_else(|| panic!("{p} in {fogs:?}"));
+    let hand = by_path("/World/HandFog");
+    assert_eq!((hand.1 as f32, hand.2, hand.3), (0.02, 200.0, 0.0), "density as authored, the rest the schema's");
+    let applied = by_path("/World/Fog");
+    assert_eq!((applied.1 as f32, applied.2, applied.3), (0.01, 35.0, 0.0));
+}

@@ -6,11 +6,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, PresetError, Visitor, from_toml};
 use strata_gt::GtParams;
+use strata_placement::ScatterParams;
 use strata_stage_camera::{CameraParams, Policy};
 use strata_stage_creatures::{CreaturesParams, Habitat};
 use strata_stage_fluids::FluidsParams;
 use strata_stage_lights::LightsParams;
-use strata_stage_scatter::ScatterParams;
 use strata_stage_terrain::TerrainParams;
 use strata_stage_weather::WeatherParams;
 
@@ -216,10 +216,10 @@ mod tests {
         assert_eq!(t.poses.len(), 4);
         assert_eq!(t.poses[0].position, start.position, "starts at the static placement");
         // Every obstacle placement within 100 m, independently of the walk's own reach.
-        let obstacles = strata_stage_scatter::obstacles(
+        let obstacles = strata_placement::obstacles(
             &preset.scatter,
             &field,
-            strata_pipeline::stage_seed(scene, "scatter"),
+            strata_placement::scatter_seed(scene),
             start.position.as_vec3(),
             100.0,
         );

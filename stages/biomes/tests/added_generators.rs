@@ -9,7 +9,7 @@ fn every_added_generator_is_placed_by_a_biome() {
             preset.scatter.generators.into_values().map(|p| p.generator).collect::<Vec<_>>()
         })
         .collect();
-    for name in strata_stage_scatter::ADDED_FOR_INFINIGEN {
+    for name in strata_placement::ADDED_FOR_INFINIGEN {
         assert!(placed.iter().any(|g| g == name), "no biome places {name}");
     }
 }

@@ -15,8 +15,8 @@ use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, contract};
+use strata_placement::ScatterParams;
 use strata_sdf::{TerrainSdf, TerrainShape};
-use strata_stage_scatter::ScatterParams;
 use strata_usd::{CameraSpec, Xform};
 pub use trajectory::{POLICIES, Policy, Pose, Trajectory, TrajectoryParams};
 pub use view::{Candidate, ViewParams};
@@ -257,8 +257,8 @@ fn rig_views(
     }
     let span = poses.iter().map(|q| q.position.distance(poses[0].position)).fold(0.0, f64::max);
     let reach = (2.0 * focus.max(20.0) + span + p.rig.spacing * p.rig.rows.max(p.rig.columns) as f64) as f32;
-    let seed = strata_pipeline::stage_seed(scene_seed, "scatter");
-    let obstacles = strata_stage_scatter::obstacles(scatter, field, seed, poses[0].position.as_vec3(), reach);
+    let seed = strata_placement::scatter_seed(scene_seed);
+    let obstacles = strata_placement::obstacles(scatter, field, seed, poses[0].position.as_vec3(), reach);
     let ground = rig::Ground {
         field,
         obstacles: &obstacles,
@@ -345,10 +345,10 @@ pub fn walk(
     let position = start.position;
     // Those a walk can come near, and some way beyond for the report's closest distance.
     const REPORTED: f64 = 30.0;
-    let obstacles = strata_stage_scatter::obstacles(
+    let obstacles = strata_placement::obstacles(
         scatter,
         field,
-        strata_pipeline::stage_seed(scene_seed, "scatter"),
+        strata_placement::scatter_seed(scene_seed),
         position.as_vec3(),
         (reach + REPORTED) as f32,
     );
@@ -405,8 +405,8 @@ pub fn choose(
 ) -> Result<(Placement, Vec<view::Candidate>, usize), String> {
     let reach = (p.view.position_radius + p.view.content_distance) as f32;
     let anchor = field.camera_anchor();
-    let scatter_seed = strata_pipeline::stage_seed(scene_seed, "scatter");
-    let obstacles = strata_stage_scatter::obstacles(scatter, field, scatter_seed, anchor, reach);
+    let scatter_seed = strata_placement::scatter_seed(scene_seed);
+    let obstacles = strata_placement::obstacles(scatter, field, scatter_seed, anchor, reach);
     let (candidates, best) = view::search(p, field, &obstacles, seed)?;
     let winner = &candidates[best];
     let position = DVec3::from_array(winner.position);
@@ -498,9 +498,9 @@ mod tests {
         TerrainSdf::for_scene(&TerrainShape::ground_only(ground), Seed(1))
     }
 
-    fn tree_at(field: &TerrainSdf, x: f32, y: f32) -> strata_stage_scatter::Obstacle {
+    fn tree_at(field: &TerrainSdf, x: f32, y: f32) -> strata_placement::Obstacle {
         let z = field.height(x, y);
-        strata_stage_scatter::Obstacle {
+        strata_placement::Obstacle {
             entry: "tree".into(),
             id: 0,
             centre: glam::Vec2::new(x, y),

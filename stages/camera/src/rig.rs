@@ -16,8 +16,8 @@
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor};
+use strata_placement::Obstacle;
 use strata_sdf::TerrainSdf;
-use strata_stage_scatter::Obstacle;
 
 use crate::{Pose, token, view_frame};
 

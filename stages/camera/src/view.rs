@@ -9,8 +9,8 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
+use strata_placement::Obstacle;
 use strata_sdf::{Element, TerrainSdf};
-use strata_stage_scatter::Obstacle;
 
 use crate::{CameraParams, UNDER_WATER_MARGIN, view_frame};
 

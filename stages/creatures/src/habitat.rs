@@ -8,8 +8,8 @@
 use glam::{Vec2, Vec3};
 use rand::RngExt;
 use strata_core::Seed;
+use strata_placement::Obstacle;
 use strata_sdf::TerrainSdf;
-use strata_stage_scatter::Obstacle;
 use strata_usd::StageCamera;
 
 use crate::params::{CreatureGroup, Habitat};

@@ -26,9 +26,9 @@ use strata_core::Seed;
 use strata_creatures::{Creature, Genome};
 use strata_pipeline::looks::BakeStats;
 use strata_pipeline::paths::SUBJECT_PATH;
-use strata_pipeline::{Stage, StageContext, StageError, StageReport, key_views, stage_seed};
+use strata_pipeline::{Stage, StageContext, StageError, StageReport, key_views};
+use strata_placement::{CameraView, ScatterParams, Sphere, obstacles};
 use strata_sdf::{TerrainSdf, TerrainShape};
-use strata_stage_scatter::{CameraView, ScatterParams, Sphere, obstacles};
 use strata_usd::StageCamera;
 
 pub const CREATURES_PATH: &str = "/World/Creatures";
@@ -126,7 +126,7 @@ impl Stage for CreaturesStage {
         let blocking = obstacles(
             &inputs.scatter,
             &field,
-            stage_seed(ctx.scene_seed(), "scatter"),
+            strata_placement::scatter_seed(ctx.scene_seed()),
             first.position().as_vec3(),
             reach,
         );

@@ -5,8 +5,8 @@
 
 use glam::{DVec2, Vec3};
 use strata_fluids::{Edge, Edges, Grid, ShallowWater, Source};
+use strata_placement::Obstacle;
 use strata_sdf::TerrainSdf;
-use strata_stage_scatter::Obstacle;
 
 use crate::params::{FlowKind, FluidsParams};
 

@@ -11,18 +11,15 @@ mod write;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
-use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance, stage_seed};
+use strata_pipeline::paths::WATER_PATH;
+use strata_pipeline::{Frames, Stage, StageContext, StageError, StageReport, TerrainWater, provenance};
+use strata_placement::ScatterParams;
 use strata_sdf::{TerrainSdf, TerrainShape};
-use strata_stage_scatter::ScatterParams;
-use strata_stage_weather::Frames;
 use strata_usd::StageCamera;
 
 pub use params::{Fire, FlowKind, FluidsParams, PlumeChoice, PlumeKind, SmokeOnly, WhitewaterChoice};
 
 pub const FLUIDS_PATH: &str = "/World/Fluids";
-/// The terrain's flat water: a river's simulated region replaces it.
-pub const WATER_PATH: &str = "/World/Terrain/Water";
-
 pub struct FluidsStage {
     pub params: FluidsParams,
     pub terrain: TerrainShape,
@@ -38,18 +35,9 @@ pub struct FluidsInputs {
     scatter: ScatterParams,
     frames: (i64, i64),
     cameras: Vec<Vec<f64>>,
-    water: Option<Water>,
+    water: Option<TerrainWater>,
     #[serde(skip)]
     views: Vec<StageCamera>,
-}
-
-/// The flat water the terrain stage wrote: its level, the square it covers, its material.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Water {
-    pub level: f32,
-    pub lo: [f32; 2],
-    pub hi: [f32; 2],
-    pub material: Option<String>,
 }
 
 impl Stage for FluidsStage {
@@ -66,11 +54,7 @@ impl Stage for FluidsStage {
     fn gather(&self, ctx: &StageContext) -> Result<FluidsInputs, StageError> {
         let stage = ctx.composed()?;
         let views = ctx.cameras_over_frames(&stage)?;
-        let material = stage.bound_material(WATER_PATH).map_err(|e| ctx.error(e))?;
-        let water = stage.meshes(WATER_PATH).map_err(|e| ctx.error(e))?.first().and_then(|m| {
-            let (lo, hi) = m.mesh.bounds()?;
-            Some(Water { level: 0.5 * (lo.z + hi.z), lo: [lo.x, lo.y], hi: [hi.x, hi.y], material: material.clone() })
-        });
+        let water = TerrainWater::read(&stage).map_err(|e| ctx.error(e))?;
         Ok(FluidsInputs {
             params: self.params.clone(),
             terrain: self.terrain.clone(),
@@ -150,10 +134,10 @@ impl FluidsStage {
         let field = TerrainSdf::for_scene(&inputs.terrain, ctx.scene_seed());
         let eye = camera.position().as_vec3();
         let reach = (0.5 * p.length.hypot(p.width) + p.distance + 300.0) as f32;
-        let rocks: Vec<_> = strata_stage_scatter::obstacles(
+        let rocks: Vec<_> = strata_placement::obstacles(
             &inputs.scatter,
             &field,
-            stage_seed(ctx.scene_seed(), "scatter"),
+            strata_placement::scatter_seed(ctx.scene_seed()),
             eye,
             reach,
         )

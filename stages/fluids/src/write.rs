@@ -8,8 +8,8 @@ use strata_fluids::{Grid, surface};
 use strata_mesh::TriMesh;
 use strata_usd::{LayerWriter, MeshSample, PointsSample, UsdError};
 
-use crate::Water;
 use crate::simulate::Sampled;
+use strata_pipeline::TerrainWater;
 
 /// Writes the surface at `path` with the class `label`, bound to `material` if given.
 pub fn surface_mesh(
@@ -88,7 +88,7 @@ pub fn whitewater(w: &LayerWriter, root: &str, frames: &[Sampled], widths: (f32,
 }
 
 /// The terrain's flat water less the simulated rectangle: up to four rectangles around it.
-pub fn still_water(w: &LayerWriter, path: &str, water: &Water, grid: &Grid) -> Result<(), UsdError> {
+pub fn still_water(w: &LayerWriter, path: &str, water: &TerrainWater, grid: &Grid) -> Result<(), UsdError> {
     let (lo, hi) = (Vec2::from(water.lo), Vec2::from(water.hi));
     let (a, b) = (grid.origin.as_vec2().clamp(lo, hi), grid.end().as_vec2().clamp(lo, hi));
     let pieces = [

@@ -4,17 +4,10 @@
 //! `layers/scatter.usdc`, and each (variant, detail) prototype that an instance uses as its
 //! own asset layer `assets/<name>_<i>[_far].usdc`.
 
-mod catalogue;
-mod cull;
-mod new_generators;
-mod obstacles;
-mod placement;
 mod write;
 
-pub use catalogue::{catalogue, find};
-pub use new_generators::ADDED_FOR_INFINIGEN;
-pub use obstacles::{BLOCKING_CLASSES, Obstacle, obstacles};
-pub use placement::{Placed, Placement, Surface};
+// The command line lists and builds generators through the stage it runs.
+pub use strata_placement::{catalogue, find};
 pub use write::{AssetOrigin, write_plant_asset};
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -22,64 +15,19 @@ use std::path::Path;
 
 use glam::Vec3;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use serde::Serialize;
 use strata_pipeline::looks::BakeStats;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_plants::{Detail, Plant, PlantGenerator};
 use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_usd::{Instances, StageCamera};
 
-pub use cull::{CameraView, Sphere};
-use placement::Eyes;
+use strata_placement::{CameraView, Eyes, Placed, ScatterParams, Sphere, variant_seed};
 
 pub const SCATTER_PATH: &str = "/World/Scatter";
 
 /// Image width assumed when the stage has no render settings (for the level of detail only).
 const DEFAULT_WIDTH: u32 = 1920;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScatterParams {
-    /// Leave out instances that the terrain hides from every camera (and whose shadow it
-    /// hides too). Off gives the same image and ground truth with more instances.
-    #[serde(default = "yes")]
-    pub cull_occluded: bool,
-    /// One entry per instancer, by name (conventionally the generator's).
-    pub generators: BTreeMap<String, Placement>,
-}
-
-fn yes() -> bool {
-    true
-}
-
-impl Params for ScatterParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.flag("cull_occluded", self.cull_occluded, "leave out instances the terrain hides from every camera");
-        v.section("generators", &Entries(&self.generators));
-    }
-}
-
-struct Entries<'a>(&'a BTreeMap<String, Placement>);
-
-impl Params for Entries<'_> {
-    fn visit(&self, v: &mut dyn Visitor) {
-        for (name, p) in self.0 {
-            v.rule(
-                name,
-                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
-                "a name of letters, digits and underscores, starting with a letter",
-            );
-            if let Some(other) = &p.near {
-                let ok = self.0.get(other).is_some_and(|o| o.near.is_none());
-                v.rule(&format!("{name}.near"), ok, "names another entry, one without a `near` of its own");
-            }
-            v.section(name, p);
-        }
-    }
-}
 
 pub struct ScatterStage {
     pub params: ScatterParams,
@@ -110,7 +58,7 @@ impl Stage for ScatterStage {
     type Inputs = ScatterInputs;
 
     fn name(&self) -> &'static str {
-        "scatter"
+        strata_placement::STAGE
     }
 
     fn version(&self) -> u32 {
@@ -168,7 +116,7 @@ impl Stage for ScatterStage {
             let p = &entries[*name];
             let near: Option<Vec<Vec3>> =
                 p.near.as_ref().map(|n| placed[n.as_str()].iter().map(|b| b.position).collect());
-            placed.insert(name, placement::place(p, seed.child(name), &field, &eyes, near.as_deref()));
+            placed.insert(name, strata_placement::place(p, seed.child(name), &field, &eyes, near.as_deref()));
         }
 
         lap("placed");
@@ -298,11 +246,6 @@ impl Stage for ScatterStage {
     }
 }
 
-/// The seed of one variant of one entry: the same whatever else the preset holds.
-fn variant_seed(stage_seed: Seed, entry: &str, variant: u32) -> Seed {
-    stage_seed.child(entry).child("variant").index(u64::from(variant))
-}
-
 fn prototype_name(entry: &str, variant: u32, detail: Detail) -> String {
     match detail {
         Detail::Near => format!("{entry}_{variant}"),
@@ -313,6 +256,3 @@ fn prototype_name(entry: &str, variant: u32, detail: Detail) -> String {
 fn asset_file(entry: &str, variant: u32, detail: Detail) -> String {
     format!("assets/{}.usdc", prototype_name(entry, variant, detail))
 }
-
-#[cfg(test)]
-mod tests;

@@ -23,7 +23,7 @@ pub use medium::WaterMedium;
 
 pub const TERRAIN_PATH: &str = "/World/Terrain";
 pub const GROUND_PATH: &str = "/World/Terrain/Ground";
-pub const WATER_PATH: &str = "/World/Terrain/Water";
+pub use strata_pipeline::paths::WATER_PATH;
 const LOOKS_PATH: &str = "/World/Looks/Terrain";
 const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 

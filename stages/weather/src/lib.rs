@@ -11,7 +11,7 @@ pub mod particles;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
+use strata_pipeline::{Frames, Stage, StageContext, StageError, StageReport, TerrainWater, provenance};
 use strata_usd::tokens;
 use strata_usd::{StageCamera, Value};
 use strata_weather::{PrecipitationKind, Wind};
@@ -20,8 +20,6 @@ pub use params::{CloudsParams, FogChoice, OceanChoice, PrecipitationChoice, Weat
 
 pub const WEATHER_PATH: &str = "/World/Weather";
 pub const FOG_PATH: &str = "/World/Weather/Fog";
-/// The water the terrain stage writes; the waves are this layer's opinion on its surface.
-pub const WATER_PATH: &str = "/World/Terrain/Water";
 
 pub struct WeatherStage {
     pub params: WeatherParams,
@@ -36,43 +34,9 @@ pub struct WeatherInputs {
     frames: (i64, i64),
     cameras: Vec<Vec<f64>>,
     height_px: u32,
-    water: Option<Water>,
+    water: Option<TerrainWater>,
     #[serde(skip)]
     views: Vec<StageCamera>,
-}
-
-/// The flat water surface the terrain stage wrote: its level, the square it covers and the
-/// material bound to it.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Water {
-    pub level: f32,
-    pub lo: [f32; 2],
-    pub hi: [f32; 2],
-    pub material: Option<String>,
-}
-
-/// The frames the layer samples, time codes from the scene's first frame, and their times in
-/// seconds.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Frames {
-    pub codes: Vec<f64>,
-    pub fps: f64,
-}
-
-impl Frames {
-    /// A still scene samples `[weather] frames` from its frame (motion for blur and flow); a
-    /// video samples every frame and the one after its last (flow looks one frame ahead), or
-    /// `[weather] frames` if that is more.
-    pub fn new((first, last): (i64, i64), preset_frames: i64, fps: f64) -> Frames {
-        let video = if last > first { last - first + 2 } else { 1 };
-        let count = preset_frames.max(video).max(1);
-        Frames { codes: (first..first + count).map(|f| f as f64).collect(), fps }
-    }
-
-    /// Seconds since the first frame.
-    pub fn seconds(&self, code: f64) -> f32 {
-        ((code - self.codes[0]) / self.fps) as f32
-    }
 }
 
 /// What one seed draws: which elements appear, and the wind they share.
@@ -116,11 +80,7 @@ impl Stage for WeatherStage {
         // The first frame's camera comes first: the weather is laid out around it.
         let views = ctx.cameras_over_frames(&stage)?;
         let height_px = stage.render_resolution().map_err(|e| ctx.error(e))?.map_or(1080, |r| r.height);
-        let material = stage.bound_material(WATER_PATH).map_err(|e| ctx.error(e))?;
-        let water = stage.meshes(WATER_PATH).map_err(|e| ctx.error(e))?.first().and_then(|m| {
-            let (lo, hi) = m.mesh.bounds()?;
-            Some(Water { level: 0.5 * (lo.z + hi.z), lo: [lo.x, lo.y], hi: [hi.x, hi.y], material: material.clone() })
-        });
+        let water = TerrainWater::read(&stage).map_err(|e| ctx.error(e))?;
         Ok(WeatherInputs {
             params: self.params.clone(),
             frames: ctx.frames(),
@@ -241,22 +201,5 @@ fn dust_haze(distance: f64, camera_z: f64) -> strata_weather::FogParams {
         base_altitude: camera_z + 20.0,
         color: strata_weather::Rgb { r: 0.86, g: 0.76, b: 0.6 },
         anisotropy: 0.5,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Frames;
-
-    #[test]
-    fn a_video_samples_every_frame_and_the_next() {
-        let codes = |range, preset| Frames::new(range, preset, 24.0).codes;
-        // A still keeps the preset's samples (motion for blur), from its frame.
-        assert_eq!(codes((1, 1), 2), [1.0, 2.0]);
-        assert_eq!(codes((1, 1), 0), [1.0]);
-        // A video: every frame and one more for the flow of the last; more if the preset asks.
-        assert_eq!(codes((1, 4), 2), [1.0, 2.0, 3.0, 4.0, 5.0]);
-        assert_eq!(codes((10, 11), 5), [10.0, 11.0, 12.0, 13.0, 14.0]);
-        assert_eq!(Frames::new((10, 11), 2, 24.0).seconds(11.0), 1.0 / 24.0);
     }
 }

@@ -10,7 +10,10 @@ use strata_mesh::TriMesh;
 use strata_usd::{LayerWriter, StageCamera};
 use strata_weather::{OceanSpectrum, OceanTile, Wind};
 
-use crate::{Frames, OceanChoice, Water};
+use strata_pipeline::paths::WATER_PATH;
+use strata_pipeline::{Frames, TerrainWater};
+
+use crate::OceanChoice;
 
 pub const OCEAN_PATH: &str = "/World/Weather/Ocean";
 /// The float primvar the water material whitens by (whitecaps where the surface folds).
@@ -112,7 +115,7 @@ pub fn author(
     wind: &Wind,
     seed: Seed,
     camera: &StageCamera,
-    water: &Water,
+    water: &TerrainWater,
     frames: &Frames,
 ) -> Result<usize, String> {
     let spectrum = OceanSpectrum::new(&choice.params, wind, seed);
@@ -153,7 +156,7 @@ pub fn author(
         w.over(material).map_err(usd)?;
         w.bind_material(OCEAN_PATH, material).map_err(usd)?;
     }
-    w.hide(crate::WATER_PATH).map_err(usd)?;
+    w.hide(WATER_PATH).map_err(usd)?;
     Ok(rest.len())
 }
 

@@ -7,8 +7,8 @@ use strata_usd::tokens;
 use strata_usd::{LayerWriter, PointsSample, StageCamera, UsdError};
 use strata_weather::{Precipitation, PrecipitationKind, PrecipitationParams, ViewVolume, Wind};
 
-use crate::Frames;
 use crate::leaves::{self, LayerFiles};
+use strata_pipeline::Frames;
 
 pub const PRECIPITATION_PATH: &str = "/World/Weather/Precipitation";
 

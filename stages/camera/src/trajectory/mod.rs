@@ -30,8 +30,8 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
 use strata_core::preset::{Params, Visitor};
+use strata_placement::Obstacle;
 use strata_sdf::TerrainSdf;
-use strata_stage_scatter::Obstacle;
 
 use crate::{token, view_frame};
 

@@ -1,5 +1,10 @@
+use std::collections::BTreeSet;
+
+use glam::Vec3;
+use strata_plants::Detail;
+use strata_sdf::{TerrainSdf, TerrainShape};
+
 use super::*;
-use crate::placement::{Eyes, place};
 
 fn shape(text: &str) -> TerrainShape {
     toml::from_str(text).unwrap()
