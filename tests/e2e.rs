@@ -526,7 +526,8 @@ for prim in stage.Traverse():
             print(prim.GetName(), i, p[0], p[1], p[2])
 "#;
     let mut runs = Vec::new();
-    for resolution in ["640x360", "1920x1080"] {
+    // Four times the pixels each way: the terrain mesh, culling and detail all change with it.
+    for resolution in ["320x180", "1280x720"] {
         let dir = tmp.path().join(resolution);
         let out = strata(&[
             "generate",

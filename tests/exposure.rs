@@ -139,8 +139,9 @@ fn an_unknown_look_is_one_line_naming_the_field_and_the_looks() {
     assert!(err.contains("camera.exposure.look") && err.contains("vivid") && err.contains("punchy"), "{err}");
     assert!(!dir.join("scene.usda").exists(), "nothing written");
 
-    // On the stage, from the user's layer: the render names the attribute and the looks.
-    generate(&dir, "plain");
+    // On the stage, from the user's layer: the render names the attribute and the looks (before
+    // it renders anything, so the scene needs no render of its own first).
+    ok(&["generate", "--seed", "1", "--out", dir.to_str().unwrap(), "--resolution", "96x54", "--no-render", "--no-gt"]);
     overrides(
         &dir,
         "over \"Render\"\n{\n    over \"Settings\"\n    {\n        uniform token strata:exposure:look = \"vivid\"\n    }\n}\n",

@@ -2,10 +2,12 @@
 //! network over baked textures (what every renderer reads) and StrataMaterialAPI (the family,
 //! its parameters and its graph as JSON, which Strata's render side turns into Cycles nodes).
 //! Textures are named by the material's digest under `textures/`, so equal materials share
-//! one bake and a rerun finds it already there.
+//! one bake and a rerun finds it already there. With `STRATA_TEXTURE_CACHE` set, scenes share
+//! their bakes through that folder too (the test suite does, through `.cargo/config.toml`).
 
-use std::path::Path;
-use std::time::Instant;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use std::time::{Instant, UNIX_EPOCH};
 use strata_usd::tokens;
 
 use strata_materials::{Group, Material, ParamValue, bake};
@@ -35,8 +37,57 @@ pub fn preview_opacity(material: &Material) -> Option<f32> {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BakeStats {
     pub baked: usize,
+    /// Already in the scene's `textures/` (an equal material, or a rerun).
     pub reused: usize,
+    /// Copied from the shared cache (`STRATA_TEXTURE_CACHE`).
+    pub shared: usize,
     pub seconds: f64,
+}
+
+impl BakeStats {
+    /// The stage report's bake entries.
+    pub fn report(&self, report: crate::StageReport) -> crate::StageReport {
+        report
+            .with("textures_baked", self.baked)
+            .with("textures_reused", self.reused)
+            .with("textures_shared", self.shared)
+            .with("bake_seconds", self.seconds)
+    }
+}
+
+/// The folder of bakes that scenes share, when `STRATA_TEXTURE_CACHE` names one: a bake is a
+/// pure function of the material and of the code that bakes it, so the folder keeps one
+/// subfolder per build of this program (its size and modification time), and a rebuilt
+/// binary never reads another build's textures.
+fn shared_cache() -> Option<&'static Path> {
+    static CACHE: OnceLock<Option<PathBuf>> = OnceLock::new();
+    CACHE
+        .get_or_init(|| {
+            let root = std::env::var_os("STRATA_TEXTURE_CACHE")?;
+            let exe = std::env::current_exe().ok()?.metadata().ok()?;
+            let built = exe.modified().ok()?.duration_since(UNIX_EPOCH).ok()?.as_nanos();
+            let root = PathBuf::from(root);
+            let ours = root.join(format!("{built:x}-{:x}", exe.len()));
+            if !ours.is_dir() {
+                // A new build: older builds' bakes will never be read again.
+                for old in std::fs::read_dir(&root).into_iter().flatten().flatten() {
+                    let _ = std::fs::remove_dir_all(old.path());
+                }
+            }
+            Some(ours)
+        })
+        .as_deref()
+}
+
+/// Copies `from` to `to` through a temporary name beside it, so that a reader (another scene
+/// sharing the cache) never sees half a file.
+fn copy_whole(from: &Path, to: &Path) -> std::io::Result<()> {
+    if let Some(dir) = to.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = to.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::copy(from, &tmp)?;
+    std::fs::rename(&tmp, to)
 }
 
 /// Extra StrataMaterialAPI attributes beyond the family's own.
@@ -66,8 +117,14 @@ pub fn write_look(
     let stem = format!("{}_{}", family.name, material.digest());
     let names = ["diffuse", "roughness", "normal"].map(|k| format!("{TEXTURE_DIR}/{stem}_{k}.png"));
     let files = names.clone().map(|n| scene_dir.join(n));
+    let cached = shared_cache().map(|dir| names.clone().map(|n| dir.join(Path::new(&n).file_name().unwrap())));
     if files.iter().all(|f| f.is_file()) {
         stats.reused += 1;
+    } else if let Some(cached) = cached.as_ref().filter(|c| c.iter().all(|f| f.is_file())) {
+        for (from, to) in cached.iter().zip(&files) {
+            copy_whole(from, to).map_err(|e| format!("copying {} to {}: {e}", from.display(), to.display()))?;
+        }
+        stats.shared += 1;
     } else {
         let started = Instant::now();
         let size = texture_size(family.group);
@@ -78,6 +135,12 @@ pub fn write_look(
         }
         stats.baked += 1;
         stats.seconds += started.elapsed().as_secs_f64();
+        if let Some(cached) = &cached {
+            // Best effort: a cache that cannot be written only costs later scenes a bake.
+            for (from, to) in files.iter().zip(cached) {
+                let _ = copy_whole(from, to);
+            }
+        }
     }
     // Asset paths are relative to the layer that holds them.
     let up = layer_file.parent().map_or(0, |p| p.components().count());

@@ -261,13 +261,12 @@ impl Stage for CreaturesStage {
             placements.push(Placement { kept: c, file, animation });
         }
         write_layer(ctx, &placements)?;
-        Ok(report
+        Ok(bakes
+            .report(report)
             .with("creatures", kept.len())
             .with("left_out", left_out)
             .with("culled", culled)
             .with("triangles", triangles)
-            .with("textures_baked", bakes.baked)
-            .with("textures_reused", bakes.reused)
             .with("seconds", clock.elapsed().as_secs_f64()))
     }
 }

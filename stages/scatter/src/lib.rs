@@ -237,12 +237,7 @@ impl Stage for ScatterStage {
         }
         w.save().map_err(usd)?;
         lap("written");
-        Ok(report
-            .with("prototype_triangles", triangles)
-            .with("textures_baked", bakes.baked)
-            .with("textures_reused", bakes.reused)
-            .with("bake_seconds", bakes.seconds)
-            .with("elapsed_seconds", seconds))
+        Ok(bakes.report(report).with("prototype_triangles", triangles).with("elapsed_seconds", seconds))
     }
 }
 

@@ -241,13 +241,11 @@ impl Stage for TerrainStage {
         w.save().map_err(usd)?;
         let families: Vec<String> =
             regions.used.iter().map(|(k, m)| format!("{}={}", REGIONS[*k].0, m.family.name)).collect();
-        Ok(report
+        Ok(stats
+            .report(report)
             .with("triangles", mesh.triangle_count())
             .with("materials", families)
-            .with("relief_max_m", f64::from(relief))
-            .with("textures_baked", stats.baked)
-            .with("textures_reused", stats.reused)
-            .with("bake_seconds", stats.seconds))
+            .with("relief_max_m", f64::from(relief)))
     }
 }
 
