@@ -20,47 +20,31 @@
 use fastnoise_lite::{FastNoiseLite, FractalType, NoiseType};
 use glam::{Vec2, Vec3};
 use rand::RngExt;
-use strata_core::preset::{Params, Visitor, clamp_real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 
 use crate::icosphere::icosphere;
 
 /// Named parameters of [`boulder`]; ranges are those listed by `strata params`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct BoulderParams {
-    /// Icosphere subdivision level: `20 * 4^detail` triangles.
+    /// icosphere subdivision level: 20 * 4^detail triangles
+    #[param(range = 1..=6, default = 5)]
     pub detail: i64,
-    /// Displacement amplitude as a fraction of the radius.
+    /// noise displacement amplitude as a fraction of the radius
+    #[param(range = 0.0..=0.6, default = 0.14)]
     pub roughness: f64,
-    /// Displacement noise frequency on the unit sphere.
+    /// displacement noise frequency on the unit sphere
+    #[param(range = 0.1..=16.0, default = 2.0)]
     pub noise_frequency: f64,
-    /// Largest stretch of one horizontal axis; each seed draws its own in `1..=elongation`.
+    /// largest stretch of one horizontal axis (1 keeps it round)
+    #[param(range = 1.0..=3.0, default = 1.6)]
     pub elongation: f64,
-    /// Fraction of the height cut flat at the base.
+    /// fraction of the height cut flat at the base
+    #[param(range = 0.0..=0.6, default = 0.2)]
     pub flatness: f64,
-}
-
-impl Default for BoulderParams {
-    fn default() -> Self {
-        BoulderParams { detail: 5, roughness: 0.14, noise_frequency: 2.0, elongation: 1.6, flatness: 0.2 }
-    }
-}
-
-impl Params for BoulderParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("detail", self.detail, 1..=6, "icosphere subdivision level: 20 * 4^detail triangles");
-        v.number("roughness", self.roughness, 0.0..=0.6, "noise displacement amplitude as a fraction of the radius");
-        v.number(
-            "noise_frequency",
-            self.noise_frequency,
-            0.1..=16.0,
-            "displacement noise frequency on the unit sphere",
-        );
-        v.number("elongation", self.elongation, 1.0..=3.0, "largest stretch of one horizontal axis (1 keeps it round)");
-        v.number("flatness", self.flatness, 0.0..=0.6, "fraction of the height cut flat at the base");
-    }
 }
 
 /// A boulder of horizontal radius 1 around the z axis, resting on z = 0.
@@ -70,11 +54,12 @@ impl Params for BoulderParams {
 /// The mesh carries per-vertex normals, stone albedo in `colors`, and a `cavity` attribute in
 /// 0..1 (0 on convex or flat parts, towards 1 in crevices) for moss and dirt masks.
 pub fn boulder(params: &BoulderParams, seed: Seed) -> TriMesh {
+    let params = &params.clamped();
     let level = params.detail.clamp(1, 6) as u32;
-    let roughness = clamp_real(params.roughness, 0.0..=0.6);
-    let frequency = clamp_real(params.noise_frequency, 0.1..=16.0);
-    let elongation = clamp_real(params.elongation, 1.0..=3.0);
-    let flatness = clamp_real(params.flatness, 0.0..=0.6);
+    let roughness = params.roughness as f32;
+    let frequency = params.noise_frequency as f32;
+    let elongation = params.elongation as f32;
+    let flatness = params.flatness as f32;
 
     let sphere = icosphere(level);
     let body = Body::new(seed.child("body"), flatness);

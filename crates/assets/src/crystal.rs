@@ -15,51 +15,40 @@
 use glam::Vec3;
 use rand::RngExt;
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count, clamp_real};
+use strata_core::preset::{Params, Visitor};
 use strata_mesh::TriMesh;
 
 /// Named parameters of [`crystal`]; ranges are those listed by `strata params`.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules)]
 pub struct CrystalParams {
-    /// Number of prisms in the cluster.
+    /// number of prisms in the cluster
+    #[param(range = 1..=40, default = 7)]
     pub count: i64,
-    /// Length of the longest prism, m.
+    /// length of the longest prism, m
+    #[param(range = 0.02..=3.0, default = 0.45, unit = "m")]
     pub length: f64,
-    /// Largest centre-to-corner radius of a prism, m (the longer prisms are the wider); at
-    /// most a quarter of `length`.
+    /// largest centre-to-corner radius of a prism, m
+    #[param(range = 0.002..=0.5, default = 0.045, unit = "m")]
     pub radius: f64,
-    /// Largest share by which a prism is shorter than the longest.
+    /// largest share by which a prism is shorter
+    #[param(range = 0.0..=0.9, default = 0.6)]
     pub length_jitter: f64,
-    /// Largest lean of a prism from the cluster's axis (+z), degrees.
+    /// largest lean of a prism from the cluster's axis, degrees
+    #[param(range = 0.0..=80.0, default = 40.0, unit = "deg")]
     pub spread: f64,
-    /// Length of the pyramidal tip as a share of the prism's length.
+    /// length of the pyramidal tip as a share of the prism's length
+    #[param(range = 0.05..=0.6, default = 0.2)]
     pub tip: f64,
-    /// Bevel width as a share of a hexagon's side.
+    /// bevel width as a share of a hexagon's side (0: sharp, smooth-shaded, a quarter of the triangles)
+    #[param(range = 0.0..=0.3, default = 0.06)]
     pub bevel: f64,
 }
 
-impl Default for CrystalParams {
-    fn default() -> Self {
-        CrystalParams { count: 7, length: 0.45, radius: 0.045, length_jitter: 0.6, spread: 40.0, tip: 0.2, bevel: 0.06 }
-    }
-}
-
-impl Params for CrystalParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, 1..=40, "number of prisms in the cluster");
-        v.number("length", self.length, 0.02..=3.0, "length of the longest prism, m");
-        v.number("radius", self.radius, 0.002..=0.5, "largest centre-to-corner radius of a prism, m");
+impl CrystalParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("radius", self.radius <= 0.25 * self.length, "radius <= length / 4");
-        v.number("length_jitter", self.length_jitter, 0.0..=0.9, "largest share by which a prism is shorter");
-        v.number("spread", self.spread, 0.0..=80.0, "largest lean of a prism from the cluster's axis, degrees");
-        v.number("tip", self.tip, 0.05..=0.6, "length of the pyramidal tip as a share of the prism's length");
-        v.number(
-            "bevel",
-            self.bevel,
-            0.0..=0.3,
-            "bevel width as a share of a hexagon's side (0: sharp, smooth-shaded, a quarter of the triangles)",
-        );
     }
 }
 
@@ -73,14 +62,15 @@ impl Params for CrystalParams {
 /// widens the patch they stand on. The mesh carries per-vertex normals and nothing else: the
 /// material gives the colour.
 pub fn crystal(params: &CrystalParams, seed: Seed) -> TriMesh {
-    let count = clamp_count(params.count, 1..=40);
-    let length = clamp_real(params.length, 0.02..=3.0);
+    let params = &params.clamped();
+    let count = params.count as u32;
+    let length = params.length as f32;
     // Prisms stay at least twice as long as they are wide, or a sunk base could bury them.
-    let radius = clamp_real(params.radius, 0.002..=0.5).min(0.25 * length);
-    let jitter = clamp_real(params.length_jitter, 0.0..=0.9);
-    let spread = clamp_real(params.spread, 0.0..=80.0).to_radians();
-    let tip = clamp_real(params.tip, 0.05..=0.6);
-    let bevel = clamp_real(params.bevel, 0.0..=0.3);
+    let radius = (params.radius as f32).min(0.25 * length);
+    let jitter = params.length_jitter as f32;
+    let spread = (params.spread as f32).to_radians();
+    let tip = params.tip as f32;
+    let bevel = params.bevel as f32;
 
     // The patch the prisms grow from widens with their number, so that they crowd but do
     // not all start from one point.

@@ -10,18 +10,20 @@ use std::ops::RangeInclusive;
 
 use serde::de::DeserializeOwned;
 
-/// A parameter clamped into its range, as f32 (a NaN becomes the lower bound). Generators
-/// build from clamped values so that any input gives valid geometry; reporting values out
-/// of range is the validator's job ([`violations`]).
-pub fn clamp_real(value: f64, range: RangeInclusive<f64>) -> f32 {
+pub use strata_params_derive::{Choice, Params};
+
+/// A number clamped into its range (a NaN becomes the lower bound): what `clamped()` of a
+/// derived block does to each. Generators build from clamped values so that any input gives
+/// valid geometry; reporting values out of range is the validator's job ([`violations`]).
+pub fn clamp_number(value: f64, range: RangeInclusive<f64>) -> f64 {
     let (lo, hi) = range.into_inner();
-    if value.is_nan() { lo as f32 } else { value.clamp(lo, hi) as f32 }
+    if value.is_nan() { lo } else { value.clamp(lo, hi) }
 }
 
-/// A count clamped into its range (a negative bound counts as zero).
-pub fn clamp_count(value: i64, range: RangeInclusive<i64>) -> u32 {
+/// An integer clamped into its range.
+pub fn clamp_integer(value: i64, range: RangeInclusive<i64>) -> i64 {
     let (lo, hi) = range.into_inner();
-    value.clamp(lo.max(0), hi.max(0)) as u32
+    value.clamp(lo, hi)
 }
 
 /// `value` with the fields of `overrides` set over it (nested tables field by field), read
@@ -44,15 +46,18 @@ pub fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
-/// A block of named parameters (one generator's, or one preset section's).
+/// A block of named parameters (one generator's, or one preset section's). Derived
+/// (`#[derive(Params)]`, see `strata_params_derive`) wherever the fields say it all; written by
+/// hand only where the listing is dynamic.
 pub trait Params {
     fn visit(&self, v: &mut dyn Visitor);
 }
 
 /// What a parameter block shows of itself. Implemented by the validator and the lister.
 pub trait Visitor {
-    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, doc: &str);
-    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str);
+    /// A real number in `range`, in `unit` (empty for a pure number).
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, unit: &str, doc: &str);
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, unit: &str, doc: &str);
     fn section(&mut self, name: &str, params: &dyn Params);
     /// A requirement across fields (`radius_min <= radius_max`), reported against `name`.
     fn rule(&mut self, _name: &str, _holds: bool, _requirement: &str) {}
@@ -62,15 +67,46 @@ pub trait Visitor {
     fn choice(&mut self, _name: &str, _value: &str, _allowed: &[&str], _doc: &str) {}
 }
 
+/// The rule on a name that keys a section of its own (`[scatter.generators.<name>]`,
+/// `[creatures.groups.<name>]`), reported against the name.
+pub fn name_rule(v: &mut dyn Visitor, name: &str) {
+    v.rule(
+        name,
+        name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && name.starts_with(|c: char| c.is_ascii_alphabetic()),
+        "a name of letters, digits and underscores, starting with a letter",
+    );
+}
+
+/// An enum preset field with a fixed set of names (`#[derive(Choice)]`: the variants in
+/// snake_case, as serde's `rename_all = "snake_case"` reads them).
+pub trait Choice {
+    /// Every name, in listing order.
+    const NAMES: &'static [&'static str];
+    fn name(&self) -> &'static str;
+}
+
 /// One parameter as `strata params` lists it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamInfo {
     pub path: String,
     pub value: String,
+    /// The allowed values: `lo ..= hi` followed by the unit if there is one, or the names.
     pub range: String,
+    /// The unit of a number or integer (`m`, `rad`, ...), empty for none.
+    pub unit: String,
     pub doc: String,
     /// Whether the value is an integer (a count, a level) rather than a real number.
     pub integer: bool,
+}
+
+impl ParamInfo {
+    /// The bounds of a number or integer's range.
+    pub fn bounds(&self) -> Option<(f64, f64)> {
+        let (lo, hi) = self.range.split_once(" ..= ")?;
+        let hi = hi.split(' ').next()?;
+        Some((lo.parse().ok()?, hi.parse().ok()?))
+    }
 }
 
 /// Lists every parameter of a block with its dotted path, current value, range and meaning.
@@ -92,24 +128,31 @@ impl Lister {
     }
 }
 
-impl Visitor for Lister {
-    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, doc: &str) {
+impl Lister {
+    fn push(&mut self, name: &str, value: String, range: String, unit: &str, doc: &str, integer: bool) {
         self.out.push(ParamInfo {
             path: self.path(name),
-            value: value.to_string(),
-            range: format!("{} ..= {}", range.start(), range.end()),
+            value,
+            range,
+            unit: unit.to_owned(),
             doc: doc.to_owned(),
-            integer: false,
+            integer,
         });
     }
-    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, doc: &str) {
-        self.out.push(ParamInfo {
-            path: self.path(name),
-            value: value.to_string(),
-            range: format!("{} ..= {}", range.start(), range.end()),
-            doc: doc.to_owned(),
-            integer: true,
-        });
+}
+
+/// `lo ..= hi`, and the unit after it.
+fn bounded<T: fmt::Display>(range: &RangeInclusive<T>, unit: &str) -> String {
+    let bounds = format!("{} ..= {}", range.start(), range.end());
+    if unit.is_empty() { bounds } else { format!("{bounds} {unit}") }
+}
+
+impl Visitor for Lister {
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, unit: &str, doc: &str) {
+        self.push(name, value.to_string(), bounded(&range, unit), unit, doc, false);
+    }
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, unit: &str, doc: &str) {
+        self.push(name, value.to_string(), bounded(&range, unit), unit, doc, true);
     }
     fn section(&mut self, name: &str, params: &dyn Params) {
         self.prefix.push(name.to_owned());
@@ -117,22 +160,10 @@ impl Visitor for Lister {
         self.prefix.pop();
     }
     fn flag(&mut self, name: &str, value: bool, doc: &str) {
-        self.out.push(ParamInfo {
-            path: self.path(name),
-            value: value.to_string(),
-            range: "true | false".to_owned(),
-            doc: doc.to_owned(),
-            integer: false,
-        });
+        self.push(name, value.to_string(), "true | false".to_owned(), "", doc, false);
     }
     fn choice(&mut self, name: &str, value: &str, allowed: &[&str], doc: &str) {
-        self.out.push(ParamInfo {
-            path: self.path(name),
-            value: value.to_owned(),
-            range: allowed.join(" | "),
-            doc: doc.to_owned(),
-            integer: false,
-        });
+        self.push(name, value.to_owned(), allowed.join(" | "), "", doc, false);
     }
 }
 
@@ -153,7 +184,7 @@ struct Checker {
 }
 
 impl Visitor for Checker {
-    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, _doc: &str) {
+    fn number(&mut self, name: &str, value: f64, range: RangeInclusive<f64>, _unit: &str, _doc: &str) {
         if !value.is_finite() || !range.contains(&value) {
             self.out.push((
                 dotted(&self.prefix, name),
@@ -161,7 +192,7 @@ impl Visitor for Checker {
             ));
         }
     }
-    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, _doc: &str) {
+    fn integer(&mut self, name: &str, value: i64, range: RangeInclusive<i64>, _unit: &str, _doc: &str) {
         if !range.contains(&value) {
             self.out.push((
                 dotted(&self.prefix, name),
@@ -247,33 +278,69 @@ mod tests {
     use super::*;
     use serde::Deserialize;
 
-    #[derive(Deserialize)]
-    #[serde(deny_unknown_fields)]
+    #[derive(Clone, Debug, Deserialize, Params)]
+    #[serde(deny_unknown_fields, default)]
+    #[params(rules = Self::rules)]
     struct Inner {
+        /// a size
+        #[param(range = 0.0..=10.0, default = 1.0, unit = "m")]
         size: f64,
+        /// a count
+        #[param(range = 1..=5, default = 1)]
         count: i64,
+        /// a switch
+        #[param(default = true)]
+        on: bool,
+        /// a kind
+        #[param(choice)]
+        kind: Kind,
+        #[param(skip)]
+        note: String,
     }
-    impl Params for Inner {
-        fn visit(&self, v: &mut dyn Visitor) {
-            v.number("size", self.size, 0.0..=10.0, "a size");
-            v.integer("count", self.count, 1..=5, "a count");
+    impl Inner {
+        fn rules(&self, v: &mut dyn Visitor) {
             v.rule("count", self.count as f64 <= self.size, "count <= size");
         }
     }
-    #[derive(Deserialize)]
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, Choice)]
+    #[serde(rename_all = "snake_case")]
+    enum Kind {
+        #[default]
+        Plain,
+        VeryFancy,
+    }
+    #[derive(Clone, Debug, Deserialize, Params)]
     #[serde(deny_unknown_fields)]
     struct Outer {
+        #[param(section)]
         inner: Inner,
+        #[param(section)]
+        spare: Option<Inner>,
     }
-    impl Params for Outer {
-        fn visit(&self, v: &mut dyn Visitor) {
-            v.section("inner", &self.inner);
-        }
+
+    #[test]
+    fn derives_defaults_listing_and_clamps() {
+        let p = Outer::default();
+        assert_eq!((p.inner.size, p.inner.count, p.inner.on, p.inner.kind), (1.0, 1, true, Kind::Plain));
+        assert!(p.spare.is_none() && p.inner.note.is_empty());
+        let listed = describe(&p);
+        let paths: Vec<&str> = listed.iter().map(|i| i.path.as_str()).collect();
+        assert_eq!(paths, ["inner.size", "inner.count", "inner.on", "inner.kind"]);
+        assert_eq!((listed[0].range.as_str(), listed[0].unit.as_str()), ("0 ..= 10 m", "m"));
+        assert_eq!(listed[0].bounds(), Some((0.0, 10.0)));
+        assert_eq!(listed[3].range, "plain | very_fancy");
+        assert_eq!(Inner::SIZE, 0.0..=10.0);
+
+        let wild = Inner { size: f64::NAN, count: 9, ..Inner::default() };
+        let clamped = Outer { inner: wild.clone(), spare: Some(Inner { size: 12.0, ..wild }) }.clamped();
+        assert_eq!((clamped.inner.size, clamped.inner.count), (0.0, 5));
+        assert_eq!(clamped.spare.map(|s| s.size), Some(10.0));
     }
 
     #[test]
     fn accepts_valid() {
-        let p: Outer = from_toml("[inner]\nsize = 3.5\ncount = 3\n", "t").unwrap();
+        let p: Outer = from_toml("[inner]\nsize = 3.5\ncount = 3\nkind = \"very_fancy\"\n", "t").unwrap();
+        assert_eq!(p.inner.kind, Kind::VeryFancy);
         assert_eq!(p.inner.count, 3);
         let listed = describe(&p);
         assert_eq!(listed[0].path, "inner.size");

@@ -73,16 +73,16 @@ impl Params for PartNode {
     fn visit(&self, v: &mut dyn Visitor) {
         for spec in self.kind.specs() {
             let value = self.params.get(spec.name).copied().unwrap_or(spec.default);
-            v.number(spec.name, value, spec.min..=spec.max, spec.doc);
+            v.number(spec.name, value, spec.min..=spec.max, "", spec.doc);
         }
         for (name, _) in self.params.iter().filter(|(k, _)| self.kind.spec(k).is_none()) {
             v.rule(name, false, "a parameter this part kind has");
         }
         let unit: RangeInclusive<f64> = 0.0..=1.0;
-        v.number("attach.u", self.attach.u, unit.clone(), "along the parent's centre line");
-        v.number("attach.v", self.attach.v, unit.clone(), "around the parent (0 up, 0.25 left, 0.5 below)");
-        v.number("attach.r", self.attach.r, unit, "from the parent's centre line (0) to its surface (1)");
-        v.number("scale", self.scale, 0.0..=1.0, "size factor (below 1 only while a part vanishes)");
+        v.number("attach.u", self.attach.u, unit.clone(), "", "along the parent's centre line");
+        v.number("attach.v", self.attach.v, unit.clone(), "", "around the parent (0 up, 0.25 left, 0.5 below)");
+        v.number("attach.r", self.attach.r, unit, "", "from the parent's centre line (0) to its surface (1)");
+        v.number("scale", self.scale, 0.0..=1.0, "", "size factor (below 1 only while a part vanishes)");
         for c in &self.children {
             v.section(&c.name, c);
         }

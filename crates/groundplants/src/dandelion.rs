@@ -3,12 +3,11 @@
 //! ending in a tuft), some seeds already blown away (`random_dropout`).
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -20,42 +19,37 @@ use crate::random::{between, signed, unit};
 /// The head's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.06, 0.6);
 
-const STEM_HEIGHT: RangeInclusive<f64> = 0.05..=0.5;
-const STEM_RADIUS: RangeInclusive<f64> = 0.001..=0.006;
-const HEAD_RADIUS: RangeInclusive<f64> = 0.01..=0.05;
-const CORE_RADIUS: RangeInclusive<f64> = 0.002..=0.01;
-const SEEDS: RangeInclusive<i64> = 8..=400;
-const DROPOUT: RangeInclusive<f64> = 0.0..=0.9;
-const LEAVES: RangeInclusive<i64> = 0..=16;
-const LEAF_LENGTH: RangeInclusive<f64> = 0.03..=0.3;
-const TEETH: RangeInclusive<i64> = 0..=8;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct DandelionParams {
+    /// stalk height, m
+    #[param(range = 0.05..=0.5, unit = "m")]
     pub stem_height: f64,
+    /// stalk radius, m
+    #[param(range = 0.001..=0.006, unit = "m")]
     pub stem_radius: f64,
+    /// seed head radius to the tufts, m
+    #[param(range = 0.01..=0.05, unit = "m")]
     pub head_radius: f64,
+    /// radius of the core the seeds sit on, m
+    #[param(range = 0.002..=0.01, unit = "m")]
     pub core_radius: f64,
+    /// seeds on a full head (core segments x rings)
+    #[param(range = 8..=400)]
     pub seeds: i64,
+    /// share of the seeds blown away
+    #[param(range = 0.0..=0.9)]
     pub random_dropout: f64,
+    /// leaves in the basal rosette
+    #[param(range = 0..=16)]
     pub leaves: i64,
+    /// leaf length, m
+    #[param(range = 0.03..=0.3, unit = "m")]
     pub leaf_length: f64,
+    /// teeth along each leaf edge (runcinate)
+    #[param(range = 0..=8)]
     pub teeth: i64,
-}
-
-impl Params for DandelionParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("stem_height", self.stem_height, STEM_HEIGHT, "stalk height, m");
-        v.number("stem_radius", self.stem_radius, STEM_RADIUS, "stalk radius, m");
-        v.number("head_radius", self.head_radius, HEAD_RADIUS, "seed head radius to the tufts, m");
-        v.number("core_radius", self.core_radius, CORE_RADIUS, "radius of the core the seeds sit on, m");
-        v.integer("seeds", self.seeds, SEEDS, "seeds on a full head (core segments x rings)");
-        v.number("random_dropout", self.random_dropout, DROPOUT, "share of the seeds blown away");
-        v.integer("leaves", self.leaves, LEAVES, "leaves in the basal rosette");
-        v.number("leaf_length", self.leaf_length, LEAF_LENGTH, "leaf length, m");
-        v.integer("teeth", self.teeth, TEETH, "teeth along each leaf edge (runcinate)");
-    }
 }
 
 pub fn species() -> Species<DandelionParams> {
@@ -95,15 +89,16 @@ fn ball(centre: Vec3, radius: f32, rings: usize, sides: usize) -> TriMesh {
 }
 
 fn build(p: &DandelionParams, seed: Seed, detail: Detail) -> Plant {
-    let stem_height = real(p.stem_height, STEM_HEIGHT);
-    let stem_radius = real(p.stem_radius, STEM_RADIUS);
-    let core_radius = real(p.core_radius, CORE_RADIUS);
-    let head_radius = real(p.head_radius, HEAD_RADIUS).max(2.0 * core_radius);
-    let seeds = count(p.seeds, SEEDS);
-    let dropout = real(p.random_dropout, DROPOUT);
-    let leaves = count(p.leaves, LEAVES);
-    let leaf_length = real(p.leaf_length, LEAF_LENGTH);
-    let teeth = count(p.teeth, TEETH) as f32;
+    let p = &p.clamped();
+    let stem_height = p.stem_height as f32;
+    let stem_radius = p.stem_radius as f32;
+    let core_radius = p.core_radius as f32;
+    let head_radius = (p.head_radius as f32).max(2.0 * core_radius);
+    let seeds = p.seeds as u32;
+    let dropout = p.random_dropout as f32;
+    let leaves = p.leaves as u32;
+    let leaf_length = p.leaf_length as f32;
+    let teeth = p.teeth as u32 as f32;
     let near = detail == Detail::Near;
     let mut rng = seed.rng();
 

@@ -4,11 +4,10 @@
 //! Infinigen's Fern parameters.
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
@@ -17,105 +16,54 @@ use crate::assemble::{Measure, fit, part, plant};
 use crate::look::{leaf, painted, painted_along, stem, vary};
 use crate::paths::{across, curve, heading, keep_above, point_at};
 use crate::random::{gauss, signed};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The fern's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.4, 1.2);
-
-const NUM_PINNAE: RangeInclusive<i64> = 3..=14;
-const NUM_PINNA: RangeInclusive<i64> = 6..=30;
-const NUM_LEAVES: RangeInclusive<i64> = 2..=12;
-const FROND_LENGTH: RangeInclusive<f64> = 0.4..=1.3;
-const AGE: RangeInclusive<f64> = 0.0..=1.0;
-const AGE_VARIETY: RangeInclusive<f64> = 0.0..=0.5;
-const PINNAE_ROTATION: RangeInclusive<f64> = 0.2..=1.3;
-const PINNAE_ROTATION_RANDOMNESS: RangeInclusive<f64> = 0.0..=0.5;
-const PINNAE_GRAVITY: RangeInclusive<f64> = 0.0..=1.5;
-const PINNA_ROTATION: RangeInclusive<f64> = 0.6..=1.5;
-const PINNAE_CONTOUR: RangeInclusive<f64> = 0.0..=1.0;
-const LEAF_WIDTH_RANDOMNESS: RangeInclusive<f64> = 0.0..=0.5;
 
 /// Leaf triangles allowed at Near; leaflets per pinna are reduced to stay within it.
 const LEAF_BUDGET: usize = 17_000;
 /// Triangles of one leaflet (a four-point pointed ribbon).
 const LEAFLET_TRIANGLES: usize = 4;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct FernParams {
+    /// fronds from the crown
+    #[param(range = 3..=14, default = 8)]
     pub num_pinnae: i64,
+    /// pinnae per side of a frond (half at Far)
+    #[param(range = 6..=30, default = 16)]
     pub num_pinna: i64,
+    /// leaflets per side of a pinna (Near; capped by the budget)
+    #[param(range = 2..=12, default = 6)]
     pub num_leaves: i64,
+    /// length of a grown frond, metres
+    #[param(range = 0.4..=1.3, default = 0.75, unit = "m")]
     pub frond_length: f64,
+    /// frond age: young fronds are short, upright and curled at the tip
+    #[param(range = 0.0..=1.0, default = 0.75)]
     pub age: f64,
+    /// age deviation between fronds
+    #[param(range = 0.0..=0.5, default = 0.2)]
     pub age_variety: f64,
+    /// frond lean from vertical at the crown, radians
+    #[param(range = 0.2..=1.3, default = 0.6, unit = "rad")]
     pub pinnae_rotation: f64,
+    /// lean and azimuth deviation between fronds, fraction
+    #[param(range = 0.0..=0.5, default = 0.15, unit = "fraction")]
     pub pinnae_rotation_randomness: f64,
+    /// droop of a frond towards its tip, radians
+    #[param(range = 0.0..=1.5, default = 0.7, unit = "rad")]
     pub pinnae_gravity: f64,
+    /// angle of the pinnae from the rachis, radians
+    #[param(range = 0.6..=1.5, default = 1.1, unit = "rad")]
     pub pinna_rotation: f64,
+    /// frond outline: 0 widest at the base, 1 widest a sixth of the way up
+    #[param(range = 0.0..=1.0, default = 0.5)]
     pub pinnae_contour: f64,
+    /// leaflet width deviation, fraction
+    #[param(range = 0.0..=0.5, default = 0.2, unit = "fraction")]
     pub leaf_width_randomness: f64,
-}
-
-impl Default for FernParams {
-    fn default() -> Self {
-        FernParams {
-            num_pinnae: 8,
-            num_pinna: 16,
-            num_leaves: 6,
-            frond_length: 0.75,
-            age: 0.75,
-            age_variety: 0.2,
-            pinnae_rotation: 0.6,
-            pinnae_rotation_randomness: 0.15,
-            pinnae_gravity: 0.7,
-            pinna_rotation: 1.1,
-            pinnae_contour: 0.5,
-            leaf_width_randomness: 0.2,
-        }
-    }
-}
-
-impl Params for FernParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("num_pinnae", self.num_pinnae, NUM_PINNAE, "fronds from the crown");
-        v.integer("num_pinna", self.num_pinna, NUM_PINNA, "pinnae per side of a frond (half at Far)");
-        v.integer(
-            "num_leaves",
-            self.num_leaves,
-            NUM_LEAVES,
-            "leaflets per side of a pinna (Near; capped by the budget)",
-        );
-        v.number("frond_length", self.frond_length, FROND_LENGTH, "length of a grown frond, metres");
-        v.number("age", self.age, AGE, "frond age: young fronds are short, upright and curled at the tip");
-        v.number("age_variety", self.age_variety, AGE_VARIETY, "age deviation between fronds");
-        v.number(
-            "pinnae_rotation",
-            self.pinnae_rotation,
-            PINNAE_ROTATION,
-            "frond lean from vertical at the crown, radians",
-        );
-        v.number(
-            "pinnae_rotation_randomness",
-            self.pinnae_rotation_randomness,
-            PINNAE_ROTATION_RANDOMNESS,
-            "lean and azimuth deviation between fronds, fraction",
-        );
-        v.number("pinnae_gravity", self.pinnae_gravity, PINNAE_GRAVITY, "droop of a frond towards its tip, radians");
-        v.number("pinna_rotation", self.pinna_rotation, PINNA_ROTATION, "angle of the pinnae from the rachis, radians");
-        v.number(
-            "pinnae_contour",
-            self.pinnae_contour,
-            PINNAE_CONTOUR,
-            "frond outline: 0 widest at the base, 1 widest a sixth of the way up",
-        );
-        v.number(
-            "leaf_width_randomness",
-            self.leaf_width_randomness,
-            LEAF_WIDTH_RANDOMNESS,
-            "leaflet width deviation, fraction",
-        );
-    }
 }
 
 pub fn species() -> Species<FernParams> {
@@ -143,25 +91,26 @@ struct Shape {
 }
 
 fn build(p: &FernParams, seed: Seed, detail: Detail) -> Plant {
-    let fronds = count(p.num_pinnae, NUM_PINNAE);
-    let pinna = count(p.num_pinna, NUM_PINNA);
+    let p = &p.clamped();
+    let fronds = p.num_pinnae as u32;
+    let pinna = p.num_pinna as u32;
     let affordable = LEAF_BUDGET / (fronds * pinna * 2 * 2) as usize / LEAFLET_TRIANGLES;
     let shape = Shape {
         pinna: match detail {
             Detail::Near => pinna,
             Detail::Far => pinna.div_ceil(2),
         },
-        leaves: count(p.num_leaves, NUM_LEAVES).min(affordable.max(1) as u32),
-        length: real(p.frond_length, FROND_LENGTH),
-        lean: real(p.pinnae_rotation, PINNAE_ROTATION),
-        lean_randomness: real(p.pinnae_rotation_randomness, PINNAE_ROTATION_RANDOMNESS),
-        gravity: real(p.pinnae_gravity, PINNAE_GRAVITY),
-        pinna_rotation: real(p.pinna_rotation, PINNA_ROTATION),
-        contour: real(p.pinnae_contour, PINNAE_CONTOUR),
-        width_randomness: real(p.leaf_width_randomness, LEAF_WIDTH_RANDOMNESS),
+        leaves: (p.num_leaves as u32).min(affordable.max(1) as u32),
+        length: p.frond_length as f32,
+        lean: p.pinnae_rotation as f32,
+        lean_randomness: p.pinnae_rotation_randomness as f32,
+        gravity: p.pinnae_gravity as f32,
+        pinna_rotation: p.pinna_rotation as f32,
+        contour: p.pinnae_contour as f32,
+        width_randomness: p.leaf_width_randomness as f32,
         detail,
     };
-    let (age, variety) = (real(p.age, AGE), real(p.age_variety, AGE_VARIETY));
+    let (age, variety) = (p.age as f32, p.age_variety as f32);
     let green = Vec3::new(0.05, 0.15, 0.035);
     let (mut rachises, mut leaves) = (TriMesh::default(), TriMesh::default());
     for f in 0..fronds {

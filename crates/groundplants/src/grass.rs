@@ -5,12 +5,11 @@
 //! stays the same.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -18,93 +17,56 @@ use crate::assemble::{Measure, fit, part, plant};
 use crate::look::{leaf, painted_along, vary};
 use crate::paths::{across, curve, heading, keep_above};
 use crate::random::{between, gauss, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The tuft's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.2, 0.8);
-
-const NUM_BLADES: RangeInclusive<i64> = 4..=240;
-const LENGTH_MEAN: RangeInclusive<f64> = 0.2..=0.8;
-const LENGTH_STD: RangeInclusive<f64> = 0.0..=0.4;
-const CURL_MEAN: RangeInclusive<f64> = 0.0..=1.6;
-const CURL_STD: RangeInclusive<f64> = 0.0..=0.8;
-const CURL_POWER: RangeInclusive<f64> = 0.5..=4.0;
-const BLADE_WIDTH: RangeInclusive<f64> = 0.002..=0.015;
-const BLADE_WIDTH_VARIANCE: RangeInclusive<f64> = 0.0..=0.5;
-const TAPER_MEAN: RangeInclusive<f64> = 0.2..=2.0;
-const TAPER_VARIANCE: RangeInclusive<f64> = 0.0..=0.5;
-const BASE_SPREAD: RangeInclusive<f64> = 0.0..=0.6;
-const BASE_ANGLE_VARIANCE: RangeInclusive<f64> = 0.0..=0.8;
-const DRY_SHARE: RangeInclusive<f64> = 0.0..=1.0;
 
 /// Living and straw-dry blade colours (linear albedo).
 const GREEN: Vec3 = Vec3::new(0.05, 0.16, 0.03);
 const DRY: Vec3 = Vec3::new(0.28, 0.22, 0.09);
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct GrassParams {
+    /// blades in the tuft (a third of them at Far)
+    #[param(range = 4..=240, default = 28)]
     pub num_blades: i64,
+    /// mean blade length, metres
+    #[param(range = 0.2..=0.8, default = 0.4, unit = "m")]
     pub length_mean: f64,
+    /// blade length deviation, fraction of the mean
+    #[param(range = 0.0..=0.4, default = 0.2)]
     pub length_std: f64,
+    /// mean bend of a blade from base to tip, radians
+    #[param(range = 0.0..=1.6, default = 0.7, unit = "rad")]
     pub curl_mean: f64,
+    /// bend deviation between blades, radians
+    #[param(range = 0.0..=0.8, default = 0.3, unit = "rad")]
     pub curl_std: f64,
+    /// how late along the blade the bend comes (1: even)
+    #[param(range = 0.5..=4.0, default = 1.8)]
     pub curl_power: f64,
+    /// blade width at the base, metres
+    #[param(range = 0.002..=0.015, default = 0.006, unit = "m")]
     pub blade_width: f64,
+    /// width deviation between blades, fraction
+    #[param(range = 0.0..=0.5, default = 0.2, unit = "fraction")]
     pub blade_width_variance: f64,
+    /// taper exponent: width ~ (1 - t)^taper
+    #[param(range = 0.2..=2.0, default = 0.8)]
     pub taper_mean: f64,
+    /// taper deviation between blades, fraction
+    #[param(range = 0.0..=0.5, default = 0.2, unit = "fraction")]
     pub taper_variance: f64,
+    /// radius of the disc the blades root in, metres
+    #[param(range = 0.0..=0.6, default = 0.015, unit = "m")]
     pub base_spread: f64,
+    /// spread of the blades' lean from vertical, radians
+    #[param(range = 0.0..=0.8, default = 0.3, unit = "rad")]
     pub base_angle_variance: f64,
+    /// share of straw-dry blades among the green
+    #[param(range = 0.0..=1.0, default = 0.15)]
     pub dry_share: f64,
-}
-
-impl Default for GrassParams {
-    fn default() -> Self {
-        GrassParams {
-            num_blades: 28,
-            length_mean: 0.4,
-            length_std: 0.2,
-            curl_mean: 0.7,
-            curl_std: 0.3,
-            curl_power: 1.8,
-            blade_width: 0.006,
-            blade_width_variance: 0.2,
-            taper_mean: 0.8,
-            taper_variance: 0.2,
-            base_spread: 0.015,
-            base_angle_variance: 0.3,
-            dry_share: 0.15,
-        }
-    }
-}
-
-impl Params for GrassParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("num_blades", self.num_blades, NUM_BLADES, "blades in the tuft (a third of them at Far)");
-        v.number("length_mean", self.length_mean, LENGTH_MEAN, "mean blade length, metres");
-        v.number("length_std", self.length_std, LENGTH_STD, "blade length deviation, fraction of the mean");
-        v.number("curl_mean", self.curl_mean, CURL_MEAN, "mean bend of a blade from base to tip, radians");
-        v.number("curl_std", self.curl_std, CURL_STD, "bend deviation between blades, radians");
-        v.number("curl_power", self.curl_power, CURL_POWER, "how late along the blade the bend comes (1: even)");
-        v.number("blade_width", self.blade_width, BLADE_WIDTH, "blade width at the base, metres");
-        v.number(
-            "blade_width_variance",
-            self.blade_width_variance,
-            BLADE_WIDTH_VARIANCE,
-            "width deviation between blades, fraction",
-        );
-        v.number("taper_mean", self.taper_mean, TAPER_MEAN, "taper exponent: width ~ (1 - t)^taper");
-        v.number("taper_variance", self.taper_variance, TAPER_VARIANCE, "taper deviation between blades, fraction");
-        v.number("base_spread", self.base_spread, BASE_SPREAD, "radius of the disc the blades root in, metres");
-        v.number(
-            "base_angle_variance",
-            self.base_angle_variance,
-            BASE_ANGLE_VARIANCE,
-            "spread of the blades' lean from vertical, radians",
-        );
-        v.number("dry_share", self.dry_share, DRY_SHARE, "share of straw-dry blades among the green");
-    }
 }
 
 pub fn species() -> Species<GrassParams> {
@@ -118,7 +80,8 @@ pub fn species() -> Species<GrassParams> {
 }
 
 fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
-    let blades = count(p.num_blades, NUM_BLADES);
+    let p = &p.clamped();
+    let blades = p.num_blades as u32;
     let (blades, segments, across_quads) = match detail {
         Detail::Near => (blades, 6, 2),
         Detail::Far => (blades.div_ceil(3), 3, 1),
@@ -127,16 +90,16 @@ fn build(p: &GrassParams, seed: Seed, detail: Detail) -> Plant {
         Detail::Near => 1.0,
         Detail::Far => 3.0,
     };
-    let length_mean = real(p.length_mean, LENGTH_MEAN);
-    let length_std = real(p.length_std, LENGTH_STD);
-    let (curl_mean, curl_std) = (real(p.curl_mean, CURL_MEAN), real(p.curl_std, CURL_STD));
-    let curl_power = real(p.curl_power, CURL_POWER);
-    let width = real(p.blade_width, BLADE_WIDTH);
-    let width_variance = real(p.blade_width_variance, BLADE_WIDTH_VARIANCE);
-    let (taper_mean, taper_variance) = (real(p.taper_mean, TAPER_MEAN), real(p.taper_variance, TAPER_VARIANCE));
-    let spread = real(p.base_spread, BASE_SPREAD);
-    let lean_spread = real(p.base_angle_variance, BASE_ANGLE_VARIANCE);
-    let dry_share = real(p.dry_share, DRY_SHARE);
+    let length_mean = p.length_mean as f32;
+    let length_std = p.length_std as f32;
+    let (curl_mean, curl_std) = (p.curl_mean as f32, p.curl_std as f32);
+    let curl_power = p.curl_power as f32;
+    let width = p.blade_width as f32;
+    let width_variance = p.blade_width_variance as f32;
+    let (taper_mean, taper_variance) = (p.taper_mean as f32, p.taper_variance as f32);
+    let spread = p.base_spread as f32;
+    let lean_spread = p.base_angle_variance as f32;
+    let dry_share = p.dry_share as f32;
 
     let mut mesh = TriMesh::default();
     for b in 0..blades {

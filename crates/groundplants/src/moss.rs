@@ -3,13 +3,12 @@
 //! and ground (rather than a shell grown over one particular rock).
 
 use std::f32::consts::{FRAC_PI_2, TAU};
-use std::ops::RangeInclusive;
 
 use fastnoise_lite::{FastNoiseLite, NoiseType};
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -17,58 +16,37 @@ use crate::assemble::{Measure, fit, part, plant};
 use crate::loft::revolve;
 use crate::look::{moss, painted, vary};
 use crate::random::{between, signed, unit};
-use strata_core::preset::clamp_real as real;
 
 /// The cushion's width lies in this range (metres).
 pub const ACROSS: (f32, f32) = (0.1, 0.4);
 
-const DIAMETER: RangeInclusive<f64> = 0.1..=0.4;
-const HEIGHT: RangeInclusive<f64> = 0.01..=0.06;
-const BUMPINESS: RangeInclusive<f64> = 0.0..=0.5;
-const BUMP_SCALE: RangeInclusive<f64> = 10.0..=80.0;
-const OUTLINE_IRREGULARITY: RangeInclusive<f64> = 0.0..=0.4;
-const STRAND_DENSITY: RangeInclusive<f64> = 0.0..=1.0;
-const STRAND_LENGTH: RangeInclusive<f64> = 0.002..=0.012;
-
 /// Most strands (at density 1), each a five-triangle-ring stalk.
 const MAX_STRANDS: f32 = 500.0;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct MossParams {
+    /// cushion width, metres
+    #[param(range = 0.1..=0.4, default = 0.22, unit = "m")]
     pub diameter: f64,
+    /// cushion height at the centre, metres
+    #[param(range = 0.01..=0.06, default = 0.03, unit = "m")]
     pub height: f64,
+    /// height of the bumps, fraction of the cushion's
+    #[param(range = 0.0..=0.5, default = 0.25)]
     pub bumpiness: f64,
+    /// bump frequency, per metre
+    #[param(range = 10.0..=80.0, default = 35.0)]
     pub bump_scale: f64,
+    /// wobble of the outline
+    #[param(range = 0.0..=0.4, default = 0.2)]
     pub outline_irregularity: f64,
+    /// strands on top, fraction of the most (Near)
+    #[param(range = 0.0..=1.0, default = 0.6)]
     pub strand_density: f64,
+    /// strand length, metres
+    #[param(range = 0.002..=0.012, default = 0.006, unit = "m")]
     pub strand_length: f64,
-}
-
-impl Default for MossParams {
-    fn default() -> Self {
-        MossParams {
-            diameter: 0.22,
-            height: 0.03,
-            bumpiness: 0.25,
-            bump_scale: 35.0,
-            outline_irregularity: 0.2,
-            strand_density: 0.6,
-            strand_length: 0.006,
-        }
-    }
-}
-
-impl Params for MossParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("diameter", self.diameter, DIAMETER, "cushion width, metres");
-        v.number("height", self.height, HEIGHT, "cushion height at the centre, metres");
-        v.number("bumpiness", self.bumpiness, BUMPINESS, "height of the bumps, fraction of the cushion's");
-        v.number("bump_scale", self.bump_scale, BUMP_SCALE, "bump frequency, per metre");
-        v.number("outline_irregularity", self.outline_irregularity, OUTLINE_IRREGULARITY, "wobble of the outline");
-        v.number("strand_density", self.strand_density, STRAND_DENSITY, "strands on top, fraction of the most (Near)");
-        v.number("strand_length", self.strand_length, STRAND_LENGTH, "strand length, metres");
-    }
 }
 
 pub fn species() -> Species<MossParams> {
@@ -84,11 +62,12 @@ pub fn species() -> Species<MossParams> {
 const GREEN: Vec3 = Vec3::new(0.06, 0.12, 0.025);
 
 fn build(p: &MossParams, seed: Seed, detail: Detail) -> Plant {
-    let radius = 0.5 * real(p.diameter, DIAMETER);
-    let height = real(p.height, HEIGHT);
-    let bumpiness = real(p.bumpiness, BUMPINESS);
-    let frequency = real(p.bump_scale, BUMP_SCALE);
-    let irregularity = real(p.outline_irregularity, OUTLINE_IRREGULARITY);
+    let p = &p.clamped();
+    let radius = 0.5 * p.diameter as f32;
+    let height = p.height as f32;
+    let bumpiness = p.bumpiness as f32;
+    let frequency = p.bump_scale as f32;
+    let irregularity = p.outline_irregularity as f32;
     let mut rng = seed.child("outline").rng();
     let lobes: Vec<(f32, f32, f32)> =
         (2..6).map(|k| (k as f32, TAU * unit(&mut rng), signed(&mut rng) / k as f32)).collect();
@@ -129,8 +108,9 @@ fn build(p: &MossParams, seed: Seed, detail: Detail) -> Plant {
 
 /// Tiny upright stalks on the mound's upper triangles, leaning with the surface.
 fn strands(p: &MossParams, mound: &TriMesh, tone: Vec3, seed: Seed) -> TriMesh {
-    let count = (MAX_STRANDS * real(p.strand_density, STRAND_DENSITY)) as usize;
-    let length = real(p.strand_length, STRAND_LENGTH);
+    let p = &p.clamped();
+    let count = (MAX_STRANDS * p.strand_density as f32) as usize;
+    let length = p.strand_length as f32;
     let top = mound.bounds().map_or(0.0, |(_, hi)| hi.z);
     let upper: Vec<[u32; 3]> = mound
         .triangles

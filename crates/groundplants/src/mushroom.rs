@@ -2,12 +2,11 @@
 //! radial grooves) and, at Near, radial gills under the cap; after Infinigen's Mushroom.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Affine3A, Quat, Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -16,71 +15,46 @@ use crate::loft::revolve;
 use crate::look::{mushroom, painted, pick, vary};
 use crate::paths::{curve, heading, point_at};
 use crate::random::{between, gauss, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The cluster's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.03, 0.25);
 
-const COUNT: RangeInclusive<i64> = 1..=7;
-const CAP_RADIUS: RangeInclusive<f64> = 0.01..=0.07;
-const CAP_HEIGHT: RangeInclusive<f64> = 0.15..=1.0;
-const CAP_GROOVE_RATIO: RangeInclusive<f64> = 0.0..=0.08;
-const CAP_TILT: RangeInclusive<f64> = 0.0..=0.5;
-const STEM_LENGTH: RangeInclusive<f64> = 0.02..=0.2;
-const STEM_RADIUS: RangeInclusive<f64> = 0.08..=0.35;
-const GILL_COUNT: RangeInclusive<i64> = 16..=64;
-const GILL_DEPTH: RangeInclusive<f64> = 0.05..=0.4;
-const CLUSTER_SPREAD: RangeInclusive<f64> = 0.0..=0.12;
-const SIZE_VARIANCE: RangeInclusive<f64> = 0.0..=0.5;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct MushroomParams {
+    /// mushrooms in the cluster
+    #[param(range = 1..=7, default = 3)]
     pub count: i64,
+    /// cap radius of the largest mushroom, metres
+    #[param(range = 0.01..=0.07, default = 0.03, unit = "m")]
     pub cap_radius: f64,
+    /// cap height over its radius (flat to domed)
+    #[param(range = 0.15..=1.0, default = 0.5)]
     pub cap_height: f64,
+    /// depth of the radial grooves on the cap
+    #[param(range = 0.0..=0.08, default = 0.02)]
     pub cap_groove_ratio: f64,
+    /// tilt of the caps from their stems' axes, radians
+    #[param(range = 0.0..=0.5, default = 0.15, unit = "rad")]
     pub cap_tilt: f64,
+    /// stem length of the largest mushroom, metres
+    #[param(range = 0.02..=0.2, default = 0.06, unit = "m")]
     pub stem_length: f64,
+    /// stem radius over the cap radius
+    #[param(range = 0.08..=0.35, default = 0.16)]
     pub stem_radius: f64,
+    /// gills under each cap (none at Far)
+    #[param(range = 16..=64, default = 36)]
     pub gill_count: i64,
+    /// gill depth over the cap radius
+    #[param(range = 0.05..=0.4, default = 0.15)]
     pub gill_depth: f64,
+    /// radius the stems rise from, metres
+    #[param(range = 0.0..=0.12, default = 0.04, unit = "m")]
     pub cluster_spread: f64,
+    /// size deviation between mushrooms, fraction
+    #[param(range = 0.0..=0.5, default = 0.3, unit = "fraction")]
     pub size_variance: f64,
-}
-
-impl Default for MushroomParams {
-    fn default() -> Self {
-        MushroomParams {
-            count: 3,
-            cap_radius: 0.03,
-            cap_height: 0.5,
-            cap_groove_ratio: 0.02,
-            cap_tilt: 0.15,
-            stem_length: 0.06,
-            stem_radius: 0.16,
-            gill_count: 36,
-            gill_depth: 0.15,
-            cluster_spread: 0.04,
-            size_variance: 0.3,
-        }
-    }
-}
-
-impl Params for MushroomParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, COUNT, "mushrooms in the cluster");
-        v.number("cap_radius", self.cap_radius, CAP_RADIUS, "cap radius of the largest mushroom, metres");
-        v.number("cap_height", self.cap_height, CAP_HEIGHT, "cap height over its radius (flat to domed)");
-        v.number("cap_groove_ratio", self.cap_groove_ratio, CAP_GROOVE_RATIO, "depth of the radial grooves on the cap");
-        v.number("cap_tilt", self.cap_tilt, CAP_TILT, "tilt of the caps from their stems' axes, radians");
-        v.number("stem_length", self.stem_length, STEM_LENGTH, "stem length of the largest mushroom, metres");
-        v.number("stem_radius", self.stem_radius, STEM_RADIUS, "stem radius over the cap radius");
-        v.integer("gill_count", self.gill_count, GILL_COUNT, "gills under each cap (none at Far)");
-        v.number("gill_depth", self.gill_depth, GILL_DEPTH, "gill depth over the cap radius");
-        v.number("cluster_spread", self.cluster_spread, CLUSTER_SPREAD, "radius the stems rise from, metres");
-        v.number("size_variance", self.size_variance, SIZE_VARIANCE, "size deviation between mushrooms, fraction");
-    }
 }
 
 pub fn species() -> Species<MushroomParams> {
@@ -173,17 +147,18 @@ impl Cap {
 }
 
 fn build(p: &MushroomParams, seed: Seed, detail: Detail) -> Plant {
-    let mushrooms = count(p.count, COUNT);
-    let radius = real(p.cap_radius, CAP_RADIUS);
-    let height_ratio = real(p.cap_height, CAP_HEIGHT);
-    let grooves = (count(p.gill_count, GILL_COUNT) / 2, real(p.cap_groove_ratio, CAP_GROOVE_RATIO));
-    let tilt = real(p.cap_tilt, CAP_TILT);
-    let stem_length = real(p.stem_length, STEM_LENGTH);
-    let stem_ratio = real(p.stem_radius, STEM_RADIUS);
-    let gill_count = count(p.gill_count, GILL_COUNT);
-    let gill_depth = real(p.gill_depth, GILL_DEPTH);
-    let spread = real(p.cluster_spread, CLUSTER_SPREAD);
-    let variance = real(p.size_variance, SIZE_VARIANCE);
+    let p = &p.clamped();
+    let mushrooms = p.count as u32;
+    let radius = p.cap_radius as f32;
+    let height_ratio = p.cap_height as f32;
+    let grooves = (p.gill_count as u32 / 2, p.cap_groove_ratio as f32);
+    let tilt = p.cap_tilt as f32;
+    let stem_length = p.stem_length as f32;
+    let stem_ratio = p.stem_radius as f32;
+    let gill_count = p.gill_count as u32;
+    let gill_depth = p.gill_depth as f32;
+    let spread = p.cluster_spread as f32;
+    let variance = p.size_variance as f32;
     let (stem_sides, stem_segments) = match detail {
         Detail::Near => (10, 6),
         Detail::Far => (5, 3),

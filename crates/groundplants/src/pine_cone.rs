@@ -2,12 +2,11 @@
 //! opening away from the axis, lying on its side; after Infinigen's Pinecone parameters.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Affine3A, Quat, Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -16,78 +15,37 @@ use crate::loft::{loft, revolve};
 use crate::look::{bark, painted, vary};
 use crate::paths::heading;
 use crate::random::{gauss, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 /// The cone's length (its largest extent, lying down) lies in this range (metres).
 pub const LENGTH: (f32, f32) = (0.05, 0.12);
 
-const CONE_LENGTH: RangeInclusive<f64> = 0.05..=0.12;
-const PROFILE_CURVE_RADIUS: RangeInclusive<f64> = 0.2..=0.45;
-const BUD_INSTANCE_COUNT: RangeInclusive<i64> = 40..=160;
-const MAX_BUD_ROTATION: RangeInclusive<f64> = 0.3..=1.3;
-const BUD_INSTANCE_ROTATION_PERTURBATION: RangeInclusive<f64> = 0.0..=0.3;
-const BUD_FLOAT_CURVE_SCALES: RangeInclusive<f64> = 0.7..=1.4;
-const STEM_HEIGHT: RangeInclusive<f64> = 0.0..=0.02;
-
 /// The divergence angle between successive scales, 2 pi (1 - 1 / phi).
 const GOLDEN_ANGLE: f32 = 2.399_963;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct PineConeParams {
+    /// cone length, metres
+    #[param(range = 0.05..=0.12, default = 0.08, unit = "m")]
     pub length: f64,
+    /// widest radius over the length
+    #[param(range = 0.2..=0.45, default = 0.3)]
     pub profile_curve_radius: f64,
+    /// scales on the spiral
+    #[param(range = 40..=160, default = 90)]
     pub bud_instance_count: i64,
+    /// scale angle from the axis (opening), radians
+    #[param(range = 0.3..=1.3, default = 0.8, unit = "rad")]
     pub max_bud_rotation: f64,
+    /// random turn of each scale, radians
+    #[param(range = 0.0..=0.3, default = 0.1, unit = "rad")]
     pub bud_instance_rotation_perturbation: f64,
+    /// scale size multiplier
+    #[param(range = 0.7..=1.4, default = 1.0)]
     pub bud_float_curve_scales: f64,
+    /// stalk left at the base, metres
+    #[param(range = 0.0..=0.02, default = 0.008, unit = "m")]
     pub stem_height: f64,
-}
-
-impl Default for PineConeParams {
-    fn default() -> Self {
-        PineConeParams {
-            length: 0.08,
-            profile_curve_radius: 0.3,
-            bud_instance_count: 90,
-            max_bud_rotation: 0.8,
-            bud_instance_rotation_perturbation: 0.1,
-            bud_float_curve_scales: 1.0,
-            stem_height: 0.008,
-        }
-    }
-}
-
-impl Params for PineConeParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("length", self.length, CONE_LENGTH, "cone length, metres");
-        v.number(
-            "profile_curve_radius",
-            self.profile_curve_radius,
-            PROFILE_CURVE_RADIUS,
-            "widest radius over the length",
-        );
-        v.integer("bud_instance_count", self.bud_instance_count, BUD_INSTANCE_COUNT, "scales on the spiral");
-        v.number(
-            "max_bud_rotation",
-            self.max_bud_rotation,
-            MAX_BUD_ROTATION,
-            "scale angle from the axis (opening), radians",
-        );
-        v.number(
-            "bud_instance_rotation_perturbation",
-            self.bud_instance_rotation_perturbation,
-            BUD_INSTANCE_ROTATION_PERTURBATION,
-            "random turn of each scale, radians",
-        );
-        v.number(
-            "bud_float_curve_scales",
-            self.bud_float_curve_scales,
-            BUD_FLOAT_CURVE_SCALES,
-            "scale size multiplier",
-        );
-        v.number("stem_height", self.stem_height, STEM_HEIGHT, "stalk left at the base, metres");
-    }
 }
 
 pub fn species() -> Species<PineConeParams> {
@@ -103,13 +61,14 @@ pub fn species() -> Species<PineConeParams> {
 const BROWN: Vec3 = Vec3::new(0.16, 0.085, 0.04);
 
 fn build(p: &PineConeParams, seed: Seed, detail: Detail) -> Plant {
-    let length = real(p.length, CONE_LENGTH);
-    let radius = length * real(p.profile_curve_radius, PROFILE_CURVE_RADIUS);
-    let scales = count(p.bud_instance_count, BUD_INSTANCE_COUNT);
-    let opening = real(p.max_bud_rotation, MAX_BUD_ROTATION);
-    let perturbation = real(p.bud_instance_rotation_perturbation, BUD_INSTANCE_ROTATION_PERTURBATION);
-    let size = real(p.bud_float_curve_scales, BUD_FLOAT_CURVE_SCALES);
-    let stalk = real(p.stem_height, STEM_HEIGHT);
+    let p = &p.clamped();
+    let length = p.length as f32;
+    let radius = length * p.profile_curve_radius as f32;
+    let scales = p.bud_instance_count as u32;
+    let opening = p.max_bud_rotation as f32;
+    let perturbation = p.bud_instance_rotation_perturbation as f32;
+    let size = p.bud_float_curve_scales as f32;
+    let stalk = p.stem_height as f32;
     // The envelope the scale tips reach, and the thinner spindle they grow from.
     let envelope = |u: f32| radius * libm::powf(libm::sinf(PI * libm::powf(u, 0.85)).max(0.0), 0.8);
     let spindle = |u: f32| 0.35 * envelope(u) + 0.02 * radius;

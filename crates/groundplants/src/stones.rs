@@ -3,44 +3,44 @@
 //! leaning on one large one, after its `boulder_pile`. Each stone is a closed solid.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_assets::{BoulderParams, boulder};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::{Params, Visitor};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Material, Plant, Species, geom};
 
 use crate::assemble::{part, plant};
 use crate::random::{between, unit};
 
-const COUNT: RangeInclusive<i64> = 1..=64;
-const SPREAD: RangeInclusive<f64> = 0.05..=6.0;
-const SIZE: RangeInclusive<f64> = 0.005..=2.0;
-const STACKING: RangeInclusive<f64> = 0.0..=1.0;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct StonesParams {
+    /// stones in the group
+    #[param(range = 1..=64)]
     pub count: i64,
+    /// radius of the ground they lie on, m
+    #[param(range = 0.05..=6.0, unit = "m")]
     pub spread: f64,
+    /// smallest stone radius, m
+    #[param(range = 0.005..=2.0, unit = "m")]
     pub size_min: f64,
+    /// largest stone radius (the first stone's), m
+    #[param(range = 0.005..=2.0, unit = "m")]
     pub size_max: f64,
+    /// how far stones climb onto the largest (0: all lie flat)
+    #[param(range = 0.0..=1.0)]
     pub stacking: f64,
+    #[param(section)]
     pub stone: BoulderParams,
 }
 
-impl Params for StonesParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, COUNT, "stones in the group");
-        v.number("spread", self.spread, SPREAD, "radius of the ground they lie on, m");
-        v.number("size_min", self.size_min, SIZE, "smallest stone radius, m");
-        v.number("size_max", self.size_max, SIZE, "largest stone radius (the first stone's), m");
+impl StonesParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("size_max", self.size_min <= self.size_max, "size_min <= size_max");
-        v.number("stacking", self.stacking, STACKING, "how far stones climb onto the largest (0: all lie flat)");
-        v.section("stone", &self.stone);
     }
 }
 
@@ -95,11 +95,12 @@ fn stone_seed(seed: Seed, i: u32) -> Seed {
 }
 
 fn build(p: &StonesParams, seed: Seed, detail: Detail) -> Plant {
-    let stones = count(p.count, COUNT);
-    let spread = real(p.spread, SPREAD);
-    let (lo, hi) = (real(p.size_min, SIZE), real(p.size_max, SIZE));
+    let p = &p.clamped();
+    let stones = p.count as u32;
+    let spread = p.spread as f32;
+    let (lo, hi) = (p.size_min as f32, p.size_max as f32);
     let (lo, hi) = (lo.min(hi), hi.max(lo));
-    let stacking = real(p.stacking, STACKING);
+    let stacking = p.stacking as f32;
     // The finest icosphere level that keeps the group within 40 000 triangles, at least 2
     // (Far is one level coarser).
     let budget = (40_000.0 / (20.0 * stones as f32)).log(4.0).floor() as i64;

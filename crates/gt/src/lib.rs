@@ -27,30 +27,24 @@ pub use scene::{Instance, InstancerObject, MeshObject, Object, Prototype, Scene,
 use strata_usd::ComposedStage;
 
 /// The `[gt]` section of a preset: what `strata generate` computes.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, strata_core::preset::Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(rules = Self::rules)]
 pub struct GtParams {
+    /// samples per pixel side for occlusion boundaries
+    #[param(range = 1..=8, default = 2)]
     pub supersampling: i64,
+    /// window side of the depth-fitted normals, pixels
+    #[param(range = 3..=31, default = 5)]
     pub normal_window: i64,
+    /// Strata's EXRs uncompressed: about 5x the disk, 0.4 s less CPU per 1080p frame
+    #[param(default = false)]
     pub uncompressed_exr: bool,
 }
 
-impl Default for GtParams {
-    fn default() -> Self {
-        GtParams { supersampling: 2, normal_window: 5, uncompressed_exr: false }
-    }
-}
-
-impl strata_core::preset::Params for GtParams {
-    fn visit(&self, v: &mut dyn strata_core::preset::Visitor) {
-        v.integer("supersampling", self.supersampling, 1..=8, "samples per pixel side for occlusion boundaries");
-        v.integer("normal_window", self.normal_window, 3..=31, "window side of the depth-fitted normals, pixels");
+impl GtParams {
+    fn rules(&self, v: &mut dyn strata_core::preset::Visitor) {
         v.rule("normal_window", self.normal_window % 2 == 1, "an odd normal_window");
-        v.flag(
-            "uncompressed_exr",
-            self.uncompressed_exr,
-            "Strata's EXRs uncompressed: about 5x the disk, 0.4 s less CPU per 1080p frame",
-        );
     }
 }
 

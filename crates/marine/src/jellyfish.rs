@@ -5,11 +5,10 @@
 //! It floats: its origin is the centre of its bounds.
 
 use std::f32::consts::{FRAC_PI_2, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
@@ -22,115 +21,45 @@ use crate::surface::{loft, strip};
 /// The bell's width lies in this range (metres).
 pub const SIZE: (f32, f32) = (0.1, 0.4);
 
-const CAP_SCALE: RangeInclusive<f64> = 0.05..=0.2;
-const CAP_HEIGHT: RangeInclusive<f64> = 0.3..=1.2;
-const CAP_PERTURBATION: RangeInclusive<f64> = 0.0..=0.2;
-const ARM_COUNT: RangeInclusive<i64> = 1..=8;
-const TENTACLE_COUNT: RangeInclusive<i64> = 4..=64;
-const SCREW_ANGLE: RangeInclusive<f64> = 0.0..=12.0;
-const SCREW_OFFSET: RangeInclusive<f64> = 0.0..=0.3;
-const TAPER: RangeInclusive<f64> = 0.0..=1.0;
-const DISPLACEMENT: RangeInclusive<f64> = 0.0..=0.5;
-const MIN_DISTANCE: RangeInclusive<f64> = 0.05..=0.6;
-const ANGLE_THRESHOLD: RangeInclusive<f64> = 0.1..=1.4;
-const HUE: RangeInclusive<f64> = 0.0..=1.0;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct JellyfishParams {
+    /// bell radius, metres
+    #[param(range = 0.05..=0.2, default = 0.1, unit = "m")]
     pub cap_scale: f64,
+    /// bell height over its radius
+    #[param(range = 0.3..=1.2, default = 0.6)]
     pub cap_height: f64,
+    /// lobes and wobble of the bell's margin, over its radius
+    #[param(range = 0.0..=0.2, default = 0.06)]
     pub cap_perturbation_scale: f64,
+    /// long, more opaque oral arms under the bell
+    #[param(range = 1..=8, default = 4)]
     pub long_opaque_tentacle_count: i64,
+    /// short, transparent tentacles around the margin
+    #[param(range = 4..=64, default = 24)]
     pub short_transparent_tentacle_count: i64,
+    /// twist of a ribbon about its length from root to tip, radians
+    #[param(range = 0.0..=12.0, default = 4.0, unit = "rad")]
     pub arm_screw_angle: f64,
+    /// radius of the helix an arm winds along, over the bell radius
+    #[param(range = 0.0..=0.3, default = 0.08)]
     pub arm_screw_offset: f64,
+    /// width at a ribbon's tip over its width at the root
+    #[param(range = 0.0..=1.0, default = 0.3)]
     pub arm_taper_factor: f64,
+    /// sideways waves of the ribbons, over the bell radius
+    #[param(range = 0.0..=0.5, default = 0.15)]
     pub arm_displacement_strength: f64,
+    /// least distance between two arms' roots, over the bell radius
+    #[param(range = 0.05..=0.6, default = 0.2)]
     pub arm_min_distance: f64,
+    /// arms hang only where the bell's underside faces within this angle of down, radians
+    #[param(range = 0.1..=1.4, default = 0.6, unit = "rad")]
     pub arm_placement_angle_threshold: f64,
+    /// colour: pink, violet, blue, amber
+    #[param(range = 0.0..=1.0, default = 0.4)]
     pub hue: f64,
-}
-
-impl Default for JellyfishParams {
-    fn default() -> Self {
-        JellyfishParams {
-            cap_scale: 0.1,
-            cap_height: 0.6,
-            cap_perturbation_scale: 0.06,
-            long_opaque_tentacle_count: 4,
-            short_transparent_tentacle_count: 24,
-            arm_screw_angle: 4.0,
-            arm_screw_offset: 0.08,
-            arm_taper_factor: 0.3,
-            arm_displacement_strength: 0.15,
-            arm_min_distance: 0.2,
-            arm_placement_angle_threshold: 0.6,
-            hue: 0.4,
-        }
-    }
-}
-
-impl Params for JellyfishParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("cap_scale", self.cap_scale, CAP_SCALE, "bell radius, metres");
-        v.number("cap_height", self.cap_height, CAP_HEIGHT, "bell height over its radius");
-        v.number(
-            "cap_perturbation_scale",
-            self.cap_perturbation_scale,
-            CAP_PERTURBATION,
-            "lobes and wobble of the bell's margin, over its radius",
-        );
-        v.integer(
-            "long_opaque_tentacle_count",
-            self.long_opaque_tentacle_count,
-            ARM_COUNT,
-            "long, more opaque oral arms under the bell",
-        );
-        v.integer(
-            "short_transparent_tentacle_count",
-            self.short_transparent_tentacle_count,
-            TENTACLE_COUNT,
-            "short, transparent tentacles around the margin",
-        );
-        v.number(
-            "arm_screw_angle",
-            self.arm_screw_angle,
-            SCREW_ANGLE,
-            "twist of a ribbon about its length from root to tip, radians",
-        );
-        v.number(
-            "arm_screw_offset",
-            self.arm_screw_offset,
-            SCREW_OFFSET,
-            "radius of the helix an arm winds along, over the bell radius",
-        );
-        v.number(
-            "arm_taper_factor",
-            self.arm_taper_factor,
-            TAPER,
-            "width at a ribbon's tip over its width at the root",
-        );
-        v.number(
-            "arm_displacement_strength",
-            self.arm_displacement_strength,
-            DISPLACEMENT,
-            "sideways waves of the ribbons, over the bell radius",
-        );
-        v.number(
-            "arm_min_distance",
-            self.arm_min_distance,
-            MIN_DISTANCE,
-            "least distance between two arms' roots, over the bell radius",
-        );
-        v.number(
-            "arm_placement_angle_threshold",
-            self.arm_placement_angle_threshold,
-            ANGLE_THRESHOLD,
-            "arms hang only where the bell's underside faces within this angle of down, radians",
-        );
-        v.number("hue", self.hue, HUE, "colour: pink, violet, blue, amber");
-    }
 }
 
 pub fn species() -> Species<JellyfishParams> {
@@ -255,18 +184,19 @@ impl Ribbon {
 }
 
 fn build(p: &JellyfishParams, seed: Seed, detail: Detail) -> Plant {
-    let radius = real(p.cap_scale, CAP_SCALE);
-    let height = real(p.cap_height, CAP_HEIGHT);
-    let perturbation = real(p.cap_perturbation_scale, CAP_PERTURBATION);
-    let arms = count(p.long_opaque_tentacle_count, ARM_COUNT);
-    let tentacles = count(p.short_transparent_tentacle_count, TENTACLE_COUNT);
-    let screw = real(p.arm_screw_angle, SCREW_ANGLE);
-    let helix = real(p.arm_screw_offset, SCREW_OFFSET);
-    let taper = real(p.arm_taper_factor, TAPER);
-    let wave = real(p.arm_displacement_strength, DISPLACEMENT);
-    let min_distance = real(p.arm_min_distance, MIN_DISTANCE);
-    let threshold = real(p.arm_placement_angle_threshold, ANGLE_THRESHOLD);
-    let hue = real(p.hue, HUE);
+    let p = &p.clamped();
+    let radius = p.cap_scale as f32;
+    let height = p.cap_height as f32;
+    let perturbation = p.cap_perturbation_scale as f32;
+    let arms = p.long_opaque_tentacle_count as u32;
+    let tentacles = p.short_transparent_tentacle_count as u32;
+    let screw = p.arm_screw_angle as f32;
+    let helix = p.arm_screw_offset as f32;
+    let taper = p.arm_taper_factor as f32;
+    let wave = p.arm_displacement_strength as f32;
+    let min_distance = p.arm_min_distance as f32;
+    let threshold = p.arm_placement_angle_threshold as f32;
+    let hue = p.hue as f32;
     let ((arm_rows, arm_across), tentacle_rows) = match detail {
         Detail::Near => ((24, 5), 16),
         Detail::Far => ((8, 2), 4),

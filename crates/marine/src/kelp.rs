@@ -4,12 +4,11 @@
 //! Infinigen's Kelp (supplement 7.3.7).
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -22,143 +21,57 @@ use crate::surface::strip;
 /// The stem's top lies in this range (metres): kelp forests reach toward the surface.
 pub const HEIGHT: (f32, f32) = (2.0, 10.0);
 
-const AXIS_SHIFT: RangeInclusive<f64> = 0.0..=0.5;
-const AXIS_LENGTH: RangeInclusive<f64> = 2.2..=11.0;
-const AXIS_NOISE_STDDEV: RangeInclusive<f64> = 0.0..=0.5;
-const LEAF_SCALE: RangeInclusive<f64> = 0.3..=2.0;
-const LEAF_LENGTH: RangeInclusive<f64> = 0.2..=1.2;
-const LEAF_WIDTH: RangeInclusive<f64> = 0.03..=0.3;
-const LEAF_Z_DISPLACEMENT: RangeInclusive<f64> = 0.0..=0.05;
-const LEAF_ROTATION_PERTURB: RangeInclusive<f64> = 0.0..=0.8;
-const LEAF_TILT: RangeInclusive<f64> = 0.0..=1.5;
-const LEAF_PROBABILITY: RangeInclusive<f64> = 0.2..=1.0;
-const LEAF_ROTATION_STRIDE: RangeInclusive<f64> = 0.0..=std::f64::consts::PI;
-const LEAF_ROTATION_INTERPOLATION: RangeInclusive<f64> = 0.0..=1.0;
-const LEAF_COUNT: RangeInclusive<i64> = 5..=120;
-
 /// Steps of the stem's Brownian walk, whatever the detail (Far samples the same walk).
 const STEM_STEPS: usize = 64;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct KelpParams {
+    /// horizontal drift of the stem per metre of rise
+    #[param(range = current::STRENGTH, default = 0.3)]
     pub ocean_current: f64,
+    /// direction the current flows toward, radians from +x
+    #[param(range = current::HEADING, default = 0.0)]
     pub current_heading: f64,
+    /// drift across the current per metre of rise (side by seed)
+    #[param(range = 0.0..=0.5, default = 0.1)]
     pub axis_shift: f64,
+    /// stem length, metres
+    #[param(range = 2.2..=11.0, default = 5.0, unit = "m")]
     pub axis_length: f64,
+    /// wander of the stem's heading per step
+    #[param(range = 0.0..=0.5, default = 0.15)]
     pub axis_noise_stddev: f64,
+    /// size of every blade, times the blade curve's length and width
+    #[param(range = 0.3..=2.0, default = 1.0)]
     pub leaf_scale: f64,
+    /// blade length, metres
+    #[param(range = 0.2..=1.2, default = 0.6, unit = "m")]
     pub leaf_float_curve_length: f64,
+    /// blade width at its widest, metres
+    #[param(range = 0.03..=0.3, default = 0.14, unit = "m")]
     pub leaf_float_curve_width: f64,
+    /// amplitude of the blade's waves, metres
+    #[param(range = 0.0..=0.05, default = 0.015, unit = "m")]
     pub leaf_float_curve_z_displacement: f64,
+    /// random turn of each blade, radians
+    #[param(range = 0.0..=0.8, default = 0.25, unit = "rad")]
     pub leaf_rotation_perturb: f64,
+    /// roll of each blade about its length, radians
+    #[param(range = 0.0..=1.5, default = 0.4, unit = "rad")]
     pub leaf_tilt: f64,
+    /// chance that a blade grows at each place along the stem
+    #[param(range = 0.2..=1.0, default = 0.85)]
     pub leaf_instance_probability: f64,
+    /// turn about the stem from one blade to the next, radians
+    #[param(range = 0.0..=std::f64::consts::PI, default = 2.4, unit = "rad")]
     pub leaf_instance_rotation_stride: f64,
+    /// how far blades turn from around the stem toward below the current
+    #[param(range = 0.0..=1.0, default = 0.6)]
     pub leaf_instance_rotation_interpolation_factor: f64,
+    /// places along the stem where a blade may grow
+    #[param(range = 5..=120, default = 50)]
     pub leaf_instance_count: i64,
-}
-
-impl Default for KelpParams {
-    fn default() -> Self {
-        KelpParams {
-            ocean_current: 0.3,
-            current_heading: 0.0,
-            axis_shift: 0.1,
-            axis_length: 5.0,
-            axis_noise_stddev: 0.15,
-            leaf_scale: 1.0,
-            leaf_float_curve_length: 0.6,
-            leaf_float_curve_width: 0.14,
-            leaf_float_curve_z_displacement: 0.015,
-            leaf_rotation_perturb: 0.25,
-            leaf_tilt: 0.4,
-            leaf_instance_probability: 0.85,
-            leaf_instance_rotation_stride: 2.4,
-            leaf_instance_rotation_interpolation_factor: 0.6,
-            leaf_instance_count: 50,
-        }
-    }
-}
-
-impl Params for KelpParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "ocean_current",
-            self.ocean_current,
-            current::STRENGTH,
-            "horizontal drift of the stem per metre of rise",
-        );
-        v.number(
-            "current_heading",
-            self.current_heading,
-            current::HEADING,
-            "direction the current flows toward, radians from +x",
-        );
-        v.number(
-            "axis_shift",
-            self.axis_shift,
-            AXIS_SHIFT,
-            "drift across the current per metre of rise (side by seed)",
-        );
-        v.number("axis_length", self.axis_length, AXIS_LENGTH, "stem length, metres");
-        v.number(
-            "axis_noise_stddev",
-            self.axis_noise_stddev,
-            AXIS_NOISE_STDDEV,
-            "wander of the stem's heading per step",
-        );
-        v.number(
-            "leaf_scale",
-            self.leaf_scale,
-            LEAF_SCALE,
-            "size of every blade, times the blade curve's length and width",
-        );
-        v.number("leaf_float_curve_length", self.leaf_float_curve_length, LEAF_LENGTH, "blade length, metres");
-        v.number(
-            "leaf_float_curve_width",
-            self.leaf_float_curve_width,
-            LEAF_WIDTH,
-            "blade width at its widest, metres",
-        );
-        v.number(
-            "leaf_float_curve_z_displacement",
-            self.leaf_float_curve_z_displacement,
-            LEAF_Z_DISPLACEMENT,
-            "amplitude of the blade's waves, metres",
-        );
-        v.number(
-            "leaf_rotation_perturb",
-            self.leaf_rotation_perturb,
-            LEAF_ROTATION_PERTURB,
-            "random turn of each blade, radians",
-        );
-        v.number("leaf_tilt", self.leaf_tilt, LEAF_TILT, "roll of each blade about its length, radians");
-        v.number(
-            "leaf_instance_probability",
-            self.leaf_instance_probability,
-            LEAF_PROBABILITY,
-            "chance that a blade grows at each place along the stem",
-        );
-        v.number(
-            "leaf_instance_rotation_stride",
-            self.leaf_instance_rotation_stride,
-            LEAF_ROTATION_STRIDE,
-            "turn about the stem from one blade to the next, radians",
-        );
-        v.number(
-            "leaf_instance_rotation_interpolation_factor",
-            self.leaf_instance_rotation_interpolation_factor,
-            LEAF_ROTATION_INTERPOLATION,
-            "how far blades turn from around the stem toward below the current",
-        );
-        v.integer(
-            "leaf_instance_count",
-            self.leaf_instance_count,
-            LEAF_COUNT,
-            "places along the stem where a blade may grow",
-        );
-    }
 }
 
 pub fn species() -> Species<KelpParams> {
@@ -245,20 +158,21 @@ fn stem_path(seed: Seed, length: f32, drift: Vec3, noise: f32) -> Vec<Vec3> {
 }
 
 fn build(p: &KelpParams, seed: Seed, detail: Detail) -> Plant {
-    let flow = Current::new(real(p.ocean_current, current::STRENGTH), real(p.current_heading, current::HEADING));
-    let shift = real(p.axis_shift, AXIS_SHIFT);
-    let length = real(p.axis_length, AXIS_LENGTH);
-    let noise = real(p.axis_noise_stddev, AXIS_NOISE_STDDEV);
-    let leaf_scale = real(p.leaf_scale, LEAF_SCALE);
-    let blade_length = real(p.leaf_float_curve_length, LEAF_LENGTH) * leaf_scale;
-    let blade_width = real(p.leaf_float_curve_width, LEAF_WIDTH) * leaf_scale;
-    let wave = real(p.leaf_float_curve_z_displacement, LEAF_Z_DISPLACEMENT) * leaf_scale;
-    let perturb = real(p.leaf_rotation_perturb, LEAF_ROTATION_PERTURB);
-    let tilt = real(p.leaf_tilt, LEAF_TILT);
-    let probability = real(p.leaf_instance_probability, LEAF_PROBABILITY);
-    let stride = real(p.leaf_instance_rotation_stride, LEAF_ROTATION_STRIDE);
-    let interpolation = real(p.leaf_instance_rotation_interpolation_factor, LEAF_ROTATION_INTERPOLATION);
-    let places = count(p.leaf_instance_count, LEAF_COUNT) as usize;
+    let p = &p.clamped();
+    let flow = Current::new(p.ocean_current as f32, p.current_heading as f32);
+    let shift = p.axis_shift as f32;
+    let length = p.axis_length as f32;
+    let noise = p.axis_noise_stddev as f32;
+    let leaf_scale = p.leaf_scale as f32;
+    let blade_length = p.leaf_float_curve_length as f32 * leaf_scale;
+    let blade_width = p.leaf_float_curve_width as f32 * leaf_scale;
+    let wave = p.leaf_float_curve_z_displacement as f32 * leaf_scale;
+    let perturb = p.leaf_rotation_perturb as f32;
+    let tilt = p.leaf_tilt as f32;
+    let probability = p.leaf_instance_probability as f32;
+    let stride = p.leaf_instance_rotation_stride as f32;
+    let interpolation = p.leaf_instance_rotation_interpolation_factor as f32;
+    let places = p.leaf_instance_count as u32 as usize;
 
     let mut rng = seed.child("kelp").rng();
     let side_sign = if unit(&mut rng) < 0.5 { -1.0 } else { 1.0 };

@@ -4,12 +4,11 @@
 //! grow with the expansion scale, and the fronds fork twice like wrack (Fucus).
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -22,76 +21,33 @@ use crate::surface::{bend_toward, strip};
 /// The tuft's top lies in this range (metres).
 pub const HEIGHT: (f32, f32) = (0.1, 0.6);
 
-const DEFORM_ANGLE: RangeInclusive<f64> = 0.0..=1.5;
-const TRANSLATION_SCALE: RangeInclusive<f64> = 0.0..=0.5;
-const EXPANSION_SCALE: RangeInclusive<f64> = 0.0..=1.0;
-const SIZE: RangeInclusive<f64> = 0.1..=0.6;
-const HUE: RangeInclusive<f64> = 0.0..=1.0;
-
 /// Forks from a frond's root to its tips.
 const FORKS: u32 = 2;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct SeaweedParams {
+    /// drift of the fronds with the current, per unit of height
+    #[param(range = current::STRENGTH, default = 0.4)]
     pub ocean_current: f64,
+    /// direction the current flows toward, radians from +x
+    #[param(range = current::HEADING, default = 0.0)]
     pub current_heading: f64,
+    /// bend of the tuft toward the current at its top, radians
+    #[param(range = 0.0..=1.5, default = 0.6, unit = "rad")]
     pub deform_angle: f64,
+    /// sideways spread of roots and forks over the height
+    #[param(range = 0.0..=0.5, default = 0.15)]
     pub translation_scale: f64,
+    /// excess growth of the frond margins: width and ruffling
+    #[param(range = 0.0..=1.0, default = 0.5)]
     pub expansion_scale: f64,
+    /// height of the upright tuft before bending, metres
+    #[param(range = 0.1..=0.6, default = 0.3, unit = "m")]
     pub height: f64,
+    /// colour: 0 green, 0.5 olive brown, 1 red
+    #[param(range = 0.0..=1.0, default = 0.35)]
     pub hue: f64,
-}
-
-impl Default for SeaweedParams {
-    fn default() -> Self {
-        SeaweedParams {
-            ocean_current: 0.4,
-            current_heading: 0.0,
-            deform_angle: 0.6,
-            translation_scale: 0.15,
-            expansion_scale: 0.5,
-            height: 0.3,
-            hue: 0.35,
-        }
-    }
-}
-
-impl Params for SeaweedParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "ocean_current",
-            self.ocean_current,
-            current::STRENGTH,
-            "drift of the fronds with the current, per unit of height",
-        );
-        v.number(
-            "current_heading",
-            self.current_heading,
-            current::HEADING,
-            "direction the current flows toward, radians from +x",
-        );
-        v.number(
-            "deform_angle",
-            self.deform_angle,
-            DEFORM_ANGLE,
-            "bend of the tuft toward the current at its top, radians",
-        );
-        v.number(
-            "translation_scale",
-            self.translation_scale,
-            TRANSLATION_SCALE,
-            "sideways spread of roots and forks over the height",
-        );
-        v.number(
-            "expansion_scale",
-            self.expansion_scale,
-            EXPANSION_SCALE,
-            "excess growth of the frond margins: width and ruffling",
-        );
-        v.number("height", self.height, SIZE, "height of the upright tuft before bending, metres");
-        v.number("hue", self.hue, HUE, "colour: 0 green, 0.5 olive brown, 1 red");
-    }
 }
 
 pub fn species() -> Species<SeaweedParams> {
@@ -153,12 +109,13 @@ impl Tuft {
 }
 
 fn build(p: &SeaweedParams, seed: Seed, detail: Detail) -> Plant {
-    let flow = Current::new(real(p.ocean_current, current::STRENGTH), real(p.current_heading, current::HEADING));
-    let bend = real(p.deform_angle, DEFORM_ANGLE);
-    let spread = real(p.translation_scale, TRANSLATION_SCALE);
-    let expansion = real(p.expansion_scale, EXPANSION_SCALE);
-    let height = real(p.height, SIZE);
-    let hue = real(p.hue, HUE);
+    let p = &p.clamped();
+    let flow = Current::new(p.ocean_current as f32, p.current_heading as f32);
+    let bend = p.deform_angle as f32;
+    let spread = p.translation_scale as f32;
+    let expansion = p.expansion_scale as f32;
+    let height = p.height as f32;
+    let hue = p.hue as f32;
     let (rows, across) = match detail {
         Detail::Near => (8, 5),
         Detail::Far => (3, 2),

@@ -7,12 +7,11 @@
 //! growth bands.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Affine3A, Quat, Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -24,91 +23,46 @@ use crate::surface::{face_outward, flip};
 /// The shell's longest side lies in this range (metres).
 pub const SIZE: (f32, f32) = (0.03, 0.15);
 
-const LENGTH: RangeInclusive<f64> = 0.03..=0.15;
-const TOP_HEIGHT: RangeInclusive<f64> = 0.05..=0.6;
-const TOP_OFFSET: RangeInclusive<f64> = 0.0..=0.8;
-const INTERPOLATION: RangeInclusive<f64> = 0.2..=1.0;
-const CURVE_ANGLE: RangeInclusive<f64> = 0.3..=1.4;
-const CURVE_SCALE: RangeInclusive<f64> = 0.3..=1.5;
-const GROOVE_SCALE: RangeInclusive<f64> = 0.0..=0.05;
-const GROOVE_FREQUENCY: RangeInclusive<i64> = 4..=40;
-const HINGE_LENGTH: RangeInclusive<f64> = 0.2..=1.0;
-const HINGE_WIDTH: RangeInclusive<f64> = 0.05..=0.4;
-const OPENING: RangeInclusive<f64> = 0.0..=1.2;
-
 /// How far the inner surface sits below the outer, as a fraction of the valve's lift.
 const WALL: f32 = 0.15;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct ShellParams {
+    /// longest side of the closed shell, metres
+    #[param(range = 0.03..=0.15, unit = "m")]
     pub size: f64,
+    /// height of the point each valve is lifted toward, over its length
+    #[param(range = 0.05..=0.6)]
     pub top_control_height: f64,
+    /// that point's distance from the hinge along growth, over the length
+    #[param(range = 0.0..=0.8)]
     pub top_control_offset: f64,
+    /// how far the valve's middle is pulled toward the top point (convexity)
+    #[param(range = 0.2..=1.0)]
     pub shell_interpolation_ratio: f64,
+    /// direction from the growth axis where the outline's scale is set, radians
+    #[param(range = 0.3..=1.4, unit = "rad")]
     pub shell_float_curve_angle: f64,
+    /// outline radius in that direction over a circle's (below 1: elongated)
+    #[param(range = 0.3..=1.5)]
     pub shell_float_curve_scale: f64,
+    /// height of the ribs radiating from the hinge, over the length
+    #[param(range = 0.0..=0.05)]
     pub radial_groove_scale: f64,
+    /// ribs across the valve
+    #[param(range = 4..=40)]
     pub radial_groove_frequency: i64,
+    /// length of the straight hinge line (a scallop's ears), over the length
+    #[param(range = 0.2..=1.0)]
     pub hinge_length: f64,
+    /// how far the ears reach from the hinge line, over the length
+    #[param(range = 0.05..=0.4)]
     pub hinge_width: f64,
+    /// opening between the two valves, radians
+    #[param(range = 0.0..=1.2, unit = "rad")]
     pub angle_between_shells: f64,
-}
-
-impl Params for ShellParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("size", self.size, LENGTH, "longest side of the closed shell, metres");
-        v.number(
-            "top_control_height",
-            self.top_control_height,
-            TOP_HEIGHT,
-            "height of the point each valve is lifted toward, over its length",
-        );
-        v.number(
-            "top_control_offset",
-            self.top_control_offset,
-            TOP_OFFSET,
-            "that point's distance from the hinge along growth, over the length",
-        );
-        v.number(
-            "shell_interpolation_ratio",
-            self.shell_interpolation_ratio,
-            INTERPOLATION,
-            "how far the valve's middle is pulled toward the top point (convexity)",
-        );
-        v.number(
-            "shell_float_curve_angle",
-            self.shell_float_curve_angle,
-            CURVE_ANGLE,
-            "direction from the growth axis where the outline's scale is set, radians",
-        );
-        v.number(
-            "shell_float_curve_scale",
-            self.shell_float_curve_scale,
-            CURVE_SCALE,
-            "outline radius in that direction over a circle's (below 1: elongated)",
-        );
-        v.number(
-            "radial_groove_scale",
-            self.radial_groove_scale,
-            GROOVE_SCALE,
-            "height of the ribs radiating from the hinge, over the length",
-        );
-        v.integer("radial_groove_frequency", self.radial_groove_frequency, GROOVE_FREQUENCY, "ribs across the valve");
-        v.number(
-            "hinge_length",
-            self.hinge_length,
-            HINGE_LENGTH,
-            "length of the straight hinge line (a scallop's ears), over the length",
-        );
-        v.number(
-            "hinge_width",
-            self.hinge_width,
-            HINGE_WIDTH,
-            "how far the ears reach from the hinge line, over the length",
-        );
-        v.number("angle_between_shells", self.angle_between_shells, OPENING, "opening between the two valves, radians");
-    }
 }
 
 pub fn scallop() -> Species<ShellParams> {
@@ -285,19 +239,20 @@ impl Valve {
 }
 
 fn build(p: &ShellParams, seed: Seed, detail: Detail, colours: &[Vec3]) -> Plant {
-    let size = real(p.size, LENGTH);
-    let ribs = count(p.radial_groove_frequency, GROOVE_FREQUENCY);
+    let p = &p.clamped();
+    let size = p.size as f32;
+    let ribs = p.radial_groove_frequency as u32;
     let valve = Valve {
-        curve_angle: real(p.shell_float_curve_angle, CURVE_ANGLE),
-        curve_scale: real(p.shell_float_curve_scale, CURVE_SCALE),
-        hinge_length: real(p.hinge_length, HINGE_LENGTH),
-        hinge_width: real(p.hinge_width, HINGE_WIDTH),
-        top: Vec3::new(0.0, real(p.top_control_offset, TOP_OFFSET), real(p.top_control_height, TOP_HEIGHT)),
-        interpolation: real(p.shell_interpolation_ratio, INTERPOLATION),
-        groove: real(p.radial_groove_scale, GROOVE_SCALE),
+        curve_angle: p.shell_float_curve_angle as f32,
+        curve_scale: p.shell_float_curve_scale as f32,
+        hinge_length: p.hinge_length as f32,
+        hinge_width: p.hinge_width as f32,
+        top: Vec3::new(0.0, p.top_control_offset as f32, p.top_control_height as f32),
+        interpolation: p.shell_interpolation_ratio as f32,
+        groove: p.radial_groove_scale as f32,
         ribs: ribs as f32,
     };
-    let opening = real(p.angle_between_shells, OPENING);
+    let opening = p.angle_between_shells as f32;
     // Ribs are detail: Far keeps the outline and the dome.
     let (rows, columns, ribbed) = match detail {
         Detail::Near => (18, (4 * ribs as usize).max(64), true),

@@ -7,12 +7,11 @@
 //! within. Texture coordinates: u along growth (apex 0, lip 1), v around the section.
 
 use std::f32::consts::{FRAC_PI_2, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Affine3A, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_plants::{Detail, Plant, Species};
 
 use crate::assemble::{Measure, move_by, part, plant, rest_on_ground, scale_to};
@@ -23,16 +22,6 @@ use crate::surface::loft;
 /// The shell's longest side lies in this range (metres).
 pub const SIZE: (f32, f32) = (0.03, 0.2);
 
-const LENGTH: RangeInclusive<f64> = 0.03..=0.2;
-const AFFINE_RATIO: RangeInclusive<f64> = 0.4..=1.6;
-const SPIKY: RangeInclusive<f64> = 0.0..=0.6;
-const CONCAVITY: RangeInclusive<f64> = 0.0..=0.6;
-const LATERAL: RangeInclusive<f64> = 0.0..=2.0;
-const LONGITUDINAL: RangeInclusive<f64> = 0.0..=3.0;
-const ROTATION_FREQUENCY: RangeInclusive<i64> = 6..=40;
-const SCALING_RATIO: RangeInclusive<f64> = 0.9..=0.995;
-const LOOPS: RangeInclusive<f64> = 1.0..=12.0;
-
 /// Points of the star the section is blended with (ridges running along the whorls).
 const STAR_POINTS: f32 = 5.0;
 /// The opening's wall: the section inside the lip, as a fraction of the outer section.
@@ -40,67 +29,37 @@ const INSIDE: f32 = 0.82;
 /// How far (turns) the inner surface runs back into the shell from the lip.
 const DEPTH: f32 = 0.3;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct SnailParams {
+    /// longest side of the shell, metres
+    #[param(range = 0.03..=0.2, unit = "m")]
     pub size: f64,
+    /// the section's extent along the axis over its extent across
+    #[param(range = 0.4..=1.6)]
     pub cross_section_affine_ratio: f64,
+    /// how far the section is blended toward a star: ridges and knobs
+    #[param(range = 0.0..=0.6)]
     pub cross_section_spiky_perturbation: f64,
+    /// how far the section's inner side is pressed in by the previous whorl
+    #[param(range = 0.0..=0.6)]
     pub cross_section_concavity: f64,
+    /// distance of the section from the axis, over its radius
+    #[param(range = 0.0..=2.0)]
     pub lateral_movement: f64,
+    /// move along the axis per turn, over the section's radius
+    #[param(range = 0.0..=3.0)]
     pub longitudinal_movement: f64,
+    /// growth steps per turn (a knob on the shoulder each step)
+    #[param(range = 6..=40)]
     pub rotation_frequency: i64,
+    /// section scale kept from one growth step to the one before
+    #[param(range = 0.9..=0.995)]
     pub scaling_ratio: f64,
+    /// turns from the apex to the lip
+    #[param(range = 1.0..=12.0)]
     pub loop_count: f64,
-}
-
-impl Params for SnailParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("size", self.size, LENGTH, "longest side of the shell, metres");
-        v.number(
-            "cross_section_affine_ratio",
-            self.cross_section_affine_ratio,
-            AFFINE_RATIO,
-            "the section's extent along the axis over its extent across",
-        );
-        v.number(
-            "cross_section_spiky_perturbation",
-            self.cross_section_spiky_perturbation,
-            SPIKY,
-            "how far the section is blended toward a star: ridges and knobs",
-        );
-        v.number(
-            "cross_section_concavity",
-            self.cross_section_concavity,
-            CONCAVITY,
-            "how far the section's inner side is pressed in by the previous whorl",
-        );
-        v.number(
-            "lateral_movement",
-            self.lateral_movement,
-            LATERAL,
-            "distance of the section from the axis, over its radius",
-        );
-        v.number(
-            "longitudinal_movement",
-            self.longitudinal_movement,
-            LONGITUDINAL,
-            "move along the axis per turn, over the section's radius",
-        );
-        v.integer(
-            "rotation_frequency",
-            self.rotation_frequency,
-            ROTATION_FREQUENCY,
-            "growth steps per turn (a knob on the shoulder each step)",
-        );
-        v.number(
-            "scaling_ratio",
-            self.scaling_ratio,
-            SCALING_RATIO,
-            "section scale kept from one growth step to the one before",
-        );
-        v.number("loop_count", self.loop_count, LOOPS, "turns from the apex to the lip");
-    }
 }
 
 pub fn conch() -> Species<SnailParams> {
@@ -249,18 +208,19 @@ impl Spiral {
 }
 
 fn build(p: &SnailParams, seed: Seed, detail: Detail, colours: &[Vec3]) -> Plant {
-    let size = real(p.size, LENGTH);
-    let steps = count(p.rotation_frequency, ROTATION_FREQUENCY) as f32;
-    let ratio = real(p.scaling_ratio, SCALING_RATIO);
+    let p = &p.clamped();
+    let size = p.size as f32;
+    let steps = p.rotation_frequency as u32 as f32;
+    let ratio = p.scaling_ratio as f32;
     let spiral = Spiral {
-        affine: real(p.cross_section_affine_ratio, AFFINE_RATIO),
-        spiky: real(p.cross_section_spiky_perturbation, SPIKY),
-        concavity: real(p.cross_section_concavity, CONCAVITY),
-        lateral: real(p.lateral_movement, LATERAL),
-        longitudinal: real(p.longitudinal_movement, LONGITUDINAL),
+        affine: p.cross_section_affine_ratio as f32,
+        spiky: p.cross_section_spiky_perturbation as f32,
+        concavity: p.cross_section_concavity as f32,
+        lateral: p.lateral_movement as f32,
+        longitudinal: p.longitudinal_movement as f32,
         steps_per_turn: steps,
         growth: libm::powf(ratio, -steps),
-        loops: real(p.loop_count, LOOPS),
+        loops: p.loop_count as f32,
     };
     // Knobs are detail: Far keeps the whorls' outline with the star's mean swelling.
     let (rings_per_turn, around, inner_rings, knobbed) = match detail {

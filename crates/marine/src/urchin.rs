@@ -2,12 +2,10 @@
 //! into a girdle (the tubercle a spine sits on), most of them then carrying a long, thin,
 //! tapered spine of varying length; after Infinigen's Urchin (supplement 7.5.2).
 
-use std::ops::RangeInclusive;
-
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species};
 
@@ -19,73 +17,36 @@ use crate::surface::face_outward;
 /// The body's width (without spines) lies in this range (metres).
 pub const SIZE: (f32, f32) = (0.05, 0.15);
 
-const DIAMETER: RangeInclusive<f64> = 0.05..=0.15;
-const SUBDIVISION: RangeInclusive<i64> = 2..=3;
-const Z_SCALE: RangeInclusive<f64> = 0.4..=1.0;
-const BEVEL: RangeInclusive<f64> = 0.05..=0.6;
-const SPIKE_PROBABILITY: RangeInclusive<f64> = 0.1..=1.0;
-const GIRDLE_HEIGHT: RangeInclusive<f64> = 0.0..=0.15;
-const EXTRUDE_HEIGHT: RangeInclusive<f64> = 0.2..=2.0;
-const SPIKE_SCALE: RangeInclusive<f64> = 0.1..=1.0;
-const HUE: RangeInclusive<f64> = 0.0..=1.0;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct UrchinParams {
+    /// body width without spines, metres
+    #[param(range = 0.05..=0.15, default = 0.08, unit = "m")]
     pub size: f64,
+    /// icosphere subdivisions: 320 or 1280 faces, one girdle each (one fewer at Far)
+    #[param(range = 2..=3, default = 3)]
     pub subdivision: i64,
+    /// body height over its width
+    #[param(range = 0.4..=1.0, default = 0.7)]
     pub z_scale: f64,
+    /// inset of each face to its girdle, fraction
+    #[param(range = 0.05..=0.6, default = 0.3, unit = "fraction")]
     pub bevel_percentage: f64,
+    /// chance that a girdle carries a spine
+    #[param(range = 0.1..=1.0, default = 0.8)]
     pub spike_probability: f64,
+    /// how far each girdle stands out, over the body radius
+    #[param(range = 0.0..=0.15, default = 0.05)]
     pub girdle_height: f64,
+    /// mean spine length over the body radius
+    #[param(range = 0.2..=2.0, default = 0.8)]
     pub extrude_height: f64,
+    /// spine base over its girdle's width
+    #[param(range = 0.1..=1.0, default = 0.5)]
     pub spike_scale: f64,
+    /// spine colour: 0 purple, 1 yellow
+    #[param(range = 0.0..=1.0, default = 0.2)]
     pub spine_hue: f64,
-}
-
-impl Default for UrchinParams {
-    fn default() -> Self {
-        UrchinParams {
-            size: 0.08,
-            subdivision: 3,
-            z_scale: 0.7,
-            bevel_percentage: 0.3,
-            spike_probability: 0.8,
-            girdle_height: 0.05,
-            extrude_height: 0.8,
-            spike_scale: 0.5,
-            spine_hue: 0.2,
-        }
-    }
-}
-
-impl Params for UrchinParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("size", self.size, DIAMETER, "body width without spines, metres");
-        v.integer(
-            "subdivision",
-            self.subdivision,
-            SUBDIVISION,
-            "icosphere subdivisions: 320 or 1280 faces, one girdle each (one fewer at Far)",
-        );
-        v.number("z_scale", self.z_scale, Z_SCALE, "body height over its width");
-        v.number("bevel_percentage", self.bevel_percentage, BEVEL, "inset of each face to its girdle, fraction");
-        v.number(
-            "spike_probability",
-            self.spike_probability,
-            SPIKE_PROBABILITY,
-            "chance that a girdle carries a spine",
-        );
-        v.number(
-            "girdle_height",
-            self.girdle_height,
-            GIRDLE_HEIGHT,
-            "how far each girdle stands out, over the body radius",
-        );
-        v.number("extrude_height", self.extrude_height, EXTRUDE_HEIGHT, "mean spine length over the body radius");
-        v.number("spike_scale", self.spike_scale, SPIKE_SCALE, "spine base over its girdle's width");
-        v.number("spine_hue", self.spine_hue, HUE, "spine colour: 0 purple, 1 yellow");
-    }
 }
 
 pub fn species() -> Species<UrchinParams> {
@@ -126,15 +87,16 @@ fn spine(base: Vec3, axis: Vec3, radius: f32, length: f32, sides: u32) -> TriMes
 }
 
 fn build(p: &UrchinParams, seed: Seed, detail: Detail) -> Plant {
-    let size = real(p.size, DIAMETER);
-    let z_scale = real(p.z_scale, Z_SCALE);
-    let bevel = real(p.bevel_percentage, BEVEL);
-    let probability = real(p.spike_probability, SPIKE_PROBABILITY);
-    let girdle = real(p.girdle_height, GIRDLE_HEIGHT);
-    let extrude = real(p.extrude_height, EXTRUDE_HEIGHT);
-    let spike_scale = real(p.spike_scale, SPIKE_SCALE);
-    let hue = real(p.spine_hue, HUE);
-    let levels = count(p.subdivision, SUBDIVISION);
+    let p = &p.clamped();
+    let size = p.size as f32;
+    let z_scale = p.z_scale as f32;
+    let bevel = p.bevel_percentage as f32;
+    let probability = p.spike_probability as f32;
+    let girdle = p.girdle_height as f32;
+    let extrude = p.extrude_height as f32;
+    let spike_scale = p.spike_scale as f32;
+    let hue = p.spine_hue as f32;
+    let levels = p.subdivision as u32;
     let (levels, sides) = match detail {
         Detail::Near => (levels, 6),
         Detail::Far => (levels - 1, 3),

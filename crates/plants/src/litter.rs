@@ -12,7 +12,6 @@ use crate::skeleton::pick;
 use crate::trees::{self, Look};
 use crate::twigs::{self, TwigForm};
 use crate::{Detail, Plant, geom};
-use strata_core::preset::{clamp_count, clamp_real};
 
 /// What lies in the patch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,11 +49,12 @@ fn rest_at(mut mesh: TriMesh, z: f32) -> TriMesh {
 }
 
 pub fn build(p: &LitterParams, piece: Piece, look: &Look, seed: Seed, detail: Detail) -> Plant {
-    let radius = clamp_real(p.patch_radius, 0.1..=0.6);
-    let count = clamp_count(p.count, 1..=120);
-    let size = clamp_real(p.piece_size, 0.01..=0.5);
-    let curl = clamp_real(p.curl, 0.0..=1.5);
-    let dryness = clamp_real(p.dryness, 0.0..=1.0);
+    let p = &p.clamped();
+    let radius = p.patch_radius as f32;
+    let count = p.count as u32;
+    let size = p.piece_size as f32;
+    let curl = p.curl as f32;
+    let dryness = p.dryness as f32;
     let mut rng = seed.child("pieces").rng();
     let (mut bark, mut foliage) = (TriMesh::default(), TriMesh::default());
     let color = dry_color(dryness, piece == Piece::Twigs);

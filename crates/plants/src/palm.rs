@@ -9,18 +9,18 @@ use crate::leaves::{self, Frond};
 use crate::params::PalmParams;
 use crate::trees::{self, Look};
 use crate::{Detail, Plant, geom};
-use strata_core::preset::{clamp_count, clamp_real};
 
 pub fn build(p: &PalmParams, look: &Look, seed: Seed, detail: Detail) -> Plant {
+    let p = &p.clamped();
     let near = detail == Detail::Near;
-    let height = clamp_real(p.growth_height, 2.0..=30.0);
-    let warp = clamp_real(p.trunk_warp, 0.0..=1.0);
+    let height = p.growth_height as f32;
+    let warp = p.trunk_warp as f32;
     let mut rng = seed.child("trunk").rng();
     let heading = std::f32::consts::TAU * rng.random::<f32>();
     let side = Vec3::new(libm::cosf(heading), libm::sinf(heading), 0.0);
     let spacing = if near { 0.12 } else { 0.6 };
     let rows = ((height / spacing) as usize).clamp(4, 300);
-    let base_radius = clamp_real(p.branch_thickness, 0.005..=0.05) * height;
+    let base_radius = p.branch_thickness as f32 * height;
     let (mut path, mut radii) = (Vec::with_capacity(rows + 1), Vec::with_capacity(rows + 1));
     let mut pos = Vec3::ZERO;
     for i in 0..=rows {
@@ -38,20 +38,20 @@ pub fn build(p: &PalmParams, look: &Look, seed: Seed, detail: Detail) -> Plant {
     let top = *path.last().unwrap_or(&Vec3::Z);
     let bark = geom::tube(&path, &radii, trees::sides(base_radius, detail).max(5), true);
 
-    let count = clamp_count(p.frond_count, 4..=40);
-    let jitter = clamp_real(p.color_jitter, 0.0..=0.5);
+    let count = p.frond_count as u32;
+    let jitter = p.color_jitter as f32;
     let color = Vec3::new(0.05, 0.12, 0.03);
     let mut fronds = Default::default();
     let mut rng = seed.child("fronds").rng();
     for k in 0..count {
         let age = k as f32 / count as f32;
         let frond = Frond {
-            length: clamp_real(p.frond_length, 0.5..=6.0) * (0.75 + 0.4 * rng.random::<f32>()),
+            length: p.frond_length as f32 * (0.75 + 0.4 * rng.random::<f32>()),
             rise: 1.1 - 1.3 * age,
-            droop: clamp_real(p.frond_droop, 0.0..=2.0) * (0.7 + 0.6 * rng.random::<f32>()),
-            leaflets: clamp_count(p.leaflet_count, 6..=80),
-            leaflet_width: clamp_real(p.leaflet_width, 0.01..=0.1),
-            fold: clamp_real(p.leaf_fold, 0.0..=1.2),
+            droop: p.frond_droop as f32 * (0.7 + 0.6 * rng.random::<f32>()),
+            leaflets: p.leaflet_count as u32,
+            leaflet_width: p.leaflet_width as f32,
+            fold: p.leaf_fold as f32,
             detail,
         };
         let mut mesh = leaves::palm_frond(&frond, &mut rng);

@@ -3,216 +3,223 @@
 //! any value, even an unvalidated one, gives valid geometry.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 /// Trunks, main branches (recursive paths) and the crown filled by space colonisation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct SkeletonParams {
+    /// height of the crown top above the ground (m)
+    #[param(range = 0.2..=40.0, unit = "m")]
     pub growth_height: f64,
+    /// weight of the random direction in each trunk step
+    #[param(range = 0.0..=1.0)]
     pub trunk_warp: f64,
+    /// stems rising from the ground
+    #[param(range = 1..=8)]
     pub num_trunks: i64,
+    /// fraction of the trunk below the first branch
+    #[param(range = 0.0..=0.9)]
     pub branching_start: f64,
+    /// angle of a branch from its parent (degrees)
+    #[param(range = 10.0..=100.0, unit = "deg")]
     pub branching_angle: f64,
+    /// chance that a trunk node branches
+    #[param(range = 0.0..=1.0)]
     pub branching_density: f64,
+    /// branches sprouting together at one node (a whorl)
+    #[param(range = 1..=8)]
     pub whorl_size: i64,
+    /// main branch length as a fraction of its parent
+    #[param(range = 0.05..=1.0)]
     pub branch_length: f64,
+    /// weight of the random direction in each branch step
+    #[param(range = 0.0..=1.5)]
     pub branch_warp: f64,
+    /// upward pull on branches (negative droops)
+    #[param(range = -0.5..=0.5)]
     pub pull_dir_vertical: f64,
+    /// outward pull on branches
+    #[param(range = -0.5..=0.5)]
     pub pull_dir_horizontal: f64,
+    /// how much lower branches outgrow upper ones (1: a cone)
+    #[param(range = 0.0..=1.0)]
     pub outgrowth: f64,
+    /// trunk base radius as a fraction of height
+    #[param(range = 0.003..=0.08)]
     pub branch_thickness: f64,
+    /// crown volume of the attractors: 0 ellipsoid, 1 cone, 2 cylinder, 3 ball, 4 cube
+    #[param(range = 0..=4)]
     pub space_colonization_shape: i64,
+    /// horizontal radius of the crown volume (m)
+    #[param(range = 0.1..=12.0, unit = "m")]
     pub crown_radius: f64,
+    /// space colonisation attractor points
+    #[param(range = 0..=4000)]
     pub attractor_count: i64,
+    /// space colonisation growth steps
+    #[param(range = 0..=60)]
     pub colonization_steps: i64,
 }
 
-impl Params for SkeletonParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("growth_height", self.growth_height, 0.2..=40.0, "height of the crown top above the ground (m)");
-        v.number("trunk_warp", self.trunk_warp, 0.0..=1.0, "weight of the random direction in each trunk step");
-        v.integer("num_trunks", self.num_trunks, 1..=8, "stems rising from the ground");
-        v.number("branching_start", self.branching_start, 0.0..=0.9, "fraction of the trunk below the first branch");
-        v.number("branching_angle", self.branching_angle, 10.0..=100.0, "angle of a branch from its parent (degrees)");
-        v.number("branching_density", self.branching_density, 0.0..=1.0, "chance that a trunk node branches");
-        v.integer("whorl_size", self.whorl_size, 1..=8, "branches sprouting together at one node (a whorl)");
-        v.number("branch_length", self.branch_length, 0.05..=1.0, "main branch length as a fraction of its parent");
-        v.number("branch_warp", self.branch_warp, 0.0..=1.5, "weight of the random direction in each branch step");
-        v.number("pull_dir_vertical", self.pull_dir_vertical, -0.5..=0.5, "upward pull on branches (negative droops)");
-        v.number("pull_dir_horizontal", self.pull_dir_horizontal, -0.5..=0.5, "outward pull on branches");
-        v.number("outgrowth", self.outgrowth, 0.0..=1.0, "how much lower branches outgrow upper ones (1: a cone)");
-        v.number("branch_thickness", self.branch_thickness, 0.003..=0.08, "trunk base radius as a fraction of height");
-        v.integer(
-            "space_colonization_shape",
-            self.space_colonization_shape,
-            0..=4,
-            "crown volume of the attractors: 0 ellipsoid, 1 cone, 2 cylinder, 3 ball, 4 cube",
-        );
-        v.number("crown_radius", self.crown_radius, 0.1..=12.0, "horizontal radius of the crown volume (m)");
-        v.integer("attractor_count", self.attractor_count, 0..=4000, "space colonisation attractor points");
-        v.integer("colonization_steps", self.colonization_steps, 0..=60, "space colonisation growth steps");
-    }
-}
-
 /// Twig templates (grown like the tree, smaller and more branched) and their placement.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct TwigParams {
+    /// chance that an outer branch node carries a twig
+    #[param(range = 0.0..=1.0)]
     pub twig_density: f64,
+    /// twig length (m)
+    #[param(range = 0.03..=1.5, unit = "m")]
     pub twig_scale: f64,
+    /// nodes along a twig's main stem
+    #[param(range = 3..=16)]
     pub twig_pts: i64,
+    /// fraction of a twig before it forks
+    #[param(range = 0.0..=0.9)]
     pub twig_branching_start: f64,
+    /// chance that a twig node forks
+    #[param(range = 0.0..=1.0)]
     pub twig_branching_density: f64,
+    /// random turn of each placed twig
+    #[param(range = 0.0..=1.0)]
     pub twig_rot_randomness: f64,
+    /// downward pull on twigs (negative lifts)
+    #[param(range = -1.0..=1.0)]
     pub twig_pull_factor: f64,
+    /// sub-twig length as a fraction of its parent
+    #[param(range = 0.2..=0.9)]
     pub twig_size_decay: f64,
 }
 
-impl Params for TwigParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("twig_density", self.twig_density, 0.0..=1.0, "chance that an outer branch node carries a twig");
-        v.number("twig_scale", self.twig_scale, 0.03..=1.5, "twig length (m)");
-        v.integer("twig_pts", self.twig_pts, 3..=16, "nodes along a twig's main stem");
-        v.number("twig_branching_start", self.twig_branching_start, 0.0..=0.9, "fraction of a twig before it forks");
-        v.number("twig_branching_density", self.twig_branching_density, 0.0..=1.0, "chance that a twig node forks");
-        v.number("twig_rot_randomness", self.twig_rot_randomness, 0.0..=1.0, "random turn of each placed twig");
-        v.number("twig_pull_factor", self.twig_pull_factor, -1.0..=1.0, "downward pull on twigs (negative lifts)");
-        v.number("twig_size_decay", self.twig_size_decay, 0.2..=0.9, "sub-twig length as a fraction of its parent");
-    }
-}
-
 /// Leaf shape, size, bend and colour.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct LeafParams {
+    /// 0 ovate, 1 serrated, 2 maple, 3 ginkgo, 4 pine needles, 5 spray
+    #[param(range = 0..=5)]
     pub leaf_shape: i64,
+    /// leaf (or needle) length (m)
+    #[param(range = 0.01..=0.4, unit = "m")]
     pub leaf_size: f64,
+    /// leaves (needle clusters) per twig node
+    #[param(range = 0.1..=4.0)]
     pub leaf_density: f64,
+    /// fold of each half about the midrib (radians)
+    #[param(range = 0.0..=1.2, unit = "rad")]
     pub leaf_fold: f64,
+    /// bend along the leaf's length (radians)
+    #[param(range = -1.5..=1.5, unit = "rad")]
     pub leaf_curl: f64,
+    /// colour from summer green to autumn yellow-red
+    #[param(range = 0.0..=1.0)]
     pub autumn: f64,
+    /// per-leaf variation of hue and value
+    #[param(range = 0.0..=0.5)]
     pub color_jitter: f64,
-}
-
-impl Params for LeafParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer(
-            "leaf_shape",
-            self.leaf_shape,
-            0..=5,
-            "0 ovate, 1 serrated, 2 maple, 3 ginkgo, 4 pine needles, 5 spray",
-        );
-        v.number("leaf_size", self.leaf_size, 0.01..=0.4, "leaf (or needle) length (m)");
-        v.number("leaf_density", self.leaf_density, 0.1..=4.0, "leaves (needle clusters) per twig node");
-        v.number("leaf_fold", self.leaf_fold, 0.0..=1.2, "fold of each half about the midrib (radians)");
-        v.number("leaf_curl", self.leaf_curl, -1.5..=1.5, "bend along the leaf's length (radians)");
-        v.number("autumn", self.autumn, 0.0..=1.0, "colour from summer green to autumn yellow-red");
-        v.number("color_jitter", self.color_jitter, 0.0..=0.5, "per-leaf variation of hue and value");
-    }
 }
 
 /// Bark material.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct BarkParams {
+    /// linear albedo of the bark
+    #[param(range = 0.03..=0.7)]
     pub bark_albedo: f64,
+    /// size of the bark furrows (m), for the material
+    #[param(range = 0.002..=0.5, unit = "m")]
     pub furrow_scale: f64,
 }
 
-impl Params for BarkParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("bark_albedo", self.bark_albedo, 0.03..=0.7, "linear albedo of the bark");
-        v.number("furrow_scale", self.furrow_scale, 0.002..=0.5, "size of the bark furrows (m), for the material");
-    }
-}
-
 /// A tree or bush with leaves.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct TreeParams {
+    #[param(section)]
     pub skeleton: SkeletonParams,
+    #[param(section)]
     pub twigs: TwigParams,
+    #[param(section)]
     pub leaves: LeafParams,
+    #[param(section)]
     pub bark: BarkParams,
-}
-
-impl Params for TreeParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("skeleton", &self.skeleton);
-        v.section("twigs", &self.twigs);
-        v.section("leaves", &self.leaves);
-        v.section("bark", &self.bark);
-    }
 }
 
 /// A bare tree: branches and twigs, no leaves.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct BareTreeParams {
+    #[param(section)]
     pub skeleton: SkeletonParams,
+    #[param(section)]
     pub twigs: TwigParams,
+    #[param(section)]
     pub bark: BarkParams,
-}
-
-impl Params for BareTreeParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("skeleton", &self.skeleton);
-        v.section("twigs", &self.twigs);
-        v.section("bark", &self.bark);
-    }
 }
 
 /// A palm: a tall curved bare trunk and a crown of fronds.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct PalmParams {
+    /// trunk height (m)
+    #[param(range = 2.0..=30.0, unit = "m")]
     pub growth_height: f64,
+    /// sideways curve of the trunk
+    #[param(range = 0.0..=1.0)]
     pub trunk_warp: f64,
+    /// trunk base radius as a fraction of height
+    #[param(range = 0.005..=0.05)]
     pub branch_thickness: f64,
+    /// fronds in the crown
+    #[param(range = 4..=40)]
     pub frond_count: i64,
+    /// frond length (m)
+    #[param(range = 0.5..=6.0, unit = "m")]
     pub frond_length: f64,
+    /// leaflets on each side of a frond
+    #[param(range = 6..=80)]
     pub leaflet_count: i64,
+    /// leaflet width (m)
+    #[param(range = 0.01..=0.1, unit = "m")]
     pub leaflet_width: f64,
+    /// how far a frond arches down towards its tip (radians)
+    #[param(range = 0.0..=2.0, unit = "rad")]
     pub frond_droop: f64,
+    /// fold of each leaflet about its midrib (radians)
+    #[param(range = 0.0..=1.2, unit = "rad")]
     pub leaf_fold: f64,
+    /// per-frond variation of hue and value
+    #[param(range = 0.0..=0.5)]
     pub color_jitter: f64,
+    #[param(section)]
     pub bark: BarkParams,
 }
 
-impl Params for PalmParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("growth_height", self.growth_height, 2.0..=30.0, "trunk height (m)");
-        v.number("trunk_warp", self.trunk_warp, 0.0..=1.0, "sideways curve of the trunk");
-        v.number("branch_thickness", self.branch_thickness, 0.005..=0.05, "trunk base radius as a fraction of height");
-        v.integer("frond_count", self.frond_count, 4..=40, "fronds in the crown");
-        v.number("frond_length", self.frond_length, 0.5..=6.0, "frond length (m)");
-        v.integer("leaflet_count", self.leaflet_count, 6..=80, "leaflets on each side of a frond");
-        v.number("leaflet_width", self.leaflet_width, 0.01..=0.1, "leaflet width (m)");
-        v.number("frond_droop", self.frond_droop, 0.0..=2.0, "how far a frond arches down towards its tip (radians)");
-        v.number("leaf_fold", self.leaf_fold, 0.0..=1.2, "fold of each leaflet about its midrib (radians)");
-        v.number("color_jitter", self.color_jitter, 0.0..=0.5, "per-frond variation of hue and value");
-        v.section("bark", &self.bark);
-    }
-}
-
 /// A patch of fallen pieces (leaves, twigs or needles) on the ground.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct LitterParams {
+    /// radius of the patch (m)
+    #[param(range = 0.1..=0.6, unit = "m")]
     pub patch_radius: f64,
+    /// pieces in the patch (leaves, twigs, or needle bunches)
+    #[param(range = 1..=120)]
     pub count: i64,
+    /// length of one piece (m)
+    #[param(range = 0.01..=0.5, unit = "m")]
     pub piece_size: f64,
+    /// how much a dried piece curls (radians)
+    #[param(range = 0.0..=1.5, unit = "rad")]
     pub curl: f64,
+    /// colour from fresh-fallen to dark and weathered
+    #[param(range = 0.0..=1.0)]
     pub dryness: f64,
-}
-
-impl Params for LitterParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("patch_radius", self.patch_radius, 0.1..=0.6, "radius of the patch (m)");
-        v.integer("count", self.count, 1..=120, "pieces in the patch (leaves, twigs, or needle bunches)");
-        v.number("piece_size", self.piece_size, 0.01..=0.5, "length of one piece (m)");
-        v.number("curl", self.curl, 0.0..=1.5, "how much a dried piece curls (radians)");
-        v.number("dryness", self.dryness, 0.0..=1.0, "colour from fresh-fallen to dark and weathered");
-    }
 }

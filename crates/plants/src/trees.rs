@@ -12,7 +12,6 @@ use crate::params::{BarkParams, LeafParams, SkeletonParams, TwigParams};
 use crate::skeleton::{Growth, Skeleton, turned};
 use crate::twigs::{self, LeafSpec, Placement, TwigForm};
 use crate::{Detail, Material, Part, Plant, geom};
-use strata_core::preset::{clamp_count, clamp_real};
 
 /// What a preset fixes beyond its parameters: the bark's hue and the material's species
 /// index, and the triangle budget of its twigs at `Near`.
@@ -29,22 +28,23 @@ pub struct Look {
 }
 
 pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
-    let height = clamp_real(p.growth_height, 0.2..=40.0);
-    let trunks = clamp_count(p.num_trunks, 1..=8);
-    let start = clamp_real(p.branching_start, 0.0..=0.9);
+    let p = &p.clamped();
+    let height = p.growth_height as f32;
+    let trunks = p.num_trunks as u32;
+    let start = p.branching_start as f32;
     let growth = Growth {
         step: (height / 24.0).max(0.02),
-        trunk_warp: clamp_real(p.trunk_warp, 0.0..=1.0) * 0.35,
+        trunk_warp: p.trunk_warp as f32 * 0.35,
         trunk_pull: Vec3::Z * 0.12,
-        branch_warp: clamp_real(p.branch_warp, 0.0..=1.5) * 0.35,
-        pull: Vec3::Z * clamp_real(p.pull_dir_vertical, -0.5..=0.5),
-        outward: clamp_real(p.pull_dir_horizontal, -0.5..=0.5),
+        branch_warp: p.branch_warp as f32 * 0.35,
+        pull: Vec3::Z * p.pull_dir_vertical as f32,
+        outward: p.pull_dir_horizontal as f32,
         start,
-        density: clamp_real(p.branching_density, 0.0..=1.0),
-        whorl: clamp_count(p.whorl_size, 1..=8),
-        angle: clamp_real(p.branching_angle, 10.0..=100.0).to_radians(),
-        child_length: clamp_real(p.branch_length, 0.05..=1.0),
-        outgrowth: clamp_real(p.outgrowth, 0.0..=1.0),
+        density: p.branching_density as f32,
+        whorl: p.whorl_size as u32,
+        angle: (p.branching_angle as f32).to_radians(),
+        child_length: p.branch_length as f32,
+        outgrowth: p.outgrowth as f32,
         levels: 2,
         ceiling: height,
         floor: 0.05 * height,
@@ -63,17 +63,16 @@ pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
         .collect();
     skeleton.grow(&mut rng, &growth, &stems);
     let crown = Crown {
-        shape: CrownShape::from_index(clamp_count(p.space_colonization_shape, 0..=4)),
+        shape: CrownShape::from_index(p.space_colonization_shape as u32),
         bottom: height * (start + 0.1 * (1.0 - start)),
         top: height,
-        radius: clamp_real(p.crown_radius, 0.1..=12.0),
+        radius: p.crown_radius as f32,
     };
-    let mut attractors =
-        crown.attractors(&mut seed.child("attractors").rng(), clamp_count(p.attractor_count, 0..=4000));
+    let mut attractors = crown.attractors(&mut seed.child("attractors").rng(), p.attractor_count as u32);
     let step = (crown.radius.min(height) / 12.0).clamp(0.02, 0.6);
-    let steps = clamp_count(p.colonization_steps, 0..=60);
+    let steps = p.colonization_steps as u32;
     skeleton.colonize(&mut attractors, steps, step, (6.0 * step, 1.2 * step), 16_000);
-    let root = clamp_real(p.branch_thickness, 0.003..=0.08) * height / (trunks as f32).sqrt();
+    let root = p.branch_thickness as f32 * height / (trunks as f32).sqrt();
     skeleton.assign_radii(root, 0.002_f32.min(root), 2.0, 0.015);
     skeleton
 }
@@ -81,29 +80,31 @@ pub fn skeleton(p: &SkeletonParams, seed: Seed) -> Skeleton {
 /// Twigs of a plant of `height`: never longer than a third of it, so a small shrub's twigs
 /// do not reach past the shrub (or into the ground).
 pub fn twig_form(p: &TwigParams, height: f32) -> TwigForm {
+    let p = &p.clamped();
     TwigForm {
-        length: clamp_real(p.twig_scale, 0.03..=1.5).min(0.3 * height + 0.05),
-        pts: clamp_count(p.twig_pts, 3..=16),
-        start: clamp_real(p.twig_branching_start, 0.0..=0.9),
-        density: clamp_real(p.twig_branching_density, 0.0..=1.0),
-        pull: clamp_real(p.twig_pull_factor, -1.0..=1.0),
-        size_decay: clamp_real(p.twig_size_decay, 0.2..=0.9),
+        length: (p.twig_scale as f32).min(0.3 * height + 0.05),
+        pts: p.twig_pts as u32,
+        start: p.twig_branching_start as f32,
+        density: p.twig_branching_density as f32,
+        pull: p.twig_pull_factor as f32,
+        size_decay: p.twig_size_decay as f32,
     }
 }
 
 pub fn leaf_spec(p: &LeafParams, detail: Detail) -> LeafSpec {
-    let shape = LeafShape::from_index(clamp_count(p.leaf_shape, 0..=5));
+    let p = &p.clamped();
+    let shape = LeafShape::from_index(p.leaf_shape as u32);
     LeafSpec {
         form: LeafForm {
             shape,
-            length: clamp_real(p.leaf_size, 0.01..=0.4),
-            fold: clamp_real(p.leaf_fold, 0.0..=1.2),
-            curl: clamp_real(p.leaf_curl, -1.5..=1.5),
+            length: p.leaf_size as f32,
+            fold: p.leaf_fold as f32,
+            curl: p.leaf_curl as f32,
             detail,
         },
-        density: clamp_real(p.leaf_density, 0.1..=4.0),
-        color: leaves::leaf_color(shape, clamp_real(p.autumn, 0.0..=1.0)),
-        jitter: clamp_real(p.color_jitter, 0.0..=0.5),
+        density: p.leaf_density as f32,
+        color: leaves::leaf_color(shape, p.autumn as f32),
+        jitter: p.color_jitter as f32,
     }
 }
 
@@ -135,13 +136,14 @@ fn skin(skeleton: &Skeleton, detail: Detail, budget: usize) -> TriMesh {
 }
 
 pub fn bark_material(p: &BarkParams, look: &Look) -> Material {
+    let p = &p.clamped();
     let tint = look.bark_tint / ((look.bark_tint.x + look.bark_tint.y + look.bark_tint.z) / 3.0);
     Material {
         family: look.bark_family,
-        base_color: (tint * clamp_real(p.bark_albedo, 0.03..=0.7)).min(Vec3::ONE),
+        base_color: (tint * p.bark_albedo as f32).min(Vec3::ONE),
         roughness: 0.9,
         translucency: 0.0,
-        params: vec![("furrow_scale", clamp_real(p.furrow_scale, 0.002..=0.5)), ("species", look.species)],
+        params: vec![("furrow_scale", p.furrow_scale as f32), ("species", look.species)],
     }
 }
 
@@ -178,17 +180,19 @@ pub fn build(
     seed: Seed,
     detail: Detail,
 ) -> Plant {
+    let twig_params = &twig_params.clamped();
+    let skeleton_params = &skeleton_params.clamped();
     let skeleton = skeleton(skeleton_params, seed.child("skeleton"));
     let mut bark = skin(&skeleton, detail, look.bark_budget);
-    let form = twig_form(twig_params, clamp_real(skeleton_params.growth_height, 0.2..=40.0));
+    let form = twig_form(twig_params, skeleton_params.growth_height as f32);
     let spec = leaf_params.map(|p| leaf_spec(p, detail));
     let templates: Vec<_> =
         (0..twigs::TEMPLATES).map(|k| twigs::twig(&form, spec.as_ref(), detail, seed.child("twig").index(k))).collect();
     let thinnest = skeleton.nodes.iter().map(|n| n.radius).fold(f32::MAX, f32::min);
     let placement = Placement {
-        density: clamp_real(twig_params.twig_density, 0.0..=1.0),
+        density: twig_params.twig_density as f32,
         attach_radius: (thinnest * 4.0).max(0.15 * skeleton.nodes.first().map_or(0.0, |n| n.radius)),
-        rot_randomness: clamp_real(twig_params.twig_rot_randomness, 0.0..=1.0),
+        rot_randomness: twig_params.twig_rot_randomness as f32,
         budget: look.twig_budget,
         lowest: 1.2 * form.length,
     };

@@ -10,47 +10,47 @@ use strata_core::preset::{Params, Visitor};
 use crate::kernels::tunnel;
 
 /// Table 4's caves: cavern size, tunnel frequency, fork frequency, and the turtle's rules.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct CaveParams {
-    /// Typical tunnel radius, m; caverns reach 1.5 to 2.5 times it.
+    /// typical tunnel radius, m
+    #[param(range = 0.5..=50.0, unit = "m")]
     pub cavern_size: f64,
-    /// Cave systems per square kilometre of the cave extent.
+    /// cave systems per km^2
+    #[param(range = 0.0..=1000.0)]
     pub tunnel_frequency: f64,
-    /// Chance per step that the passage forks.
+    /// chance per step that a passage forks
+    #[param(range = 0.0..=0.5)]
     pub fork_frequency: f64,
+    /// chance per step of a turn
+    #[param(range = 0.0..=1.0)]
     pub turn_probability: f64,
+    /// chance per step of climbing or diving
+    #[param(range = 0.0..=1.0)]
     pub elevation_probability: f64,
-    /// Chance per step of opening a cavern.
+    /// chance per step of opening a cavern
+    #[param(range = 0.0..=1.0)]
     pub cavern_probability: f64,
+    /// turtle steps per passage
+    #[param(range = 1..=1000)]
     pub steps: i64,
+    /// turtle step, m
+    #[param(range = 0.5..=200.0, unit = "m")]
     pub step_length: f64,
-    /// Depth of the cave systems below the ground, m.
+    /// depth of the systems below the ground, m
+    #[param(range = 0.0..=2000.0, unit = "m")]
     pub depth: f64,
-    /// Half-size of the square where systems start, m.
+    /// half-size of the square where systems start, m
+    #[param(range = 1.0..=20_000.0, unit = "m")]
     pub extent: f64,
-    /// 1: the first system starts in a cavern under the origin, where the camera stands.
+    /// 1: the camera stands in a cavern under the origin
+    #[param(range = 0..=1)]
     pub camera_inside: i64,
 }
 
-impl Params for CaveParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("cavern_size", self.cavern_size, 0.5..=50.0, "typical tunnel radius, m");
-        v.number("tunnel_frequency", self.tunnel_frequency, 0.0..=1000.0, "cave systems per km^2");
-        v.number("fork_frequency", self.fork_frequency, 0.0..=0.5, "chance per step that a passage forks");
-        v.number("turn_probability", self.turn_probability, 0.0..=1.0, "chance per step of a turn");
-        v.number(
-            "elevation_probability",
-            self.elevation_probability,
-            0.0..=1.0,
-            "chance per step of climbing or diving",
-        );
-        v.number("cavern_probability", self.cavern_probability, 0.0..=1.0, "chance per step of opening a cavern");
-        v.integer("steps", self.steps, 1..=1000, "turtle steps per passage");
-        v.number("step_length", self.step_length, 0.5..=200.0, "turtle step, m");
-        v.number("depth", self.depth, 0.0..=2000.0, "depth of the systems below the ground, m");
-        v.number("extent", self.extent, 1.0..=20_000.0, "half-size of the square where systems start, m");
-        v.integer("camera_inside", self.camera_inside, 0..=1, "1: the camera stands in a cavern under the origin");
+impl CaveParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         let total = self.fork_frequency + self.turn_probability + self.elevation_probability + self.cavern_probability;
         v.rule("cavern_probability", total <= 1.0, "fork + turn + elevation + cavern probabilities <= 1");
     }

@@ -7,54 +7,45 @@ use fastnoise_lite::{FastNoiseLite, FractalType};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use crate::fractal;
 use crate::kernels::{NOISE_SLOPE_3D, fractal_slope};
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct CliffParams {
-    /// Heading of the wall's foot from the origin, degrees counter-clockwise from +x.
+    /// heading of the wall from the origin, degrees from +x
+    #[param(range = -360.0..=360.0)]
     pub heading_deg: f64,
-    /// Distance from the origin to the wall's foot, m.
+    /// distance from the origin to the wall's foot, m
+    #[param(range = 1.0..=5000.0, unit = "m")]
     pub distance: f64,
-    /// Height of the top above the ground at the foot, m.
+    /// height of the top above the ground at the foot, m
+    #[param(range = 1.0..=2000.0, unit = "m")]
     pub height: f64,
-    /// Height of the ledge as a share of the cliff's height.
+    /// height of the ledge, share of the cliff's
+    #[param(range = 0.05..=0.95)]
     pub ledge_height: f64,
-    /// How far the upper wall stands back from the lower one, m.
+    /// how far the upper wall stands back, m
+    #[param(range = 0.0..=500.0, unit = "m")]
     pub ledge_width: f64,
-    /// Inward lean of the walls, metres per metre of height (0: vertical).
+    /// inward lean of the walls, m per m of height
+    #[param(range = 0.0..=1.0)]
     pub lean: f64,
-    /// Depth the noise cuts into the faces and tops, m.
+    /// depth the noise cuts into faces and tops, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub roughness: f64,
-    /// Frequency of that noise, per metre.
+    /// frequency of that noise, per m
+    #[param(range = 1e-3..=10.0)]
     pub roughness_frequency: f64,
-    /// Vertical over horizontal frequency of the noise (> 1: horizontal strata).
+    /// vertical over horizontal noise frequency (strata)
+    #[param(range = 1.0..=10.0)]
     pub layering: f64,
-    /// Fillet where the wall meets the ground, m.
+    /// fillet where the wall meets the ground, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub blend: f64,
-}
-
-impl Params for CliffParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "heading_deg",
-            self.heading_deg,
-            -360.0..=360.0,
-            "heading of the wall from the origin, degrees from +x",
-        );
-        v.number("distance", self.distance, 1.0..=5000.0, "distance from the origin to the wall's foot, m");
-        v.number("height", self.height, 1.0..=2000.0, "height of the top above the ground at the foot, m");
-        v.number("ledge_height", self.ledge_height, 0.05..=0.95, "height of the ledge, share of the cliff's");
-        v.number("ledge_width", self.ledge_width, 0.0..=500.0, "how far the upper wall stands back, m");
-        v.number("lean", self.lean, 0.0..=1.0, "inward lean of the walls, m per m of height");
-        v.number("roughness", self.roughness, 0.0..=50.0, "depth the noise cuts into faces and tops, m");
-        v.number("roughness_frequency", self.roughness_frequency, 1e-3..=10.0, "frequency of that noise, per m");
-        v.number("layering", self.layering, 1.0..=10.0, "vertical over horizontal noise frequency (strata)");
-        v.number("blend", self.blend, 0.0..=50.0, "fillet where the wall meets the ground, m");
-    }
 }
 
 pub struct Cliff {

@@ -17,31 +17,40 @@ use crate::kernels::smoothstep;
 use crate::simplex;
 
 /// `[terrain.shape.detail]`: the relief the mesh is displaced by.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct DetailParams {
-    /// Relief of the 1 m wavelength, m; each octave's is this times its wavelength^hurst.
+    /// relief of the 1 m wavelength, m
+    #[param(range = 0.0..=2.0, unit = "m")]
     pub amplitude: f64,
-    /// How relief grows with wavelength (1: self-similar; less: rougher at small scales).
+    /// growth of relief with wavelength (1: self-similar)
     #[serde(default = "default_hurst")]
+    #[param(range = 0.3..=1.2)]
     pub hurst: f64,
-    /// Longest wavelength, m (longer shapes belong in the field).
+    /// longest wavelength of the detail, m
     #[serde(default = "default_largest")]
+    #[param(range = 0.05..=64.0, unit = "m")]
     pub largest: f64,
-    /// Shortest wavelength, m.
+    /// shortest wavelength of the detail, m
     #[serde(default = "default_smallest")]
+    #[param(range = 0.002..=8.0, unit = "m")]
     pub smallest: f64,
-    /// Share of ridged (creased, rock-like) over smooth (weathered) noise.
+    /// share of creased (ridged) over smooth noise
     #[serde(default)]
+    #[param(range = 0.0..=1.0)]
     pub ridged: f64,
-    /// Extra relief on steep faces: times (1 + steep_gain * steepness), steepness 0 flat, 1 vertical.
+    /// extra relief on steep faces
     #[serde(default)]
+    #[param(range = 0.0..=16.0)]
     pub steep_gain: f64,
-    /// Depth of the bedding ledges on steep faces, m (0: none).
+    /// depth of bedding ledges on steep faces, m
     #[serde(default)]
+    #[param(range = 0.0..=20.0, unit = "m")]
     pub ledge_depth: f64,
-    /// Height between bedding ledges, m.
+    /// height between bedding ledges, m
     #[serde(default = "default_ledge_spacing")]
+    #[param(range = 0.1..=100.0, unit = "m")]
     pub ledge_spacing: f64,
 }
 
@@ -61,16 +70,8 @@ fn default_ledge_spacing() -> f64 {
     2.0
 }
 
-impl Params for DetailParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("amplitude", self.amplitude, 0.0..=2.0, "relief of the 1 m wavelength, m");
-        v.number("hurst", self.hurst, 0.3..=1.2, "growth of relief with wavelength (1: self-similar)");
-        v.number("largest", self.largest, 0.05..=64.0, "longest wavelength of the detail, m");
-        v.number("smallest", self.smallest, 0.002..=8.0, "shortest wavelength of the detail, m");
-        v.number("ridged", self.ridged, 0.0..=1.0, "share of creased (ridged) over smooth noise");
-        v.number("steep_gain", self.steep_gain, 0.0..=16.0, "extra relief on steep faces");
-        v.number("ledge_depth", self.ledge_depth, 0.0..=20.0, "depth of bedding ledges on steep faces, m");
-        v.number("ledge_spacing", self.ledge_spacing, 0.1..=100.0, "height between bedding ledges, m");
+impl DetailParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("smallest", self.smallest <= self.largest, "smallest <= largest");
     }
 }

@@ -7,54 +7,49 @@ use fastnoise_lite::{FastNoiseLite, FractalType};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use crate::kernels::{NOISE_SLOPE, NOISE_SLOPE_3D, fractal_slope};
 use crate::{fractal, simplex};
 
 /// Wind-eroded rock masses (Table 4 lists no named parameters; these are ours).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct ErodedRockParams {
-    /// Rock masses per metre (frequency of the footprint noise).
+    /// rock masses per metre
+    #[param(range = 1e-4..=1.0)]
     pub frequency: f64,
-    /// Share of the land the masses stand on.
+    /// share of the land the masses stand on
+    #[param(range = 0.01..=0.9)]
     pub coverage: f64,
-    /// Height of the flat tops above the ground's datum, m.
+    /// height of the tops above the ground's datum, m
+    #[param(range = 0.5..=1000.0, unit = "m")]
     pub height: f64,
-    /// How much the walls lean inwards: metres of inset per metre of height (hoodoos: large).
+    /// inward lean of the walls, m per m of height
+    #[param(range = 0.0..=2.0)]
     pub taper: f64,
-    /// How deep the erosion noise cuts into walls and tops, m.
+    /// depth the erosion noise cuts, m
+    #[param(range = 0.0..=100.0, unit = "m")]
     pub erosion: f64,
-    /// Frequency of the erosion noise, per metre.
+    /// erosion noise frequency, per m
+    #[param(range = 1e-3..=10.0)]
     pub erosion_frequency: f64,
-    /// Vertical over horizontal frequency of the erosion noise (> 1: horizontal ledges).
+    /// vertical over horizontal erosion frequency
+    #[param(range = 1.0..=10.0)]
     pub layering: f64,
-    /// Frequency of the warp noise, per metre.
+    /// warp noise frequency, per m
+    #[param(range = 1e-4..=10.0)]
     pub warping_frequency: f64,
-    /// How far the warp moves the erosion noise's input, m.
+    /// how far the warp moves, m
+    #[param(range = 0.0..=100.0, unit = "m")]
     pub warping_strength: f64,
-    /// Fillet where the masses meet the ground, m.
+    /// fillet where the masses meet the ground, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub blend: f64,
-    /// Radius around the origin (where the camera stands) kept free of rock, m; the masses
-    /// thin out over as much again beyond it. 0: no clearing.
+    /// radius kept free of rock around the origin, m
+    #[param(range = 0.0..=5000.0, unit = "m")]
     pub clearing: f64,
-}
-
-impl Params for ErodedRockParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("frequency", self.frequency, 1e-4..=1.0, "rock masses per metre");
-        v.number("coverage", self.coverage, 0.01..=0.9, "share of the land the masses stand on");
-        v.number("height", self.height, 0.5..=1000.0, "height of the tops above the ground's datum, m");
-        v.number("taper", self.taper, 0.0..=2.0, "inward lean of the walls, m per m of height");
-        v.number("erosion", self.erosion, 0.0..=100.0, "depth the erosion noise cuts, m");
-        v.number("erosion_frequency", self.erosion_frequency, 1e-3..=10.0, "erosion noise frequency, per m");
-        v.number("layering", self.layering, 1.0..=10.0, "vertical over horizontal erosion frequency");
-        v.number("warping_frequency", self.warping_frequency, 1e-4..=10.0, "warp noise frequency, per m");
-        v.number("warping_strength", self.warping_strength, 0.0..=100.0, "how far the warp moves, m");
-        v.number("blend", self.blend, 0.0..=50.0, "fillet where the masses meet the ground, m");
-        v.number("clearing", self.clearing, 0.0..=5000.0, "radius kept free of rock around the origin, m");
-    }
 }
 
 /// The rock masses as a distance bound.

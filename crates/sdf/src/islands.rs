@@ -7,46 +7,43 @@ use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use crate::kernels::{NOISE_SLOPE, box_distance, fractal_slope};
 use crate::{fractal, simplex};
 
 /// Table 4's floating islands: mountain frequency, number of scales; and their placement.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct IslandParams {
-    /// How many islands float over the scene.
+    /// number of floating islands
+    #[param(range = 1..=64)]
     pub count: i64,
-    /// Half-size of the square the island centres are drawn in, m.
+    /// half-size of the square the islands float over, m
+    #[param(range = 0.0..=20_000.0, unit = "m")]
     pub extent: f64,
-    /// Altitude of the rim where the two mountains meet, m.
+    /// altitude of the islands' rims, m
+    #[param(range = -1000.0..=5000.0, unit = "m")]
     pub altitude: f64,
-    /// Each island's altitude varies by up to this much either way, m.
+    /// altitude variation either way, m
+    #[param(range = 0.0..=2000.0, unit = "m")]
     pub altitude_spread: f64,
-    /// Typical island radius, m (each one 60 to 140 % of it).
+    /// typical island radius, m
+    #[param(range = 1.0..=2000.0, unit = "m")]
     pub radius: f64,
-    /// Peak height of the top mountain above the rim, m.
+    /// peak height above the rim, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub height: f64,
-    /// Depth of the upside-down mountain below the rim, m.
+    /// depth of the underside below the rim, m
+    #[param(range = 1.0..=2000.0, unit = "m")]
     pub depth: f64,
-    /// Mountain frequency: ridges per metre, largest scale.
+    /// mountain frequency: ridges per metre
+    #[param(range = 1e-4..=1.0)]
     pub frequency: f64,
+    /// number of noise scales
+    #[param(range = 1..=8)]
     pub num_scales: i64,
-}
-
-impl Params for IslandParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, 1..=64, "number of floating islands");
-        v.number("extent", self.extent, 0.0..=20_000.0, "half-size of the square the islands float over, m");
-        v.number("altitude", self.altitude, -1000.0..=5000.0, "altitude of the islands' rims, m");
-        v.number("altitude_spread", self.altitude_spread, 0.0..=2000.0, "altitude variation either way, m");
-        v.number("radius", self.radius, 1.0..=2000.0, "typical island radius, m");
-        v.number("height", self.height, 0.0..=1000.0, "peak height above the rim, m");
-        v.number("depth", self.depth, 1.0..=2000.0, "depth of the underside below the rim, m");
-        v.number("frequency", self.frequency, 1e-4..=1.0, "mountain frequency: ridges per metre");
-        v.integer("num_scales", self.num_scales, 1..=8, "number of noise scales");
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -32,34 +32,48 @@ pub use rocks::{VoronoiRockParams, VoronoiRocks};
 pub use tiles::{TileParams, Tiles};
 
 /// The terrain section of a preset: which elements make the ground, with their parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::rules)]
 pub struct TerrainShape {
+    #[param(section)]
     pub ground: GroundParams,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub mountains: Option<MountainParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub dunes: Option<DuneParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub caves: Option<CaveParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub water: Option<WaterParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub tiles: Option<TileParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub voronoi_rocks: Option<VoronoiRockParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub eroded_rocks: Option<ErodedRockParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub islands: Option<IslandParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub snow: Option<SnowParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub cliff: Option<CliffParams>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub river: Option<RiverParams>,
     /// Relief below the field's scales, displaced into the mesh (not in `distance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub detail: Option<DetailParams>,
 }
 
@@ -84,133 +98,94 @@ impl TerrainShape {
     }
 }
 
-impl Params for TerrainShape {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("ground", &self.ground);
-        if let Some(m) = &self.mountains {
-            v.section("mountains", m);
-        }
-        if let Some(d) = &self.dunes {
-            v.section("dunes", d);
-        }
-        if let Some(c) = &self.caves {
-            v.section("caves", c);
-        }
-        if let Some(w) = &self.water {
-            v.section("water", w);
-        }
-        if let Some(t) = &self.tiles {
-            v.section("tiles", t);
-        }
-        if let Some(r) = &self.voronoi_rocks {
-            v.section("voronoi_rocks", r);
-        }
-        if let Some(e) = &self.eroded_rocks {
-            v.section("eroded_rocks", e);
-        }
-        if let Some(i) = &self.islands {
-            v.section("islands", i);
-        }
-        if let Some(s) = &self.snow {
-            v.section("snow", s);
-        }
-        if let Some(c) = &self.cliff {
-            v.section("cliff", c);
-        }
-        if let Some(r) = &self.river {
-            v.section("river", r);
+impl TerrainShape {
+    fn rules(&self, v: &mut dyn Visitor) {
+        if self.river.is_some() {
             v.rule("river", self.water.is_some(), "a river needs [terrain.shape.water] for its level");
-        }
-        if let Some(d) = &self.detail {
-            v.section("detail", d);
         }
     }
 }
 
 /// Ground with slope: fractal noise over a tilted plane.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct GroundParams {
-    /// Height of the largest features, metres.
+    /// height of the largest features, m
+    #[param(range = 0.0..=500.0, unit = "m")]
     pub amplitude: f64,
-    /// Wavelength of the largest features, metres.
+    /// wavelength of the largest features, m
+    #[param(range = 1.0..=5000.0, unit = "m")]
     pub feature_size: f64,
+    /// noise octaves (finer detail with more)
+    #[param(range = 1..=10)]
     pub octaves: i64,
+    /// frequency ratio between octaves
+    #[param(range = 1.5..=3.0)]
     pub lacunarity: f64,
+    /// amplitude ratio between octaves
+    #[param(range = 0.1..=0.9)]
     pub gain: f64,
-    /// Rise per metre along +x.
+    /// rise per metre along +x
+    #[param(range = -0.5..=0.5)]
     pub slope: f64,
 }
 
-impl Params for GroundParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("amplitude", self.amplitude, 0.0..=500.0, "height of the largest features, m");
-        v.number("feature_size", self.feature_size, 1.0..=5000.0, "wavelength of the largest features, m");
-        v.integer("octaves", self.octaves, 1..=10, "noise octaves (finer detail with more)");
-        v.number("lacunarity", self.lacunarity, 1.5..=3.0, "frequency ratio between octaves");
-        v.number("gain", self.gain, 0.1..=0.9, "amplitude ratio between octaves");
-        v.number("slope", self.slope, -0.5..=0.5, "rise per metre along +x");
-    }
-}
-
 /// Mountains: multi-scale ridged noise (Table 4: mountain frequency, number of scales).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct MountainParams {
-    /// Ridges per metre of the largest scale.
+    /// mountain frequency: ridges per metre, largest scale
+    #[param(range = 1e-5..=0.1)]
     pub frequency: f64,
+    /// number of noise scales
+    #[param(range = 1..=10)]
     pub num_scales: i64,
-    /// Peak height above the ground, m.
+    /// peak height above the ground, m
+    #[param(range = 0.0..=5000.0, unit = "m")]
     pub height: f64,
-    /// Share of the land the mountains rise from (smaller: separate peaks).
+    /// share of the land the mountains rise from
+    #[param(range = 0.05..=1.0)]
     pub coverage: f64,
-    /// Width of the fillet where mountains meet the ground, m.
+    /// fillet where mountains meet the ground, m
+    #[param(range = 0.0..=500.0, unit = "m")]
     pub blend: f64,
 }
 
-impl Params for MountainParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("frequency", self.frequency, 1e-5..=0.1, "mountain frequency: ridges per metre, largest scale");
-        v.integer("num_scales", self.num_scales, 1..=10, "number of noise scales");
-        v.number("height", self.height, 0.0..=5000.0, "peak height above the ground, m");
-        v.number("coverage", self.coverage, 0.05..=1.0, "share of the land the mountains rise from");
-        v.number("blend", self.blend, 0.0..=500.0, "fillet where mountains meet the ground, m");
-    }
-}
-
 /// Sand dunes (Table 4: dune frequency, warping frequency).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct DuneParams {
-    /// Dunes per metre along the wind.
+    /// dune frequency: dunes per metre along the wind
+    #[param(range = 1e-3..=1.0)]
     pub frequency: f64,
-    /// Frequency of the noise that bends the dune crests, per metre.
+    /// warping frequency of the crests, per m
+    #[param(range = 1e-4..=1.0)]
     pub warping_frequency: f64,
-    /// How far the crests are bent, m.
+    /// how far the crests bend, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub warping_strength: f64,
+    /// dune height, m
+    #[param(range = 0.0..=200.0, unit = "m")]
     pub height: f64,
-    /// Wind heading, degrees counter-clockwise from +x.
+    /// wind heading, degrees from +x
+    #[param(range = -360.0..=360.0)]
     pub wind_deg: f64,
 }
 
-impl Params for DuneParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("frequency", self.frequency, 1e-3..=1.0, "dune frequency: dunes per metre along the wind");
-        v.number("warping_frequency", self.warping_frequency, 1e-4..=1.0, "warping frequency of the crests, per m");
-        v.number("warping_strength", self.warping_strength, 0.0..=1000.0, "how far the crests bend, m");
-        v.number("height", self.height, 0.0..=200.0, "dune height, m");
-        v.number("wind_deg", self.wind_deg, -360.0..=360.0, "wind heading, degrees from +x");
-    }
-}
-
 /// Still water and ocean: a level surface, meshed separately (Table 4: water level).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct WaterParams {
-    /// Height of the water surface, m.
+    /// water level, m
+    #[param(range = -5000.0..=5000.0, unit = "m")]
     pub level: f64,
-    /// How high above the water the beach reaches on gentle slopes, m.
+    /// how high above the water the beach reaches, m
     #[serde(default = "default_beach_height")]
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub beach_height: f64,
 }
 
@@ -218,32 +193,21 @@ fn default_beach_height() -> f64 {
     1.5
 }
 
-impl Params for WaterParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("level", self.level, -5000.0..=5000.0, "water level, m");
-        v.number("beach_height", self.beach_height, 0.0..=50.0, "how high above the water the beach reaches, m");
-    }
-}
-
 /// Snow by altitude and slope (Table 4: snow), where the tiled landscape's simulated snow does
 /// not already say; the `snow` attribute takes the larger of the two.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct SnowParams {
-    /// Altitude of the snow line (half cover), m.
+    /// altitude of the snow line, m
+    #[param(range = -5000.0..=10_000.0, unit = "m")]
     pub line: f64,
-    /// Height over which the cover goes from none to full, m.
+    /// height over which the cover fades in, m
+    #[param(range = 0.1..=2000.0, unit = "m")]
     pub fade: f64,
-    /// Steepest slope that holds snow, rise per metre.
+    /// steepest slope holding snow, rise per m
+    #[param(range = 0.05..=10.0)]
     pub max_slope: f64,
-}
-
-impl Params for SnowParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("line", self.line, -5000.0..=10_000.0, "altitude of the snow line, m");
-        v.number("fade", self.fade, 0.1..=2000.0, "height over which the cover fades in, m");
-        v.number("max_slope", self.max_slope, 0.05..=10.0, "steepest slope holding snow, rise per m");
-    }
 }
 
 /// Which element a surface point belongs to (the `element` primvar).

@@ -10,52 +10,42 @@
 use fastnoise_lite::FastNoiseLite;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use crate::kernels::{NOISE_SLOPE, smooth_min, smoothstep};
 use crate::simplex;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct RiverParams {
-    /// Heading from the origin to the river, degrees counter-clockwise from +x; the river
-    /// runs across it.
+    /// heading from the origin to the river, degrees from +x
+    #[param(range = -360.0..=360.0)]
     pub heading_deg: f64,
-    /// Distance from the origin to the river's centre line, m.
+    /// distance from the origin to the centre line, m
+    #[param(range = 0.0..=5000.0, unit = "m")]
     pub distance: f64,
-    /// Width of the water surface, m.
+    /// width of the water surface, m
+    #[param(range = 1.0..=1000.0, unit = "m")]
     pub width: f64,
-    /// Depth of the bed below the water level, m.
+    /// depth of the bed below the water level, m
+    #[param(range = 0.1..=50.0, unit = "m")]
     pub depth: f64,
-    /// Height of the floodplain above the water level, m.
+    /// height of the floodplain above the water, m
+    #[param(range = 0.1..=100.0, unit = "m")]
     pub bank_height: f64,
-    /// How far the banks reach beyond the water's edge, m.
+    /// reach of the banks beyond the water's edge, m
+    #[param(range = 0.5..=1000.0, unit = "m")]
     pub bank_width: f64,
-    /// Sideways swing of the meanders, m.
+    /// sideways swing of the meanders, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub meander_amplitude: f64,
-    /// Length of one meander, m.
+    /// length of one meander, m
+    #[param(range = 10.0..=10_000.0, unit = "m")]
     pub meander_wavelength: f64,
-    /// Fillet where the banks meet the land, m.
+    /// fillet where the banks meet the land, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub blend: f64,
-}
-
-impl Params for RiverParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "heading_deg",
-            self.heading_deg,
-            -360.0..=360.0,
-            "heading from the origin to the river, degrees from +x",
-        );
-        v.number("distance", self.distance, 0.0..=5000.0, "distance from the origin to the centre line, m");
-        v.number("width", self.width, 1.0..=1000.0, "width of the water surface, m");
-        v.number("depth", self.depth, 0.1..=50.0, "depth of the bed below the water level, m");
-        v.number("bank_height", self.bank_height, 0.1..=100.0, "height of the floodplain above the water, m");
-        v.number("bank_width", self.bank_width, 0.5..=1000.0, "reach of the banks beyond the water's edge, m");
-        v.number("meander_amplitude", self.meander_amplitude, 0.0..=1000.0, "sideways swing of the meanders, m");
-        v.number("meander_wavelength", self.meander_wavelength, 10.0..=10_000.0, "length of one meander, m");
-        v.number("blend", self.blend, 0.0..=50.0, "fillet where the banks meet the land, m");
-    }
 }
 
 pub struct River {

@@ -11,40 +11,41 @@ use crate::kernels::{NOISE_SLOPE, unit, voronoi};
 use crate::{fold, simplex};
 
 /// Table 4's Voronoi rocks and grains: rock frequency, warping frequency; and their sizes.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct VoronoiRockParams {
-    /// Rock cells per metre.
+    /// rock frequency: rock cells per metre
+    #[param(range = 1e-3..=10.0)]
     pub frequency: f64,
-    /// Frequency of the noise that bends the cell shapes, per metre.
+    /// warping frequency of the cells, per m
+    #[param(range = 1e-4..=10.0)]
     pub warping_frequency: f64,
-    /// How far the cell shapes are bent, m.
+    /// how far the cells bend, m
+    #[param(range = 0.0..=100.0, unit = "m")]
     pub warping_strength: f64,
-    /// Height of the tallest rocks above the surface they lie on, m.
+    /// height of the tallest rocks, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub height: f64,
-    /// Share of the cells that hold a rock.
+    /// share of the cells that hold a rock
+    #[param(range = 0.0..=1.0)]
     pub coverage: f64,
-    /// Width of the gaps between neighbouring rocks, in cells.
+    /// gap between rocks, in cells
+    #[param(range = 0.0..=0.5)]
     pub gap: f64,
-    /// Width of a rock's rounded rim, in cells (larger: rounder, lower rocks).
+    /// width of a rock's rounded rim, in cells
+    #[param(range = 0.05..=1.0)]
     pub roundness: f64,
-    /// Grain cells per metre (the second, finer scale).
+    /// grain cells per metre
+    #[param(range = 0.01..=100.0)]
     pub grain_frequency: f64,
-    /// Height of the grains, m (0: no grains).
+    /// height of the grains, m
+    #[param(range = 0.0..=1.0, unit = "m")]
     pub grain_height: f64,
 }
 
-impl Params for VoronoiRockParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("frequency", self.frequency, 1e-3..=10.0, "rock frequency: rock cells per metre");
-        v.number("warping_frequency", self.warping_frequency, 1e-4..=10.0, "warping frequency of the cells, per m");
-        v.number("warping_strength", self.warping_strength, 0.0..=100.0, "how far the cells bend, m");
-        v.number("height", self.height, 0.0..=50.0, "height of the tallest rocks, m");
-        v.number("coverage", self.coverage, 0.0..=1.0, "share of the cells that hold a rock");
-        v.number("gap", self.gap, 0.0..=0.5, "gap between rocks, in cells");
-        v.number("roundness", self.roundness, 0.05..=1.0, "width of a rock's rounded rim, in cells");
-        v.number("grain_frequency", self.grain_frequency, 0.01..=100.0, "grain cells per metre");
-        v.number("grain_height", self.grain_height, 0.0..=1.0, "height of the grains, m");
+impl VoronoiRockParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("grain_frequency", self.grain_frequency >= self.frequency, "grain_frequency >= frequency");
     }
 }

@@ -17,54 +17,56 @@ use crate::kernels::{hash2, smoothstep};
 use crate::{fold, fractal};
 
 /// Table 4's tiled landscape: tile heights, tile frequency, snow; and the simulations' rates.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct TileParams {
-    /// Side of one tile, m.
+    /// side of one tile, m
+    #[param(range = 16.0..=20_000.0, unit = "m")]
     pub size: f64,
-    /// Height samples along a side.
+    /// height samples along a tile side
+    #[param(range = 16..=1024)]
     pub resolution: i64,
-    /// Relief of the tile before weathering, m.
+    /// tile height: relief before weathering, m
+    #[param(range = 0.0..=3000.0, unit = "m")]
     pub height: f64,
-    /// Tile frequency: features per metre of the tile's noise, largest scale.
+    /// tile frequency: features per metre
+    #[param(range = 1e-5..=1.0)]
     pub frequency: f64,
+    /// noise octaves of the tile
+    #[param(range = 1..=10)]
     pub octaves: i64,
-    /// Share of ridged noise (sharp crests) against rounded fractal noise.
+    /// share of ridged noise (sharp crests)
+    #[param(range = 0.0..=1.0)]
     pub ridged: f64,
-    /// Width of the overlap where neighbouring tiles blend, m.
+    /// overlap where neighbouring tiles blend, m
+    #[param(range = 1.0..=10_000.0, unit = "m")]
     pub blend: f64,
-    /// Water droplets run over the tile (0: no erosion).
+    /// erosion droplets run over the tile
+    #[param(range = 0..=2_000_000)]
     pub droplets: i64,
-    /// Share of a droplet's spare carrying capacity it takes from the ground per step.
+    /// how fast droplets pick up ground
+    #[param(range = 0.0..=1.0)]
     pub erosion_rate: f64,
-    /// Share of a droplet's excess sediment it drops per step.
+    /// how fast droplets drop sediment
+    #[param(range = 0.0..=1.0)]
     pub deposition_rate: f64,
-    /// Share of a droplet's water lost per step.
+    /// share of water lost per droplet step
+    #[param(range = 0.001..=0.5)]
     pub evaporation: f64,
-    /// Snow laid down before it settles, m (0: no snow).
+    /// snow laid down before settling, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub snowfall: f64,
-    /// Steepest slope snow rests on, rise per metre.
+    /// steepest slope snow rests on, rise per m
+    #[param(range = 0.05..=5.0)]
     pub snow_slope: f64,
-    /// Settling steps of the snow (slides and diffusion).
+    /// snow settling steps
+    #[param(range = 0..=2000)]
     pub snow_iterations: i64,
 }
 
-impl Params for TileParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("size", self.size, 16.0..=20_000.0, "side of one tile, m");
-        v.integer("resolution", self.resolution, 16..=1024, "height samples along a tile side");
-        v.number("height", self.height, 0.0..=3000.0, "tile height: relief before weathering, m");
-        v.number("frequency", self.frequency, 1e-5..=1.0, "tile frequency: features per metre");
-        v.integer("octaves", self.octaves, 1..=10, "noise octaves of the tile");
-        v.number("ridged", self.ridged, 0.0..=1.0, "share of ridged noise (sharp crests)");
-        v.number("blend", self.blend, 1.0..=10_000.0, "overlap where neighbouring tiles blend, m");
-        v.integer("droplets", self.droplets, 0..=2_000_000, "erosion droplets run over the tile");
-        v.number("erosion_rate", self.erosion_rate, 0.0..=1.0, "how fast droplets pick up ground");
-        v.number("deposition_rate", self.deposition_rate, 0.0..=1.0, "how fast droplets drop sediment");
-        v.number("evaporation", self.evaporation, 0.001..=0.5, "share of water lost per droplet step");
-        v.number("snowfall", self.snowfall, 0.0..=50.0, "snow laid down before settling, m");
-        v.number("snow_slope", self.snow_slope, 0.05..=5.0, "steepest slope snow rests on, rise per m");
-        v.integer("snow_iterations", self.snow_iterations, 0..=2000, "snow settling steps");
+impl TileParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("blend", self.blend <= 0.5 * self.size, "blend <= size / 2");
         // The simulations run once per scene, on one core: keep them to about a second.
         let cells = (self.resolution * self.resolution) as f64;

@@ -8,25 +8,15 @@ mod grid;
 mod kinds;
 mod shape;
 
-use std::ops::RangeInclusive;
-
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count, clamp_real};
+use strata_core::preset::Params;
 
 use carving::Carving;
 pub use grid::{DenseGrid, voxelize};
 pub use kinds::{CloudType, suggested_voxel_size};
 use shape::Shape;
-
-const DENSITY: RangeInclusive<f64> = 0.0..=10.0;
-const COVERAGE: RangeInclusive<f64> = 0.0..=1.0;
-const NOISE_SCALE: RangeInclusive<f64> = 0.1..=10.0;
-const NOISE_DETAIL: RangeInclusive<i64> = 1..=8;
-const VORONOI_SCALE: RangeInclusive<f64> = 0.1..=10.0;
-const MIX_FACTOR: RangeInclusive<f64> = 0.0..=1.0;
-const ANISOTROPY: RangeInclusive<f64> = -1.0..=1.0;
 
 /// How deep the noise cuts into the shape (in shape units: 1 at a puff's core).
 const EROSION: f32 = 0.8;
@@ -34,55 +24,36 @@ const EROSION: f32 = 0.8;
 const EDGE_SOFTNESS: f32 = 0.3;
 
 /// Table 5's cloud parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct CloudParams {
-    /// Density in the cloud's core: a factor on the render's extinction.
+    /// density in the cloud's core (factor on extinction)
+    #[param(range = 0.0..=10.0, default = 1.0)]
     pub density: f64,
-    /// Share of the sky the clouds cover (heaps: how many; layers: how much of each cell).
+    /// share of the sky the clouds cover
+    #[param(range = 0.0..=1.0, default = 0.5)]
     pub coverage: f64,
-    /// Factor on the fractal noise frequency (larger: smaller billows).
+    /// factor on the fractal noise frequency
+    #[param(range = 0.1..=10.0, default = 1.0)]
     pub noise_scale: f64,
-    /// Octaves of the fractal noise.
+    /// octaves of the fractal noise
+    #[param(range = 1..=8, default = 4)]
     pub noise_detail: i64,
-    /// Factor on the Worley noise frequency (larger: smaller cells).
+    /// factor on the Worley noise frequency
+    #[param(range = 0.1..=10.0, default = 1.0)]
     pub voronoi_scale: f64,
-    /// Blend of the carving noises: 0 fractal only, 1 Worley only.
+    /// blend of the noises: 0 fractal, 1 Worley
+    #[param(range = 0.0..=1.0, default = 0.5)]
     pub mix_factor: f64,
-    /// Henyey-Greenstein asymmetry of the scattering, for the render (clouds scatter forward).
+    /// Henyey-Greenstein asymmetry for the render
+    #[param(range = -1.0..=1.0, default = 0.6)]
     pub anisotropy: f64,
-}
-
-impl Default for CloudParams {
-    fn default() -> Self {
-        CloudParams {
-            density: 1.0,
-            coverage: 0.5,
-            noise_scale: 1.0,
-            noise_detail: 4,
-            voronoi_scale: 1.0,
-            mix_factor: 0.5,
-            anisotropy: 0.6,
-        }
-    }
-}
-
-impl Params for CloudParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("density", self.density, DENSITY, "density in the cloud's core (factor on extinction)");
-        v.number("coverage", self.coverage, COVERAGE, "share of the sky the clouds cover");
-        v.number("noise_scale", self.noise_scale, NOISE_SCALE, "factor on the fractal noise frequency");
-        v.integer("noise_detail", self.noise_detail, NOISE_DETAIL, "octaves of the fractal noise");
-        v.number("voronoi_scale", self.voronoi_scale, VORONOI_SCALE, "factor on the Worley noise frequency");
-        v.number("mix_factor", self.mix_factor, MIX_FACTOR, "blend of the noises: 0 fractal, 1 Worley");
-        v.number("anisotropy", self.anisotropy, ANISOTROPY, "Henyey-Greenstein asymmetry for the render");
-    }
 }
 
 impl CloudParams {
     /// The anisotropy clamped into -1..1, for the render's phase function.
     pub fn anisotropy(&self) -> f32 {
-        clamp_real(self.anisotropy, ANISOTROPY)
+        self.clamped().anisotropy as f32
     }
 }
 
@@ -99,21 +70,22 @@ impl CloudField {
     /// are centred inside the square and may overhang it by half a cloud; layers fill it.
     /// Parameters are clamped into their ranges.
     pub fn new(kind: CloudType, params: &CloudParams, seed: Seed, centre: Vec2, extent: f32) -> Self {
+        let params = &params.clamped();
         let profile = kind.profile();
         let extent = if extent.is_finite() { extent.max(1.0) } else { 1.0 };
-        let coverage = clamp_real(params.coverage, COVERAGE);
-        let frequency = clamp_real(params.noise_scale, NOISE_SCALE) / profile.feature;
-        let cell_frequency = 2.0 * clamp_real(params.voronoi_scale, VORONOI_SCALE) / profile.feature;
+        let coverage = params.coverage as f32;
+        let frequency = params.noise_scale as f32 / profile.feature;
+        let cell_frequency = 2.0 * params.voronoi_scale as f32 / profile.feature;
         let carving = Carving::new(
             seed.child("carving"),
             frequency,
-            clamp_count(params.noise_detail, NOISE_DETAIL),
+            params.noise_detail as u32,
             cell_frequency,
-            clamp_real(params.mix_factor, MIX_FACTOR),
+            params.mix_factor as f32,
         );
         CloudField {
             kind,
-            density: clamp_real(params.density, DENSITY),
+            density: params.density as f32,
             shape: Shape::new(&profile, coverage, seed.child("shape"), centre, extent),
             carving,
         }

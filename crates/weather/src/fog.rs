@@ -2,77 +2,52 @@
 //! it (Infinigen's atmospheric fog: a density and a mapping by altitude), with the optical
 //! depth of any straight segment in closed form.
 
-use std::ops::RangeInclusive;
-
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_real};
-
-const DENSITY: RangeInclusive<f64> = 0.0..=0.1;
-const FALLOFF_HEIGHT: RangeInclusive<f64> = 1.0..=10_000.0;
-const BASE_ALTITUDE: RangeInclusive<f64> = -500.0..=9000.0;
-const UNIT: RangeInclusive<f64> = 0.0..=1.0;
-const ANISOTROPY: RangeInclusive<f64> = -1.0..=1.0;
+use strata_core::preset::Params;
 
 /// A colour with channels in 0..1.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Rgb {
+    /// red
+    #[param(range = 0.0..=1.0)]
     pub r: f64,
+    /// green
+    #[param(range = 0.0..=1.0)]
     pub g: f64,
+    /// blue
+    #[param(range = 0.0..=1.0)]
     pub b: f64,
-}
-
-impl Params for Rgb {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("r", self.r, UNIT, "red");
-        v.number("g", self.g, UNIT, "green");
-        v.number("b", self.b, UNIT, "blue");
-    }
 }
 
 impl Rgb {
     /// The channels clamped into 0..1.
-    pub fn clamped(&self) -> [f32; 3] {
-        [self.r, self.g, self.b].map(|c| clamp_real(c, UNIT))
+    pub fn channels(&self) -> [f32; 3] {
+        let c = self.clamped();
+        [c.r, c.g, c.b].map(|c| c as f32)
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct FogParams {
-    /// Extinction at and below the base altitude, 1/m (0.004: about 1 km visibility).
+    /// extinction at and below the base altitude (1/m)
+    #[param(range = 0.0..=0.1, default = 0.002)]
     pub density: f64,
-    /// Height over which the extinction falls by a factor e above the base, m.
+    /// height of an e-fold drop above the base (m)
+    #[param(range = 1.0..=10_000.0, default = 200.0, unit = "m")]
     pub falloff_height: f64,
-    /// Altitude up to which the fog is at full density, m.
+    /// altitude up to which the fog is full (m)
+    #[param(range = -500.0..=9000.0, default = 0.0, unit = "m")]
     pub base_altitude: f64,
     /// Single-scattering albedo per channel, for the render.
+    #[param(section, default = Rgb { r: 0.9, g: 0.9, b: 0.92 })]
     pub color: Rgb,
-    /// Henyey-Greenstein asymmetry of the scattering, for the render.
+    /// Henyey-Greenstein asymmetry for the render
+    #[param(range = -1.0..=1.0, default = 0.2)]
     pub anisotropy: f64,
-}
-
-impl Default for FogParams {
-    fn default() -> Self {
-        FogParams {
-            density: 0.002,
-            falloff_height: 200.0,
-            base_altitude: 0.0,
-            color: Rgb { r: 0.9, g: 0.9, b: 0.92 },
-            anisotropy: 0.2,
-        }
-    }
-}
-
-impl Params for FogParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("density", self.density, DENSITY, "extinction at and below the base altitude (1/m)");
-        v.number("falloff_height", self.falloff_height, FALLOFF_HEIGHT, "height of an e-fold drop above the base (m)");
-        v.number("base_altitude", self.base_altitude, BASE_ALTITUDE, "altitude up to which the fog is full (m)");
-        v.section("color", &self.color);
-        v.number("anisotropy", self.anisotropy, ANISOTROPY, "Henyey-Greenstein asymmetry for the render");
-    }
 }
 
 /// The fog as a function of altitude, its parameters clamped.
@@ -85,10 +60,11 @@ pub struct HeightFog {
 
 impl FogParams {
     pub fn fog(&self) -> HeightFog {
+        let p = self.clamped();
         HeightFog {
-            density: f64::from(clamp_real(self.density, DENSITY)),
-            scale_height: f64::from(clamp_real(self.falloff_height, FALLOFF_HEIGHT)),
-            base: f64::from(clamp_real(self.base_altitude, BASE_ALTITUDE)),
+            density: f64::from(p.density as f32),
+            scale_height: f64::from(p.falloff_height as f32),
+            base: f64::from(p.base_altitude as f32),
         }
     }
 }
@@ -182,12 +158,12 @@ mod tests {
     #[test]
     fn colour_is_a_checked_section() {
         let params: FogParams = strata_core::preset::from_toml("[color]\nr = 0.5\ng = 0.6\nb = 0.7", "test").unwrap();
-        assert_eq!(params.color.clamped(), [0.5, 0.6, 0.7]);
+        assert_eq!(params.color.channels(), [0.5, 0.6, 0.7]);
         assert_eq!(params.density, FogParams::default().density);
         let error =
             strata_core::preset::from_toml::<FogParams>("[color]\nr = 0.5\ng = 0.6\nb = 1.5", "test").unwrap_err();
         assert_eq!(error.field, "color.b", "{error}");
         let bad = FogParams { color: Rgb { r: 0.5, g: 0.6, b: 1.5 }, ..FogParams::default() };
-        assert_eq!(bad.color.clamped(), [0.5, 0.6, 1.0]);
+        assert_eq!(bad.color.channels(), [0.5, 0.6, 1.0]);
     }
 }

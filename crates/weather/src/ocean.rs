@@ -8,76 +8,51 @@
 
 mod jonswap;
 
-use std::ops::RangeInclusive;
-
 use glam::Vec3;
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_count, clamp_real};
+use strata_core::preset::{Params, Visitor};
 use strata_core::{Rng, Seed};
 
 use crate::fft::{Complex, InverseFft};
 use crate::wind::Wind;
 pub use jonswap::{G, Jonswap};
 
-const TILE_SIZE: RangeInclusive<f64> = 10.0..=5000.0;
-const RESOLUTION: RangeInclusive<i64> = 16..=1024;
-const AMPLITUDE: RangeInclusive<f64> = 0.0..=4.0;
-const CHOPPINESS: RangeInclusive<f64> = 0.0..=2.0;
-const SMALL_WAVE_CUTOFF: RangeInclusive<f64> = 0.0..=10.0;
-const FETCH_KM: RangeInclusive<f64> = 1.0..=2000.0;
-const PEAK_ENHANCEMENT: RangeInclusive<f64> = 1.0..=7.0;
-const FOAM_THRESHOLD: RangeInclusive<f64> = 0.05..=1.0;
-
 /// Named parameters of the ocean surface.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(rules = Self::rules)]
 pub struct OceanParams {
-    /// Side of the square tile, m; the surface repeats with this period.
+    /// side of the repeating square tile (m)
+    #[param(range = 10.0..=5000.0, default = 256.0, unit = "m")]
     pub tile_size: f64,
-    /// Grid points along each side (a power of two; others are rounded up to one).
+    /// grid points along a tile side (a power of two)
+    #[param(range = 16..=1024, default = 256)]
     pub resolution: i64,
-    /// Factor on every wave's height (1: the spectrum's own sea state).
+    /// factor on every wave's height
+    #[param(range = 0.0..=4.0, default = 1.0)]
     pub amplitude: f64,
-    /// Factor on the horizontal displacement that sharpens crests (0: none).
+    /// factor on the horizontal displacement (0: none)
+    #[param(range = 0.0..=2.0, default = 1.0)]
     pub choppiness: f64,
-    /// Waves much shorter than this are damped by exp(-k² l²), m.
+    /// waves shorter than this fade (m)
+    #[param(range = 0.0..=10.0, default = 0.2, unit = "m")]
     pub small_wave_cutoff: f64,
-    /// Distance over which the wind has blown on the water, km (longer: larger waves).
+    /// distance the wind has blown over the water (km)
+    #[param(range = 1.0..=2000.0, default = 100.0)]
     pub fetch_km: f64,
-    /// JONSWAP peak enhancement γ (1: Pierson-Moskowitz, 3.3: the JONSWAP mean).
+    /// JONSWAP peak enhancement gamma
+    #[param(range = 1.0..=7.0, default = 3.3)]
     pub peak_enhancement: f64,
-    /// Jacobian below which the surface foams (1: foam wherever it is compressed at all).
+    /// Jacobian below which the surface foams
+    #[param(range = 0.05..=1.0, default = 0.7)]
     pub foam_threshold: f64,
 }
 
-impl Default for OceanParams {
-    fn default() -> Self {
-        OceanParams {
-            tile_size: 256.0,
-            resolution: 256,
-            amplitude: 1.0,
-            choppiness: 1.0,
-            small_wave_cutoff: 0.2,
-            fetch_km: 100.0,
-            peak_enhancement: 3.3,
-            foam_threshold: 0.7,
-        }
-    }
-}
-
-impl Params for OceanParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("tile_size", self.tile_size, TILE_SIZE, "side of the repeating square tile (m)");
-        v.integer("resolution", self.resolution, RESOLUTION, "grid points along a tile side (a power of two)");
+impl OceanParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("resolution", self.resolution > 0 && (self.resolution as u64).is_power_of_two(), "a power of two");
-        v.number("amplitude", self.amplitude, AMPLITUDE, "factor on every wave's height");
-        v.number("choppiness", self.choppiness, CHOPPINESS, "factor on the horizontal displacement (0: none)");
-        v.number("small_wave_cutoff", self.small_wave_cutoff, SMALL_WAVE_CUTOFF, "waves shorter than this fade (m)");
-        v.number("fetch_km", self.fetch_km, FETCH_KM, "distance the wind has blown over the water (km)");
-        v.number("peak_enhancement", self.peak_enhancement, PEAK_ENHANCEMENT, "JONSWAP peak enhancement gamma");
-        v.number("foam_threshold", self.foam_threshold, FOAM_THRESHOLD, "Jacobian below which the surface foams");
     }
 }
 
@@ -144,16 +119,17 @@ impl OceanSpectrum {
     /// Draws the amplitudes. Parameters are clamped into their ranges; the same seed gives
     /// the same sea on every machine.
     pub fn new(params: &OceanParams, wind: &Wind, seed: Seed) -> Self {
-        let n = (clamp_count(params.resolution, RESOLUTION) as usize).next_power_of_two();
-        let size = f64::from(clamp_real(params.tile_size, TILE_SIZE));
-        let amplitude = f64::from(clamp_real(params.amplitude, AMPLITUDE));
-        let cutoff = f64::from(clamp_real(params.small_wave_cutoff, SMALL_WAVE_CUTOFF));
+        let params = &params.clamped();
+        let n = (params.resolution as u32 as usize).next_power_of_two();
+        let size = f64::from(params.tile_size as f32);
+        let amplitude = f64::from(params.amplitude as f32);
+        let cutoff = f64::from(params.small_wave_cutoff as f32);
         let dir = wind.direction();
         let sea = Jonswap::new(
             f64::from(wind.speed_mps()),
             [f64::from(dir.x), f64::from(dir.y)],
-            f64::from(clamp_real(params.fetch_km, FETCH_KM)) * 1e3,
-            f64::from(clamp_real(params.peak_enhancement, PEAK_ENHANCEMENT)),
+            f64::from(params.fetch_km as f32) * 1e3,
+            f64::from(params.peak_enhancement as f32),
         );
 
         let dk = std::f64::consts::TAU / size;
@@ -192,8 +168,8 @@ impl OceanSpectrum {
         OceanSpectrum {
             n,
             size,
-            choppiness: f64::from(clamp_real(params.choppiness, CHOPPINESS)),
-            foam_threshold: f64::from(clamp_real(params.foam_threshold, FOAM_THRESHOLD)),
+            choppiness: f64::from(params.choppiness as f32),
+            foam_threshold: f64::from(params.foam_threshold as f32),
             modes,
         }
     }

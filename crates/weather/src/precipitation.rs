@@ -13,28 +13,17 @@ mod kinds;
 mod motion;
 mod view;
 
-use std::ops::RangeInclusive;
-
 use glam::{DQuat, DVec3, Quat, Vec3};
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count, clamp_real};
+use strata_core::preset::Params;
 
 use crate::wind::Wind;
 pub use kinds::PrecipitationKind;
 use motion::{Sway, Tumble, steady_velocity};
 pub use view::ViewVolume;
-
-const DENSITY: RangeInclusive<f64> = 0.0..=1e6;
-const SIZE: RangeInclusive<f64> = 1e-5..=0.3;
-const MASS: RangeInclusive<f64> = 1e-12..=0.05;
-const DRAG: RangeInclusive<f64> = 1e-12..=1.0;
-const DAMPING: RangeInclusive<f64> = 0.0..=10.0;
-const LIFETIME: RangeInclusive<f64> = 0.1..=1e4;
-const FLUTTER: RangeInclusive<f64> = 0.0..=2.0;
-const MAX_PARTICLES: RangeInclusive<i64> = 0..=20_000_000;
 
 /// Most particles a frame returns unless a preset says otherwise.
 const MAX_PARTICLES_DEFAULT: i64 = 200_000;
@@ -43,26 +32,35 @@ const MAX_PARTICLES_DEFAULT: i64 = 200_000;
 const PER_CELL: f64 = 256.0;
 
 /// Table 5's particle parameters. Fields a preset leaves out take the defaults of its kind.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(from = "PrecipitationSpec")]
+#[params(no_default)]
 pub struct PrecipitationParams {
+    #[param(skip)]
     pub kind: PrecipitationKind,
-    /// Particles per m³.
+    /// particles per cubic metre
+    #[param(range = 0.0..=1e6)]
     pub density: f64,
-    /// Particle diameter (a leaf's length), m; each particle varies by ±25 %.
+    /// particle diameter or leaf length (m)
+    #[param(range = 1e-5..=0.3, unit = "m")]
     pub size: f64,
-    /// Particle mass, kg.
+    /// particle mass (kg)
+    #[param(range = 1e-12..=0.05)]
     pub mass: f64,
-    /// Linear air drag, kg/s: with the mass, how fast a particle falls and follows the wind.
+    /// linear air drag (kg/s): with the mass, fall speed and wind following
+    #[param(range = 1e-12..=1.0)]
     pub drag: f64,
-    /// Loss of speed relative to the ground, 1/s (Blender's damping): heavier particles lag
-    /// the wind more.
+    /// loss of speed relative to the ground (1/s)
+    #[param(range = 0.0..=10.0)]
     pub damping: f64,
-    /// Seconds a particle lives before it is reborn elsewhere with a new id.
+    /// seconds before a particle is reborn elsewhere
+    #[param(range = 0.1..=1e4)]
     pub lifetime: f64,
-    /// Radius of the horizontal sway (snow's flutter, a leaf's swing), m.
+    /// radius of the horizontal sway (m)
+    #[param(range = 0.0..=2.0, unit = "m")]
     pub flutter: f64,
-    /// Most particles a frame returns; beyond it particles are thinned by id hash.
+    /// most particles in one frame
+    #[param(range = 0..=20_000_000)]
     pub max_particles: i64,
 }
 
@@ -74,27 +72,15 @@ impl PrecipitationParams {
 
     /// The velocity a particle of the nominal size settles to in `wind`, m/s.
     pub fn steady_velocity(&self, wind: &Wind) -> Vec3 {
-        let tau = f64::from(clamp_real(self.mass, MASS)) / f64::from(clamp_real(self.drag, DRAG));
-        steady_velocity(tau, f64::from(clamp_real(self.damping, DAMPING)), wind.velocity().as_dvec3()).as_vec3()
+        let p = self.clamped();
+        let tau = f64::from(p.mass as f32) / f64::from(p.drag as f32);
+        steady_velocity(tau, f64::from(p.damping as f32), wind.velocity().as_dvec3()).as_vec3()
     }
 }
 
 impl Default for PrecipitationParams {
     fn default() -> Self {
         PrecipitationParams::of(PrecipitationKind::Rain)
-    }
-}
-
-impl Params for PrecipitationParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("density", self.density, DENSITY, "particles per cubic metre");
-        v.number("size", self.size, SIZE, "particle diameter or leaf length (m)");
-        v.number("mass", self.mass, MASS, "particle mass (kg)");
-        v.number("drag", self.drag, DRAG, "linear air drag (kg/s): with the mass, fall speed and wind following");
-        v.number("damping", self.damping, DAMPING, "loss of speed relative to the ground (1/s)");
-        v.number("lifetime", self.lifetime, LIFETIME, "seconds before a particle is reborn elsewhere");
-        v.number("flutter", self.flutter, FLUTTER, "radius of the horizontal sway (m)");
-        v.integer("max_particles", self.max_particles, MAX_PARTICLES, "most particles in one frame");
     }
 }
 
@@ -177,19 +163,20 @@ pub struct Precipitation {
 
 impl Precipitation {
     pub fn new(params: &PrecipitationParams, wind: &Wind, seed: Seed) -> Self {
-        let density = f64::from(clamp_real(params.density, DENSITY));
+        let params = &params.clamped();
+        let density = f64::from(params.density as f32);
         // The period makes the template count exact: density = templates / period³.
         let templates = if density > 0.0 { PER_CELL as u64 } else { 0 };
         let period = if density > 0.0 { libm::cbrt(PER_CELL / density) } else { 1.0 };
         Precipitation {
             kind: params.kind,
             density,
-            size: f64::from(clamp_real(params.size, SIZE)),
-            tau: f64::from(clamp_real(params.mass, MASS)) / f64::from(clamp_real(params.drag, DRAG)),
-            damping: f64::from(clamp_real(params.damping, DAMPING)),
-            lifetime: f64::from(clamp_real(params.lifetime, LIFETIME)),
-            flutter: f64::from(clamp_real(params.flutter, FLUTTER)),
-            max_particles: clamp_count(params.max_particles, MAX_PARTICLES) as usize,
+            size: f64::from(params.size as f32),
+            tau: f64::from(params.mass as f32) / f64::from(params.drag as f32),
+            damping: f64::from(params.damping as f32),
+            lifetime: f64::from(params.lifetime as f32),
+            flutter: f64::from(params.flutter as f32),
+            max_particles: params.max_particles as u32 as usize,
             wind: wind.velocity().as_dvec3(),
             period,
             templates,

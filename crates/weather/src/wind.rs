@@ -1,51 +1,30 @@
 //! The one wind every weather element shares: waves grow with it, particles drift with it.
 
-use std::ops::RangeInclusive;
-
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_real};
-
-const SPEED: RangeInclusive<f64> = 0.0..=40.0;
-const DIRECTION: RangeInclusive<f64> = 0.0..=360.0;
+use strata_core::preset::Params;
 
 /// A horizontal wind, the same everywhere (10 m above the ground or sea, as wind is quoted).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct Wind {
-    /// Wind speed, m/s.
+    /// wind speed 10 m above the ground (m/s)
+    #[param(range = 0.0..=40.0, default = 5.0)]
     pub speed: f64,
-    /// The direction the wind blows toward, degrees counter-clockwise from +X (Strata is Z-up).
+    /// direction the wind blows toward, degrees counter-clockwise from +X
+    #[param(range = 0.0..=360.0, default = 0.0)]
     pub direction_deg: f64,
-}
-
-impl Default for Wind {
-    fn default() -> Self {
-        Wind { speed: 5.0, direction_deg: 0.0 }
-    }
-}
-
-impl Params for Wind {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("speed", self.speed, SPEED, "wind speed 10 m above the ground (m/s)");
-        v.number(
-            "direction_deg",
-            self.direction_deg,
-            DIRECTION,
-            "direction the wind blows toward, degrees counter-clockwise from +X",
-        );
-    }
 }
 
 impl Wind {
     /// Speed in m/s, clamped into its range.
     pub fn speed_mps(&self) -> f32 {
-        clamp_real(self.speed, SPEED)
+        self.clamped().speed as f32
     }
 
     /// Unit horizontal vector the wind blows toward.
     pub fn direction(&self) -> Vec2 {
-        let radians = clamp_real(self.direction_deg, DIRECTION).to_radians();
+        let radians = (self.clamped().direction_deg as f32).to_radians();
         Vec2::new(libm::cosf(radians), libm::sinf(radians))
     }
 

@@ -37,38 +37,40 @@ const BUILTIN: &[(&str, &str)] = &[
     ("kelp_forest", include_str!("../kelp_forest.toml")),
 ];
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::rules)]
 pub struct Preset {
+    #[param(skip)]
     pub description: String,
+    #[param(section)]
     pub camera: CameraParams,
+    #[param(section)]
     pub terrain: TerrainParams,
+    #[param(section, unclamped)]
     pub scatter: ScatterParams,
-    pub lights: LightsParams,
     /// Creatures by group; optional in a preset file (none: no animals).
     #[serde(default)]
+    #[param(section, unclamped)]
     pub creatures: CreaturesParams,
+    #[param(section)]
+    pub lights: LightsParams,
     /// Simulated flows; optional in a preset file (none: nothing flows).
     #[serde(default)]
+    #[param(section)]
     pub fluids: FluidsParams,
     /// Weather; optional in a preset file (none: a clear, calm day).
     #[serde(default)]
+    #[param(section)]
     pub weather: WeatherParams,
     /// Ground truth settings; optional in a preset file.
     #[serde(default)]
+    #[param(section)]
     pub gt: GtParams,
 }
 
-impl Params for Preset {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("camera", &self.camera);
-        v.section("terrain", &self.terrain);
-        v.section("scatter", &self.scatter);
-        v.section("creatures", &self.creatures);
-        v.section("lights", &self.lights);
-        v.section("fluids", &self.fluids);
-        v.section("weather", &self.weather);
-        v.section("gt", &self.gt);
+impl Preset {
+    fn rules(&self, v: &mut dyn Visitor) {
         let walker = self.creatures.groups.values().any(|g| g.count > 0 && g.habitat() == Habitat::Ground);
         v.rule(
             "camera.trajectory.policy",

@@ -2,13 +2,13 @@
 //! settings (schemas/schema.usda), where any stronger layer may override it.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Choice, Params};
 use strata_usd::{LayerWriter, UsdError, Value};
 
 use crate::token;
 
 /// How the render chooses the exposure (the schema's `strata:exposure:mode`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Choice)]
 #[serde(rename_all = "snake_case")]
 pub enum ExposureMode {
     /// Meter the camera's view for `target_luma`; `strata generate` stores what it metered.
@@ -21,7 +21,7 @@ pub enum ExposureMode {
 }
 
 /// Blender's AgX looks, by the schema's tokens.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Choice)]
 #[serde(rename_all = "snake_case")]
 pub enum Look {
     #[default]
@@ -37,53 +37,21 @@ pub enum Look {
     Greyscale,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExposureParams {
+    /// auto: meter the view; fixed: ev; incident: a sunlit grey card
+    #[param(choice, default = ExposureMode::Auto)]
     pub mode: ExposureMode,
-    /// Stops of film exposure, for `fixed`.
-    pub ev: f64,
-    /// Mean sRGB luma (0..255) that `auto` meters the view to.
-    pub target_luma: f64,
+    /// the AgX look of the display transform
+    #[param(choice, default = Look::None)]
     pub look: Look,
-}
-
-impl Default for ExposureParams {
-    fn default() -> Self {
-        ExposureParams { mode: ExposureMode::Auto, ev: 0.0, target_luma: 125.0, look: Look::None }
-    }
-}
-
-const MODES: [ExposureMode; 3] = [ExposureMode::Auto, ExposureMode::Fixed, ExposureMode::Incident];
-const LOOKS: [Look; 10] = [
-    Look::None,
-    Look::Punchy,
-    Look::VeryHighContrast,
-    Look::HighContrast,
-    Look::MediumHighContrast,
-    Look::BaseContrast,
-    Look::MediumLowContrast,
-    Look::LowContrast,
-    Look::VeryLowContrast,
-    Look::Greyscale,
-];
-
-impl Params for ExposureParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        let modes: Vec<String> = MODES.iter().map(token).collect();
-        let looks: Vec<String> = LOOKS.iter().map(token).collect();
-        let modes: Vec<&str> = modes.iter().map(String::as_str).collect();
-        let looks: Vec<&str> = looks.iter().map(String::as_str).collect();
-        v.choice("mode", &token(&self.mode), &modes, "auto: meter the view; fixed: ev; incident: a sunlit grey card");
-        v.choice("look", &token(&self.look), &looks, "the AgX look of the display transform");
-        v.number("ev", self.ev, -16.0..=24.0, "film exposure in stops when mode = \"fixed\"");
-        v.number(
-            "target_luma",
-            self.target_luma,
-            1.0..=254.0,
-            "mean sRGB luma (0..255) that mode = \"auto\" meters to",
-        );
-    }
+    /// film exposure in stops when mode = "fixed"
+    #[param(range = -16.0..=24.0, default = 0.0)]
+    pub ev: f64,
+    /// mean sRGB luma (0..255) that mode = "auto" meters to
+    #[param(range = 1.0..=254.0, default = 125.0)]
+    pub target_luma: f64,
 }
 
 impl ExposureParams {
@@ -106,12 +74,11 @@ mod tests {
     #[test]
     fn tokens_are_the_schemas() {
         let schema = include_str!("../../../schemas/schema.usda");
-        for look in LOOKS {
-            assert!(schema.contains(&format!("\"{}\"", token(&look))), "{look:?} is not a schema token");
+        for name in Look::NAMES.iter().chain(ExposureMode::NAMES) {
+            assert!(schema.contains(&format!("\"{name}\"")), "{name} is not a schema token");
         }
-        for mode in MODES {
-            assert!(schema.contains(&format!("\"{}\"", token(&mode))), "{mode:?} is not a schema token");
-        }
-        assert_eq!(token(&Look::MediumHighContrast), "medium_high_contrast");
+        // The listed names are the ones serde reads.
+        assert_eq!(token(&Look::MediumHighContrast), Look::MediumHighContrast.name());
+        assert_eq!(token(&ExposureMode::Incident), ExposureMode::Incident.name());
     }
 }

@@ -40,76 +40,84 @@ fn default_view_candidates() -> i64 {
     8
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct CameraParams {
+    /// camera height above the ground, m
+    #[param(range = 0.1..=1000.0, unit = "m")]
     pub height_above_ground: f64,
-    /// Degrees above the horizon (negative looks down).
+    /// degrees above the horizon (negative looks down)
+    #[param(range = -89.0..=89.0)]
     pub pitch_deg: f64,
-    /// Heading in degrees, counter-clockwise about +Z from +X.
+    /// heading, degrees counter-clockwise from +x
+    #[param(range = -360.0..=360.0)]
     pub yaw_deg: f64,
-    /// Per-seed random change of heading, up to this many degrees either way.
+    /// random heading change per seed, up to +-degrees
+    #[param(range = 0.0..=180.0)]
     pub yaw_jitter_deg: f64,
-    /// Headings tried (drawn within the jitter); the one with the most open view is kept.
+    /// headings tried; the most open view is kept
     #[serde(default = "default_view_candidates")]
+    #[param(range = 1..=64)]
     pub view_candidates: i64,
+    /// horizontal field of view, degrees
+    #[param(range = 1.0..=170.0, unit = "deg")]
     pub horizontal_fov_deg: f64,
+    /// sensor (horizontal aperture) width, mm
+    #[param(range = 1.0..=100.0)]
     pub sensor_width_mm: f64,
+    /// image width, pixels
+    #[param(range = 16..=16384)]
     pub width: i64,
+    /// image height, pixels
+    #[param(range = 16..=16384)]
     pub height: i64,
+    /// near clipping distance, m
+    #[param(range = 0.001..=100.0, unit = "m")]
     pub near: f64,
+    /// far clipping distance, m
+    #[param(range = 1.0..=1_000_000.0, unit = "m")]
     pub far: f64,
-    /// Stand below the water surface, between it and the floor (under-water scenes).
+    /// stand below the water surface, above the floor
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[param]
     pub under_water: bool,
-    /// Keep the heading that sees the most water (a river, a lake) rather than the most open.
+    /// keep the heading that sees the most water
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[param]
     pub aim_at_water: bool,
-    /// Also a stereo partner camera (camera_1), rendered and ground-truthed beside the main one.
+    /// also a stereo partner camera (camera_1), rendered too
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[param]
     pub stereo: bool,
-    /// The partner's offset along the main camera's right, m.
+    /// stereo baseline, m along the camera's right
     #[serde(default = "default_stereo_baseline", skip_serializing_if = "is_default_stereo_baseline")]
+    #[param(range = 0.001..=100.0)]
     pub stereo_baseline: f64,
     /// How the camera walks over a frame range (unused for a still image).
     #[serde(default)]
+    #[param(section)]
     pub trajectory: TrajectoryParams,
     /// How bright the frame is: written on the render settings for the render to follow.
     #[serde(default)]
+    #[param(section)]
     pub exposure: ExposureParams,
     /// How views are proposed and scored.
     #[serde(default)]
+    #[param(section)]
     pub view: ViewParams,
     /// More views of the same moment (multi-view stereo ring, grid).
     #[serde(default)]
+    #[param(section)]
     pub rig: RigParams,
 }
 
 /// The camera stays this far below the water surface and above the floor, m.
 pub const UNDER_WATER_MARGIN: f64 = 0.5;
 
-impl Params for CameraParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("height_above_ground", self.height_above_ground, 0.1..=1000.0, "camera height above the ground, m");
-        v.number("pitch_deg", self.pitch_deg, -89.0..=89.0, "degrees above the horizon (negative looks down)");
-        v.number("yaw_deg", self.yaw_deg, -360.0..=360.0, "heading, degrees counter-clockwise from +x");
-        v.number("yaw_jitter_deg", self.yaw_jitter_deg, 0.0..=180.0, "random heading change per seed, up to +-degrees");
-        v.integer("view_candidates", self.view_candidates, 1..=64, "headings tried; the most open view is kept");
-        v.number("horizontal_fov_deg", self.horizontal_fov_deg, 1.0..=170.0, "horizontal field of view, degrees");
-        v.number("sensor_width_mm", self.sensor_width_mm, 1.0..=100.0, "sensor (horizontal aperture) width, mm");
-        v.integer("width", self.width, 16..=16384, "image width, pixels");
-        v.integer("height", self.height, 16..=16384, "image height, pixels");
-        v.number("near", self.near, 0.001..=100.0, "near clipping distance, m");
-        v.number("far", self.far, 1.0..=1_000_000.0, "far clipping distance, m");
+impl CameraParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("far", self.near < self.far, "near < far");
-        v.flag("under_water", self.under_water, "stand below the water surface, above the floor");
-        v.flag("aim_at_water", self.aim_at_water, "keep the heading that sees the most water");
-        v.flag("stereo", self.stereo, "also a stereo partner camera (camera_1), rendered too");
-        v.number("stereo_baseline", self.stereo_baseline, 0.001..=100.0, "stereo baseline, m along the camera's right");
-        v.section("trajectory", &self.trajectory);
-        v.section("exposure", &self.exposure);
-        v.section("view", &self.view);
-        v.section("rig", &self.rig);
         v.rule(
             "stereo",
             !self.stereo || self.rig.kind == RigKind::Single,

@@ -15,13 +15,13 @@
 
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Choice, Params, Visitor};
 use strata_sdf::TerrainSdf;
 use strata_stage_scatter::Obstacle;
 
 use crate::{Pose, token, view_frame};
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Choice)]
 #[serde(rename_all = "snake_case")]
 pub enum RigKind {
     /// The main camera alone (or with its stereo partner, `[camera] stereo`).
@@ -31,39 +31,33 @@ pub enum RigKind {
     Grid,
 }
 
-const KINDS: [RigKind; 3] = [RigKind::Single, RigKind::Ring, RigKind::Grid];
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(rules = Self::rules)]
 pub struct RigParams {
+    /// more views: single, ring (multi-view stereo) or grid
+    #[param(choice, default = RigKind::Single)]
     pub kind: RigKind,
-    /// Cameras on the ring, the main one included.
+    /// cameras on the ring, the main one included
+    #[param(range = 2..=64, default = 5)]
     pub count: i64,
-    /// The ring's arc about the looked-at point, degrees.
+    /// the ring's arc about the looked-at point, degrees
+    #[param(range = 1.0..=360.0, default = 60.0, unit = "deg")]
     pub arc_deg: f64,
+    /// rows of the grid (odd: the main camera is the middle one)
+    #[param(range = 1..=15, default = 3)]
     pub rows: i64,
+    /// columns of the grid (odd)
+    #[param(range = 1..=15, default = 3)]
     pub columns: i64,
-    /// Distance between neighbours on the grid, m.
+    /// distance between grid neighbours, m
+    #[param(range = 0.001..=100.0, default = 0.2, unit = "m")]
     pub spacing: f64,
 }
 
-impl Default for RigParams {
-    fn default() -> RigParams {
-        RigParams { kind: RigKind::Single, count: 5, arc_deg: 60.0, rows: 3, columns: 3, spacing: 0.2 }
-    }
-}
-
-impl Params for RigParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        let kinds: Vec<String> = KINDS.iter().map(token).collect();
-        let kinds: Vec<&str> = kinds.iter().map(String::as_str).collect();
-        v.choice("kind", &token(&self.kind), &kinds, "more views: single, ring (multi-view stereo) or grid");
-        v.integer("count", self.count, 2..=64, "cameras on the ring, the main one included");
-        v.number("arc_deg", self.arc_deg, 1.0..=360.0, "the ring's arc about the looked-at point, degrees");
-        v.integer("rows", self.rows, 1..=15, "rows of the grid (odd: the main camera is the middle one)");
-        v.integer("columns", self.columns, 1..=15, "columns of the grid (odd)");
+impl RigParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("rows", self.rows % 2 == 1 && self.columns % 2 == 1, "odd rows and columns");
-        v.number("spacing", self.spacing, 0.001..=100.0, "distance between grid neighbours, m");
     }
 }
 

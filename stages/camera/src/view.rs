@@ -8,98 +8,49 @@ use glam::{DVec3, Vec3};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_sdf::{Element, TerrainSdf};
 use strata_stage_scatter::Obstacle;
 
 use crate::{CameraParams, UNDER_WATER_MARGIN, view_frame};
 
 /// `[camera.view]`: how views are proposed and scored.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct ViewParams {
-    /// Positions proposed: the anchor and the rest within `position_radius` of it.
+    /// camera positions proposed (the anchor first)
+    #[param(range = 1..=64, default = 6)]
     pub positions: i64,
+    /// how far from the anchor positions are proposed, m
+    #[param(range = 0.0..=10_000.0, default = 25.0, unit = "m")]
     pub position_radius: f64,
-    /// Share of the frame the sky may take (Infinigen keeps it at most half); each point of
-    /// share beyond it costs `sky_penalty` points of score.
+    /// share of the frame the sky may take
+    #[param(range = 0.0..=1.0, default = 0.5)]
     pub max_sky: f64,
+    /// score lost per share of sky beyond max_sky
+    #[param(range = 0.0..=1000.0, default = 100.0)]
     pub sky_penalty: f64,
-    /// The view axis must run at least this far before it meets the ground, m, and at most
-    /// `max_wall` of the frame may be ground nearer than `wall_distance` that rises into the
-    /// view (above the horizon, or below it at less than half the way to a level floor): no
-    /// view into a wall or a slope.
+    /// the view axis runs this far before the ground, m
+    #[param(range = 0.0..=1000.0, default = 6.0, unit = "m")]
     pub min_focus_distance: f64,
+    /// ground nearer than this rising into the view is a wall, m
+    #[param(range = 0.0..=10_000.0, default = 20.0, unit = "m")]
     pub wall_distance: f64,
+    /// share of the frame a wall may take
+    #[param(range = 0.0..=1.0, default = 0.1)]
     pub max_wall: f64,
-    /// No position this close to a tree, rock or other obstacle, m.
+    /// closest a position may be to an obstacle, m
+    #[param(range = 0.0..=100.0, default = 1.0, unit = "m")]
     pub min_obstacle_distance: f64,
-    /// Weight of the depth variance (of log distance) in the score: views with depth.
+    /// score weight of depth variance
+    #[param(range = 0.0..=100.0, default = 0.2)]
     pub depth_variance_weight: f64,
-    /// Weight of the tagged content's coverage (trees, rocks, corals: the scatter stage's
-    /// obstacles) in the score.
+    /// score weight of the tagged content in view
+    #[param(range = 0.0..=1000.0, default = 8.0)]
     pub content_weight: f64,
-    /// Content further than this is not counted, m.
+    /// content further than this is not counted, m
+    #[param(range = 1.0..=10_000.0, default = 60.0, unit = "m")]
     pub content_distance: f64,
-}
-
-impl Default for ViewParams {
-    fn default() -> Self {
-        ViewParams {
-            positions: 6,
-            position_radius: 25.0,
-            max_sky: 0.5,
-            sky_penalty: 100.0,
-            min_focus_distance: 6.0,
-            wall_distance: 20.0,
-            max_wall: 0.1,
-            min_obstacle_distance: 1.0,
-            depth_variance_weight: 0.2,
-            content_weight: 8.0,
-            content_distance: 60.0,
-        }
-    }
-}
-
-impl Params for ViewParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("positions", self.positions, 1..=64, "camera positions proposed (the anchor first)");
-        v.number(
-            "position_radius",
-            self.position_radius,
-            0.0..=10_000.0,
-            "how far from the anchor positions are proposed, m",
-        );
-        v.number("max_sky", self.max_sky, 0.0..=1.0, "share of the frame the sky may take");
-        v.number("sky_penalty", self.sky_penalty, 0.0..=1000.0, "score lost per share of sky beyond max_sky");
-        v.number(
-            "min_focus_distance",
-            self.min_focus_distance,
-            0.0..=1000.0,
-            "the view axis runs this far before the ground, m",
-        );
-        v.number(
-            "wall_distance",
-            self.wall_distance,
-            0.0..=10_000.0,
-            "ground nearer than this rising into the view is a wall, m",
-        );
-        v.number("max_wall", self.max_wall, 0.0..=1.0, "share of the frame a wall may take");
-        v.number(
-            "min_obstacle_distance",
-            self.min_obstacle_distance,
-            0.0..=100.0,
-            "closest a position may be to an obstacle, m",
-        );
-        v.number("depth_variance_weight", self.depth_variance_weight, 0.0..=100.0, "score weight of depth variance");
-        v.number("content_weight", self.content_weight, 0.0..=1000.0, "score weight of the tagged content in view");
-        v.number(
-            "content_distance",
-            self.content_distance,
-            1.0..=10_000.0,
-            "content further than this is not counted, m",
-        );
-    }
 }
 
 /// One proposal: where, which way, what it sees and its score.

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Params, Visitor, name_rule};
 use strata_creatures::{Gait, Template, TemplateParams};
 
 /// Where a template's creatures live, and so how they are placed.
@@ -48,35 +48,52 @@ pub struct CreaturesParams {
 }
 
 /// One group of creatures of one template (`[creatures.groups.<name>]`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, try_from = "RawGroup")]
+#[params(rules = Self::rules, no_default)]
 pub struct CreatureGroup {
+    #[param(skip)]
     pub template: Template,
-    /// How many to place (fewer when the habitat has no room for them).
+    /// creatures in the group
+    #[param(range = 0..=64)]
     pub count: i64,
+    #[param(skip)]
     pub gait: Gait,
-    /// Distance from the first frame's camera, m.
+    /// nearest to the first frame's camera, m
+    #[param(range = 0.2..=1000.0, unit = "m")]
     pub min_distance: f64,
+    /// farthest from the first frame's camera, m
+    #[param(range = 0.2..=1000.0, unit = "m")]
     pub max_distance: f64,
-    /// Room kept from trees, boulders and other obstacles, m (beyond the creature's own size).
+    /// room from trees, boulders and other obstacles, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub clearance: f64,
-    /// Room kept between creatures, m (beyond their sizes).
+    /// room between creatures, m
+    #[param(range = 0.0..=50.0, unit = "m")]
     pub spacing: f64,
-    /// Steepest ground a walker stands or walks on.
+    /// steepest ground walked on
+    #[param(range = 0.0..=60.0)]
     pub max_slope_deg: f64,
-    /// Height above the ground of flying creatures, m.
+    /// flying: lowest height above the ground, m
+    #[param(range = 0.5..=500.0, unit = "m")]
     pub altitude_min: f64,
+    /// flying: highest height above the ground, m
+    #[param(range = 0.5..=500.0, unit = "m")]
     pub altitude_max: f64,
-    /// Water kept above and below a swimming creature, m.
+    /// swimming: water kept above and below, m
+    #[param(range = 0.0..=20.0, unit = "m")]
     pub depth_margin: f64,
-    /// Speed along the ground or through water or air, m/s; by default the gait's for the
-    /// creature's length.
+    /// m/s (default: the gait's for the creature's length)
+    #[param(range = 0.0..=40.0, unit = "m/s")]
     pub speed: Option<f64>,
-    /// Hair curves on mammals.
+    /// hair curves on mammals
+    #[param]
     pub fur: bool,
-    /// Hairs on one creature at most.
+    /// hairs on one creature at most
+    #[param(range = 0..=500_000)]
     pub fur_hairs: i64,
     /// The template's genome parameters: its defaults with the preset's `shape` over them.
+    #[param(section, unclamped)]
     pub shape: TemplateParams,
 }
 
@@ -195,35 +212,15 @@ impl CreatureGroup {
 impl Params for CreaturesParams {
     fn visit(&self, v: &mut dyn Visitor) {
         for (name, g) in &self.groups {
-            v.rule(
-                name,
-                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
-                "a name of letters, digits and underscores, starting with a letter",
-            );
+            name_rule(v, name);
             v.section(&format!("groups.{name}"), g);
         }
     }
 }
 
-impl Params for CreatureGroup {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, 0..=64, "creatures in the group");
-        v.number("min_distance", self.min_distance, 0.2..=1000.0, "nearest to the first frame's camera, m");
-        v.number("max_distance", self.max_distance, 0.2..=1000.0, "farthest from the first frame's camera, m");
+impl CreatureGroup {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("max_distance", self.min_distance <= self.max_distance, "min_distance <= max_distance");
-        v.number("clearance", self.clearance, 0.0..=50.0, "room from trees, boulders and other obstacles, m");
-        v.number("spacing", self.spacing, 0.0..=50.0, "room between creatures, m");
-        v.number("max_slope_deg", self.max_slope_deg, 0.0..=60.0, "steepest ground walked on");
-        v.number("altitude_min", self.altitude_min, 0.5..=500.0, "flying: lowest height above the ground, m");
-        v.number("altitude_max", self.altitude_max, 0.5..=500.0, "flying: highest height above the ground, m");
         v.rule("altitude_max", self.altitude_min <= self.altitude_max, "altitude_min <= altitude_max");
-        v.number("depth_margin", self.depth_margin, 0.0..=20.0, "swimming: water kept above and below, m");
-        if let Some(s) = self.speed {
-            v.number("speed", s, 0.0..=40.0, "m/s (default: the gait's for the creature's length)");
-        }
-        v.flag("fur", self.fur, "hair curves on mammals");
-        v.integer("fur_hairs", self.fur_hairs, 0..=500_000, "hairs on one creature at most");
-        v.section("shape", &self.shape);
     }
 }

@@ -11,6 +11,7 @@ mod write;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
+use strata_core::preset::Choice;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance, stage_seed};
 use strata_sdf::{TerrainSdf, TerrainShape};
 use strata_stage_scatter::ScatterParams;

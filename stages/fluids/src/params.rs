@@ -3,11 +3,11 @@
 //! tension, flow amount, inflow velocity, spray particle scale, FLIP ratio, vorticity).
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Choice, Params, Visitor};
 use strata_fluids::{FlowParams, SmokeParams, WhitewaterParams};
 
 /// What flows.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Choice)]
 #[serde(rename_all = "snake_case")]
 pub enum FlowKind {
     /// Nothing: the stage writes an empty layer.
@@ -21,80 +21,70 @@ pub enum FlowKind {
     Lava,
 }
 
-impl FlowKind {
-    pub const NAMES: &'static [&'static str] = &["none", "river", "slope", "lava"];
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(rules = Self::rules)]
 pub struct FluidsParams {
+    /// what flows: none, the terrain's river, water down a slope, lava
+    #[param(choice, default = FlowKind::None)]
     pub kind: FlowKind,
-    /// Chance that a seed has the flow.
+    /// chance that a seed has the flow
+    #[param(range = 0.0..=1.0, default = 1.0)]
     pub chance: f64,
-    /// Frames with time samples in a still (motion blur and flow look one frame on).
+    /// frames with time samples in a still (0 or 1: none)
+    #[param(range = 0..=10_000, default = 2)]
     pub frames: i64,
-    /// Side of a simulation cell, m: the resolution knob (cost grows as its inverse cube).
+    /// side of a simulation cell, m (the resolution knob)
+    #[param(range = 0.05..=10.0, default = 0.5)]
     pub cell: f64,
-    /// The simulated region: along the flow and across it, m.
+    /// the simulated region along the flow, m
+    #[param(range = 4.0..=5000.0, default = 160.0, unit = "m")]
     pub length: f64,
+    /// the simulated region across the flow, m
+    #[param(range = 4.0..=5000.0, default = 80.0, unit = "m")]
     pub width: f64,
-    /// Centre of the region from the camera along its view (0: where it first sees water), m.
+    /// region centre from the camera along its view, m (0: the first water it sees)
+    #[param(range = 0.0..=5000.0, default = 0.0)]
     pub distance: f64,
-    /// Flow amount: the inflow's discharge, m^3/s.
+    /// flow amount: the inflow's discharge, m^3/s
+    #[param(range = 0.0..=10_000.0, default = 40.0)]
     pub flow_amount: f64,
-    /// Velocity coord: the speed the inflow enters at, m/s.
+    /// velocity coord: the inflow's speed, m/s
+    #[param(range = 0.0..=20.0, default = 1.0, unit = "m/s")]
     pub inflow_speed: f64,
-    /// Manning roughness of the bed, s/m^(1/3).
+    /// Manning roughness of the bed, s/m^(1/3)
+    #[param(range = 0.0..=0.2, default = 0.03)]
     pub manning: f64,
+    /// viscosity base: nu = viscosity * 10^-viscosity_exponent m^2/s
+    #[param(range = 0.0..=10.0, default = 1.0)]
     pub viscosity: f64,
+    /// viscosity exponent (water 6, lava -2 to -4)
+    #[param(range = -6.0..=10.0, default = 6.0)]
     pub viscosity_exponent: f64,
-    /// Bingham yield stress over density, m^2/s^2 (lava's crust holds it back).
+    /// Bingham yield stress over density, m^2/s^2
+    #[param(range = 0.0..=1000.0, default = 0.0)]
     pub yield_stress: f64,
+    /// vorticity confinement: keeps eddies spinning
+    #[param(range = 0.0..=2.0, default = 0.3)]
     pub vorticity: f64,
-    /// The settle: simulated from rest for at least `settle_min` seconds and until the flow
-    /// changes by less than `settle_tolerance` m/s per second, at most `settle_max` seconds
-    /// (a lava flow that never settles is as old as `settle_min` says).
+    /// shortest settle from rest before the first frame, s
+    #[param(range = 0.0..=3600.0, default = 5.0)]
     pub settle_min: f64,
+    /// longest settle from rest before the first frame, s
+    #[param(range = 0.0..=3600.0, default = 90.0)]
     pub settle_max: f64,
+    /// settled when the flow changes less, m/s per s
+    #[param(range = 1e-5..=1.0, default = 0.01)]
     pub settle_tolerance: f64,
-    /// Steps per simulated second past which the run counts as blown up (the CFL condition
-    /// asking for ever shorter steps).
+    /// steps per simulated second past which the run has blown up
+    #[param(range = 1.0..=1e6, default = 20_000.0)]
     pub max_steps_per_second: f64,
+    #[param(section)]
     pub whitewater: WhitewaterChoice,
+    #[param(section)]
     pub fire: PlumeChoice<Fire>,
+    #[param(section)]
     pub smoke: PlumeChoice<SmokeOnly>,
-}
-
-impl Default for FluidsParams {
-    fn default() -> Self {
-        FluidsParams {
-            kind: FlowKind::None,
-            chance: 1.0,
-            frames: 2,
-            cell: 0.5,
-            length: 160.0,
-            width: 80.0,
-            distance: 0.0,
-            flow_amount: 40.0,
-            inflow_speed: 1.0,
-            manning: 0.03,
-            viscosity: 1.0,
-            viscosity_exponent: 6.0,
-            yield_stress: 0.0,
-            vorticity: 0.3,
-            settle_min: 5.0,
-            settle_max: 90.0,
-            settle_tolerance: 0.01,
-            max_steps_per_second: 20_000.0,
-            whitewater: WhitewaterChoice::default(),
-            fire: PlumeChoice::default(),
-            smoke: PlumeChoice::default(),
-        }
-    }
 }
 
 impl FluidsParams {
@@ -109,30 +99,30 @@ impl FluidsParams {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct WhitewaterChoice {
+    /// foam and spray particles where the water is white
+    #[param(default = true)]
     pub enabled: bool,
+    /// particles per m^2 per s where the water is fully white
+    #[param(range = 0.0..=10_000.0, default = 30.0)]
     pub rate: f64,
+    /// surface tension, N/m (higher: less spray)
+    #[param(range = 0.001..=1.0, default = 0.072)]
     pub surface_tension: f64,
+    /// spray droplet diameter, m (foam: twice)
+    #[param(range = 0.001..=0.5, default = 0.015)]
     pub spray_particle_scale: f64,
+    /// FLIP ratio: share of its own velocity a particle keeps per second
+    #[param(range = 0.0..=1.0, default = 0.9)]
     pub flip_ratio: f64,
+    /// seconds a foam fleck lives
+    #[param(range = 0.1..=60.0, default = 3.0)]
     pub lifetime: f64,
+    /// most particles alive at once
+    #[param(range = 0..=2_000_000, default = 60_000)]
     pub max_particles: i64,
-}
-
-impl Default for WhitewaterChoice {
-    fn default() -> Self {
-        WhitewaterChoice {
-            enabled: true,
-            rate: 30.0,
-            surface_tension: 0.072,
-            spray_particle_scale: 0.015,
-            flip_ratio: 0.9,
-            lifetime: 3.0,
-            max_particles: 60_000,
-        }
-    }
 }
 
 impl WhitewaterChoice {
@@ -148,87 +138,14 @@ impl WhitewaterChoice {
     }
 }
 
-impl Params for FluidsParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.choice(
-            "kind",
-            self.kind.name(),
-            FlowKind::NAMES,
-            "what flows: none, the terrain's river, water down a slope, lava",
-        );
-        v.number("chance", self.chance, 0.0..=1.0, "chance that a seed has the flow");
-        v.integer("frames", self.frames, 0..=10_000, "frames with time samples in a still (0 or 1: none)");
-        v.number("cell", self.cell, 0.05..=10.0, "side of a simulation cell, m (the resolution knob)");
-        v.number("length", self.length, 4.0..=5000.0, "the simulated region along the flow, m");
-        v.number("width", self.width, 4.0..=5000.0, "the simulated region across the flow, m");
-        v.number(
-            "distance",
-            self.distance,
-            0.0..=5000.0,
-            "region centre from the camera along its view, m (0: the first water it sees)",
-        );
-        v.number("flow_amount", self.flow_amount, 0.0..=10_000.0, "flow amount: the inflow's discharge, m^3/s");
-        v.number("inflow_speed", self.inflow_speed, 0.0..=20.0, "velocity coord: the inflow's speed, m/s");
-        v.number("manning", self.manning, 0.0..=0.2, "Manning roughness of the bed, s/m^(1/3)");
-        v.number(
-            "viscosity",
-            self.viscosity,
-            0.0..=10.0,
-            "viscosity base: nu = viscosity * 10^-viscosity_exponent m^2/s",
-        );
-        v.number(
-            "viscosity_exponent",
-            self.viscosity_exponent,
-            -6.0..=10.0,
-            "viscosity exponent (water 6, lava -2 to -4)",
-        );
-        v.number("yield_stress", self.yield_stress, 0.0..=1000.0, "Bingham yield stress over density, m^2/s^2");
-        v.number("vorticity", self.vorticity, 0.0..=2.0, "vorticity confinement: keeps eddies spinning");
-        v.number("settle_min", self.settle_min, 0.0..=3600.0, "shortest settle from rest before the first frame, s");
-        v.number("settle_max", self.settle_max, 0.0..=3600.0, "longest settle from rest before the first frame, s");
-        v.number(
-            "settle_tolerance",
-            self.settle_tolerance,
-            1e-5..=1.0,
-            "settled when the flow changes less, m/s per s",
-        );
-        v.number(
-            "max_steps_per_second",
-            self.max_steps_per_second,
-            1.0..=1e6,
-            "steps per simulated second past which the run has blown up",
-        );
+impl FluidsParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("settle_min", self.settle_min <= self.settle_max, "at most settle_max");
-        v.section("whitewater", &self.whitewater);
-        v.section("fire", &self.fire);
-        v.section("smoke", &self.smoke);
-    }
-}
-
-impl Params for WhitewaterChoice {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.flag("enabled", self.enabled, "foam and spray particles where the water is white");
-        v.number("rate", self.rate, 0.0..=10_000.0, "particles per m^2 per s where the water is fully white");
-        v.number("surface_tension", self.surface_tension, 0.001..=1.0, "surface tension, N/m (higher: less spray)");
-        v.number(
-            "spray_particle_scale",
-            self.spray_particle_scale,
-            0.001..=0.5,
-            "spray droplet diameter, m (foam: twice)",
-        );
-        v.number(
-            "flip_ratio",
-            self.flip_ratio,
-            0.0..=1.0,
-            "FLIP ratio: share of its own velocity a particle keeps per second",
-        );
-        v.number("lifetime", self.lifetime, 0.1..=60.0, "seconds a foam fleck lives");
-        v.integer("max_particles", self.max_particles, 0..=2_000_000, "most particles alive at once");
     }
 }
 
 /// Which plume a [`PlumeChoice`] is: its defaults (a table gives only what it changes).
-pub trait PlumeKind {
+pub trait PlumeKind: Clone {
     fn defaults() -> PlumeChoice<Self>
     where
         Self: Sized;
@@ -241,41 +158,81 @@ pub struct SmokeOnly;
 
 /// A fire or a smoke plume (`[fluids.fire]`, `[fluids.smoke]`): where, how big, how old, and
 /// Table 5's fire and smoke parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default, bound = "K: PlumeKind")]
+#[params(no_default)]
 pub struct PlumeChoice<K: PlumeKind> {
+    /// chance that a seed has it
+    #[param(range = 0.0..=1.0)]
     pub chance: f64,
-    /// From the camera along its view, and to its left, m.
+    /// from the camera along its view, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub distance: f64,
+    /// to the left of the view's line, m
+    #[param(range = -1000.0..=1000.0, unit = "m")]
     pub offset: f64,
-    /// Radius of the burning or smoking ground, m.
+    /// radius of the burning or smoking ground, m
+    #[param(range = 0.05..=50.0, unit = "m")]
     pub radius: f64,
-    /// Half the box's height (its width), m; voxels along its height.
+    /// the box: half its height, its width, m
+    #[param(range = 0.5..=200.0, unit = "m")]
     pub extent: f64,
+    /// voxels along the box's height
+    #[param(range = 8..=512)]
     pub voxels: i64,
-    /// Seconds it has burnt before the first frame.
+    /// seconds it has burnt before the first frame
+    #[param(range = 0.0..=600.0)]
     pub age: f64,
+    /// max temp: blackbody temperature of the hottest gas, K
+    #[param(range = 300.0..=4000.0)]
     pub max_temp: f64,
+    /// gas heat: temperature a unit of burnt fuel gives
+    #[param(range = 0.0..=10.0)]
     pub gas_heat: f64,
+    /// buoyancy: upward acceleration per unit temperature, m/s^2
+    #[param(range = 0.0..=100.0)]
     pub buoyancy: f64,
+    /// burn rate: share of the fuel burnt per second
+    #[param(range = 0.0..=100.0)]
     pub burn_rate: f64,
+    /// flame vorticity: confinement in the flame
+    #[param(range = 0.0..=10.0)]
     pub flame_vorticity: f64,
+    /// smoke vorticity: confinement in the smoke
+    #[param(range = 0.0..=10.0)]
     pub smoke_vorticity: f64,
+    /// dissolve speed: share of smoke thinning per second
+    #[param(range = 0.0..=10.0)]
     pub dissolve_speed: f64,
+    /// noise scale: turbulence feature size, m
+    #[param(range = 0.05..=100.0, unit = "m")]
     pub noise_scale: f64,
+    /// noise strength: turbulence acceleration, m/s^2
+    #[param(range = 0.0..=100.0)]
     pub noise_strength: f64,
-    /// Turbulence strength and scale in Table 5 are the noise's; the laminar wind is this.
+    /// laminar wind the plume leans into, m/s
+    #[param(range = 0.0..=40.0, unit = "m/s")]
     pub wind_speed: f64,
+    /// wind direction, degrees from +x
+    #[param(range = -360.0..=360.0)]
     pub wind_direction_deg: f64,
-    /// Fuel and smoke emitted per second per voxel of the emitter.
+    /// fuel emitted per second per voxel (0: smoke only)
+    #[param(range = 0.0..=100.0)]
     pub fuel: f64,
+    /// smoke emitted per second per voxel
+    #[param(range = 0.0..=100.0)]
     pub smoke: f64,
-    /// Extinction at density 1, 1/m, and the soot's single-scattering albedo.
+    /// extinction at density 1, 1/m
+    #[param(range = 0.0..=100.0)]
     pub extinction: f64,
+    /// single-scattering albedo of the smoke
+    #[param(range = 0.0..=1.0)]
     pub albedo: f64,
-    /// Surface emission: blackbody intensity of the hot gas (0: no glow).
+    /// surface emission: blackbody intensity of the hot gas
+    #[param(range = 0.0..=100.0)]
     pub surface_emission: f64,
     #[serde(skip)]
+    #[param(skip)]
     kind: std::marker::PhantomData<K>,
 }
 
@@ -410,43 +367,5 @@ impl<K: PlumeKind> PlumeChoice<K> {
 impl<K: PlumeKind> Default for PlumeChoice<K> {
     fn default() -> Self {
         K::defaults()
-    }
-}
-
-impl<K: PlumeKind> Params for PlumeChoice<K> {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("chance", self.chance, 0.0..=1.0, "chance that a seed has it");
-        v.number("distance", self.distance, 0.0..=1000.0, "from the camera along its view, m");
-        v.number("offset", self.offset, -1000.0..=1000.0, "to the left of the view's line, m");
-        v.number("radius", self.radius, 0.05..=50.0, "radius of the burning or smoking ground, m");
-        v.number("extent", self.extent, 0.5..=200.0, "the box: half its height, its width, m");
-        v.integer("voxels", self.voxels, 8..=512, "voxels along the box's height");
-        v.number("age", self.age, 0.0..=600.0, "seconds it has burnt before the first frame");
-        v.number("max_temp", self.max_temp, 300.0..=4000.0, "max temp: blackbody temperature of the hottest gas, K");
-        v.number("gas_heat", self.gas_heat, 0.0..=10.0, "gas heat: temperature a unit of burnt fuel gives");
-        v.number("buoyancy", self.buoyancy, 0.0..=100.0, "buoyancy: upward acceleration per unit temperature, m/s^2");
-        v.number("burn_rate", self.burn_rate, 0.0..=100.0, "burn rate: share of the fuel burnt per second");
-        v.number("flame_vorticity", self.flame_vorticity, 0.0..=10.0, "flame vorticity: confinement in the flame");
-        v.number("smoke_vorticity", self.smoke_vorticity, 0.0..=10.0, "smoke vorticity: confinement in the smoke");
-        v.number(
-            "dissolve_speed",
-            self.dissolve_speed,
-            0.0..=10.0,
-            "dissolve speed: share of smoke thinning per second",
-        );
-        v.number("noise_scale", self.noise_scale, 0.05..=100.0, "noise scale: turbulence feature size, m");
-        v.number("noise_strength", self.noise_strength, 0.0..=100.0, "noise strength: turbulence acceleration, m/s^2");
-        v.number("wind_speed", self.wind_speed, 0.0..=40.0, "laminar wind the plume leans into, m/s");
-        v.number("wind_direction_deg", self.wind_direction_deg, -360.0..=360.0, "wind direction, degrees from +x");
-        v.number("fuel", self.fuel, 0.0..=100.0, "fuel emitted per second per voxel (0: smoke only)");
-        v.number("smoke", self.smoke, 0.0..=100.0, "smoke emitted per second per voxel");
-        v.number("extinction", self.extinction, 0.0..=100.0, "extinction at density 1, 1/m");
-        v.number("albedo", self.albedo, 0.0..=1.0, "single-scattering albedo of the smoke");
-        v.number(
-            "surface_emission",
-            self.surface_emission,
-            0.0..=100.0,
-            "surface emission: blackbody intensity of the hot gas",
-        );
     }
 }

@@ -4,7 +4,7 @@
 use glam::{DVec3, Vec3};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_pipeline::paths::CAMERA_PATH;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_usd::{Value, Xform};
@@ -19,90 +19,66 @@ const LAMP_RADIUS: f32 = 0.05;
 /// A torch's reflector: a few centimetres across.
 const FLASHLIGHT_RADIUS: f32 = 0.02;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct LightsParams {
+    /// sun height above the horizon, degrees
+    #[param(range = 0.5..=90.0, unit = "deg")]
     pub sun_elevation_deg: f64,
+    /// random change of elevation per seed, +-degrees
+    #[param(range = 0.0..=45.0)]
     pub sun_elevation_jitter_deg: f64,
+    /// direction the sun shines from, degrees counter-clockwise from +x
+    #[param(range = -360.0..=360.0)]
     pub sun_azimuth_deg: f64,
+    /// random change of azimuth per seed, +-degrees
+    #[param(range = 0.0..=180.0)]
     pub sun_azimuth_jitter_deg: f64,
+    /// DistantLight intensity (irradiance, W/m2 in Blender's terms)
+    #[param(range = 0.0..=1000.0)]
     pub sun_intensity: f64,
+    /// angular diameter of the sun disc, degrees
+    #[param(range = 0.01..=20.0, unit = "deg")]
     pub sun_angle_deg: f64,
+    /// sky (DomeLight) intensity multiplier
+    #[param(range = 0.0..=100.0)]
     pub sky_intensity: f64,
+    /// observer altitude for the sky model, m
+    #[param(range = 0.0..=60_000.0, unit = "m")]
     pub altitude: f64,
+    /// air (Rayleigh) density relative to Earth's
+    #[param(range = 0.0..=10.0)]
     pub air_density: f64,
+    /// dust (Mie) density relative to Earth's
+    #[param(range = 0.0..=10.0)]
     pub dust_density: f64,
+    /// ozone density relative to Earth's
+    #[param(range = 0.0..=10.0)]
     pub ozone_density: f64,
-    /// Power of a small lamp carried above the camera, W (0: none); lights a cave.
+    /// lamp carried above the camera, W (0: none)
     #[serde(default)]
+    #[param(range = 0.0..=100_000.0)]
     pub lamp_power: f64,
     /// A flashlight held beside the camera, shining where it looks (Infinigen's camera light).
     #[serde(default)]
+    #[param(section)]
     pub flashlight: Flashlight,
 }
 
 /// A spot light at the camera: a SphereLight with UsdLux's ShapingAPI cone.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct Flashlight {
-    /// W, as if it shone in every direction (UsdLux's cone only masks; 0: none).
+    /// flashlight beside the camera, W over the sphere (0: none)
+    #[param(range = 0.0..=100_000.0, default = 0.0)]
     pub power: f64,
-    /// Half-angle of the beam, degrees.
+    /// half-angle of its beam, degrees
+    #[param(range = 1.0..=90.0, default = 25.0, unit = "deg")]
     pub cone_deg: f64,
-    /// Share of the cone over which the beam fades out at its edge.
+    /// share of the cone over which the beam fades at its edge
+    #[param(range = 0.0..=1.0, default = 0.3)]
     pub softness: f64,
-}
-
-impl Default for Flashlight {
-    fn default() -> Self {
-        Flashlight { power: 0.0, cone_deg: 25.0, softness: 0.3 }
-    }
-}
-
-impl Params for Flashlight {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("power", self.power, 0.0..=100_000.0, "flashlight beside the camera, W over the sphere (0: none)");
-        v.number("cone_deg", self.cone_deg, 1.0..=90.0, "half-angle of its beam, degrees");
-        v.number("softness", self.softness, 0.0..=1.0, "share of the cone over which the beam fades at its edge");
-    }
-}
-
-impl Params for LightsParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("sun_elevation_deg", self.sun_elevation_deg, 0.5..=90.0, "sun height above the horizon, degrees");
-        v.number(
-            "sun_elevation_jitter_deg",
-            self.sun_elevation_jitter_deg,
-            0.0..=45.0,
-            "random change of elevation per seed, +-degrees",
-        );
-        v.number(
-            "sun_azimuth_deg",
-            self.sun_azimuth_deg,
-            -360.0..=360.0,
-            "direction the sun shines from, degrees counter-clockwise from +x",
-        );
-        v.number(
-            "sun_azimuth_jitter_deg",
-            self.sun_azimuth_jitter_deg,
-            0.0..=180.0,
-            "random change of azimuth per seed, +-degrees",
-        );
-        v.number(
-            "sun_intensity",
-            self.sun_intensity,
-            0.0..=1000.0,
-            "DistantLight intensity (irradiance, W/m2 in Blender's terms)",
-        );
-        v.number("sun_angle_deg", self.sun_angle_deg, 0.01..=20.0, "angular diameter of the sun disc, degrees");
-        v.number("sky_intensity", self.sky_intensity, 0.0..=100.0, "sky (DomeLight) intensity multiplier");
-        v.number("altitude", self.altitude, 0.0..=60_000.0, "observer altitude for the sky model, m");
-        v.number("air_density", self.air_density, 0.0..=10.0, "air (Rayleigh) density relative to Earth's");
-        v.number("dust_density", self.dust_density, 0.0..=10.0, "dust (Mie) density relative to Earth's");
-        v.number("ozone_density", self.ozone_density, 0.0..=10.0, "ozone density relative to Earth's");
-        v.number("lamp_power", self.lamp_power, 0.0..=100_000.0, "lamp carried above the camera, W (0: none)");
-        v.section("flashlight", &self.flashlight);
-    }
 }
 
 pub struct LightsStage {

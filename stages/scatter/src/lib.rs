@@ -24,7 +24,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Params, Visitor, name_rule};
 use strata_pipeline::looks::BakeStats;
 use strata_pipeline::{Stage, StageContext, StageError, StageReport, provenance};
 use strata_plants::{Detail, Plant, PlantGenerator};
@@ -39,14 +39,16 @@ pub const SCATTER_PATH: &str = "/World/Scatter";
 /// Image width assumed when the stage has no render settings (for the level of detail only).
 const DEFAULT_WIDTH: u32 = 1920;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::entries)]
 pub struct ScatterParams {
-    /// Leave out instances that the terrain hides from every camera (and whose shadow it
-    /// hides too). Off gives the same image and ground truth with more instances.
+    /// leave out instances the terrain hides from every camera
     #[serde(default = "yes")]
+    #[param]
     pub cull_occluded: bool,
     /// One entry per instancer, by name (conventionally the generator's).
+    #[param(skip)]
     pub generators: BTreeMap<String, Placement>,
 }
 
@@ -54,9 +56,9 @@ fn yes() -> bool {
     true
 }
 
-impl Params for ScatterParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.flag("cull_occluded", self.cull_occluded, "leave out instances the terrain hides from every camera");
+impl ScatterParams {
+    /// The entries, keyed by a name of their own (the listing's dynamic part).
+    fn entries(&self, v: &mut dyn Visitor) {
         v.section("generators", &Entries(&self.generators));
     }
 }
@@ -66,12 +68,7 @@ struct Entries<'a>(&'a BTreeMap<String, Placement>);
 impl Params for Entries<'_> {
     fn visit(&self, v: &mut dyn Visitor) {
         for (name, p) in self.0 {
-            v.rule(
-                name,
-                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
-                "a name of letters, digits and underscores, starting with a letter",
-            );
+            name_rule(v, name);
             if let Some(other) = &p.near {
                 let ok = self.0.get(other).is_some_and(|o| o.near.is_none());
                 v.rule(&format!("{name}.near"), ok, "names another entry, one without a `near` of its own");

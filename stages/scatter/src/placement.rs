@@ -34,49 +34,105 @@ pub enum Surface {
 
 /// One generator's placement in a preset (`[scatter.generators.<name>]`), plus the
 /// generator's own parameters to change (`shape`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, try_from = "RawPlacement")]
+#[params(rules = Self::rules_and_shape, no_default)]
 pub struct Placement {
     /// The generator's name (`strata params` lists them).
+    #[param(skip)]
     pub generator: String,
+    /// Poisson-disk spacing: no two instances closer, m
+    #[param(range = 0.05..=1000.0, unit = "m")]
     pub min_distance: f64,
+    /// fraction of Poisson-disk points kept before masks
+    #[param(range = 0.0..=1.0)]
     pub keep_fraction: f64,
+    /// distinct shapes (prototypes) drawn from
+    #[param(range = 1..=64)]
     pub variants: i64,
+    /// smallest scale of the generator's asset
+    #[param(range = 0.01..=100.0)]
     pub scale_min: f64,
+    /// largest scale (log-uniform between)
+    #[param(range = 0.01..=100.0)]
     pub scale_max: f64,
+    /// sunk into the ground by this times the scale, m
+    #[param(range = 0.0..=0.9, unit = "m")]
     pub sink: f64,
-    /// Height above the ground floating instances (jellyfish, fish) are lifted to, drawn
-    /// between these, m; under water, never above the surface.
+    /// floating: lowest height above the ground, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub float_min: f64,
+    /// floating: highest height above the ground, m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub float_max: f64,
+    /// largest random tilt, degrees
+    #[param(range = 0.0..=90.0, unit = "deg")]
     pub max_tilt_deg: f64,
+    /// 0 stands upright, 1 along the ground's normal
+    #[param(range = 0.0..=1.0)]
     pub align: f64,
+    /// none farther from every camera, m
+    #[param(range = 1.0..=100_000.0, unit = "m")]
     pub max_distance: f64,
+    /// kept this far outside the view (shadows), m
+    #[param(range = 0.0..=1000.0, unit = "m")]
     pub cull_margin: f64,
+    /// none within this of a camera, m (xy)
+    #[param(range = 0.0..=100.0)]
     pub camera_clearance: f64,
+    /// feature size of the noise that clusters them, m
+    #[param(range = 0.5..=10_000.0, unit = "m")]
     pub patch_size: f64,
+    /// share of the ground in patches (1: everywhere)
+    #[param(range = 0.0..=1.0)]
     pub patch_cover: f64,
-    /// Feature size of the noise that picks the variant (0: each instance's own draw), m:
-    /// neighbours share a variant, so a grass's dry and green tufts come in clumps.
+    /// feature size of the noise that picks the variant (0: random), m
+    #[param(range = 0.0..=10_000.0, unit = "m")]
     pub variant_patch_size: f64,
+    /// none on flatter ground, degrees
+    #[param(range = 0.0..=90.0, unit = "deg")]
     pub slope_min_deg: f64,
+    /// none on steeper ground, degrees
+    #[param(range = 0.0..=90.0, unit = "deg")]
     pub slope_max_deg: f64,
+    /// none lower, m
+    #[param(range = -1.0e5..=1.0e5, unit = "m")]
     pub altitude_min: f64,
+    /// none higher (a tree line), m
+    #[param(range = -1.0e5..=1.0e5, unit = "m")]
     pub altitude_max: f64,
+    /// none closer above the water level, m
+    #[param(range = -1.0e5..=1.0e5, unit = "m")]
     pub above_water_min: f64,
+    /// none farther above the water level, m
+    #[param(range = -1.0e5..=1.0e5, unit = "m")]
     pub above_water_max: f64,
+    /// none where the snow cover is less
+    #[param(range = 0.0..=1.0)]
     pub snow_min: f64,
+    /// none where the snow cover is more
+    #[param(range = 0.0..=1.0)]
     pub snow_max: f64,
+    /// none where the beach attribute is more
+    #[param(range = 0.0..=1.0)]
     pub beach_max: f64,
+    #[param(skip)]
     pub surface: Surface,
     /// Only near instances of this other entry (litter under trees), within `near_radius`.
+    #[param(skip)]
     pub near: Option<String>,
+    /// with `near`: within this of one of those, m
+    #[param(range = 0.1..=1000.0, unit = "m")]
     pub near_radius: f64,
+    /// the far detail below this many pixels tall
+    #[param(range = 0.0..=100_000.0)]
     pub far_pixels: f64,
     /// The generator's parameters to change from its defaults.
+    #[param(skip)]
     pub shape: toml::Table,
     /// A library material family for every part instead of the generator's own (boulders of
     /// sandstone in a desert).
+    #[param(skip)]
     pub material: Option<String>,
 }
 
@@ -241,47 +297,14 @@ impl Placement {
             .and_then(|g| g.with_overrides(&self.shape))
             .expect("checked when the preset was read")
     }
-}
 
-impl Params for Placement {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("min_distance", self.min_distance, 0.05..=1000.0, "Poisson-disk spacing: no two instances closer, m");
-        v.number("keep_fraction", self.keep_fraction, 0.0..=1.0, "fraction of Poisson-disk points kept before masks");
-        v.integer("variants", self.variants, 1..=64, "distinct shapes (prototypes) drawn from");
-        v.number("scale_min", self.scale_min, 0.01..=100.0, "smallest scale of the generator's asset");
-        v.number("scale_max", self.scale_max, 0.01..=100.0, "largest scale (log-uniform between)");
+    /// The rules across fields, then the generator's own parameters (known by its name only).
+    fn rules_and_shape(&self, v: &mut dyn Visitor) {
         v.rule("scale_max", self.scale_min <= self.scale_max, "scale_min <= scale_max");
-        v.number("sink", self.sink, 0.0..=0.9, "sunk into the ground by this times the scale, m");
-        v.number("float_min", self.float_min, 0.0..=1000.0, "floating: lowest height above the ground, m");
-        v.number("float_max", self.float_max, 0.0..=1000.0, "floating: highest height above the ground, m");
         v.rule("float_max", self.float_min <= self.float_max, "float_min <= float_max");
-        v.number("max_tilt_deg", self.max_tilt_deg, 0.0..=90.0, "largest random tilt, degrees");
-        v.number("align", self.align, 0.0..=1.0, "0 stands upright, 1 along the ground's normal");
-        v.number("max_distance", self.max_distance, 1.0..=100_000.0, "none farther from every camera, m");
-        v.number("cull_margin", self.cull_margin, 0.0..=1000.0, "kept this far outside the view (shadows), m");
-        v.number("camera_clearance", self.camera_clearance, 0.0..=100.0, "none within this of a camera, m (xy)");
-        v.number("patch_size", self.patch_size, 0.5..=10_000.0, "feature size of the noise that clusters them, m");
-        v.number("patch_cover", self.patch_cover, 0.0..=1.0, "share of the ground in patches (1: everywhere)");
-        v.number(
-            "variant_patch_size",
-            self.variant_patch_size,
-            0.0..=10_000.0,
-            "feature size of the noise that picks the variant (0: random), m",
-        );
-        v.number("slope_min_deg", self.slope_min_deg, 0.0..=90.0, "none on flatter ground, degrees");
-        v.number("slope_max_deg", self.slope_max_deg, 0.0..=90.0, "none on steeper ground, degrees");
         v.rule("slope_max_deg", self.slope_min_deg <= self.slope_max_deg, "slope_min_deg <= slope_max_deg");
-        v.number("altitude_min", self.altitude_min, -1.0e5..=1.0e5, "none lower, m");
-        v.number("altitude_max", self.altitude_max, -1.0e5..=1.0e5, "none higher (a tree line), m");
         v.rule("altitude_max", self.altitude_min <= self.altitude_max, "altitude_min <= altitude_max");
-        v.number("above_water_min", self.above_water_min, -1.0e5..=1.0e5, "none closer above the water level, m");
-        v.number("above_water_max", self.above_water_max, -1.0e5..=1.0e5, "none farther above the water level, m");
         v.rule("above_water_max", self.above_water_min <= self.above_water_max, "above_water_min <= above_water_max");
-        v.number("snow_min", self.snow_min, 0.0..=1.0, "none where the snow cover is less");
-        v.number("snow_max", self.snow_max, 0.0..=1.0, "none where the snow cover is more");
-        v.number("beach_max", self.beach_max, 0.0..=1.0, "none where the beach attribute is more");
-        v.number("near_radius", self.near_radius, 0.1..=1000.0, "with `near`: within this of one of those, m");
-        v.number("far_pixels", self.far_pixels, 0.0..=100_000.0, "the far detail below this many pixels tall");
         v.section("shape", self.generator().params());
     }
 }

@@ -27,46 +27,57 @@ pub const WATER_PATH: &str = "/World/Terrain/Water";
 const LOOKS_PATH: &str = "/World/Looks/Terrain";
 const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::rules)]
 pub struct TerrainParams {
+    #[param(section)]
     pub shape: TerrainShape,
+    #[param(section)]
     pub mesh: MeshParams,
     /// Which family each region shows, and its parameters (`[terrain.materials.<region>]`).
     #[serde(default)]
+    #[param(skip)]
     pub materials: TerrainMaterials,
     /// The water as a medium; clear (no volume) when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub medium: Option<WaterMedium>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct MeshParams {
-    /// Terrain farther than this from every camera is left out (d_max).
+    /// terrain farther from the camera is left out, m
+    #[param(range = 10.0..=100_000.0, unit = "m")]
     pub view_distance: f64,
-    /// Finest cell size in pixels in view (spherical marching cubes); the budget per pixel
-    /// picks the size actually used.
+    /// finest cell size in pixels in view
+    #[param(range = 0.25..=256.0)]
     pub pixels_per_cell: f64,
-    /// Radial over lateral cell size in view: fewer triangles on grazing ground.
+    /// radial over lateral cell size in view
+    #[param(range = 1.0..=16.0)]
     pub radial_stretch: f64,
-    /// Triangle budget of the view's mesh per image pixel: cells are coarsened from
-    /// `pixels_per_cell` until the mesh fits it.
+    /// triangle budget per image pixel in view
+    #[param(range = 0.05..=64.0)]
     pub faces_per_pixel: f64,
-    /// Half-size of the coarse surround kept for shadows and reflections, m.
+    /// half-size of the coarse surround, m
+    #[param(range = 0.0..=100_000.0, unit = "m")]
     pub shadow_distance: f64,
-    /// Cell size of the coarse surround, m.
+    /// cell size of the coarse surround, m
+    #[param(range = 0.1..=1000.0, unit = "m")]
     pub coarse_cell: f64,
-    /// Continue the open-sky surface past the view distance towards the horizon, in a
-    /// coarse ring around the first camera, so no sky shows below the horizon.
+    /// continue the ground past the view distance to the horizon
     #[serde(default = "default_true")]
+    #[param]
     pub horizon: bool,
-    /// Keep sheets and spikes thinner than a view cell (slower meshing).
+    /// keep sheets and spikes thinner than a view cell (slower)
     #[serde(default)]
+    #[param]
     pub thin_features: bool,
-    /// Longest edge on screen the visible surface is refined to, pixels (hidden faces are
-    /// culled first, so the budget buys these); 0 leaves the marching-cubes faces as they are.
+    /// longest visible edge on screen after refinement, px (0: none)
     #[serde(default = "default_edge_pixels")]
+    #[param(range = 0.0..=64.0)]
     pub edge_pixels: f64,
 }
 
@@ -78,38 +89,16 @@ fn default_true() -> bool {
     true
 }
 
-impl Params for TerrainParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("shape", &self.shape);
-        v.section("mesh", &self.mesh);
-        if let Some(m) = &self.medium {
-            v.section("medium", m);
+impl TerrainParams {
+    fn rules(&self, v: &mut dyn Visitor) {
+        if self.medium.is_some() {
             v.rule("medium", self.shape.water.is_some(), "a water medium needs [terrain.shape.water]");
         }
     }
 }
 
-impl Params for MeshParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "view_distance",
-            self.view_distance,
-            10.0..=100_000.0,
-            "terrain farther from the camera is left out, m",
-        );
-        v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "finest cell size in pixels in view");
-        v.number("radial_stretch", self.radial_stretch, 1.0..=16.0, "radial over lateral cell size in view");
-        v.number("faces_per_pixel", self.faces_per_pixel, 0.05..=64.0, "triangle budget per image pixel in view");
-        v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
-        v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
-        v.flag("horizon", self.horizon, "continue the ground past the view distance to the horizon");
-        v.flag("thin_features", self.thin_features, "keep sheets and spikes thinner than a view cell (slower)");
-        v.number(
-            "edge_pixels",
-            self.edge_pixels,
-            0.0..=64.0,
-            "longest visible edge on screen after refinement, px (0: none)",
-        );
+impl MeshParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule(
             "coarse_cell",
             self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,

@@ -5,42 +5,40 @@
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_usd::Value;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct WaterMedium {
-    /// Absorption coefficient per channel, 1/m: sea water takes red first.
+    /// red absorption, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub absorption_red: f64,
+    /// green absorption, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub absorption_green: f64,
+    /// blue absorption, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub absorption_blue: f64,
-    /// Scattering coefficient per channel, 1/m: suspended particles and plankton.
+    /// red scattering, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub scattering_red: f64,
+    /// green scattering, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub scattering_green: f64,
+    /// blue scattering, 1/m
+    #[param(range = 0.0..=10.0, unit = "1/m")]
     pub scattering_blue: f64,
-    /// Henyey-Greenstein anisotropy of the scattering (sea water scatters forward).
+    /// forward (>0) or backward (<0) scattering
+    #[param(range = -0.95..=0.95)]
     pub anisotropy: f64,
-    /// Contrast of the caustic pattern on lit surfaces below the water, 0 (none) to 1.
+    /// contrast of the caustic pattern below the water
+    #[param(range = 0.0..=1.0)]
     pub caustics: f64,
-    /// Size of the caustic cells, m.
+    /// size of the caustic cells, m
+    #[param(range = 0.05..=20.0, unit = "m")]
     pub caustic_scale: f64,
-}
-
-impl Params for WaterMedium {
-    fn visit(&self, v: &mut dyn Visitor) {
-        let [ar, ag, ab] = self.absorption();
-        v.number("absorption_red", ar, 0.0..=10.0, "red absorption, 1/m");
-        v.number("absorption_green", ag, 0.0..=10.0, "green absorption, 1/m");
-        v.number("absorption_blue", ab, 0.0..=10.0, "blue absorption, 1/m");
-        let [sr, sg, sb] = self.scattering();
-        v.number("scattering_red", sr, 0.0..=10.0, "red scattering, 1/m");
-        v.number("scattering_green", sg, 0.0..=10.0, "green scattering, 1/m");
-        v.number("scattering_blue", sb, 0.0..=10.0, "blue scattering, 1/m");
-        v.number("anisotropy", self.anisotropy, -0.95..=0.95, "forward (>0) or backward (<0) scattering");
-        v.number("caustics", self.caustics, 0.0..=1.0, "contrast of the caustic pattern below the water");
-        v.number("caustic_scale", self.caustic_scale, 0.05..=20.0, "size of the caustic cells, m");
-    }
 }
 
 impl WaterMedium {

@@ -29,10 +29,11 @@ pub fn write_clouds(
     seed: Seed,
     camera: &StageCamera,
 ) -> Result<Made, StageError> {
+    let p = &p.clamped();
     let centre: Vec2 = camera.position().as_vec3().truncate();
-    let extent = strata_core::preset::clamp_real(p.extent, 500.0..=100_000.0);
+    let extent = p.extent as f32;
     let field = CloudField::new(p.kind, &p.params, seed, centre, extent);
-    let voxels = strata_core::preset::clamp_count(p.voxels, 16..=1024) as usize;
+    let voxels = p.voxels as u32 as usize;
     let voxel_size = field.voxel_size_for(voxels);
     let grid = voxelize(&field, voxel_size);
     // OpenVDB indexes voxel centres: voxel (0, 0, 0)'s centre is half a voxel in from the corner.

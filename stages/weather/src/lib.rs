@@ -179,7 +179,7 @@ impl Stage for WeatherStage {
                     ("strata:fog:density".to_owned(), Value::Float(f.density as f32)),
                     ("strata:fog:falloffHeight".to_owned(), Value::Float(f.falloff_height as f32)),
                     ("strata:fog:baseAltitude".to_owned(), Value::Float(f.base_altitude as f32)),
-                    ("strata:fog:albedo".to_owned(), Value::Color3(Vec3::from(f.color.clamped()))),
+                    ("strata:fog:albedo".to_owned(), Value::Color3(Vec3::from(f.color.channels()))),
                     ("strata:fog:anisotropy".to_owned(), Value::Float(f.anisotropy as f32)),
                 ],
             )

@@ -115,11 +115,12 @@ pub fn author(
     water: &Water,
     frames: &Frames,
 ) -> Result<usize, String> {
+    let choice = &choice.clamped();
     let spectrum = OceanSpectrum::new(&choice.params, wind, seed);
     let eye = camera.position().as_vec3().truncate();
     let corners = [water.lo, water.hi, [water.lo[0], water.hi[1]], [water.hi[0], water.lo[1]]];
     let outer = corners.iter().map(|c| Vec2::from(*c).distance(eye)).fold(0.0, f32::max);
-    let segments = strata_core::preset::clamp_count(choice.segments, 16..=4096) as usize;
+    let segments = choice.segments as u32 as usize;
     let rings = Rings::new(eye, segments, (choice.view_distance as f32).min(outer), outer);
     let rest = rings.rest_positions();
     let step = spectrum.size() / spectrum.resolution() as f32;

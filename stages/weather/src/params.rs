@@ -3,37 +3,44 @@
 
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_weather::{CloudParams, CloudType, FogParams, OceanParams, PrecipitationParams, Wind};
 
-const CHANCE: std::ops::RangeInclusive<f64> = 0.0..=1.0;
-
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(no_default)]
 pub struct WeatherParams {
-    /// Frames with time samples (1: a still image); particles and waves move across them.
+    /// frames with time samples (0 or 1: a still image)
+    #[param(range = 0..=10_000)]
     pub frames: i64,
+    #[param(section)]
     pub wind: WindParams,
+    #[param(section)]
     pub clouds: CloudsParams,
+    #[param(section)]
     pub fog: FogChoice,
+    #[param(section)]
     pub precipitation: PrecipitationChoice,
+    #[param(section)]
     pub ocean: OceanChoice,
 }
 
 /// The one wind every element shares, varied per seed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct WindParams {
+    /// wind speed, m/s
+    #[param(range = 0.0..=40.0, default = 4.0, unit = "m/s")]
     pub speed: f64,
+    /// random change of speed per seed, +-m/s
+    #[param(range = 0.0..=40.0, default = 2.0)]
     pub speed_jitter: f64,
+    /// direction it blows toward, degrees from +x
+    #[param(range = -360.0..=360.0, default = 0.0)]
     pub direction_deg: f64,
+    /// random change per seed, +-degrees
+    #[param(range = 0.0..=180.0, default = 180.0)]
     pub direction_jitter_deg: f64,
-}
-
-impl Default for WindParams {
-    fn default() -> Self {
-        WindParams { speed: 4.0, speed_jitter: 2.0, direction_deg: 0.0, direction_jitter_deg: 180.0 }
-    }
 }
 
 impl WindParams {
@@ -47,137 +54,66 @@ impl WindParams {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct CloudsParams {
+    /// chance that a seed has clouds
+    #[param(range = 0.0..=1.0, default = 0.0)]
     pub chance: f64,
+    #[param(skip, default = CloudType::Cumulus)]
     pub kind: CloudType,
-    /// Side of the square of sky the clouds cover, centred on the camera, m.
+    /// side of the square of sky they cover, m
+    #[param(range = 500.0..=100_000.0, default = 30_000.0, unit = "m")]
     pub extent: f64,
-    /// Voxels along the grid's longest side.
+    /// voxels along the grid's longest side
+    #[param(range = 16..=1024, default = 256)]
     pub voxels: i64,
+    #[param(section)]
     pub params: CloudParams,
 }
 
-impl Default for CloudsParams {
-    fn default() -> Self {
-        CloudsParams {
-            chance: 0.0,
-            kind: CloudType::Cumulus,
-            // A deck 1-2 km up reaches the horizon's last few degrees 15 km out.
-            extent: 30_000.0,
-            voxels: 256,
-            params: CloudParams::default(),
-        }
-    }
-}
-
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
+#[params(no_default)]
 pub struct FogChoice {
+    /// chance that a seed has fog
+    #[param(range = CloudsParams::CHANCE)]
     pub chance: f64,
+    #[param(section)]
     pub params: FogParams,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct PrecipitationChoice {
+    /// chance that a seed has this rain, snow, dust or leaves
+    #[param(range = CloudsParams::CHANCE, default = 0.0)]
     pub chance: f64,
+    #[param(section)]
     pub params: PrecipitationParams,
-    /// How wet every surface is while it rains, 0 (dry) to 1 (soaked).
+    /// how wet surfaces are in rain (0 dry, 1 soaked)
+    #[param(range = 0.0..=1.0, default = 0.8)]
     pub wetness: f64,
-    /// How much of the upward faces snow covers while it snows, 0 to 1.
+    /// share of upward faces snow covers while it snows
+    #[param(range = 0.0..=1.0, default = 0.7)]
     pub snow_cover: f64,
-    /// Dust's haze: the distance at which it halves a far surface's contrast, m (0: none).
+    /// dust: distance at which its haze halves contrast, m (0: none)
+    #[param(range = 0.0..=100_000.0, default = 800.0)]
     pub haze_distance: f64,
 }
 
-impl Default for PrecipitationChoice {
-    fn default() -> Self {
-        PrecipitationChoice {
-            chance: 0.0,
-            params: PrecipitationParams::default(),
-            wetness: 0.8,
-            snow_cover: 0.7,
-            haze_distance: 800.0,
-        }
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct OceanChoice {
-    /// Chance of waves where the terrain has water.
+    /// chance of waves where the terrain has water
+    #[param(range = CloudsParams::CHANCE, default = 0.0)]
     pub chance: f64,
-    /// Waves reach this far from the camera; the water beyond stays flat, m.
+    /// waves reach this far from the camera, m
+    #[param(range = 10.0..=100_000.0, default = 2000.0, unit = "m")]
     pub view_distance: f64,
-    /// Segments around the camera: the cells' angular size, so their size grows with distance.
+    /// cells around the camera (their angular size)
+    #[param(range = 16..=4096, default = 256)]
     pub segments: i64,
+    #[param(section)]
     pub params: OceanParams,
-}
-
-impl Default for OceanChoice {
-    fn default() -> Self {
-        OceanChoice { chance: 0.0, view_distance: 2000.0, segments: 256, params: OceanParams::default() }
-    }
-}
-
-impl Params for WeatherParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("frames", self.frames, 0..=10_000, "frames with time samples (0 or 1: a still image)");
-        v.section("wind", &self.wind);
-        v.section("clouds", &self.clouds);
-        v.section("fog", &self.fog);
-        v.section("precipitation", &self.precipitation);
-        v.section("ocean", &self.ocean);
-    }
-}
-
-impl Params for WindParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("speed", self.speed, 0.0..=40.0, "wind speed, m/s");
-        v.number("speed_jitter", self.speed_jitter, 0.0..=40.0, "random change of speed per seed, +-m/s");
-        v.number("direction_deg", self.direction_deg, -360.0..=360.0, "direction it blows toward, degrees from +x");
-        v.number("direction_jitter_deg", self.direction_jitter_deg, 0.0..=180.0, "random change per seed, +-degrees");
-    }
-}
-
-impl Params for CloudsParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("chance", self.chance, CHANCE, "chance that a seed has clouds");
-        v.number("extent", self.extent, 500.0..=100_000.0, "side of the square of sky they cover, m");
-        v.integer("voxels", self.voxels, 16..=1024, "voxels along the grid's longest side");
-        v.section("params", &self.params);
-    }
-}
-
-impl Params for FogChoice {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("chance", self.chance, CHANCE, "chance that a seed has fog");
-        v.section("params", &self.params);
-    }
-}
-
-impl Params for PrecipitationChoice {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("chance", self.chance, CHANCE, "chance that a seed has this rain, snow, dust or leaves");
-        v.section("params", &self.params);
-        v.number("wetness", self.wetness, 0.0..=1.0, "how wet surfaces are in rain (0 dry, 1 soaked)");
-        v.number("snow_cover", self.snow_cover, 0.0..=1.0, "share of upward faces snow covers while it snows");
-        v.number(
-            "haze_distance",
-            self.haze_distance,
-            0.0..=100_000.0,
-            "dust: distance at which its haze halves contrast, m (0: none)",
-        );
-    }
-}
-
-impl Params for OceanChoice {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("chance", self.chance, CHANCE, "chance of waves where the terrain has water");
-        v.number("view_distance", self.view_distance, 10.0..=100_000.0, "waves reach this far from the camera, m");
-        v.integer("segments", self.segments, 16..=4096, "cells around the camera (their angular size)");
-        v.section("params", &self.params);
-    }
 }

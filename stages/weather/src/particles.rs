@@ -44,7 +44,8 @@ pub fn particle_view(
 /// what the particles in the view's box cost, so a dense dust far out would take billions.
 /// The nearest particles, the ones a pixel resolves, are kept.
 fn within_budget(precipitation: &Precipitation, view: ViewVolume, params: &PrecipitationParams) -> ViewVolume {
-    let budget = strata_core::preset::clamp_count(params.max_particles, 0..=20_000_000) as f64;
+    let params = &params.clamped();
+    let budget = params.max_particles as u32 as f64;
     let expected = precipitation.expected_count(&view);
     if expected <= budget {
         return view;

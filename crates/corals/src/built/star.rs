@@ -4,13 +4,12 @@
 //! each scaled 0.9-1.2 and pushed in).
 
 use std::f32::consts::PI;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_assets::icosphere::icosphere;
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::{TriMesh, box_uvs};
 use strata_plants::{Detail, Plant, Species};
 
@@ -18,33 +17,28 @@ use super::look::{coral, fit_size, pick_color, shade_by_height};
 use super::random::between;
 use super::tentacles::TentacleParams;
 
-const RADIUS: RangeInclusive<f64> = 0.05..=0.5;
-const RISE: RangeInclusive<f64> = 0.0..=0.9;
-const CUPS: RangeInclusive<i64> = 12..=600;
-const CUP_DEPTH: RangeInclusive<f64> = 0.0..=0.15;
-const RIM_HEIGHT: RangeInclusive<f64> = 0.0..=0.1;
-const PERTURB: RangeInclusive<f64> = 0.0..=0.3;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct StarCoralParams {
+    /// dome radius, m
+    #[param(range = 0.05..=0.5, unit = "m")]
     pub radius: f64,
+    /// how far the sphere's centre stands above the floor, radii
+    #[param(range = 0.0..=0.9)]
     pub rise: f64,
+    /// polyp cups over the whole sphere
+    #[param(range = 12..=600)]
     pub cups: i64,
+    /// depth of a cup's pit, radii of the dome
+    #[param(range = 0.0..=0.15)]
     pub cup_depth: f64,
+    /// height of a cup's rim, radii of the dome
+    #[param(range = 0.0..=0.1)]
     pub rim_height: f64,
+    /// lumpiness of the dome (the dual mesh's perturbation)
+    #[param(range = 0.0..=0.3)]
     pub perturb: f64,
-}
-
-impl Params for StarCoralParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("radius", self.radius, RADIUS, "dome radius, m");
-        v.number("rise", self.rise, RISE, "how far the sphere's centre stands above the floor, radii");
-        v.integer("cups", self.cups, CUPS, "polyp cups over the whole sphere");
-        v.number("cup_depth", self.cup_depth, CUP_DEPTH, "depth of a cup's pit, radii of the dome");
-        v.number("rim_height", self.rim_height, RIM_HEIGHT, "height of a cup's rim, radii of the dome");
-        v.number("perturb", self.perturb, PERTURB, "lumpiness of the dome (the dual mesh's perturbation)");
-    }
 }
 
 pub fn star_coral() -> Species<StarCoralParams> {
@@ -65,12 +59,13 @@ pub fn star_coral() -> Species<StarCoralParams> {
 }
 
 fn build(p: &StarCoralParams, seed: Seed, detail: Detail) -> Plant {
-    let radius = real(p.radius, RADIUS);
-    let rise = real(p.rise, RISE);
-    let cups = count(p.cups, CUPS) as usize;
-    let depth = real(p.cup_depth, CUP_DEPTH);
-    let rim = real(p.rim_height, RIM_HEIGHT);
-    let perturb = real(p.perturb, PERTURB);
+    let p = &p.clamped();
+    let radius = p.radius as f32;
+    let rise = p.rise as f32;
+    let cups = p.cups as u32 as usize;
+    let depth = p.cup_depth as f32;
+    let rim = p.rim_height as f32;
+    let perturb = p.perturb as f32;
     let sphere = icosphere(if detail == Detail::Near { 5 } else { 4 });
     // Cup centres on a Fibonacci sphere; a cup's size is the spacing between them.
     let centres: Vec<Vec3> = (0..cups)

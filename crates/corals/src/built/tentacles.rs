@@ -4,26 +4,17 @@
 
 use std::collections::BTreeMap;
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::skeleton::perpendiculars;
 use strata_plants::{Detail, geom};
 
 use super::random::{between, signed, unit};
 use super::sweep::closed_tube;
-
-const MIN_DISTANCE: RangeInclusive<f64> = 0.004..=0.05;
-const Z_ANGLE_THRESHOLD: RangeInclusive<f64> = 0.0..=3.2;
-const RADIUS_THRESHOLD: RangeInclusive<f64> = 0.0..=1.0;
-const DENSITY: RangeInclusive<f64> = 0.0..=4000.0;
-const BRANCH_COUNT: RangeInclusive<i64> = 0..=4;
-const BRANCH_LENGTH: RangeInclusive<f64> = 0.002..=0.03;
-const COLOR: RangeInclusive<i64> = 0..=3;
 
 /// Most tentacles on one coral at Near (a bound on any density); Far keeps one in four.
 const MOST: usize = 240;
@@ -33,15 +24,29 @@ const COLORS: [Vec3; 4] =
     [Vec3::new(0.66, 0.58, 0.42), Vec3::new(0.28, 0.52, 0.2), Vec3::new(0.42, 0.3, 0.52), Vec3::new(0.68, 0.36, 0.4)];
 
 /// The `tentacles` section of a coral's parameters, after Infinigen's Coral Tentacles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct TentacleParams {
+    /// least distance between two tentacles' roots, metres
+    #[param(range = 0.004..=0.05, default = 0.012, unit = "m")]
     pub min_distance: f64,
+    /// faces within this angle of straight up carry tentacles, radians
+    #[param(range = 0.0..=3.2, default = 0.9, unit = "rad")]
     pub z_angle_threshold: f64,
+    /// faces at least this fraction of the body's reach from its axis carry tentacles
+    #[param(range = 0.0..=1.0, default = 0.7)]
     pub radius_threshold: f64,
+    /// tentacles per square metre of eligible surface (0: none)
+    #[param(range = 0.0..=4000.0, default = 900.0)]
     pub density: f64,
+    /// side branches of each tentacle (none at Far)
+    #[param(range = 0..=4, default = 2)]
     pub branch_count: i64,
+    /// length of a tentacle's stem, metres
+    #[param(range = 0.002..=0.03, default = 0.008, unit = "m")]
     pub branch_length: f64,
+    /// tentacle colour: cream, green, lavender, pale pink
+    #[param(range = 0..=3, default = 0)]
     pub color: i64,
 }
 
@@ -49,47 +54,6 @@ impl TentacleParams {
     /// No tentacles at all.
     pub fn none() -> TentacleParams {
         TentacleParams { density: 0.0, ..TentacleParams::default() }
-    }
-}
-
-impl Default for TentacleParams {
-    fn default() -> Self {
-        TentacleParams {
-            min_distance: 0.012,
-            z_angle_threshold: 0.9,
-            radius_threshold: 0.7,
-            density: 900.0,
-            branch_count: 2,
-            branch_length: 0.008,
-            color: 0,
-        }
-    }
-}
-
-impl Params for TentacleParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "min_distance",
-            self.min_distance,
-            MIN_DISTANCE,
-            "least distance between two tentacles' roots, metres",
-        );
-        v.number(
-            "z_angle_threshold",
-            self.z_angle_threshold,
-            Z_ANGLE_THRESHOLD,
-            "faces within this angle of straight up carry tentacles, radians",
-        );
-        v.number(
-            "radius_threshold",
-            self.radius_threshold,
-            RADIUS_THRESHOLD,
-            "faces at least this fraction of the body's reach from its axis carry tentacles",
-        );
-        v.number("density", self.density, DENSITY, "tentacles per square metre of eligible surface (0: none)");
-        v.integer("branch_count", self.branch_count, BRANCH_COUNT, "side branches of each tentacle (none at Far)");
-        v.number("branch_length", self.branch_length, BRANCH_LENGTH, "length of a tentacle's stem, metres");
-        v.integer("color", self.color, COLOR, "tentacle colour: cream, green, lavender, pale pink");
     }
 }
 
@@ -104,9 +68,10 @@ pub struct Site {
 /// from the body's vertical axis), thrown at random by area and kept only at least
 /// `min_distance` from every root kept before. Far keeps the first quarter.
 pub fn sites(body: &TriMesh, p: &TentacleParams, seed: Seed, detail: Detail) -> Vec<Site> {
-    let min_distance = real(p.min_distance, MIN_DISTANCE);
-    let min_cos = libm::cosf(real(p.z_angle_threshold, Z_ANGLE_THRESHOLD));
-    let radius_threshold = real(p.radius_threshold, RADIUS_THRESHOLD);
+    let p = &p.clamped();
+    let min_distance = p.min_distance as f32;
+    let min_cos = libm::cosf(p.z_angle_threshold as f32);
+    let radius_threshold = p.radius_threshold as f32;
     let reach = body.positions.iter().map(|q| q.truncate().length()).fold(0.0f32, f32::max);
     // Eligible faces with their cumulative area, for draws proportional to area.
     let mut faces: Vec<(usize, Vec3, f32)> = Vec::new();
@@ -121,7 +86,7 @@ pub fn sites(body: &TriMesh, p: &TentacleParams, seed: Seed, detail: Detail) -> 
             faces.push((f, normal, total));
         }
     }
-    let wanted = ((real(p.density, DENSITY) * total) as usize).min(MOST);
+    let wanted = ((p.density as f32 * total) as usize).min(MOST);
     let mut rng = seed.child("sites").rng();
     let mut kept: Vec<Site> = Vec::new();
     // Roots by cell of side `min_distance`: a rival can only be in the 27 cells around.
@@ -163,9 +128,10 @@ pub fn sites(body: &TriMesh, p: &TentacleParams, seed: Seed, detail: Detail) -> 
 /// The tentacles over `body`, painted in their colour: each a stem along its site's normal
 /// (bent a little at random) with side branches at Near; empty when the density is zero.
 pub fn tentacles(body: &TriMesh, p: &TentacleParams, seed: Seed, detail: Detail) -> TriMesh {
-    let length = real(p.branch_length, BRANCH_LENGTH);
-    let branches = if detail == Detail::Near { count(p.branch_count, BRANCH_COUNT) } else { 0 };
-    let color = COLORS[count(p.color, COLOR) as usize];
+    let p = &p.clamped();
+    let length = p.branch_length as f32;
+    let branches = if detail == Detail::Near { p.branch_count as u32 } else { 0 };
+    let color = COLORS[p.color as u32 as usize];
     let (sides, stem_points) = match detail {
         Detail::Near => (4, 3),
         Detail::Far => (3, 2),

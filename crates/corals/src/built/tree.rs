@@ -6,11 +6,10 @@
 //! every branch in one plane (`planarity`), a lattice of thin twigs.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::{TriMesh, box_uvs};
 use strata_plants::skeleton::{random_unit, turned};
@@ -21,20 +20,6 @@ use super::random::{between, signed, unit};
 use super::sweep::closed_tube;
 use super::tentacles::TentacleParams;
 
-const BRANCH_COUNT: RangeInclusive<i64> = 1..=10;
-const SECONDARY_BRANCH_COUNT: RangeInclusive<i64> = 0..=6;
-const TERTIARY_BRANCH_COUNT: RangeInclusive<i64> = 0..=5;
-const HORIZONTAL_SPAN: RangeInclusive<f64> = 0.0..=2.5;
-const LENGTH: RangeInclusive<f64> = 0.05..=0.6;
-const SECONDARY_LENGTH: RangeInclusive<f64> = 0.1..=1.0;
-const TERTIARY_LENGTH: RangeInclusive<f64> = 0.1..=1.0;
-const BASE_RADIUS: RangeInclusive<f64> = 0.003..=0.04;
-const RADIUS_DECAY_RATIO: RangeInclusive<f64> = 0.3..=0.95;
-const UPWARD_PULL: RangeInclusive<f64> = 0.0..=1.0;
-const WANDER: RangeInclusive<f64> = 0.0..=0.8;
-const FLATNESS: RangeInclusive<f64> = 0.0..=0.85;
-const PLANARITY: RangeInclusive<f64> = 0.0..=1.0;
-
 /// Path points of a branch at each level, before detail thins them (the same curves at
 /// Near and Far); Far keeps every `FAR_STRIDE`-th.
 const STEPS: [usize; 3] = [12, 8, 6];
@@ -44,67 +29,51 @@ const FAR_SIDES: [u32; 3] = [5, 4, 3];
 /// No branch is thinner than this (metres): coral tips stay blunt.
 const THINNEST: f32 = 0.0015;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct TreeCoralParams {
+    /// primary branches rising from the base
+    #[param(range = 1..=10)]
     pub branch_count: i64,
+    /// secondary branches on each primary
+    #[param(range = 0..=6)]
     pub secondary_branch_count: i64,
+    /// tertiary branches on each secondary
+    #[param(range = 0..=5)]
     pub tertiary_branch_count: i64,
+    /// horizontal run of a primary branch per unit of rise as it leaves the base
+    #[param(range = 0.0..=2.5)]
     pub horizontal_span: f64,
+    /// length of a primary branch, metres
+    #[param(range = 0.05..=0.6, unit = "m")]
     pub length: f64,
+    /// secondary branch length over its parent's
+    #[param(range = 0.1..=1.0)]
     pub secondary_length: f64,
+    /// tertiary branch length over its parent's
+    #[param(range = 0.1..=1.0)]
     pub tertiary_length: f64,
+    /// radius of a primary branch at the base, metres
+    #[param(range = 0.003..=0.04, unit = "m")]
     pub base_radius: f64,
+    /// radius at a branch's tip, and of a child at its fork, over the parent's
+    #[param(range = 0.3..=0.95)]
     pub radius_decay_ratio: f64,
+    /// how strongly branches turn toward straight up
+    #[param(range = 0.0..=1.0)]
     pub upward_pull: f64,
+    /// random bending of branches as they grow
+    #[param(range = 0.0..=0.8)]
     pub wander: f64,
+    /// branches flattened into plates facing up (elkhorn)
+    #[param(range = 0.0..=0.85)]
     pub flatness: f64,
+    /// branches kept in one upright plane (a fan)
+    #[param(range = 0.0..=1.0)]
     pub planarity: f64,
+    #[param(section)]
     pub tentacles: TentacleParams,
-}
-
-impl Params for TreeCoralParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("branch_count", self.branch_count, BRANCH_COUNT, "primary branches rising from the base");
-        v.integer(
-            "secondary_branch_count",
-            self.secondary_branch_count,
-            SECONDARY_BRANCH_COUNT,
-            "secondary branches on each primary",
-        );
-        v.integer(
-            "tertiary_branch_count",
-            self.tertiary_branch_count,
-            TERTIARY_BRANCH_COUNT,
-            "tertiary branches on each secondary",
-        );
-        v.number(
-            "horizontal_span",
-            self.horizontal_span,
-            HORIZONTAL_SPAN,
-            "horizontal run of a primary branch per unit of rise as it leaves the base",
-        );
-        v.number("length", self.length, LENGTH, "length of a primary branch, metres");
-        v.number(
-            "secondary_length",
-            self.secondary_length,
-            SECONDARY_LENGTH,
-            "secondary branch length over its parent's",
-        );
-        v.number("tertiary_length", self.tertiary_length, TERTIARY_LENGTH, "tertiary branch length over its parent's");
-        v.number("base_radius", self.base_radius, BASE_RADIUS, "radius of a primary branch at the base, metres");
-        v.number(
-            "radius_decay_ratio",
-            self.radius_decay_ratio,
-            RADIUS_DECAY_RATIO,
-            "radius at a branch's tip, and of a child at its fork, over the parent's",
-        );
-        v.number("upward_pull", self.upward_pull, UPWARD_PULL, "how strongly branches turn toward straight up");
-        v.number("wander", self.wander, WANDER, "random bending of branches as they grow");
-        v.number("flatness", self.flatness, FLATNESS, "branches flattened into plates facing up (elkhorn)");
-        v.number("planarity", self.planarity, PLANARITY, "branches kept in one upright plane (a fan)");
-        v.section("tentacles", &self.tentacles);
-    }
 }
 
 pub fn bush_coral() -> Species<TreeCoralParams> {
@@ -280,21 +249,21 @@ impl Growth {
 }
 
 fn build(p: &TreeCoralParams, seed: Seed, detail: Detail) -> Plant {
-    let primaries = count(p.branch_count, BRANCH_COUNT);
-    let secondaries = count(p.secondary_branch_count, SECONDARY_BRANCH_COUNT);
-    let tertiaries = count(p.tertiary_branch_count, TERTIARY_BRANCH_COUNT);
-    let span = real(p.horizontal_span, HORIZONTAL_SPAN);
-    let length = real(p.length, LENGTH);
-    let (secondary_length, tertiary_length) =
-        (real(p.secondary_length, SECONDARY_LENGTH), real(p.tertiary_length, TERTIARY_LENGTH));
-    let base_radius = real(p.base_radius, BASE_RADIUS);
+    let p = &p.clamped();
+    let primaries = p.branch_count as u32;
+    let secondaries = p.secondary_branch_count as u32;
+    let tertiaries = p.tertiary_branch_count as u32;
+    let span = p.horizontal_span as f32;
+    let length = p.length as f32;
+    let (secondary_length, tertiary_length) = (p.secondary_length as f32, p.tertiary_length as f32);
+    let base_radius = p.base_radius as f32;
     let growth = Growth {
-        upward: real(p.upward_pull, UPWARD_PULL),
-        wander: real(p.wander, WANDER),
-        decay: real(p.radius_decay_ratio, RADIUS_DECAY_RATIO),
-        planarity: real(p.planarity, PLANARITY),
+        upward: p.upward_pull as f32,
+        wander: p.wander as f32,
+        decay: p.radius_decay_ratio as f32,
+        planarity: p.planarity as f32,
     };
-    let flatness = real(p.flatness, FLATNESS);
+    let flatness = p.flatness as f32;
 
     let mut rng = seed.child("branches").rng();
     let mut branches = Vec::new();

@@ -4,11 +4,9 @@
 //! differing lengths; each tube's top face is removed, and the surface is smoothed and
 //! given a wall, so every tube is hollow.
 
-use std::ops::RangeInclusive;
-
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_real as real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::box_uvs;
 use strata_plants::{Detail, Plant, Species};
@@ -18,16 +16,6 @@ use super::poly::PolyMesh;
 use super::random::{between, signed, unit};
 use super::tentacles::TentacleParams;
 
-const RADIUS: RangeInclusive<f64> = 0.04..=0.2;
-const FACE_PERTURBATION: RangeInclusive<f64> = 0.0..=0.3;
-const SHORT_EXTRUDE_LENGTH: RangeInclusive<f64> = 0.1..=1.0;
-const LONG_EXTRUDE_LENGTH: RangeInclusive<f64> = 0.5..=3.0;
-const EXTRUSION_DIRECTION_PERTURBATION: RangeInclusive<f64> = 0.0..=0.8;
-const DRAG_DIRECTION: RangeInclusive<f64> = 0.0..=6.3;
-const DRAG_STRENGTH: RangeInclusive<f64> = 0.0..=0.6;
-const EXTRUSION_PROBABILITY: RangeInclusive<f64> = 0.05..=1.0;
-const WALL_THICKNESS: RangeInclusive<f64> = 0.1..=0.5;
-
 /// Faces whose normal is at least this far up may become tubes.
 const UPWARD: f32 = 0.55;
 /// A tube's mouth over the face it rises from: the rest of the face is a rim around it.
@@ -35,87 +23,38 @@ const INSET: f32 = 0.72;
 /// The first extrusion widens into the tube: Aplysina's tubes are wide next to their base.
 const FOOT_FLARE: f32 = 1.4;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct TubeCoralParams {
+    /// radius of the base the tubes rise from, metres
+    #[param(range = 0.04..=0.2, default = 0.09, unit = "m")]
     pub radius: f64,
+    /// random displacement of the base's faces, fraction of its radius
+    #[param(range = 0.0..=0.3, default = 0.12)]
     pub face_perturbation: f64,
+    /// length of a short extrusion (every tube's foot, and short tubes), over the base radius
+    #[param(range = 0.1..=1.0, default = 0.4)]
     pub short_extrude_length: f64,
+    /// length of a long extrusion (tall tubes), over the base radius
+    #[param(range = 0.5..=3.0, default = 0.9)]
     pub long_extrude_length: f64,
+    /// random tilt of each extrusion away from straight up
+    #[param(range = 0.0..=0.8, default = 0.25)]
     pub extrusion_direction_perturbation: f64,
+    /// azimuth the tubes are dragged toward, radians
+    #[param(range = 0.0..=6.3, default = 1.0, unit = "rad")]
     pub drag_direction: f64,
+    /// how far the tubes lean toward the drag direction
+    #[param(range = 0.0..=0.6, default = 0.15)]
     pub drag_strength: f64,
+    /// chance that an upward face (not touching another tube) grows a tube
+    #[param(range = 0.05..=1.0, default = 0.7)]
     pub extrusion_probability: f64,
+    /// tube wall over the narrowest tube's radius
+    #[param(range = 0.1..=0.5, default = 0.3)]
     pub wall_thickness: f64,
+    #[param(section, default = TentacleParams::none())]
     pub tentacles: TentacleParams,
-}
-
-impl Default for TubeCoralParams {
-    fn default() -> Self {
-        TubeCoralParams {
-            radius: 0.09,
-            face_perturbation: 0.12,
-            short_extrude_length: 0.4,
-            long_extrude_length: 0.9,
-            extrusion_direction_perturbation: 0.25,
-            drag_direction: 1.0,
-            drag_strength: 0.15,
-            extrusion_probability: 0.7,
-            wall_thickness: 0.3,
-            // Sponges carry no polyps; the section is there to switch them on.
-            tentacles: TentacleParams::none(),
-        }
-    }
-}
-
-impl Params for TubeCoralParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("radius", self.radius, RADIUS, "radius of the base the tubes rise from, metres");
-        v.number(
-            "face_perturbation",
-            self.face_perturbation,
-            FACE_PERTURBATION,
-            "random displacement of the base's faces, fraction of its radius",
-        );
-        v.number(
-            "short_extrude_length",
-            self.short_extrude_length,
-            SHORT_EXTRUDE_LENGTH,
-            "length of a short extrusion (every tube's foot, and short tubes), over the base radius",
-        );
-        v.number(
-            "long_extrude_length",
-            self.long_extrude_length,
-            LONG_EXTRUDE_LENGTH,
-            "length of a long extrusion (tall tubes), over the base radius",
-        );
-        v.number(
-            "extrusion_direction_perturbation",
-            self.extrusion_direction_perturbation,
-            EXTRUSION_DIRECTION_PERTURBATION,
-            "random tilt of each extrusion away from straight up",
-        );
-        v.number(
-            "drag_direction",
-            self.drag_direction,
-            DRAG_DIRECTION,
-            "azimuth the tubes are dragged toward, radians",
-        );
-        v.number(
-            "drag_strength",
-            self.drag_strength,
-            DRAG_STRENGTH,
-            "how far the tubes lean toward the drag direction",
-        );
-        v.number(
-            "extrusion_probability",
-            self.extrusion_probability,
-            EXTRUSION_PROBABILITY,
-            "chance that an upward face (not touching another tube) grows a tube",
-        );
-        v.number("wall_thickness", self.wall_thickness, WALL_THICKNESS, "tube wall over the narrowest tube's radius");
-        v.section("tentacles", &self.tentacles);
-    }
 }
 
 pub fn tube_coral() -> Species<TubeCoralParams> {
@@ -174,15 +113,15 @@ impl Extrusion {
 }
 
 fn build(p: &TubeCoralParams, seed: Seed, detail: Detail) -> Plant {
-    let radius = real(p.radius, RADIUS);
-    let perturbation = real(p.face_perturbation, FACE_PERTURBATION);
-    let probability = real(p.extrusion_probability, EXTRUSION_PROBABILITY);
+    let p = &p.clamped();
+    let radius = p.radius as f32;
+    let perturbation = p.face_perturbation as f32;
+    let probability = p.extrusion_probability as f32;
     let extrusion = Extrusion {
-        short: real(p.short_extrude_length, SHORT_EXTRUDE_LENGTH) * radius,
-        long: real(p.long_extrude_length, LONG_EXTRUDE_LENGTH) * radius,
-        perturbation: real(p.extrusion_direction_perturbation, EXTRUSION_DIRECTION_PERTURBATION),
-        drag: heading(real(p.drag_direction, DRAG_DIRECTION), std::f32::consts::FRAC_PI_2)
-            * real(p.drag_strength, DRAG_STRENGTH),
+        short: p.short_extrude_length as f32 * radius,
+        long: p.long_extrude_length as f32 * radius,
+        perturbation: p.extrusion_direction_perturbation as f32,
+        drag: heading(p.drag_direction as f32, std::f32::consts::FRAC_PI_2) * p.drag_strength as f32,
     };
 
     let mut rng = seed.child("base").rng();
@@ -218,7 +157,7 @@ fn build(p: &TubeCoralParams, seed: Seed, detail: Detail) -> Plant {
     for _ in 0..levels {
         mesh = mesh.subdivided();
     }
-    let thickness = real(p.wall_thickness, WALL_THICKNESS) * narrowest;
+    let thickness = p.wall_thickness as f32 * narrowest;
     let mut body = mesh.solidified(thickness).triangulated();
     fit_size(&mut body);
     body.compute_normals();

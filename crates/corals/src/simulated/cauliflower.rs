@@ -5,13 +5,11 @@
 //! The grid is 41 x 41 x 31 nodes (x, y in -1..1, z in 0..1.5, 20 nodes per unit), at most
 //! [`STEP_BUDGET`] steps. Near meshes at the grid's spacing, Far at 2.25 times it (under a quarter of the faces).
 
-use std::ops::RangeInclusive;
-
 use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::{UniformGrid, uniform_marching_cubes};
 use strata_plants::{Detail, Plant, Species};
 
@@ -25,59 +23,37 @@ const NODES_PER_UNIT: f32 = 20.0;
 const HALF_WIDTH: f32 = 1.0;
 const HEIGHT: f32 = 1.5;
 
-const TIMESTEPS: RangeInclusive<i64> = 50..=STEP_BUDGET as i64;
-const KILL_RATE: RangeInclusive<f64> = 0.5..=3.0;
-const STEP_SIZE: RangeInclusive<f64> = 0.0001..=0.0006;
-const TAU: RangeInclusive<f64> = 0.0002..=0.0006;
-const EPS: RangeInclusive<f64> = 0.005..=0.02;
-const ALPHA: RangeInclusive<f64> = 0.5..=1.0;
-const GAMMA: RangeInclusive<f64> = 5.0..=20.0;
-const EQUILIBRIUM_TEMPERATURE: RangeInclusive<f64> = 0.5..=1.5;
-const SIZE: RangeInclusive<f64> = 0.1..=1.0;
-
 /// Table 7's "Laplacian Coral" parameters and the size.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct LaplacianParams {
+    /// phase-field steps (forward Euler)
+    #[param(range = 50..=STEP_BUDGET as i64, default = 300)]
     pub timesteps: i64,
+    /// latent heat k released where the solid grows
+    #[param(range = 0.5..=3.0, default = 2.0)]
     pub kill_rate: f64,
+    /// time step (cut where it would be unstable)
+    #[param(range = 0.0001..=0.0006, default = 0.0004)]
     pub step_size: f64,
+    /// relaxation time of the solid fraction
+    #[param(range = 0.0002..=0.0006, default = 0.0003)]
     pub tau: f64,
+    /// interface thickness: the solid front's smoothing
+    #[param(range = 0.005..=0.02, default = 0.01)]
     pub eps: f64,
+    /// strength of the undercooling's drive on the front
+    #[param(range = 0.5..=1.0, default = 0.9)]
     pub alpha: f64,
+    /// steepness of that drive in the temperature
+    #[param(range = 5.0..=20.0, default = 10.0)]
     pub gamma: f64,
+    /// melting point
+    #[param(range = 0.5..=1.5, default = 1.0)]
     pub equilibrium_temperature: f64,
+    /// largest extent of the coral (across or up), metres
+    #[param(range = 0.1..=1.0, default = 0.3, unit = "m")]
     pub size: f64,
-}
-
-impl Default for LaplacianParams {
-    fn default() -> Self {
-        LaplacianParams {
-            timesteps: 300,
-            kill_rate: 2.0,
-            step_size: 0.0004,
-            tau: 0.0003,
-            eps: 0.01,
-            alpha: 0.9,
-            gamma: 10.0,
-            equilibrium_temperature: 1.0,
-            size: 0.3,
-        }
-    }
-}
-
-impl Params for LaplacianParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("timesteps", self.timesteps, TIMESTEPS, "phase-field steps (forward Euler)");
-        v.number("kill_rate", self.kill_rate, KILL_RATE, "latent heat k released where the solid grows");
-        v.number("step_size", self.step_size, STEP_SIZE, "time step (cut where it would be unstable)");
-        v.number("tau", self.tau, TAU, "relaxation time of the solid fraction");
-        v.number("eps", self.eps, EPS, "interface thickness: the solid front's smoothing");
-        v.number("alpha", self.alpha, ALPHA, "strength of the undercooling's drive on the front");
-        v.number("gamma", self.gamma, GAMMA, "steepness of that drive in the temperature");
-        v.number("equilibrium_temperature", self.equilibrium_temperature, EQUILIBRIUM_TEMPERATURE, "melting point");
-        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
-    }
 }
 
 pub fn species() -> Species<LaplacianParams> {
@@ -117,15 +93,16 @@ fn initial(dims: [usize; 3], cell: f32, origin: Vec3, equilibrium: f32, seed: Se
 
 /// The grown solid for clamped parameters.
 pub fn grown(p: &LaplacianParams, seed: Seed) -> Field {
+    let p = &p.clamped();
     let model = Kobayashi {
-        steps: count(p.timesteps, TIMESTEPS),
-        latent_heat: real(p.kill_rate, KILL_RATE),
-        step_size: real(p.step_size, STEP_SIZE),
-        tau: real(p.tau, TAU),
-        eps: real(p.eps, EPS),
-        alpha: real(p.alpha, ALPHA),
-        gamma: real(p.gamma, GAMMA),
-        equilibrium: real(p.equilibrium_temperature, EQUILIBRIUM_TEMPERATURE),
+        steps: p.timesteps as u32,
+        latent_heat: p.kill_rate as f32,
+        step_size: p.step_size as f32,
+        tau: p.tau as f32,
+        eps: p.eps as f32,
+        alpha: p.alpha as f32,
+        gamma: p.gamma as f32,
+        equilibrium: p.equilibrium_temperature as f32,
     };
     let cell = 1.0 / NODES_PER_UNIT;
     let across = (2.0 * HALF_WIDTH * NODES_PER_UNIT) as usize + 1;
@@ -142,6 +119,7 @@ pub fn grown(p: &LaplacianParams, seed: Seed) -> Field {
 }
 
 fn build(p: &LaplacianParams, seed: Seed, detail: Detail) -> Plant {
+    let p = &p.clamped();
     let field = grown(p, seed);
     let cell = field.cell * if detail == Detail::Near { 1.0 } else { 2.25 };
     // One cell of margin past the grid on every side, where the solid is zero: closed.
@@ -162,7 +140,7 @@ fn build(p: &LaplacianParams, seed: Seed, detail: Detail) -> Plant {
     let colour = look::pick_colour(&mut seed.child("colour").rng());
     let salt = seed.child("mottle").0 as u32;
     let mottle: Vec<f32> = mesh.positions.iter().map(|&q| 0.06 * noise::value(salt, q * 6.0)).collect();
-    look::coral(mesh, real(p.size, SIZE), colour, |i, h| 0.75 + 0.3 * h + mottle[i])
+    look::coral(mesh, p.size as f32, colour, |i, h| 0.75 + 0.3 * h + mottle[i])
 }
 
 #[cfg(test)]
@@ -175,7 +153,7 @@ mod tests {
         let field = grown(&p, Seed(3));
         assert_eq!(field.steps, STEP_BUDGET);
         // The time step was cut to a stable one; the solid stayed bounded.
-        assert!(field.step_size <= *STEP_SIZE.end() as f32);
+        assert!(field.step_size <= *LaplacianParams::STEP_SIZE.end() as f32);
         assert!(field.solid.iter().all(|v| v.is_finite() && (-0.1..=1.1).contains(v)));
         let solid = field.solid.iter().filter(|&&v| v > 0.5).count();
         let seed_nodes = 400; // about the starting column's nodes

@@ -6,65 +6,54 @@
 //! little vertical growth, so it spreads into a flat plate whose rim alone ruffles.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_plants::{Detail, Plant, Species};
 
 use super::colony::{self, GrowthSettings};
 use super::look;
 use super::{noise, sheet};
 
-const COLONY_COUNT: RangeInclusive<i64> = 1..=5;
-const MAX_POLYGONS: RangeInclusive<i64> = 100..=1500;
-const NOISE_FACTOR: RangeInclusive<f64> = 0.0..=4.0;
-const STEP_SIZE: RangeInclusive<f64> = 0.1..=0.4;
-const GROWTH_SCALE: RangeInclusive<f64> = 0.05..=1.0;
-const DRAG_VERTICAL: RangeInclusive<f64> = 0.0..=2.0;
-const DRAG_HORIZONTAL: RangeInclusive<f64> = 0.0..=1.0;
-const REPULSION_RADIUS: RangeInclusive<f64> = 0.6..=2.5;
-const INHIBIT_SHELL: RangeInclusive<f64> = 0.0..=2.0;
-const SIZE: RangeInclusive<f64> = 0.1..=1.0;
-
 /// Table 7's "Diff. Growth Coral" parameters (the drag vector as its vertical and horizontal
 /// parts), and the coral's size.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct DiffGrowthParams {
+    /// starting discs, one per colony member
+    #[param(range = 1..=5)]
     pub colony_count: i64,
+    /// faces of the grown sheet at which growth stops
+    #[param(range = 100..=1500)]
     pub max_polygons: i64,
+    /// weight of the smooth noise force
+    #[param(range = 0.0..=4.0)]
     pub noise_factor: f64,
+    /// time step: a vertex moves by force times its square
+    #[param(range = 0.1..=0.4)]
     pub step_size: f64,
+    /// factor on vertical moves (low: flat growth)
+    #[param(range = 0.05..=1.0)]
     pub growth_scale: f64,
+    /// upward part of the drag vector on the rim
+    #[param(range = 0.0..=2.0)]
     pub drag_vertical: f64,
+    /// sideways part of the drag vector (a lean)
+    #[param(range = 0.0..=1.0)]
     pub drag_horizontal: f64,
+    /// reach of the repulsion between vertices
+    #[param(range = 0.6..=2.5)]
     pub repulsion_radius: f64,
+    /// how much sharp folds slow their own growth
+    #[param(range = 0.0..=2.0)]
     pub inhibit_shell: f64,
+    /// largest extent of the coral (across or up), metres
+    #[param(range = 0.1..=1.0, unit = "m")]
     pub size: f64,
-}
-
-impl Params for DiffGrowthParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("colony_count", self.colony_count, COLONY_COUNT, "starting discs, one per colony member");
-        v.integer("max_polygons", self.max_polygons, MAX_POLYGONS, "faces of the grown sheet at which growth stops");
-        v.number("noise_factor", self.noise_factor, NOISE_FACTOR, "weight of the smooth noise force");
-        v.number("step_size", self.step_size, STEP_SIZE, "time step: a vertex moves by force times its square");
-        v.number("growth_scale", self.growth_scale, GROWTH_SCALE, "factor on vertical moves (low: flat growth)");
-        v.number("drag_vertical", self.drag_vertical, DRAG_VERTICAL, "upward part of the drag vector on the rim");
-        v.number("drag_horizontal", self.drag_horizontal, DRAG_HORIZONTAL, "sideways part of the drag vector (a lean)");
-        v.number(
-            "repulsion_radius",
-            self.repulsion_radius,
-            REPULSION_RADIUS,
-            "reach of the repulsion between vertices",
-        );
-        v.number("inhibit_shell", self.inhibit_shell, INHIBIT_SHELL, "how much sharp folds slow their own growth");
-        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
-    }
 }
 
 /// What tells the two species apart besides their parameters.
@@ -122,22 +111,24 @@ pub fn table() -> Species<DiffGrowthParams> {
 
 /// The growth settings of clamped parameters; the lean's direction comes from the seed.
 pub fn settings(p: &DiffGrowthParams, seed: Seed) -> GrowthSettings {
+    let p = &p.clamped();
     let lean = TAU * seed.child("lean").rng().random::<f32>();
     let (s, c) = libm::sincosf(lean);
-    let horizontal = real(p.drag_horizontal, DRAG_HORIZONTAL);
+    let horizontal = p.drag_horizontal as f32;
     GrowthSettings {
-        colonies: count(p.colony_count, COLONY_COUNT),
-        max_polygons: count(p.max_polygons, MAX_POLYGONS),
-        noise_factor: real(p.noise_factor, NOISE_FACTOR),
-        step_size: real(p.step_size, STEP_SIZE),
-        growth_scale: real(p.growth_scale, GROWTH_SCALE),
-        drag: Vec3::new(c * horizontal, s * horizontal, real(p.drag_vertical, DRAG_VERTICAL)),
-        repulsion_radius: real(p.repulsion_radius, REPULSION_RADIUS),
-        inhibit_shell: real(p.inhibit_shell, INHIBIT_SHELL),
+        colonies: p.colony_count as u32,
+        max_polygons: p.max_polygons as u32,
+        noise_factor: p.noise_factor as f32,
+        step_size: p.step_size as f32,
+        growth_scale: p.growth_scale as f32,
+        drag: Vec3::new(c * horizontal, s * horizontal, p.drag_vertical as f32),
+        repulsion_radius: p.repulsion_radius as f32,
+        inhibit_shell: p.inhibit_shell as f32,
     }
 }
 
 fn build(p: &DiffGrowthParams, seed: Seed, detail: Detail, style: &Style) -> Plant {
+    let p = &p.clamped();
     let grown = colony::grow(&settings(p, seed), seed.child("growth"));
     let (mut positions, mut triangles) = (grown.positions, grown.triangles);
     sheet::smooth(&mut positions, &triangles, 2, 0.5);
@@ -153,7 +144,7 @@ fn build(p: &DiffGrowthParams, seed: Seed, detail: Detail, style: &Style) -> Pla
     let mesh = sheet::solidify(&positions, &triangles, |i| style.thickness * (1.2 - 0.4 * rise(i)));
     let colour = look::pick_colour(&mut seed.child("colour").rng());
     let salt = seed.child("mottle").0 as u32;
-    let size = real(p.size, SIZE);
+    let size = p.size as f32;
     let mottle: Vec<f32> = mesh.positions.iter().map(|&q| 0.08 * noise::value(salt, q * 1.5)).collect();
     let (low, high) = style.shade;
     look::coral(mesh, size, colour, |i, h| low + (high - low) * h + mottle[i])

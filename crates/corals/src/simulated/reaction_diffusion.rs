@@ -11,12 +11,11 @@
 //! (honeycomb coral, genera Favia and Mussismilia).
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species};
@@ -30,52 +29,47 @@ use strata_assets::icosphere::{icosphere, vertex_count};
 /// the field on the sphere one level coarser (a quarter of the faces).
 const LEVELS: u32 = 5;
 
-const BUMP_COUNT: RangeInclusive<i64> = 1..=200;
-const BUMP_STRIDE: RangeInclusive<f64> = 0.005..=0.3;
-const TIMESTEPS: RangeInclusive<i64> = 100..=2000;
-const STEP_SIZE: RangeInclusive<f64> = 0.2..=1.0;
-const DIFFUSION_A: RangeInclusive<f64> = 0.01..=0.14;
-const DIFFUSION_B: RangeInclusive<f64> = 0.005..=0.07;
-const FEED_RATE: RangeInclusive<f64> = 0.02..=0.08;
-const KILL_RATE: RangeInclusive<f64> = 0.045..=0.07;
-const PERTURBATION_SCALE: RangeInclusive<f64> = 0.0..=0.2;
-const SMOOTH_SCALE: RangeInclusive<f64> = 0.0..=1.0;
-const GROOVE_DEPTH: RangeInclusive<f64> = 0.01..=0.12;
-const SIZE: RangeInclusive<f64> = 0.1..=1.0;
-
 /// Table 7's "Reaction Diffusion Coral" parameters, the groove depth and the size.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct ReactionDiffusionParams {
+    /// waves whose near-zero sum seeds the catalyst B
+    #[param(range = 1..=200)]
     pub bump_count: i64,
+    /// how near zero that sum must be (wider seeds)
+    #[param(range = 0.005..=0.3)]
     pub bump_stride: f64,
+    /// reaction-diffusion steps
+    #[param(range = 100..=2000)]
     pub timesteps: i64,
+    /// time step of each reaction-diffusion step
+    #[param(range = 0.2..=1.0)]
     pub step_size: f64,
+    /// diffusion rate of the substrate A
+    #[param(range = 0.01..=0.14)]
     pub diffusion_a: f64,
+    /// diffusion rate of the catalyst B
+    #[param(range = 0.005..=0.07)]
     pub diffusion_b: f64,
+    /// feed rate f of the substrate
+    #[param(range = 0.02..=0.08)]
     pub feed_rate: f64,
+    /// kill rate k of the catalyst
+    #[param(range = 0.045..=0.07)]
     pub kill_rate: f64,
+    /// relative noise on the field
+    #[param(range = 0.0..=0.2)]
     pub perturbation_scale: f64,
+    /// smoothing of the field before it displaces
+    #[param(range = 0.0..=1.0)]
     pub smooth_scale: f64,
+    /// groove depth over the dome's radius
+    #[param(range = 0.01..=0.12)]
     pub groove_depth: f64,
+    /// largest extent of the coral (across or up), metres
+    #[param(range = 0.1..=1.0, unit = "m")]
     pub size: f64,
-}
-
-impl Params for ReactionDiffusionParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("bump_count", self.bump_count, BUMP_COUNT, "waves whose near-zero sum seeds the catalyst B");
-        v.number("bump_stride", self.bump_stride, BUMP_STRIDE, "how near zero that sum must be (wider seeds)");
-        v.integer("timesteps", self.timesteps, TIMESTEPS, "reaction-diffusion steps");
-        v.number("step_size", self.step_size, STEP_SIZE, "time step of each reaction-diffusion step");
-        v.number("diffusion_a", self.diffusion_a, DIFFUSION_A, "diffusion rate of the substrate A");
-        v.number("diffusion_b", self.diffusion_b, DIFFUSION_B, "diffusion rate of the catalyst B");
-        v.number("feed_rate", self.feed_rate, FEED_RATE, "feed rate f of the substrate");
-        v.number("kill_rate", self.kill_rate, KILL_RATE, "kill rate k of the catalyst");
-        v.number("perturbation_scale", self.perturbation_scale, PERTURBATION_SCALE, "relative noise on the field");
-        v.number("smooth_scale", self.smooth_scale, SMOOTH_SCALE, "smoothing of the field before it displaces");
-        v.number("groove_depth", self.groove_depth, GROOVE_DEPTH, "groove depth over the dome's radius");
-        v.number("size", self.size, SIZE, "largest extent of the coral (across or up), metres");
-    }
 }
 
 /// The kill rate on the saddle-node line for feed rate `f`.
@@ -163,25 +157,26 @@ fn dome(d: Vec3, salt: u32, squash: f32) -> Vec3 {
 /// The grown field A on the simulated sphere's vertices, normalised to 0 (deepest groove)
 /// to 1 (crest), and the steps spent.
 pub fn grown_field(p: &ReactionDiffusionParams, seed: Seed) -> (Vec<f32>, u32) {
+    let p = &p.clamped();
     let sphere = icosphere(LEVELS);
     let graph = Graph::of_triangles(sphere.directions.len(), &sphere.triangles);
     let rates = Rates {
-        diffusion_a: real(p.diffusion_a, DIFFUSION_A),
-        diffusion_b: real(p.diffusion_b, DIFFUSION_B),
-        feed: real(p.feed_rate, FEED_RATE),
-        kill: real(p.kill_rate, KILL_RATE),
-        step_size: real(p.step_size, STEP_SIZE),
+        diffusion_a: p.diffusion_a as f32,
+        diffusion_b: p.diffusion_b as f32,
+        feed: p.feed_rate as f32,
+        kill: p.kill_rate as f32,
+        step_size: p.step_size as f32,
     };
-    let steps = count(p.timesteps, TIMESTEPS);
+    let steps = p.timesteps as u32;
     let mut rng = seed.child("seeds").rng();
-    let b = seeds(&sphere.directions, count(p.bump_count, BUMP_COUNT), real(p.bump_stride, BUMP_STRIDE), &mut rng);
+    let b = seeds(&sphere.directions, p.bump_count as u32, p.bump_stride as f32, &mut rng);
     let (mut a, _) = gray_scott::simulate(&graph, &rates, b, steps);
-    let perturbation = real(p.perturbation_scale, PERTURBATION_SCALE);
+    let perturbation = p.perturbation_scale as f32;
     let salt = seed.child("perturbation").0 as u32;
     for (i, v) in a.iter_mut().enumerate() {
         *v *= 1.0 + perturbation * noise::white(salt, i as u32);
     }
-    let smooth = real(p.smooth_scale, SMOOTH_SCALE);
+    let smooth = p.smooth_scale as f32;
     for _ in 0..2 {
         a = graph.smoothed(&a, smooth);
     }
@@ -191,6 +186,7 @@ pub fn grown_field(p: &ReactionDiffusionParams, seed: Seed) -> (Vec<f32>, u32) {
 }
 
 fn build(p: &ReactionDiffusionParams, seed: Seed, detail: Detail) -> Plant {
+    let p = &p.clamped();
     let (field, _) = grown_field(p, seed);
     let levels = if detail == Detail::Near { LEVELS } else { LEVELS - 1 };
     let sphere = icosphere(levels);
@@ -199,7 +195,7 @@ fn build(p: &ReactionDiffusionParams, seed: Seed, detail: Detail) -> Plant {
     let squash = 0.55 + 0.25 * seed.child("squash").rng().random::<f32>();
     let body: Vec<Vec3> = sphere.directions.iter().map(|&d| dome(d, salt, squash)).collect();
     let normals = super::sheet::vertex_normals(&body, &sphere.triangles);
-    let depth = real(p.groove_depth, GROOVE_DEPTH);
+    let depth = p.groove_depth as f32;
     // Grooves fade out towards the base, which stays smooth and flat.
     let positions = body
         .iter()
@@ -213,7 +209,7 @@ fn build(p: &ReactionDiffusionParams, seed: Seed, detail: Detail) -> Plant {
         .collect();
     let mesh = TriMesh { positions, triangles: sphere.triangles, ..Default::default() };
     let colour = look::pick_colour(&mut seed.child("colour").rng());
-    let size = real(p.size, SIZE);
+    let size = p.size as f32;
     look::coral(mesh, size, colour, |i, h| 0.7 + 0.3 * field[i] + 0.1 * h)
 }
 
@@ -226,7 +222,7 @@ mod tests {
         for species in [brain(), honeycomb()] {
             let (field, steps) = grown_field(&species.params, Seed(2));
             assert_eq!(steps as i64, species.params.timesteps);
-            assert!(steps <= *TIMESTEPS.end() as u32);
+            assert!(steps <= *ReactionDiffusionParams::TIMESTEPS.end() as u32);
             // A pattern, not a uniform state: a good share of the sphere on either side.
             let low = field.iter().filter(|&&v| v < 0.5).count() as f32 / field.len() as f32;
             assert!((0.1..=0.9).contains(&low), "{}: {low} of the sphere in the grooves", species.name);

@@ -113,7 +113,7 @@ struct KindDefaults(PartKind);
 impl Params for KindDefaults {
     fn visit(&self, v: &mut dyn Visitor) {
         for s in self.0.specs() {
-            v.number(s.name, s.default, s.min..=s.max, s.doc);
+            v.number(s.name, s.default, s.min..=s.max, "", s.doc);
         }
     }
 }
@@ -188,7 +188,7 @@ impl Values<'_> {
     fn raw(&self, name: &str) -> f32 {
         let spec = self.kind.spec(name).unwrap_or_else(|| panic!("{:?} has no parameter {name}", self.kind));
         let value = self.map.get(name).copied().unwrap_or(spec.default);
-        strata_core::preset::clamp_real(value, spec.min..=spec.max)
+        strata_core::preset::clamp_number(value, spec.min..=spec.max) as f32
     }
     /// A length (scaled with the part).
     pub fn m(&self, name: &str) -> f32 {

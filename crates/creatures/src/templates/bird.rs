@@ -1,39 +1,43 @@
 //! Birds: a feathered body on two legs, wings with rigid feathers, a fanned tail.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::face::eyes;
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Bird {
+    /// body length (m); the whole bird is about 1.6 times it
+    #[param(range = 0.05..=1.0, unit = "m")]
     pub body_length: f64,
+    /// head length over body length
+    #[param(range = 0.15..=0.6)]
     pub head_ratio: f64,
+    /// beak length over head length
+    #[param(range = 0.1..=1.5)]
     pub beak_ratio: f64,
+    /// downward hook of the beak tip (degrees)
+    #[param(range = -20.0..=90.0, unit = "deg")]
     pub beak_hook: f64,
+    /// leg length over body length
+    #[param(range = 0.2..=2.5)]
     pub leg_length_ratio: f64,
+    /// toe length over leg length
+    #[param(range = 0.05..=0.6)]
     pub foot_size_ratio: f64,
+    /// wing span (one wing) over body length
+    #[param(range = 0.5..=4.0)]
     pub wing_length_ratio: f64,
+    /// tail feather length over body length
+    #[param(range = 0.1..=1.5)]
     pub tail_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Bird {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.05..=1.0, "body length (m); the whole bird is about 1.6 times it");
-        v.number("head_ratio", self.head_ratio, 0.15..=0.6, "head length over body length");
-        v.number("beak_ratio", self.beak_ratio, 0.1..=1.5, "beak length over head length");
-        v.number("beak_hook", self.beak_hook, -20.0..=90.0, "downward hook of the beak tip (degrees)");
-        v.number("leg_length_ratio", self.leg_length_ratio, 0.2..=2.5, "leg length over body length");
-        v.number("foot_size_ratio", self.foot_size_ratio, 0.05..=0.6, "toe length over leg length");
-        v.number("wing_length_ratio", self.wing_length_ratio, 0.5..=4.0, "wing span (one wing) over body length");
-        v.number("tail_ratio", self.tail_ratio, 0.1..=1.5, "tail feather length over body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 pub(super) fn bird(p: &Bird, d: &mut Draw) -> PartNode {

@@ -9,52 +9,53 @@
 //! lobster, H. americanus, usually 20-60 cm: NOAA Fisheries species profiles).
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Crab {
+    /// width across the carapace (m)
+    #[param(range = 0.04..=0.6, unit = "m")]
     pub carapace_width: f64,
+    /// walking leg length over the carapace width
+    #[param(range = 0.5..=3.0)]
     pub leg_ratio: f64,
+    /// claw (arm and pincer) length over the carapace width
+    #[param(range = 0.3..=2.0)]
     pub claw_ratio: f64,
+    /// eye stalk length over the carapace width
+    #[param(range = 0.02..=0.4)]
     pub eye_stalk_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Lobster {
+    /// rostrum to tail fan (m)
+    #[param(range = 0.15..=0.8, unit = "m")]
     pub body_length: f64,
+    /// walking leg length over the body length
+    #[param(range = 0.15..=0.8)]
     pub leg_ratio: f64,
+    /// claw (arm and pincer) length over the body length
+    #[param(range = 0.1..=0.9)]
     pub claw_ratio: f64,
+    /// antenna length over the body length
+    #[param(range = 0.2..=1.6)]
     pub antenna_ratio: f64,
+    /// tail (abdomen) share of the body length
+    #[param(range = 0.3..=0.7)]
     pub tail_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Crab {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("carapace_width", self.carapace_width, 0.04..=0.6, "width across the carapace (m)");
-        v.number("leg_ratio", self.leg_ratio, 0.5..=3.0, "walking leg length over the carapace width");
-        v.number("claw_ratio", self.claw_ratio, 0.3..=2.0, "claw (arm and pincer) length over the carapace width");
-        v.number("eye_stalk_ratio", self.eye_stalk_ratio, 0.02..=0.4, "eye stalk length over the carapace width");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
-}
-
-impl Params for Lobster {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.15..=0.8, "rostrum to tail fan (m)");
-        v.number("leg_ratio", self.leg_ratio, 0.15..=0.8, "walking leg length over the body length");
-        v.number("claw_ratio", self.claw_ratio, 0.1..=0.9, "claw (arm and pincer) length over the body length");
-        v.number("antenna_ratio", self.antenna_ratio, 0.2..=1.6, "antenna length over the body length");
-        v.number("tail_ratio", self.tail_ratio, 0.3..=0.7, "tail (abdomen) share of the body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 impl Crab {

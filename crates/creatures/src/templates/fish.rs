@@ -1,41 +1,39 @@
 //! Fish: a laterally compressed body with fins on rays.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::{Attachment, PartNode};
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Fish {
+    /// body length without the tail fin (m)
+    #[param(range = 0.05..=3.0, unit = "m")]
     pub body_length: f64,
+    /// body depth over length
+    #[param(range = 0.08..=0.6)]
     pub depth_ratio: f64,
+    /// dorsal fin height over body length (0: none)
+    #[param(range = 0.0..=0.5)]
     pub dorsal_fin_ratio: f64,
+    /// pelvic fin length over body length (0: none)
+    #[param(range = 0.0..=0.3)]
     pub pelvic_fin_ratio: f64,
+    /// pectoral fin length over body length (0: none)
+    #[param(range = 0.0..=0.4)]
     pub pectoral_fin_ratio: f64,
+    /// anal (hind) fin height over body length (0: none)
+    #[param(range = 0.0..=0.3)]
     pub hind_fin_ratio: f64,
+    /// tail fin span over body length
+    #[param(range = 0.05..=0.6)]
     pub tail_fin_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Fish {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.05..=3.0, "body length without the tail fin (m)");
-        v.number("depth_ratio", self.depth_ratio, 0.08..=0.6, "body depth over length");
-        v.number("dorsal_fin_ratio", self.dorsal_fin_ratio, 0.0..=0.5, "dorsal fin height over body length (0: none)");
-        v.number("pelvic_fin_ratio", self.pelvic_fin_ratio, 0.0..=0.3, "pelvic fin length over body length (0: none)");
-        v.number(
-            "pectoral_fin_ratio",
-            self.pectoral_fin_ratio,
-            0.0..=0.4,
-            "pectoral fin length over body length (0: none)",
-        );
-        v.number("hind_fin_ratio", self.hind_fin_ratio, 0.0..=0.3, "anal (hind) fin height over body length (0: none)");
-        v.number("tail_fin_ratio", self.tail_fin_ratio, 0.05..=0.6, "tail fin span over body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 pub(super) fn fish(p: &Fish, d: &mut Draw) -> PartNode {

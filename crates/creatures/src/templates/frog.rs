@@ -6,38 +6,34 @@
 //! AmphibiaWeb species accounts.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::face::{Mouth, eyes, mouth};
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Frog {
+    /// snout to vent (m)
+    #[param(range = 0.02..=0.35, unit = "m")]
     pub body_length: f64,
+    /// head length over the body length
+    #[param(range = 0.2..=0.5)]
     pub head_ratio: f64,
+    /// hind leg length (hip to ankle) over the body length
+    #[param(range = 0.3..=2.0)]
     pub hind_leg_ratio: f64,
+    /// front leg length over the body length
+    #[param(range = 0.2..=0.8)]
     pub front_leg_ratio: f64,
+    /// eye radius over the body length
+    #[param(range = 0.05..=0.2)]
     pub eye_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Frog {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.02..=0.35, "snout to vent (m)");
-        v.number("head_ratio", self.head_ratio, 0.2..=0.5, "head length over the body length");
-        v.number(
-            "hind_leg_ratio",
-            self.hind_leg_ratio,
-            0.3..=2.0,
-            "hind leg length (hip to ankle) over the body length",
-        );
-        v.number("front_leg_ratio", self.front_leg_ratio, 0.2..=0.8, "front leg length over the body length");
-        v.number("eye_ratio", self.eye_ratio, 0.05..=0.2, "eye radius over the body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 impl Frog {

@@ -8,30 +8,38 @@ use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct Beetle {
+    /// body length (m)
+    #[param(range = 0.005..=0.15, unit = "m")]
     pub body_length: f64,
+    /// fewest leg pairs drawn
+    #[param(range = 2..=5)]
     pub leg_pairs_min: i64,
+    /// most leg pairs drawn
+    #[param(range = 2..=5)]
     pub leg_pairs_max: i64,
+    /// spread of the legs fore and aft (degrees)
+    #[param(range = 0.0..=40.0, unit = "deg")]
     pub leg_splay: f64,
+    /// leg length over body length
+    #[param(range = 0.3..=2.0)]
     pub leg_length_ratio: f64,
+    /// chance of mandibles (include mandibles)
+    #[param(range = 0.0..=1.0)]
     pub mandible_chance: f64,
+    /// mandible length over body length
+    #[param(range = 0.05..=0.6)]
     pub mandible_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
 }
 
-impl Params for Beetle {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.005..=0.15, "body length (m)");
-        v.integer("leg_pairs_min", self.leg_pairs_min, 2..=5, "fewest leg pairs drawn");
-        v.integer("leg_pairs_max", self.leg_pairs_max, 2..=5, "most leg pairs drawn");
+impl Beetle {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("leg_pairs_min", self.leg_pairs_min <= self.leg_pairs_max, "leg_pairs_min <= leg_pairs_max");
-        v.number("leg_splay", self.leg_splay, 0.0..=40.0, "spread of the legs fore and aft (degrees)");
-        v.number("leg_length_ratio", self.leg_length_ratio, 0.3..=2.0, "leg length over body length");
-        v.number("mandible_chance", self.mandible_chance, 0.0..=1.0, "chance of mandibles (include mandibles)");
-        v.number("mandible_ratio", self.mandible_ratio, 0.05..=0.6, "mandible length over body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
     }
 }
 
@@ -105,24 +113,24 @@ pub(super) fn beetle(p: &Beetle, d: &mut Draw) -> PartNode {
 /// emperor, Anax imperator, about 10.5 cm (body 7.8 cm); the giant petaltail, Petalura
 /// ingentissima, about 16 cm; the helicopter damselfly, Megaloprepus caerulatus, up to 19 cm
 /// (British Dragonfly Society and Australian Museum species pages).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Dragonfly {
+    /// tip to tip of the forewings (m)
+    #[param(range = 0.02..=0.2, unit = "m")]
     pub wingspan: f64,
+    /// body length over the wingspan
+    #[param(range = 0.5..=1.2)]
     pub body_ratio: f64,
+    /// abdomen share of the body length
+    #[param(range = 0.4..=0.8)]
     pub abdomen_ratio: f64,
+    /// compound eye radius over the body length
+    #[param(range = 0.03..=0.1)]
     pub eye_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Dragonfly {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("wingspan", self.wingspan, 0.02..=0.2, "tip to tip of the forewings (m)");
-        v.number("body_ratio", self.body_ratio, 0.5..=1.2, "body length over the wingspan");
-        v.number("abdomen_ratio", self.abdomen_ratio, 0.4..=0.8, "abdomen share of the body length");
-        v.number("eye_ratio", self.eye_ratio, 0.03..=0.1, "compound eye radius over the body length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 impl Dragonfly {

@@ -1,49 +1,58 @@
 //! Carnivores (a big cat) and herbivores (deer, goats): four-legged furred mammals.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::face::{Mouth, eyes, mouth as mouth_parts};
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Quadruped {
+    /// body length, rump to chest (m)
+    #[param(range = 0.3..=3.0, unit = "m")]
     pub body_length: f64,
+    /// head length over body length
+    #[param(range = 0.1..=0.4)]
     pub head_ratio: f64,
+    /// jaw length over head length
+    #[param(range = 0.3..=0.9)]
     pub jaw_ratio: f64,
+    /// neck length over body length
+    #[param(range = 0.1..=0.8)]
     pub neck_ratio: f64,
+    /// where the neck leaves the body (along it)
+    #[param(range = 0.75..=1.0)]
     pub neck_start: f64,
+    /// leg length over body length
+    #[param(range = 0.2..=1.2)]
     pub leg_ratio: f64,
+    /// front legs' place along the body
+    #[param(range = 0.6..=0.95)]
     pub shoulder_dist: f64,
+    /// legs' outward splay (degrees)
+    #[param(range = 0.0..=20.0, unit = "deg")]
     pub shoulder_splay: f64,
+    /// ear length over head length
+    #[param(range = 0.1..=0.8)]
     pub ear_ratio: f64,
+    /// tail length over body length
+    #[param(range = 0.05..=1.2)]
     pub tail_ratio: f64,
+    /// chance of horns (include horns)
+    #[param(range = 0.0..=1.0)]
     pub horn_chance: f64,
+    /// horn length over head length
+    #[param(range = 0.2..=3.0)]
     pub horn_ratio: f64,
+    /// hooves (herbivore) rather than clawed paws (carnivore)
+    #[param]
     pub hooves: bool,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Quadruped {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("body_length", self.body_length, 0.3..=3.0, "body length, rump to chest (m)");
-        v.number("head_ratio", self.head_ratio, 0.1..=0.4, "head length over body length");
-        v.number("jaw_ratio", self.jaw_ratio, 0.3..=0.9, "jaw length over head length");
-        v.number("neck_ratio", self.neck_ratio, 0.1..=0.8, "neck length over body length");
-        v.number("neck_start", self.neck_start, 0.75..=1.0, "where the neck leaves the body (along it)");
-        v.number("leg_ratio", self.leg_ratio, 0.2..=1.2, "leg length over body length");
-        v.number("shoulder_dist", self.shoulder_dist, 0.6..=0.95, "front legs' place along the body");
-        v.number("shoulder_splay", self.shoulder_splay, 0.0..=20.0, "legs' outward splay (degrees)");
-        v.number("ear_ratio", self.ear_ratio, 0.1..=0.8, "ear length over head length");
-        v.number("tail_ratio", self.tail_ratio, 0.05..=1.2, "tail length over body length");
-        v.number("horn_chance", self.horn_chance, 0.0..=1.0, "chance of horns (include horns)");
-        v.number("horn_ratio", self.horn_ratio, 0.2..=3.0, "horn length over head length");
-        v.flag("hooves", self.hooves, "hooves (herbivore) rather than clawed paws (carnivore)");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 pub(super) fn quadruped(p: &Quadruped, d: &mut Draw) -> PartNode {

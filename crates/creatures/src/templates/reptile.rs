@@ -8,53 +8,54 @@
 //! Smithsonian National Zoo and San Diego Zoo Wildlife Alliance species pages.
 
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 
 use super::face::{Mouth, eyes, mouth};
 use super::{Draw, VARIATION, at, pair};
 use crate::genome::PartNode;
 use crate::parts::PartKind::*;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Lizard {
+    /// snout to tail tip (m)
+    #[param(range = 0.08..=1.8, unit = "m")]
     pub total_length: f64,
+    /// tail share of the total length
+    #[param(range = 0.3..=0.7)]
     pub tail_ratio: f64,
+    /// head length over the total length
+    #[param(range = 0.05..=0.2)]
     pub head_ratio: f64,
+    /// leg length over the total length
+    #[param(range = 0.05..=0.3)]
     pub leg_ratio: f64,
+    /// trunk radius over the total length
+    #[param(range = 0.02..=0.12)]
     pub girth_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct Snake {
+    /// snout to tail tip (m)
+    #[param(range = 0.3..=4.0, unit = "m")]
     pub total_length: f64,
+    /// largest radius over the total length
+    #[param(range = 0.005..=0.04)]
     pub girth_ratio: f64,
+    /// head length over the total length
+    #[param(range = 0.02..=0.08)]
     pub head_ratio: f64,
+    /// share of the length over which the tail tapers
+    #[param(range = 0.05..=0.4)]
     pub tail_ratio: f64,
+    #[param(range = 0.0..=0.5, doc = VARIATION)]
     pub variation: f64,
-}
-
-impl Params for Lizard {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("total_length", self.total_length, 0.08..=1.8, "snout to tail tip (m)");
-        v.number("tail_ratio", self.tail_ratio, 0.3..=0.7, "tail share of the total length");
-        v.number("head_ratio", self.head_ratio, 0.05..=0.2, "head length over the total length");
-        v.number("leg_ratio", self.leg_ratio, 0.05..=0.3, "leg length over the total length");
-        v.number("girth_ratio", self.girth_ratio, 0.02..=0.12, "trunk radius over the total length");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
-}
-
-impl Params for Snake {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("total_length", self.total_length, 0.3..=4.0, "snout to tail tip (m)");
-        v.number("girth_ratio", self.girth_ratio, 0.005..=0.04, "largest radius over the total length");
-        v.number("head_ratio", self.head_ratio, 0.02..=0.08, "head length over the total length");
-        v.number("tail_ratio", self.tail_ratio, 0.05..=0.4, "share of the length over which the tail tapers");
-        v.number("variation", self.variation, 0.0..=0.5, VARIATION);
-    }
 }
 
 impl Lizard {

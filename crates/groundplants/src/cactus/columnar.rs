@@ -2,12 +2,11 @@
 //! and curve up, after Infinigen's Columnar Cactus parameters.
 
 use std::f32::consts::{FRAC_PI_2, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -17,76 +16,38 @@ use crate::assemble::{Measure, fit, part, plant};
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{curve, heading, point_at};
 use crate::random::{between, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (1.0, 5.0);
 
-const HEIGHT: RangeInclusive<f64> = 1.0..=5.0;
-const BASE_RADIUS: RangeInclusive<f64> = 0.08..=0.35;
-const GROOVE_COUNT: RangeInclusive<i64> = 5..=20;
-const GROOVE_SCALE: RangeInclusive<f64> = 0.0..=0.35;
-const BRANCH_COUNT: RangeInclusive<i64> = 0..=6;
-const RADIUS_DECAY_BRANCH: RangeInclusive<f64> = 0.4..=0.9;
-const RADIUS_DECAY_ROOT: RangeInclusive<f64> = 0.0..=0.5;
-const PERTURBATION_SCALE: RangeInclusive<f64> = 0.0..=0.15;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct ColumnarParams {
+    /// trunk length, metres
+    #[param(range = 1.0..=5.0, default = 2.5, unit = "m")]
     pub height: f64,
+    /// trunk radius at the ground, metres
+    #[param(range = 0.08..=0.35, default = 0.18, unit = "m")]
     pub base_radius: f64,
+    /// ribs around the trunk and arms
+    #[param(range = 5..=20, default = 12)]
     pub groove_count: i64,
+    /// groove depth, fraction of the radius
+    #[param(range = 0.0..=0.35, default = 0.15)]
     pub groove_scale: f64,
+    /// arms
+    #[param(range = 0..=6, default = 3)]
     pub branch_count: i64,
+    /// arm radius, fraction of the trunk's
+    #[param(range = 0.4..=0.9, default = 0.7)]
     pub radius_decay_branch: f64,
+    /// taper of trunk and arms towards the top
+    #[param(range = 0.0..=0.5, default = 0.15)]
     pub radius_decay_root: f64,
+    /// waviness of trunk and arms, fraction of height
+    #[param(range = 0.0..=0.15, default = 0.04)]
     pub perturbation_scale: f64,
+    #[param(section, default = SpineParams::new(0.7, 5, 0.03))]
     pub spikes: SpineParams,
-}
-
-impl Default for ColumnarParams {
-    fn default() -> Self {
-        ColumnarParams {
-            height: 2.5,
-            base_radius: 0.18,
-            groove_count: 12,
-            groove_scale: 0.15,
-            branch_count: 3,
-            radius_decay_branch: 0.7,
-            radius_decay_root: 0.15,
-            perturbation_scale: 0.04,
-            spikes: SpineParams::new(0.7, 5, 0.03),
-        }
-    }
-}
-
-impl Params for ColumnarParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("height", self.height, HEIGHT, "trunk length, metres");
-        v.number("base_radius", self.base_radius, BASE_RADIUS, "trunk radius at the ground, metres");
-        v.integer("groove_count", self.groove_count, GROOVE_COUNT, "ribs around the trunk and arms");
-        v.number("groove_scale", self.groove_scale, GROOVE_SCALE, "groove depth, fraction of the radius");
-        v.integer("branch_count", self.branch_count, BRANCH_COUNT, "arms");
-        v.number(
-            "radius_decay_branch",
-            self.radius_decay_branch,
-            RADIUS_DECAY_BRANCH,
-            "arm radius, fraction of the trunk's",
-        );
-        v.number(
-            "radius_decay_root",
-            self.radius_decay_root,
-            RADIUS_DECAY_ROOT,
-            "taper of trunk and arms towards the top",
-        );
-        v.number(
-            "perturbation_scale",
-            self.perturbation_scale,
-            PERTURBATION_SCALE,
-            "waviness of trunk and arms, fraction of height",
-        );
-        v.section("spikes", &self.spikes);
-    }
 }
 
 pub fn species() -> Species<ColumnarParams> {
@@ -104,14 +65,15 @@ const BODY_BUDGET: usize = 34_000;
 const BUDGET: usize = 58_000;
 
 fn build(p: &ColumnarParams, seed: Seed, detail: Detail) -> Plant {
-    let height = real(p.height, HEIGHT);
-    let r0 = real(p.base_radius, BASE_RADIUS);
-    let taper = real(p.radius_decay_root, RADIUS_DECAY_ROOT);
-    let wobble = real(p.perturbation_scale, PERTURBATION_SCALE);
-    let arm_ratio = real(p.radius_decay_branch, RADIUS_DECAY_BRANCH);
+    let p = &p.clamped();
+    let height = p.height as f32;
+    let r0 = p.base_radius as f32;
+    let taper = p.radius_decay_root as f32;
+    let wobble = p.perturbation_scale as f32;
+    let arm_ratio = p.radius_decay_branch as f32;
     let ribs = Ribs {
-        count: count(p.groove_count, GROOVE_COUNT),
-        depth: real(p.groove_scale, GROOVE_SCALE),
+        count: p.groove_count as u32,
+        depth: p.groove_scale as f32,
         twist: 0.0,
         per_rib: match detail {
             Detail::Near => 4,
@@ -120,7 +82,7 @@ fn build(p: &ColumnarParams, seed: Seed, detail: Detail) -> Plant {
     };
     // Rings about every 7 cm, sparser where trunk and arms would exceed the body budget (a
     // third as many at Far); areoles on every ring.
-    let arms = count(p.branch_count, BRANCH_COUNT);
+    let arms = p.branch_count as u32;
     let total_length = height * (1.0 + 0.65 * arms as f32);
     let near_spacing = (total_length * (ribs.count * 4 * 2) as f32 / BODY_BUDGET as f32).max(0.07);
     let (spacing, fewest) = match detail {

@@ -2,12 +2,11 @@
 //! the rib crests and densest on the crown; after Infinigen's Globular Cactus parameters.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_plants::{Detail, Plant, Species};
 
 use super::body::{Ribs, ribbed};
@@ -16,63 +15,32 @@ use crate::assemble::{Measure, fit, part, plant};
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{curve, heading};
 use crate::random::unit;
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (0.2, 0.6);
 
-const HEIGHT: RangeInclusive<f64> = 0.2..=0.6;
-const PROFILE_CURVE_RADIUS: RangeInclusive<f64> = 0.6..=1.4;
-const PROFILE_CURVE_HEIGHT: RangeInclusive<f64> = 0.2..=0.8;
-const GROOVE_COUNT: RangeInclusive<i64> = 8..=30;
-const GROOVE_SCALE: RangeInclusive<f64> = 0.0..=0.3;
-const ROTATION_FREQUENCY: RangeInclusive<f64> = 0.0..=0.5;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct GlobularParams {
+    /// body height, metres
+    #[param(range = 0.2..=0.6, default = 0.35, unit = "m")]
     pub height: f64,
+    /// width over height
+    #[param(range = 0.6..=1.4, default = 1.0)]
     pub profile_curve_radius: f64,
+    /// height fraction where the barrel is widest (above it the crown rounds over)
+    #[param(range = 0.2..=0.8, default = 0.5)]
     pub profile_curve_height: f64,
+    /// ribs around the body
+    #[param(range = 8..=30, default = 16)]
     pub groove_count: i64,
+    /// groove depth, fraction of the radius
+    #[param(range = 0.0..=0.3, default = 0.12)]
     pub groove_scale: f64,
+    /// turns of the ribs from base to top
+    #[param(range = 0.0..=0.5, default = 0.08)]
     pub rotation_frequency: f64,
+    #[param(section, default = SpineParams::new(0.8, 6, 0.035))]
     pub spikes: SpineParams,
-}
-
-impl Default for GlobularParams {
-    fn default() -> Self {
-        GlobularParams {
-            height: 0.35,
-            profile_curve_radius: 1.0,
-            profile_curve_height: 0.5,
-            groove_count: 16,
-            groove_scale: 0.12,
-            rotation_frequency: 0.08,
-            spikes: SpineParams::new(0.8, 6, 0.035),
-        }
-    }
-}
-
-impl Params for GlobularParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("height", self.height, HEIGHT, "body height, metres");
-        v.number("profile_curve_radius", self.profile_curve_radius, PROFILE_CURVE_RADIUS, "width over height");
-        v.number(
-            "profile_curve_height",
-            self.profile_curve_height,
-            PROFILE_CURVE_HEIGHT,
-            "height fraction where the barrel is widest (above it the crown rounds over)",
-        );
-        v.integer("groove_count", self.groove_count, GROOVE_COUNT, "ribs around the body");
-        v.number("groove_scale", self.groove_scale, GROOVE_SCALE, "groove depth, fraction of the radius");
-        v.number(
-            "rotation_frequency",
-            self.rotation_frequency,
-            ROTATION_FREQUENCY,
-            "turns of the ribs from base to top",
-        );
-        v.section("spikes", &self.spikes);
-    }
 }
 
 pub fn species() -> Species<GlobularParams> {
@@ -86,13 +54,14 @@ pub fn species() -> Species<GlobularParams> {
 }
 
 fn build(p: &GlobularParams, seed: Seed, detail: Detail) -> Plant {
-    let height = real(p.height, HEIGHT);
-    let radius = 0.5 * height * real(p.profile_curve_radius, PROFILE_CURVE_RADIUS);
-    let widest = real(p.profile_curve_height, PROFILE_CURVE_HEIGHT);
+    let p = &p.clamped();
+    let height = p.height as f32;
+    let radius = 0.5 * height * p.profile_curve_radius as f32;
+    let widest = p.profile_curve_height as f32;
     let ribs = Ribs {
-        count: count(p.groove_count, GROOVE_COUNT),
-        depth: real(p.groove_scale, GROOVE_SCALE),
-        twist: TAU * real(p.rotation_frequency, ROTATION_FREQUENCY),
+        count: p.groove_count as u32,
+        depth: p.groove_scale as f32,
+        twist: TAU * p.rotation_frequency as f32,
         per_rib: match detail {
             Detail::Near => 4,
             Detail::Far => 2,

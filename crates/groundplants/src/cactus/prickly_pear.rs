@@ -2,12 +2,11 @@
 //! angle, spines on both faces; after Infinigen's Prickly Pear Cactus parameters.
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -17,73 +16,32 @@ use crate::loft::sweep;
 use crate::look::{cactus, painted, spine, vary};
 use crate::paths::{across, heading};
 use crate::random::{between, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
 pub const HEIGHT_RANGE: (f32, f32) = (0.5, 1.8);
 
-const LEAF_PROFILE_CURVE_HEIGHT: RangeInclusive<f64> = 0.12..=0.4;
-const LEAF_PROFILE_CURVE_WIDTH: RangeInclusive<f64> = 0.4..=0.9;
-const PAD_THICKNESS: RangeInclusive<f64> = 0.06..=0.25;
-const LEAF_INSTANCE_SCALE_RATIO: RangeInclusive<f64> = 0.55..=1.0;
-const LEAF_INSTANCE_PLACEMENT_ANGLES: RangeInclusive<f64> = 0.2..=1.0;
-const LEAF_INSTANCE_COUNT: RangeInclusive<i64> = 2..=24;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct PricklyPearParams {
+    /// length of the first pad, metres
+    #[param(range = 0.12..=0.4, default = 0.26, unit = "m")]
     pub leaf_profile_curve_height: f64,
+    /// pad width over length
+    #[param(range = 0.4..=0.9, default = 0.65)]
     pub leaf_profile_curve_width: f64,
+    /// pad thickness over width
+    #[param(range = 0.06..=0.25, default = 0.12)]
     pub pad_thickness: f64,
+    /// size of a pad over its parent's
+    #[param(range = 0.55..=1.0, default = 0.85)]
     pub leaf_instance_scale_ratio: f64,
+    /// angle of a new pad from its parent's axis, radians
+    #[param(range = 0.2..=1.0, default = 0.5, unit = "rad")]
     pub leaf_instance_placement_angles: f64,
+    /// pads
+    #[param(range = 2..=24, default = 10)]
     pub leaf_instance_count: i64,
+    #[param(section, default = SpineParams::new(0.6, 3, 0.025))]
     pub spikes: SpineParams,
-}
-
-impl Default for PricklyPearParams {
-    fn default() -> Self {
-        PricklyPearParams {
-            leaf_profile_curve_height: 0.26,
-            leaf_profile_curve_width: 0.65,
-            pad_thickness: 0.12,
-            leaf_instance_scale_ratio: 0.85,
-            leaf_instance_placement_angles: 0.5,
-            leaf_instance_count: 10,
-            spikes: SpineParams::new(0.6, 3, 0.025),
-        }
-    }
-}
-
-impl Params for PricklyPearParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "leaf_profile_curve_height",
-            self.leaf_profile_curve_height,
-            LEAF_PROFILE_CURVE_HEIGHT,
-            "length of the first pad, metres",
-        );
-        v.number(
-            "leaf_profile_curve_width",
-            self.leaf_profile_curve_width,
-            LEAF_PROFILE_CURVE_WIDTH,
-            "pad width over length",
-        );
-        v.number("pad_thickness", self.pad_thickness, PAD_THICKNESS, "pad thickness over width");
-        v.number(
-            "leaf_instance_scale_ratio",
-            self.leaf_instance_scale_ratio,
-            LEAF_INSTANCE_SCALE_RATIO,
-            "size of a pad over its parent's",
-        );
-        v.number(
-            "leaf_instance_placement_angles",
-            self.leaf_instance_placement_angles,
-            LEAF_INSTANCE_PLACEMENT_ANGLES,
-            "angle of a new pad from its parent's axis, radians",
-        );
-        v.integer("leaf_instance_count", self.leaf_instance_count, LEAF_INSTANCE_COUNT, "pads");
-        v.section("spikes", &self.spikes);
-    }
 }
 
 pub fn species() -> Species<PricklyPearParams> {
@@ -113,8 +71,9 @@ fn outline(s: f32) -> f32 {
 }
 
 fn build(p: &PricklyPearParams, seed: Seed, detail: Detail) -> Plant {
-    let width = real(p.leaf_profile_curve_width, LEAF_PROFILE_CURVE_WIDTH);
-    let thickness = real(p.pad_thickness, PAD_THICKNESS);
+    let p = &p.clamped();
+    let width = p.leaf_profile_curve_width as f32;
+    let thickness = p.pad_thickness as f32;
     let pads = grow(p, seed);
     let (rings, around) = match detail {
         Detail::Near => (14, 16),
@@ -163,11 +122,12 @@ fn build(p: &PricklyPearParams, seed: Seed, detail: Detail) -> Plant {
 /// The pads, parents before children: a root pad (sometimes two) from the ground, then pads
 /// from the upper rims of earlier ones, breadth first.
 fn grow(p: &PricklyPearParams, seed: Seed) -> Vec<Pad> {
-    let first = real(p.leaf_profile_curve_height, LEAF_PROFILE_CURVE_HEIGHT);
-    let width = real(p.leaf_profile_curve_width, LEAF_PROFILE_CURVE_WIDTH);
-    let ratio = real(p.leaf_instance_scale_ratio, LEAF_INSTANCE_SCALE_RATIO);
-    let angle = real(p.leaf_instance_placement_angles, LEAF_INSTANCE_PLACEMENT_ANGLES);
-    let total = count(p.leaf_instance_count, LEAF_INSTANCE_COUNT) as usize;
+    let p = &p.clamped();
+    let first = p.leaf_profile_curve_height as f32;
+    let width = p.leaf_profile_curve_width as f32;
+    let ratio = p.leaf_instance_scale_ratio as f32;
+    let angle = p.leaf_instance_placement_angles as f32;
+    let total = p.leaf_instance_count as u32 as usize;
     let mut rng = seed.child("pads").rng();
     let azimuth = TAU * unit(&mut rng);
     let root = Pad {

@@ -2,33 +2,36 @@
 //! Spikes parameters. One placer for every cactus.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, geom};
 
 use crate::look::{painted, vary};
 use crate::random::{between, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
-
-const DENSITY: RangeInclusive<f64> = 0.1..=1.0;
-const BRANCHES_COUNT: RangeInclusive<i64> = 1..=8;
-const LENGTH: RangeInclusive<f64> = 0.004..=0.06;
-const SPREAD: RangeInclusive<f64> = 0.1..=1.2;
-const TOP_CAP_PERCENTAGE: RangeInclusive<f64> = 0.0..=0.3;
 
 /// The `spikes` section of every cactus's parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct SpineParams {
+    /// fraction of candidate areoles that carry spines
+    #[param(range = 0.1..=1.0)]
     pub density: f64,
+    /// needles per areole (one at Far)
+    #[param(range = 1..=8)]
     pub branches_count: i64,
+    /// needle length, metres
+    #[param(range = 0.004..=0.06, unit = "m")]
     pub length: f64,
+    /// angle of the outer needles from the areole's normal, radians
+    #[param(range = 0.1..=1.2, unit = "rad")]
     pub spread: f64,
+    /// top fraction of the body where every areole carries spines
+    #[param(range = 0.0..=0.3)]
     pub top_cap_percentage: f64,
 }
 
@@ -38,27 +41,12 @@ impl SpineParams {
     }
 
     pub fn density(&self) -> f32 {
-        real(self.density, DENSITY)
+        self.clamped().density as f32
     }
 
     /// The top fraction of a body where every areole is kept (a spiny crown).
     pub fn top_cap(&self) -> f32 {
-        real(self.top_cap_percentage, TOP_CAP_PERCENTAGE)
-    }
-}
-
-impl Params for SpineParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("density", self.density, DENSITY, "fraction of candidate areoles that carry spines");
-        v.integer("branches_count", self.branches_count, BRANCHES_COUNT, "needles per areole (one at Far)");
-        v.number("length", self.length, LENGTH, "needle length, metres");
-        v.number("spread", self.spread, SPREAD, "angle of the outer needles from the areole's normal, radians");
-        v.number(
-            "top_cap_percentage",
-            self.top_cap_percentage,
-            TOP_CAP_PERCENTAGE,
-            "top fraction of the body where every areole carries spines",
-        );
+        self.clamped().top_cap_percentage as f32
     }
 }
 
@@ -75,11 +63,12 @@ pub struct Areole {
 /// stay within `budget` triangles. At Far only one areole in four is kept, with a single
 /// needle each.
 pub fn spines(p: &SpineParams, areoles: &[Areole], budget: usize, seed: Seed, detail: Detail) -> TriMesh {
-    let needles = count(p.branches_count, BRANCHES_COUNT);
+    let p = &p.clamped();
+    let needles = p.branches_count as u32;
     let wanted = (areoles.len() * needles as usize * 3).max(1);
     let thinning = (budget as f32 / wanted as f32).min(1.0);
-    let length = real(p.length, LENGTH);
-    let spread = real(p.spread, SPREAD);
+    let length = p.length as f32;
+    let spread = p.spread as f32;
     let mut mesh = TriMesh::default();
     for (i, a) in areoles.iter().enumerate() {
         let mut rng = seed.child("areole").index(i as u64).rng();

@@ -2,12 +2,11 @@
 //! with a heart-shaped leaf on a short stalk at every node, leaves turned up to the light.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -16,34 +15,30 @@ use crate::look::{leaf, painted, painted_along, stem, vary};
 use crate::paths::{across, curve, heading};
 use crate::random::{between, signed, unit};
 
-const STEMS: RangeInclusive<i64> = 1..=12;
-const STEM_LENGTH: RangeInclusive<f64> = 0.1..=3.0;
-const FORK_CHANCE: RangeInclusive<f64> = 0.0..=0.5;
-const LEAF_SIZE: RangeInclusive<f64> = 0.01..=0.12;
-const NODE_SPACING: RangeInclusive<f64> = 0.01..=0.3;
-const WANDER: RangeInclusive<f64> = 0.0..=1.5;
 const MAX_NODES: usize = 1500;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct IvyParams {
+    /// stems from the root
+    #[param(range = 1..=12)]
     pub stems: i64,
+    /// length of a stem, m
+    #[param(range = 0.1..=3.0, unit = "m")]
     pub stem_length: f64,
+    /// chance a node starts a side stem
+    #[param(range = 0.0..=0.5)]
     pub fork_chance: f64,
+    /// leaf length, m
+    #[param(range = 0.01..=0.12, unit = "m")]
     pub leaf_size: f64,
+    /// stem length between leaves, m
+    #[param(range = 0.01..=0.3, unit = "m")]
     pub node_spacing: f64,
+    /// how much stems meander, radians per node
+    #[param(range = 0.0..=1.5)]
     pub wander: f64,
-}
-
-impl Params for IvyParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("stems", self.stems, STEMS, "stems from the root");
-        v.number("stem_length", self.stem_length, STEM_LENGTH, "length of a stem, m");
-        v.number("fork_chance", self.fork_chance, FORK_CHANCE, "chance a node starts a side stem");
-        v.number("leaf_size", self.leaf_size, LEAF_SIZE, "leaf length, m");
-        v.number("node_spacing", self.node_spacing, NODE_SPACING, "stem length between leaves, m");
-        v.number("wander", self.wander, WANDER, "how much stems meander, radians per node");
-    }
 }
 
 pub fn species() -> Species<IvyParams> {
@@ -64,12 +59,13 @@ pub fn species() -> Species<IvyParams> {
 }
 
 fn build(p: &IvyParams, seed: Seed, detail: Detail) -> Plant {
-    let stems = count(p.stems, STEMS);
-    let stem_length = real(p.stem_length, STEM_LENGTH);
-    let fork_chance = real(p.fork_chance, FORK_CHANCE);
-    let leaf_size = real(p.leaf_size, LEAF_SIZE);
-    let spacing = real(p.node_spacing, NODE_SPACING).max(stem_length / 200.0);
-    let wander = real(p.wander, WANDER);
+    let p = &p.clamped();
+    let stems = p.stems as u32;
+    let stem_length = p.stem_length as f32;
+    let fork_chance = p.fork_chance as f32;
+    let leaf_size = p.leaf_size as f32;
+    let spacing = (p.node_spacing as f32).max(stem_length / 200.0);
+    let wander = p.wander as f32;
     let near = detail == Detail::Near;
     let dark = Vec3::new(0.03, 0.09, 0.03);
     let mut vines = TriMesh::default();

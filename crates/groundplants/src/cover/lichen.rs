@@ -2,12 +2,11 @@
 //! rising a little at its lobed rim.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -15,33 +14,28 @@ use crate::assemble::{part, plant};
 use crate::look::{moss, vary};
 use crate::random::{between, unit};
 
-const ROSETTES: RangeInclusive<i64> = 1..=40;
-const RADIUS: RangeInclusive<f64> = 0.005..=0.2;
-const SPREAD: RangeInclusive<f64> = 0.0..=0.6;
-const LOBES: RangeInclusive<i64> = 3..=24;
-const LOBE_DEPTH: RangeInclusive<f64> = 0.0..=0.8;
-const RISE: RangeInclusive<f64> = 0.0..=0.02;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct LichenParams {
+    /// rosettes in the patch
+    #[param(range = 1..=40)]
     pub rosettes: i64,
+    /// largest rosette radius, m
+    #[param(range = 0.005..=0.2, unit = "m")]
     pub radius: f64,
+    /// radius of the patch, m
+    #[param(range = 0.0..=0.6, unit = "m")]
     pub spread: f64,
+    /// lobes around a rosette's rim
+    #[param(range = 3..=24)]
     pub lobes: i64,
+    /// depth of the notches between lobes, share of the radius
+    #[param(range = 0.0..=0.8)]
     pub lobe_depth: f64,
+    /// height of the rim above the surface, m
+    #[param(range = 0.0..=0.02, unit = "m")]
     pub rise: f64,
-}
-
-impl Params for LichenParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("rosettes", self.rosettes, ROSETTES, "rosettes in the patch");
-        v.number("radius", self.radius, RADIUS, "largest rosette radius, m");
-        v.number("spread", self.spread, SPREAD, "radius of the patch, m");
-        v.integer("lobes", self.lobes, LOBES, "lobes around a rosette's rim");
-        v.number("lobe_depth", self.lobe_depth, LOBE_DEPTH, "depth of the notches between lobes, share of the radius");
-        v.number("rise", self.rise, RISE, "height of the rim above the surface, m");
-    }
 }
 
 pub fn species() -> Species<LichenParams> {
@@ -63,12 +57,13 @@ const PALETTE: [Vec3; 4] = [
 ];
 
 fn build(p: &LichenParams, seed: Seed, detail: Detail) -> Plant {
-    let rosettes = count(p.rosettes, ROSETTES);
-    let radius = real(p.radius, RADIUS);
-    let spread = real(p.spread, SPREAD);
-    let lobes = count(p.lobes, LOBES) as f32;
-    let depth = real(p.lobe_depth, LOBE_DEPTH);
-    let rise = real(p.rise, RISE);
+    let p = &p.clamped();
+    let rosettes = p.rosettes as u32;
+    let radius = p.radius as f32;
+    let spread = p.spread as f32;
+    let lobes = p.lobes as u32 as f32;
+    let depth = p.lobe_depth as f32;
+    let rise = p.rise as f32;
     let (sides, rings) = if detail == Detail::Near { (48, 3) } else { (12, 1) };
     let mut rng = seed.rng();
     let colour = crate::look::pick(&mut rng, &PALETTE);

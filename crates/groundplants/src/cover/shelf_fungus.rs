@@ -3,12 +3,11 @@
 //! instance faces +x); the lowest bracket sits on the ground.
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -16,33 +15,28 @@ use crate::assemble::{part, plant};
 use crate::look::mushroom;
 use crate::random::{between, signed};
 
-const BRACKETS: RangeInclusive<i64> = 1..=12;
-const WIDTH: RangeInclusive<f64> = 0.02..=0.6;
-const DEPTH: RangeInclusive<f64> = 0.3..=1.0;
-const THICKNESS: RangeInclusive<f64> = 0.05..=0.5;
-const TIER_HEIGHT: RangeInclusive<f64> = 0.0..=1.5;
-const ZONES: RangeInclusive<i64> = 0..=12;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct ShelfFungusParams {
+    /// brackets in the tier
+    #[param(range = 1..=12)]
     pub brackets: i64,
+    /// width of the largest bracket along the bark, m
+    #[param(range = 0.02..=0.6, unit = "m")]
     pub width: f64,
+    /// how far a bracket juts out, share of its width
+    #[param(range = 0.3..=1.0)]
     pub depth: f64,
+    /// a bracket's thickness, share of its width
+    #[param(range = 0.05..=0.5)]
     pub thickness: f64,
+    /// height of the tier up the trunk, m
+    #[param(range = 0.0..=1.5, unit = "m")]
     pub tier_height: f64,
+    /// growth zones banding a bracket's top
+    #[param(range = 0..=12)]
     pub zones: i64,
-}
-
-impl Params for ShelfFungusParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("brackets", self.brackets, BRACKETS, "brackets in the tier");
-        v.number("width", self.width, WIDTH, "width of the largest bracket along the bark, m");
-        v.number("depth", self.depth, DEPTH, "how far a bracket juts out, share of its width");
-        v.number("thickness", self.thickness, THICKNESS, "a bracket's thickness, share of its width");
-        v.number("tier_height", self.tier_height, TIER_HEIGHT, "height of the tier up the trunk, m");
-        v.integer("zones", self.zones, ZONES, "growth zones banding a bracket's top");
-    }
 }
 
 pub fn species() -> Species<ShelfFungusParams> {
@@ -76,12 +70,13 @@ fn bracket(centre: Vec3, width: f32, depth: f32, thickness: f32, near: bool) -> 
 }
 
 fn build(p: &ShelfFungusParams, seed: Seed, detail: Detail) -> Plant {
-    let brackets = count(p.brackets, BRACKETS);
-    let width = real(p.width, WIDTH);
-    let depth = real(p.depth, DEPTH);
-    let thickness = real(p.thickness, THICKNESS);
-    let tier = real(p.tier_height, TIER_HEIGHT);
-    let zones = count(p.zones, ZONES) as f32;
+    let p = &p.clamped();
+    let brackets = p.brackets as u32;
+    let width = p.width as f32;
+    let depth = p.depth as f32;
+    let thickness = p.thickness as f32;
+    let tier = p.tier_height as f32;
+    let zones = p.zones as u32 as f32;
     let near = detail == Detail::Near;
     let mut rng = seed.rng();
     let tone = Vec3::new(0.36, 0.24, 0.12) * between(&mut rng, 0.7, 1.2);

@@ -2,12 +2,11 @@
 //! started, each vein forking into thinner ones and swelling into a fan at its tip.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -15,33 +14,28 @@ use crate::assemble::{part, plant};
 use crate::look::{mushroom, painted};
 use crate::random::{between, signed};
 
-const VEINS: RangeInclusive<i64> = 1..=16;
-const LEVELS: RangeInclusive<i64> = 1..=5;
-const LENGTH: RangeInclusive<f64> = 0.01..=0.5;
-const RADIUS: RangeInclusive<f64> = 0.0005..=0.01;
-const FORK_ANGLE_DEG: RangeInclusive<f64> = 5.0..=80.0;
-const WANDER: RangeInclusive<f64> = 0.0..=1.0;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct SlimeMoldParams {
+    /// veins leaving the centre
+    #[param(range = 1..=16)]
     pub veins: i64,
+    /// times each vein forks in two
+    #[param(range = 1..=5)]
     pub levels: i64,
+    /// length of a first vein, m (each fork 0.7 of its parent's)
+    #[param(range = 0.01..=0.5)]
     pub length: f64,
+    /// radius of a first vein, m
+    #[param(range = 0.0005..=0.01, unit = "m")]
     pub radius: f64,
+    /// angle between a fork's two veins
+    #[param(range = 5.0..=80.0)]
     pub fork_angle_deg: f64,
+    /// how much veins meander
+    #[param(range = 0.0..=1.0)]
     pub wander: f64,
-}
-
-impl Params for SlimeMoldParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("veins", self.veins, VEINS, "veins leaving the centre");
-        v.integer("levels", self.levels, LEVELS, "times each vein forks in two");
-        v.number("length", self.length, LENGTH, "length of a first vein, m (each fork 0.7 of its parent's)");
-        v.number("radius", self.radius, RADIUS, "radius of a first vein, m");
-        v.number("fork_angle_deg", self.fork_angle_deg, FORK_ANGLE_DEG, "angle between a fork's two veins");
-        v.number("wander", self.wander, WANDER, "how much veins meander");
-    }
 }
 
 pub fn species() -> Species<SlimeMoldParams> {
@@ -62,12 +56,13 @@ pub fn species() -> Species<SlimeMoldParams> {
 }
 
 fn build(p: &SlimeMoldParams, seed: Seed, detail: Detail) -> Plant {
-    let veins = count(p.veins, VEINS);
-    let levels = count(p.levels, LEVELS);
-    let length = real(p.length, LENGTH);
-    let radius = real(p.radius, RADIUS);
-    let fork = (real(p.fork_angle_deg, FORK_ANGLE_DEG)).to_radians();
-    let wander = real(p.wander, WANDER);
+    let p = &p.clamped();
+    let veins = p.veins as u32;
+    let levels = p.levels as u32;
+    let length = p.length as f32;
+    let radius = p.radius as f32;
+    let fork = (p.fork_angle_deg as f32).to_radians();
+    let wander = p.wander as f32;
     let (segments, sides) = if detail == Detail::Near { (8, 6) } else { (2, 3) };
     let mut rng = seed.rng();
     let yellow = Vec3::new(0.75, 0.55, 0.05) * between(&mut rng, 0.85, 1.1);

@@ -11,11 +11,10 @@ mod species;
 pub use species::{height, species};
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_core::{Rng, Seed};
 use strata_mesh::TriMesh;
 
@@ -25,62 +24,53 @@ use crate::assemble::{part, plant};
 use crate::look::bark;
 use crate::random::{between, signed};
 
-const RADIUS: RangeInclusive<f64> = 0.05..=1.5;
-const LENGTH: RangeInclusive<f64> = 0.1..=20.0;
-const TAPER: RangeInclusive<f64> = 0.0..=0.8;
-const CUT_TILT_DEG: RangeInclusive<f64> = 0.0..=60.0;
-const NOISE_STRENGTH: RangeInclusive<f64> = 0.0..=1.5;
-const NOISE_SCALE: RangeInclusive<f64> = 1.0..=20.0;
-const HOLLOW: RangeInclusive<f64> = 0.0..=0.85;
-const ROT_DEPTH: RangeInclusive<f64> = 0.0..=0.9;
-const ROT_HEIGHT: RangeInclusive<f64> = 0.0..=1.0;
-const ROOTS: RangeInclusive<i64> = 0..=12;
-const ROOT_FLARE: RangeInclusive<f64> = 0.0..=1.5;
-const LEAN_DEG: RangeInclusive<f64> = 0.0..=90.0;
-const FURROWS: RangeInclusive<f64> = 0.0..=0.2;
-const HUE: RangeInclusive<f64> = 0.0..=0.15;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct DeadWoodParams {
+    /// trunk radius at its base, m
+    #[param(range = 0.05..=1.5, unit = "m")]
     pub radius: f64,
+    /// trunk length from end to end, m
+    #[param(range = 0.1..=20.0, unit = "m")]
     pub length: f64,
+    /// share of the radius lost from base to top
+    #[param(range = 0.0..=0.8)]
     pub taper: f64,
+    /// tilt of the broken ends' planes (cut_normal)
+    #[param(range = 0.0..=60.0)]
     pub cut_tilt_deg: f64,
+    /// jaggedness of the broken ends, radii
+    #[param(range = 0.0..=1.5)]
     pub noise_strength: f64,
+    /// splinters around a broken end (noise_scale)
+    #[param(range = 1.0..=20.0)]
     pub noise_scale: f64,
+    /// cavity radius, share of the trunk's (0: solid; threshold)
+    #[param(range = 0.0..=0.85)]
     pub hollow: f64,
+    /// depth of the rotten notch, share of the radius
+    #[param(range = 0.0..=0.9)]
     pub rot_depth: f64,
+    // A notch's place and a flare's size mean nothing without a notch or a root.
+    /// where along the trunk the notch is
+    #[param(range = 0.0..=1.0, when = self.rot_depth > 0.0)]
     pub rot_height: f64,
+    /// root flares at the base
+    #[param(range = 0..=12)]
     pub roots: i64,
+    /// how far a root flare swells the base, radii
+    #[param(range = 0.0..=1.5, when = self.roots > 0)]
     pub root_flare: f64,
+    /// lean from upright (90: lying on the ground)
+    #[param(range = 0.0..=90.0)]
     pub lean_deg: f64,
+    /// depth of the bark's furrows, share of the radius
+    #[param(range = 0.0..=0.2)]
     pub furrows: f64,
+    /// hue of the wood and bark (base_hue)
+    #[param(range = 0.0..=0.15)]
     pub base_hue: f64,
-}
-
-impl Params for DeadWoodParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("radius", self.radius, RADIUS, "trunk radius at its base, m");
-        v.number("length", self.length, LENGTH, "trunk length from end to end, m");
-        v.number("taper", self.taper, TAPER, "share of the radius lost from base to top");
-        v.number("cut_tilt_deg", self.cut_tilt_deg, CUT_TILT_DEG, "tilt of the broken ends' planes (cut_normal)");
-        v.number("noise_strength", self.noise_strength, NOISE_STRENGTH, "jaggedness of the broken ends, radii");
-        v.number("noise_scale", self.noise_scale, NOISE_SCALE, "splinters around a broken end (noise_scale)");
-        v.number("hollow", self.hollow, HOLLOW, "cavity radius, share of the trunk's (0: solid; threshold)");
-        v.number("rot_depth", self.rot_depth, ROT_DEPTH, "depth of the rotten notch, share of the radius");
-        // A notch's place and a flare's size mean nothing without a notch or a root.
-        if self.rot_depth > 0.0 {
-            v.number("rot_height", self.rot_height, ROT_HEIGHT, "where along the trunk the notch is");
-        }
-        v.integer("roots", self.roots, ROOTS, "root flares at the base");
-        if self.roots > 0 {
-            v.number("root_flare", self.root_flare, ROOT_FLARE, "how far a root flare swells the base, radii");
-        }
-        v.number("lean_deg", self.lean_deg, LEAN_DEG, "lean from upright (90: lying on the ground)");
-        v.number("furrows", self.furrows, FURROWS, "depth of the bark's furrows, share of the radius");
-        v.number("base_hue", self.base_hue, HUE, "hue of the wood and bark (base_hue)");
-    }
 }
 
 /// A periodic noise around a ring: a few sines of random phase, in -1..1.
@@ -125,28 +115,30 @@ struct Shape {
 
 impl Shape {
     fn of(p: &DeadWoodParams) -> Shape {
+        let p = &p.clamped();
         Shape {
-            radius: real(p.radius, RADIUS),
-            length: real(p.length, LENGTH),
-            taper: real(p.taper, TAPER),
-            tilt: (real(p.cut_tilt_deg, CUT_TILT_DEG)).to_radians(),
-            noise_strength: real(p.noise_strength, NOISE_STRENGTH),
-            hollow: real(p.hollow, HOLLOW),
-            rot_depth: real(p.rot_depth, ROT_DEPTH),
-            rot_height: real(p.rot_height, ROT_HEIGHT),
-            roots: count(p.roots, ROOTS),
-            root_flare: real(p.root_flare, ROOT_FLARE),
-            lean: (real(p.lean_deg, LEAN_DEG)).to_radians(),
-            furrows: real(p.furrows, FURROWS),
-            hue: real(p.base_hue, HUE),
+            radius: p.radius as f32,
+            length: p.length as f32,
+            taper: p.taper as f32,
+            tilt: (p.cut_tilt_deg as f32).to_radians(),
+            noise_strength: p.noise_strength as f32,
+            hollow: p.hollow as f32,
+            rot_depth: p.rot_depth as f32,
+            rot_height: p.rot_height as f32,
+            roots: p.roots as u32,
+            root_flare: p.root_flare as f32,
+            lean: (p.lean_deg as f32).to_radians(),
+            furrows: p.furrows as f32,
+            hue: p.base_hue as f32,
         }
     }
 }
 
 fn build(p: &DeadWoodParams, seed: Seed, detail: Detail) -> Plant {
+    let p = &p.clamped();
     let s = Shape::of(p);
     let mut rng = seed.rng();
-    let noise_scale = real(p.noise_scale, NOISE_SCALE);
+    let noise_scale = p.noise_scale as f32;
     let (top_noise, bottom_noise) = (RingNoise::new(&mut rng, noise_scale), RingNoise::new(&mut rng, noise_scale));
     let bark_noise = RingNoise::new(&mut rng, 24.0);
     let rot_angle = TAU * between(&mut rng, 0.0, 1.0);

@@ -2,12 +2,11 @@
 //! nodding top of an arching stem.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -18,47 +17,27 @@ use crate::loft::revolve;
 use crate::look::{painted_along, petal, pick, vary};
 use crate::paths::{curve, heading};
 use crate::random::{between, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
-const NUM_BELLS: RangeInclusive<i64> = 1..=7;
-const BELL_LENGTH: RangeInclusive<f64> = 0.01..=0.035;
-const BELL_FLARE: RangeInclusive<f64> = 0.0..=0.8;
-const LOBE_DEPTH: RangeInclusive<f64> = 0.0..=0.4;
-const ARCH: RangeInclusive<f64> = 0.0..=1.5;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct BellflowerParams {
+    #[param(section, default = StemParams::new(0.45, 4, 0.05, 0.25))]
     pub stem: StemParams,
+    /// bells along the top of the stem
+    #[param(range = 1..=7, default = 4)]
     pub num_bells: i64,
+    /// bell length, metres
+    #[param(range = 0.01..=0.035, default = 0.022, unit = "m")]
     pub bell_length: f64,
+    /// widening of the rim, fraction of the length
+    #[param(range = 0.0..=0.8, default = 0.4)]
     pub bell_flare: f64,
+    /// depth of the five rim lobes
+    #[param(range = 0.0..=0.4, default = 0.2)]
     pub lobe_depth: f64,
+    /// bend of the stem's top over towards the ground, radians
+    #[param(range = 0.0..=1.5, default = 0.8, unit = "rad")]
     pub arch: f64,
-}
-
-impl Default for BellflowerParams {
-    fn default() -> Self {
-        BellflowerParams {
-            stem: StemParams::new(0.45, 4, 0.05, 0.25),
-            num_bells: 4,
-            bell_length: 0.022,
-            bell_flare: 0.4,
-            lobe_depth: 0.2,
-            arch: 0.8,
-        }
-    }
-}
-
-impl Params for BellflowerParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("stem", &self.stem);
-        v.integer("num_bells", self.num_bells, NUM_BELLS, "bells along the top of the stem");
-        v.number("bell_length", self.bell_length, BELL_LENGTH, "bell length, metres");
-        v.number("bell_flare", self.bell_flare, BELL_FLARE, "widening of the rim, fraction of the length");
-        v.number("lobe_depth", self.lobe_depth, LOBE_DEPTH, "depth of the five rim lobes");
-        v.number("arch", self.arch, ARCH, "bend of the stem's top over towards the ground, radians");
-    }
 }
 
 pub fn species() -> Species<BellflowerParams> {
@@ -75,9 +54,10 @@ pub fn species() -> Species<BellflowerParams> {
 const PALETTE: [Vec3; 3] = [Vec3::new(0.22, 0.1, 0.5), Vec3::new(0.12, 0.14, 0.55), Vec3::new(0.72, 0.72, 0.75)];
 
 fn build(p: &BellflowerParams, seed: Seed, detail: Detail) -> Plant {
-    let stem = Stem::grow(&p.stem, seed, detail, real(p.arch, ARCH));
-    let bells = count(p.num_bells, NUM_BELLS);
-    let length = real(p.bell_length, BELL_LENGTH);
+    let p = &p.clamped();
+    let stem = Stem::grow(&p.stem, seed, detail, p.arch as f32);
+    let bells = p.num_bells as u32;
+    let length = p.bell_length as f32;
     let colour = pick(&mut seed.child("colour").rng(), &PALETTE);
     let bell = bell(p, detail);
     let (stalk_segments, stalk_sides) = match detail {
@@ -114,9 +94,10 @@ fn build(p: &BellflowerParams, seed: Seed, detail: Detail) -> Plant {
 /// One bell about +z: open rim at z = 0, closed top at its length; texture v runs rim to top
 /// reversed (1 at the rim) so the rim is the paler end.
 fn bell(p: &BellflowerParams, detail: Detail) -> TriMesh {
-    let length = real(p.bell_length, BELL_LENGTH);
-    let flare = real(p.bell_flare, BELL_FLARE);
-    let lobes = real(p.lobe_depth, LOBE_DEPTH);
+    let p = &p.clamped();
+    let length = p.bell_length as f32;
+    let flare = p.bell_flare as f32;
+    let lobes = p.lobe_depth as f32;
     let (around, rings) = match detail {
         Detail::Near => (20, 8),
         Detail::Far => (8, 3),

@@ -1,12 +1,11 @@
 //! Daisy: many thin white ray petals around a domed yellow disc.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -17,60 +16,33 @@ use crate::loft::revolve;
 use crate::look::{painted, painted_along, petal, vary};
 use crate::paths::{across, curve, heading};
 use crate::random::{gauss, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
 
-const CENTER_RADIUS: RangeInclusive<f64> = 0.004..=0.02;
-const PETAL_COUNT: RangeInclusive<i64> = 8..=40;
-const PETAL_LENGTH: RangeInclusive<f64> = 0.008..=0.04;
-const PETAL_WIDTH: RangeInclusive<f64> = 0.0015..=0.008;
-const PETAL_ANGLE: RangeInclusive<f64> = -0.4..=0.7;
-const CURL: RangeInclusive<f64> = 0.0..=1.5;
-const WRINKLE: RangeInclusive<f64> = 0.0..=0.5;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct DaisyParams {
+    #[param(section, default = StemParams::new(0.4, 3, 0.07, 0.2))]
     pub stem: StemParams,
+    /// radius of the yellow disc, metres
+    #[param(range = 0.004..=0.02, default = 0.008, unit = "m")]
     pub center_radius: f64,
+    /// ray petals around the disc (half at Far)
+    #[param(range = 8..=40, default = 24)]
     pub petal_count: i64,
+    /// ray petal length, metres
+    #[param(range = 0.008..=0.04, default = 0.02, unit = "m")]
     pub petal_length: f64,
+    /// ray petal width, metres
+    #[param(range = 0.0015..=0.008, default = 0.004, unit = "m")]
     pub petal_width: f64,
+    /// petal rise above the disc's plane at the base, radians
+    #[param(range = -0.4..=0.7, default = 0.15, unit = "rad")]
     pub petal_angle: f64,
+    /// petals bending back along their length, radians
+    #[param(range = 0.0..=1.5, default = 0.4, unit = "rad")]
     pub curl: f64,
+    /// irregularity of petal angles and cupping
+    #[param(range = 0.0..=0.5, default = 0.15)]
     pub wrinkle: f64,
-}
-
-impl Default for DaisyParams {
-    fn default() -> Self {
-        DaisyParams {
-            stem: StemParams::new(0.4, 3, 0.07, 0.2),
-            center_radius: 0.008,
-            petal_count: 24,
-            petal_length: 0.02,
-            petal_width: 0.004,
-            petal_angle: 0.15,
-            curl: 0.4,
-            wrinkle: 0.15,
-        }
-    }
-}
-
-impl Params for DaisyParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("stem", &self.stem);
-        v.number("center_radius", self.center_radius, CENTER_RADIUS, "radius of the yellow disc, metres");
-        v.integer("petal_count", self.petal_count, PETAL_COUNT, "ray petals around the disc (half at Far)");
-        v.number("petal_length", self.petal_length, PETAL_LENGTH, "ray petal length, metres");
-        v.number("petal_width", self.petal_width, PETAL_WIDTH, "ray petal width, metres");
-        v.number(
-            "petal_angle",
-            self.petal_angle,
-            PETAL_ANGLE,
-            "petal rise above the disc's plane at the base, radians",
-        );
-        v.number("curl", self.curl, CURL, "petals bending back along their length, radians");
-        v.number("wrinkle", self.wrinkle, WRINKLE, "irregularity of petal angles and cupping");
-    }
 }
 
 pub fn species() -> Species<DaisyParams> {
@@ -84,8 +56,9 @@ pub fn species() -> Species<DaisyParams> {
 }
 
 fn build(p: &DaisyParams, seed: Seed, detail: Detail) -> Plant {
+    let p = &p.clamped();
     let stem = Stem::grow(&p.stem, seed, detail, 0.0);
-    let radius = real(p.center_radius, CENTER_RADIUS);
+    let radius = p.center_radius as f32;
     let (petals, disc) = (petals(p, radius, seed, detail), disc(radius, detail));
     let yellow = Vec3::new(0.65, 0.4, 0.02);
     let white = Vec3::new(0.78, 0.78, 0.72);
@@ -117,16 +90,17 @@ fn disc(radius: f32, detail: Detail) -> TriMesh {
 }
 
 fn petals(p: &DaisyParams, radius: f32, seed: Seed, detail: Detail) -> TriMesh {
-    let n = count(p.petal_count, PETAL_COUNT);
+    let p = &p.clamped();
+    let n = p.petal_count as u32;
     let (n, segments, across_quads) = match detail {
         Detail::Near => (n, 6, 2),
         Detail::Far => (n.div_ceil(2), 2, 1),
     };
-    let length = real(p.petal_length, PETAL_LENGTH);
-    let width = real(p.petal_width, PETAL_WIDTH);
-    let angle = real(p.petal_angle, PETAL_ANGLE);
-    let curl = real(p.curl, CURL);
-    let wrinkle = real(p.wrinkle, WRINKLE);
+    let length = p.petal_length as f32;
+    let width = p.petal_width as f32;
+    let angle = p.petal_angle as f32;
+    let curl = p.curl as f32;
+    let wrinkle = p.wrinkle as f32;
     let white = Vec3::new(0.78, 0.78, 0.72);
     let mut mesh = TriMesh::default();
     for i in 0..n {

@@ -1,12 +1,11 @@
 //! The stem every flower stands on, and the leaves along it (Infinigen's Flower Stem names).
 
 use std::f32::consts::{PI, TAU};
-use std::ops::RangeInclusive;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Part, geom};
 
@@ -14,26 +13,32 @@ use crate::assemble::part;
 use crate::look::{leaf, painted, painted_along, stem as stem_material, vary};
 use crate::paths::{across, curve, heading, keep_above, point_at};
 use crate::random::{between, gauss, signed, unit};
-use strata_core::preset::{clamp_count as count, clamp_real as real};
-
-const HEIGHT: RangeInclusive<f64> = 0.2..=0.7;
-const STEM_RADIUS: RangeInclusive<f64> = 0.001..=0.006;
-const STEM_ROTATION_COEFF: RangeInclusive<f64> = 0.0..=0.6;
-const STEM_LEAF_INSTANCE: RangeInclusive<i64> = 0..=6;
-const STEM_LEAF_ROTATION: RangeInclusive<f64> = 0.2..=1.3;
-const LEAF_LENGTH: RangeInclusive<f64> = 0.03..=0.2;
-const LEAF_WIDTH: RangeInclusive<f64> = 0.08..=0.4;
 
 /// The `stem` section of every flower's parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct StemParams {
+    /// stem length to the flower head, metres
+    #[param(range = 0.2..=0.7, unit = "m")]
     pub height: f64,
+    /// stem radius at the ground, metres
+    #[param(range = 0.001..=0.006, unit = "m")]
     pub stem_radius: f64,
+    /// lean and sway of the stem, radians
+    #[param(range = 0.0..=0.6, unit = "rad")]
     pub stem_rotation_coeff: f64,
+    /// leaves along the stem
+    #[param(range = 0..=6)]
     pub stem_leaf_instance: i64,
+    /// leaf angle from the stem, radians
+    #[param(range = 0.2..=1.3, unit = "rad")]
     pub stem_leaf_rotation: f64,
+    /// stem leaf length, metres
+    #[param(range = 0.03..=0.2, unit = "m")]
     pub leaf_length: f64,
+    /// stem leaf width as a fraction of its length
+    #[param(range = 0.08..=0.4)]
     pub leaf_width: f64,
 }
 
@@ -51,28 +56,6 @@ impl StemParams {
     }
 }
 
-impl Params for StemParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("height", self.height, HEIGHT, "stem length to the flower head, metres");
-        v.number("stem_radius", self.stem_radius, STEM_RADIUS, "stem radius at the ground, metres");
-        v.number(
-            "stem_rotation_coeff",
-            self.stem_rotation_coeff,
-            STEM_ROTATION_COEFF,
-            "lean and sway of the stem, radians",
-        );
-        v.integer("stem_leaf_instance", self.stem_leaf_instance, STEM_LEAF_INSTANCE, "leaves along the stem");
-        v.number(
-            "stem_leaf_rotation",
-            self.stem_leaf_rotation,
-            STEM_LEAF_ROTATION,
-            "leaf angle from the stem, radians",
-        );
-        v.number("leaf_length", self.leaf_length, LEAF_LENGTH, "stem leaf length, metres");
-        v.number("leaf_width", self.leaf_width, LEAF_WIDTH, "stem leaf width as a fraction of its length");
-    }
-}
-
 /// A grown stem: its centre line (the head sits at the last point) and radius.
 pub struct Stem {
     pub path: Vec<Vec3>,
@@ -84,8 +67,9 @@ impl Stem {
     /// A stem of the section's height; `arch` bends its top over (a bellflower's nodding
     /// tip), in radians of extra tilt reached at the tip.
     pub fn grow(p: &StemParams, seed: Seed, detail: Detail, arch: f32) -> Stem {
-        let height = real(p.height, HEIGHT);
-        let sway = real(p.stem_rotation_coeff, STEM_ROTATION_COEFF);
+        let p = &p.clamped();
+        let height = p.height as f32;
+        let sway = p.stem_rotation_coeff as f32;
         let mut rng = seed.child("stem").rng();
         let azimuth = TAU * unit(&mut rng);
         let lean = sway * unit(&mut rng);
@@ -98,7 +82,7 @@ impl Stem {
             let tilt = lean * t + wave * libm::sinf(PI * 2.0 * t + phase) * t + arch * t * t * t;
             heading(azimuth, tilt)
         });
-        Stem { path, radius: real(p.stem_radius, STEM_RADIUS), detail }
+        Stem { path, radius: p.stem_radius as f32, detail }
     }
 
     pub fn tip(&self) -> Vec3 {
@@ -141,10 +125,11 @@ pub fn stem_parts(p: &StemParams, stem: &Stem, extra: &TriMesh, seed: Seed) -> [
 }
 
 fn stem_leaves(p: &StemParams, stem: &Stem, seed: Seed) -> TriMesh {
-    let leaves = count(p.stem_leaf_instance, STEM_LEAF_INSTANCE);
-    let rotation = real(p.stem_leaf_rotation, STEM_LEAF_ROTATION);
-    let length = real(p.leaf_length, LEAF_LENGTH);
-    let width = real(p.leaf_width, LEAF_WIDTH) * length;
+    let p = &p.clamped();
+    let leaves = p.stem_leaf_instance as u32;
+    let rotation = p.stem_leaf_rotation as f32;
+    let length = p.leaf_length as f32;
+    let width = p.leaf_width as f32 * length;
     let (segments, across_quads) = match stem.detail {
         Detail::Near => (8, 2),
         Detail::Far => (3, 1),

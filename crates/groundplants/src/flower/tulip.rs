@@ -1,12 +1,11 @@
 //! Tulip: a cup of six broad petals (three outer, three inner) around a pistil.
 
 use std::f32::consts::{FRAC_PI_3, PI};
-use std::ops::RangeInclusive;
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, Species, geom};
 
@@ -17,47 +16,27 @@ use crate::loft::revolve;
 use crate::look::{painted, painted_along, petal, pick, vary};
 use crate::paths::{across, curve, heading};
 use crate::random::{gauss, signed};
-use strata_core::preset::clamp_real as real;
 
-const PETAL_LENGTH: RangeInclusive<f64> = 0.025..=0.07;
-const PETAL_WIDTH: RangeInclusive<f64> = 0.4..=0.9;
-const CUP_OPENING: RangeInclusive<f64> = 0.0..=0.9;
-const CUP_CURL: RangeInclusive<f64> = 0.3..=1.2;
-const WRINKLE: RangeInclusive<f64> = 0.0..=0.4;
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
 pub struct TulipParams {
+    #[param(section, default = StemParams::new(0.4, 2, 0.15, 0.3))]
     pub stem: StemParams,
+    /// petal length, metres
+    #[param(range = 0.025..=0.07, default = 0.05, unit = "m")]
     pub petal_length: f64,
+    /// petal width as a fraction of its length
+    #[param(range = 0.4..=0.9, default = 0.65)]
     pub petal_width: f64,
+    /// how far the petal tips open outward, radians
+    #[param(range = 0.0..=0.9, default = 0.2, unit = "rad")]
     pub cup_opening: f64,
+    /// cupping of each petal across its width, radians
+    #[param(range = 0.3..=1.2, default = 0.8, unit = "rad")]
     pub cup_curl: f64,
+    /// irregularity between petals
+    #[param(range = 0.0..=0.4, default = 0.1)]
     pub wrinkle: f64,
-}
-
-impl Default for TulipParams {
-    fn default() -> Self {
-        TulipParams {
-            stem: StemParams::new(0.4, 2, 0.15, 0.3),
-            petal_length: 0.05,
-            petal_width: 0.65,
-            cup_opening: 0.2,
-            cup_curl: 0.8,
-            wrinkle: 0.1,
-        }
-    }
-}
-
-impl Params for TulipParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("stem", &self.stem);
-        v.number("petal_length", self.petal_length, PETAL_LENGTH, "petal length, metres");
-        v.number("petal_width", self.petal_width, PETAL_WIDTH, "petal width as a fraction of its length");
-        v.number("cup_opening", self.cup_opening, CUP_OPENING, "how far the petal tips open outward, radians");
-        v.number("cup_curl", self.cup_curl, CUP_CURL, "cupping of each petal across its width, radians");
-        v.number("wrinkle", self.wrinkle, WRINKLE, "irregularity between petals");
-    }
 }
 
 pub fn species() -> Species<TulipParams> {
@@ -98,7 +77,8 @@ fn build(p: &TulipParams, seed: Seed, detail: Detail) -> Plant {
 
 /// The pistil: a short closed column in the cup.
 fn pistil(p: &TulipParams, detail: Detail) -> TriMesh {
-    let length = real(p.petal_length, PETAL_LENGTH) * 0.45;
+    let p = &p.clamped();
+    let length = p.petal_length as f32 * 0.45;
     let around = match detail {
         Detail::Near => 8,
         Detail::Far => 4,
@@ -108,11 +88,12 @@ fn pistil(p: &TulipParams, detail: Detail) -> TriMesh {
 }
 
 fn cup(p: &TulipParams, colour: Vec3, seed: Seed, detail: Detail) -> TriMesh {
-    let length = real(p.petal_length, PETAL_LENGTH);
-    let width = real(p.petal_width, PETAL_WIDTH) * length;
-    let opening = real(p.cup_opening, CUP_OPENING);
-    let curl = real(p.cup_curl, CUP_CURL);
-    let wrinkle = real(p.wrinkle, WRINKLE);
+    let p = &p.clamped();
+    let length = p.petal_length as f32;
+    let width = p.petal_width as f32 * length;
+    let opening = p.cup_opening as f32;
+    let curl = p.cup_curl as f32;
+    let wrinkle = p.wrinkle as f32;
     let (segments, across_quads) = match detail {
         Detail::Near => (10, 4),
         Detail::Far => (3, 1),

@@ -3,51 +3,39 @@
 //! half.
 
 use std::f32::consts::TAU;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::Params;
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, geom};
 
 use crate::look::painted;
 use crate::random::{between, unit};
 
-const LENGTH: RangeInclusive<f64> = 0.0..=1.0;
-const RADIUS: RangeInclusive<f64> = 0.002..=0.05;
-const BRANCHES: RangeInclusive<i64> = 0..=16;
-const BRANCH_ANGLE_DEG: RangeInclusive<f64> = 5.0..=80.0;
-
 /// No ear at length 0.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default)]
 pub struct EarParams {
+    /// ear length on top of the stem (0: none), m
+    #[param(range = 0.0..=1.0, unit = "m")]
     pub length: f64,
+    // Without an ear its shape has no meaning.
+    /// ear radius at its thickest, m
+    #[param(range = 0.002..=0.05, unit = "m", when = self.length > 0.0)]
     pub radius: f64,
+    /// side branches of the ear (a panicle, a tassel)
+    #[param(range = 0..=16, when = self.length > 0.0)]
     pub branches: i64,
+    /// side branches' angle from the ear
+    #[param(range = 5.0..=80.0, when = self.length > 0.0 && self.branches > 0)]
     pub branch_angle_deg: f64,
 }
 
 impl EarParams {
     pub const NONE: EarParams = EarParams { length: 0.0, radius: 0.01, branches: 0, branch_angle_deg: 30.0 };
-}
-
-impl Params for EarParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number("length", self.length, LENGTH, "ear length on top of the stem (0: none), m");
-        // Without an ear its shape has no meaning.
-        if self.length <= 0.0 {
-            return;
-        }
-        v.number("radius", self.radius, RADIUS, "ear radius at its thickest, m");
-        v.integer("branches", self.branches, BRANCHES, "side branches of the ear (a panicle, a tassel)");
-        if self.branches <= 0 {
-            return;
-        }
-        v.number("branch_angle_deg", self.branch_angle_deg, BRANCH_ANGLE_DEG, "side branches' angle from the ear");
-    }
 }
 
 /// A spindle from `base` along `axis`: rings swelling to `radius` and closing to points.
@@ -70,13 +58,14 @@ fn spindle(base: Vec3, axis: Vec3, length: f32, radius: f32, detail: Detail) -> 
 
 /// The ear at `top` of the stem and its straw colour, or `None` when it has no length.
 pub fn build(p: &EarParams, top: Vec3, seed: Seed, detail: Detail) -> Option<(TriMesh, Vec3)> {
-    let length = real(p.length, LENGTH);
+    let p = &p.clamped();
+    let length = p.length as f32;
     if length < 0.005 {
         return None;
     }
-    let radius = real(p.radius, RADIUS);
-    let branches = count(p.branches, BRANCHES);
-    let angle = (real(p.branch_angle_deg, BRANCH_ANGLE_DEG) as f32).to_radians();
+    let radius = p.radius as f32;
+    let branches = p.branches as u32;
+    let angle = (p.branch_angle_deg as f32).to_radians();
     let mut rng = seed.rng();
     let colour = Vec3::new(0.42, 0.34, 0.16) * between(&mut rng, 0.8, 1.1);
     let mut mesh = spindle(top, Vec3::Z, length, radius, detail);

@@ -11,12 +11,11 @@ mod species;
 pub use species::{height, species};
 
 use std::f32::consts::FRAC_PI_2;
-use std::ops::RangeInclusive;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor, clamp_count as count, clamp_real as real};
+use strata_core::preset::{Params, Visitor};
 use strata_mesh::TriMesh;
 use strata_plants::{Detail, Plant, geom};
 
@@ -25,75 +24,78 @@ use crate::look::{leaf, painted, painted_along, stem, vary};
 use crate::paths::{across, curve, heading, keep_above};
 use crate::random::{between, signed, unit};
 
-const COUNT: RangeInclusive<i64> = 3..=1024;
-const ANGLE_DEG: RangeInclusive<f64> = 0.0..=180.0;
-const STEM_HEIGHT: RangeInclusive<f64> = 0.03..=3.0;
-const STEM_RADIUS: RangeInclusive<f64> = 0.002..=0.1;
-const ELEVATION_DEG: RangeInclusive<f64> = -60.0..=90.0;
-const LEAF_RANGE: RangeInclusive<f64> = 0.0..=1.0;
-const LEAF_SCALE: RangeInclusive<f64> = 0.05..=1.0;
-const LEAF_LENGTH: RangeInclusive<f64> = 0.02..=3.0;
-const LEAF_WIDTH: RangeInclusive<f64> = 0.002..=0.8;
-const WIDEST_AT: RangeInclusive<f64> = 0.05..=0.9;
-const PETIOLE: RangeInclusive<f64> = 0.0..=1.5;
-const BEND_DEG: RangeInclusive<f64> = 0.0..=180.0;
-const TWIST_DEG: RangeInclusive<f64> = 0.0..=180.0;
-const Z_DRAG: RangeInclusive<f64> = 0.0..=0.6;
-const PERTURB: RangeInclusive<f64> = 0.0..=0.5;
-const LEAF_PROB: RangeInclusive<f64> = 0.1..=1.0;
-const HUE: RangeInclusive<f64> = 0.0..=1.0;
-
 /// One monocot species' values. Angles in degrees, lengths in metres.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct MonocotParams {
+    /// leaves (Infinigen's count; half of them at Far)
+    #[param(range = 3..=1024)]
     pub count: i64,
+    /// turn about the stem from one leaf to the next
+    #[param(range = 0.0..=180.0)]
     pub angle_deg: f64,
+    /// stem the leaves grow along (stem_offset), m
+    #[param(range = 0.03..=3.0, unit = "m")]
     pub stem_height: f64,
+    /// stem radius at the ground, m
+    #[param(range = 0.002..=0.1, unit = "m")]
     pub stem_radius: f64,
+    /// lowest leaf's angle above level
+    #[param(range = -60.0..=90.0)]
     pub min_elevation_deg: f64,
+    /// highest leaf's angle above level
+    #[param(range = -60.0..=90.0)]
     pub max_elevation_deg: f64,
+    /// where along the stem leaves begin (leaf_range)
+    #[param(range = 0.0..=1.0)]
     pub leaf_start: f64,
+    /// where along the stem leaves end (leaf_range)
+    #[param(range = 0.0..=1.0)]
     pub leaf_end: f64,
+    /// size of the lowest leaf (scale_curve)
+    #[param(range = 0.05..=1.0)]
     pub scale_base: f64,
+    /// size of the highest leaf (scale_curve)
+    #[param(range = 0.05..=1.0)]
     pub scale_top: f64,
+    /// leaf blade length at scale 1, m
+    #[param(range = 0.02..=3.0, unit = "m")]
     pub leaf_length: f64,
+    /// leaf blade width at its widest, m
+    #[param(range = 0.002..=0.8, unit = "m")]
     pub leaf_width: f64,
+    /// where along the blade it is widest
+    #[param(range = 0.05..=0.9)]
     pub widest_at: f64,
+    /// bare stalk before the blade, m
+    #[param(range = 0.0..=1.5, unit = "m")]
     pub petiole_length: f64,
+    /// bend of a leaf from base to tip (bend_angle)
+    #[param(range = 0.0..=180.0)]
     pub bend_deg: f64,
+    /// twist of a leaf about its midrib (twist_angle)
+    #[param(range = 0.0..=180.0)]
     pub twist_deg: f64,
+    /// tip pulled down by this share of its length
+    #[param(range = 0.0..=0.6)]
     pub z_drag: f64,
+    /// random spread of the leaves' angles, radians
+    #[param(range = 0.0..=0.5, unit = "rad")]
     pub perturb: f64,
+    /// chance that each leaf grows
+    #[param(range = 0.1..=1.0)]
     pub leaf_prob: f64,
+    /// leaf hue (base_hue: 0.25 yellow-green, 0.33 green)
+    #[param(range = 0.0..=1.0)]
     pub hue: f64,
+    #[param(section)]
     pub ear: ear::EarParams,
 }
 
-impl Params for MonocotParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.integer("count", self.count, COUNT, "leaves (Infinigen's count; half of them at Far)");
-        v.number("angle_deg", self.angle_deg, ANGLE_DEG, "turn about the stem from one leaf to the next");
-        v.number("stem_height", self.stem_height, STEM_HEIGHT, "stem the leaves grow along (stem_offset), m");
-        v.number("stem_radius", self.stem_radius, STEM_RADIUS, "stem radius at the ground, m");
-        v.number("min_elevation_deg", self.min_elevation_deg, ELEVATION_DEG, "lowest leaf's angle above level");
-        v.number("max_elevation_deg", self.max_elevation_deg, ELEVATION_DEG, "highest leaf's angle above level");
-        v.number("leaf_start", self.leaf_start, LEAF_RANGE, "where along the stem leaves begin (leaf_range)");
-        v.number("leaf_end", self.leaf_end, LEAF_RANGE, "where along the stem leaves end (leaf_range)");
+impl MonocotParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule("leaf_end", self.leaf_start <= self.leaf_end, "leaf_start <= leaf_end");
-        v.number("scale_base", self.scale_base, LEAF_SCALE, "size of the lowest leaf (scale_curve)");
-        v.number("scale_top", self.scale_top, LEAF_SCALE, "size of the highest leaf (scale_curve)");
-        v.number("leaf_length", self.leaf_length, LEAF_LENGTH, "leaf blade length at scale 1, m");
-        v.number("leaf_width", self.leaf_width, LEAF_WIDTH, "leaf blade width at its widest, m");
-        v.number("widest_at", self.widest_at, WIDEST_AT, "where along the blade it is widest");
-        v.number("petiole_length", self.petiole_length, PETIOLE, "bare stalk before the blade, m");
-        v.number("bend_deg", self.bend_deg, BEND_DEG, "bend of a leaf from base to tip (bend_angle)");
-        v.number("twist_deg", self.twist_deg, TWIST_DEG, "twist of a leaf about its midrib (twist_angle)");
-        v.number("z_drag", self.z_drag, Z_DRAG, "tip pulled down by this share of its length");
-        v.number("perturb", self.perturb, PERTURB, "random spread of the leaves' angles, radians");
-        v.number("leaf_prob", self.leaf_prob, LEAF_PROB, "chance that each leaf grows");
-        v.number("hue", self.hue, HUE, "leaf hue (base_hue: 0.25 yellow-green, 0.33 green)");
-        v.section("ear", &self.ear);
     }
 }
 
@@ -119,23 +121,24 @@ fn hsv(h: f32, s: f32, v: f32) -> Vec3 {
 }
 
 fn build(p: &MonocotParams, seed: Seed, detail: Detail) -> Plant {
-    let leaves = count(p.count, COUNT);
-    let angle = (real(p.angle_deg, ANGLE_DEG) as f32).to_radians();
-    let stem_height = real(p.stem_height, STEM_HEIGHT);
-    let stem_radius = real(p.stem_radius, STEM_RADIUS);
-    let (lo_e, hi_e) = (real(p.min_elevation_deg, ELEVATION_DEG), real(p.max_elevation_deg, ELEVATION_DEG));
-    let (start, end) = (real(p.leaf_start, LEAF_RANGE), real(p.leaf_end, LEAF_RANGE));
-    let (scale_base, scale_top) = (real(p.scale_base, LEAF_SCALE), real(p.scale_top, LEAF_SCALE));
-    let length = real(p.leaf_length, LEAF_LENGTH);
-    let width = real(p.leaf_width, LEAF_WIDTH);
-    let widest = real(p.widest_at, WIDEST_AT);
-    let petiole = real(p.petiole_length, PETIOLE);
-    let bend = (real(p.bend_deg, BEND_DEG) as f32).to_radians();
-    let twist = (real(p.twist_deg, TWIST_DEG) as f32).to_radians();
-    let drag = real(p.z_drag, Z_DRAG);
-    let perturb = real(p.perturb, PERTURB);
-    let leaf_prob = real(p.leaf_prob, LEAF_PROB);
-    let hue = real(p.hue, HUE);
+    let p = &p.clamped();
+    let leaves = p.count as u32;
+    let angle = (p.angle_deg as f32).to_radians();
+    let stem_height = p.stem_height as f32;
+    let stem_radius = p.stem_radius as f32;
+    let (lo_e, hi_e) = (p.min_elevation_deg as f32, p.max_elevation_deg as f32);
+    let (start, end) = (p.leaf_start as f32, p.leaf_end as f32);
+    let (scale_base, scale_top) = (p.scale_base as f32, p.scale_top as f32);
+    let length = p.leaf_length as f32;
+    let width = p.leaf_width as f32;
+    let widest = p.widest_at as f32;
+    let petiole = p.petiole_length as f32;
+    let bend = (p.bend_deg as f32).to_radians();
+    let twist = (p.twist_deg as f32).to_radians();
+    let drag = p.z_drag as f32;
+    let perturb = p.perturb as f32;
+    let leaf_prob = p.leaf_prob as f32;
+    let hue = p.hue as f32;
 
     // Far keeps every other leaf, wider by as much: the same leaf area.
     let (step, segments, across_quads, widen) = match detail {

@@ -29,14 +29,14 @@ use glam::{DVec2, DVec3};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Choice, Params};
 use strata_sdf::TerrainSdf;
 use strata_stage_scatter::Obstacle;
 
 use crate::{token, view_frame};
 
 /// How the camera moves, by Infinigen's names.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Choice)]
 #[serde(rename_all = "snake_case")]
 pub enum Policy {
     #[default]
@@ -61,81 +61,42 @@ pub const POLICIES: [Policy; 8] = [
     Policy::Bezier,
 ];
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrajectoryParams {
+    /// how the camera moves over a frame range (Infinigen's policies)
+    #[param(choice, default = Policy::RandomWalk)]
     pub policy: Policy,
-    /// Top speed, m/s.
+    /// top speed of the moving camera, m/s
+    #[param(range = 0.0..=100.0, default = 2.0, unit = "m/s")]
     pub speed: f64,
-    /// Top rate of turn of the view direction, degrees/s.
+    /// top turn rate of the view, degrees/s
+    #[param(range = 0.0..=360.0, default = 30.0)]
     pub turn_rate_deg: f64,
-    /// Least distance from the eye to the terrain, m (never less than the near distance).
+    /// least distance from the eye to the terrain, m
+    #[param(range = 0.0..=100.0, default = 0.5, unit = "m")]
     pub clearance: f64,
-    /// Least distance from the eye to an obstacle's bounding cylinder, m.
+    /// least distance to a tree or rock, m
+    #[param(range = 0.0..=1000.0, default = 1.0, unit = "m")]
     pub min_obstacle_distance: f64,
-    /// Tries before giving up.
+    /// paths tried before giving up
+    #[param(range = 0..=10_000, default = 32)]
     pub tries: i64,
-    /// Mean distance between keyframes (`forward_walk`, `brownian`), m.
+    /// mean distance between keyframes (forward_walk, brownian), m
+    #[param(range = 0.1..=1000.0, default = 4.0, unit = "m")]
     pub step: f64,
-    /// Heading change drawn at each keyframe (`forward_walk`), up to +- degrees.
+    /// heading change per keyframe (forward_walk), +-degrees
+    #[param(range = 0.0..=180.0, default = 30.0)]
     pub step_turn_deg: f64,
-    /// How far the view turns (`pan`), degrees.
+    /// how far the view turns (pan), degrees
+    #[param(range = 0.0..=360.0, default = 45.0, unit = "deg")]
     pub pan_deg: f64,
-    /// Distance kept to the subject (`follow`), m.
+    /// distance kept to the subject (follow), m
+    #[param(range = 0.5..=1000.0, default = 6.0, unit = "m")]
     pub follow_distance: f64,
-    /// The subject's walking speed (`follow`), m/s.
+    /// the subject's walking speed (follow), m/s
+    #[param(range = 0.0..=20.0, default = 1.2, unit = "m/s")]
     pub subject_speed: f64,
-}
-
-impl Default for TrajectoryParams {
-    fn default() -> TrajectoryParams {
-        TrajectoryParams {
-            policy: Policy::RandomWalk,
-            speed: 2.0,
-            turn_rate_deg: 30.0,
-            clearance: 0.5,
-            min_obstacle_distance: 1.0,
-            tries: 32,
-            step: 4.0,
-            step_turn_deg: 30.0,
-            pan_deg: 45.0,
-            follow_distance: 6.0,
-            subject_speed: 1.2,
-        }
-    }
-}
-
-impl Params for TrajectoryParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        let names: Vec<String> = POLICIES.iter().map(token).collect();
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        v.choice(
-            "policy",
-            &token(&self.policy),
-            &names,
-            "how the camera moves over a frame range (Infinigen's policies)",
-        );
-        v.number("speed", self.speed, 0.0..=100.0, "top speed of the moving camera, m/s");
-        v.number("turn_rate_deg", self.turn_rate_deg, 0.0..=360.0, "top turn rate of the view, degrees/s");
-        v.number("clearance", self.clearance, 0.0..=100.0, "least distance from the eye to the terrain, m");
-        v.number(
-            "min_obstacle_distance",
-            self.min_obstacle_distance,
-            0.0..=1000.0,
-            "least distance to a tree or rock, m",
-        );
-        v.integer("tries", self.tries, 0..=10_000, "paths tried before giving up");
-        v.number("step", self.step, 0.1..=1000.0, "mean distance between keyframes (forward_walk, brownian), m");
-        v.number(
-            "step_turn_deg",
-            self.step_turn_deg,
-            0.0..=180.0,
-            "heading change per keyframe (forward_walk), +-degrees",
-        );
-        v.number("pan_deg", self.pan_deg, 0.0..=360.0, "how far the view turns (pan), degrees");
-        v.number("follow_distance", self.follow_distance, 0.5..=1000.0, "distance kept to the subject (follow), m");
-        v.number("subject_speed", self.subject_speed, 0.0..=20.0, "the subject's walking speed (follow), m/s");
-    }
 }
 
 /// The camera at one frame.
