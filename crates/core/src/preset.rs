@@ -3,7 +3,10 @@
 //!
 //! Each parameter block implements [`Params`] once; that single description serves both
 //! validation and the `strata params` listing, so a range can never be documented in one
-//! place and enforced differently in another.
+//! place and enforced differently in another. Most blocks derive it (`#[derive(Params)]`):
+//! a parameter is then written once, on its field (doc comment, range, default, unit), and
+//! the derive also gives `Default`, a range constant per field and `clamped()`, the values
+//! generators build from.
 
 use std::fmt;
 use std::ops::RangeInclusive;

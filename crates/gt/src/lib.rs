@@ -35,7 +35,7 @@ pub struct GtParams {
     #[param(range = 1..=8, default = 2)]
     pub supersampling: i64,
     /// window side of the depth-fitted normals, pixels
-    #[param(range = 3..=31, default = 5)]
+    #[param(range = 3..=31, default = 5, unit = "px")]
     pub normal_window: i64,
     /// Strata's EXRs uncompressed: about 5x the disk, 0.4 s less CPU per 1080p frame
     #[param(default = false)]

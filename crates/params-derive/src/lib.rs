@@ -3,7 +3,7 @@
 //!
 //! ```ignore
 //! #[derive(Clone, Params)]
-//! #[params(rules = Self::rules)]        // optional: cross-field rules, `fn(&Self, &mut dyn Visitor)`
+//! #[params(rules = Self::rules)]        // optional: `fn(&Self, &mut dyn Visitor)`, written by hand
 //! pub struct FernParams {
 //!     /// fronds from the crown
 //!     #[param(range = 3..=14, default = 8)]
@@ -24,12 +24,17 @@
 //! }
 //! ```
 //!
+//! The `rules` hook runs after the fields: cross-field rules (`v.rule(...)`), and the rare
+//! section only known at run time (a generator's own parameters, found by its name).
+//!
 //! The doc comment is the parameter's description (`doc = CONST` for one that several blocks
-//! share); `when = <condition on self>` lists a parameter only while it means something. It generates `Params::visit` (fields in
-//! declaration order, then the rules), `Default` (from `default = ...`, else the field type's
-//! `Default`; `#[params(no_default)]` leaves it to a hand-written impl), a range constant per
-//! number or integer named after the field in capitals (`FernParams::NUM_PINNAE`), and
-//! `clamped()`, the block with every number and integer clamped into its range, sections too.
+//! share); `when = <condition on self>` lists a parameter only while it means something. The
+//! derive generates `Params::visit` (fields in declaration order, then the hook), `Default`
+//! (from `default = ...`, else the field type's `Default`; `#[params(no_default)]` for a type
+//! with a hand-written `Default` or none), a range constant per number or integer named after
+//! the field in capitals (`FernParams::NUM_PINNAE`), and `clamped()`, the block with every
+//! number and integer clamped into its range, sections too (`#[param(section, unclamped)]` for
+//! a section whose `Params` is written by hand).
 //!
 //! `#[derive(Choice)]` names a unit-variant enum's variants in snake_case (serde's
 //! `rename_all = "snake_case"`) for `Choice::NAMES` and `Choice::name`.

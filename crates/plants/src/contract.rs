@@ -29,8 +29,7 @@ pub fn merge(into: &mut toml::Table, from: toml::Table) {
 
 /// A parameter's range as `strata params` lists it.
 pub fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").expect("a range");
-    (lo.parse().expect("a number"), hi.parse().expect("a number"))
+    info.bounds().expect("a range")
 }
 
 /// Every parameter of `g` set to `lo + t (hi - lo)`, the `t`s taken in turn from `draws`.

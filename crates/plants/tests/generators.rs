@@ -8,8 +8,7 @@ use strata_core::preset::{ParamInfo, describe};
 use strata_plants::{Detail, Plant, PlantGenerator, generators};
 
 fn range(info: &ParamInfo) -> (f64, f64) {
-    let (lo, hi) = info.range.split_once(" ..= ").expect("a numeric range");
-    (lo.parse().unwrap(), hi.parse().unwrap())
+    info.bounds().expect("a numeric range")
 }
 
 /// A TOML override setting the dotted `path` to `value`.

@@ -17,7 +17,7 @@ use crate::kernels::{NOISE_SLOPE_3D, fractal_slope};
 #[params(no_default)]
 pub struct CliffParams {
     /// heading of the wall from the origin, degrees from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub heading_deg: f64,
     /// distance from the origin to the wall's foot, m
     #[param(range = 1.0..=5000.0, unit = "m")]

@@ -171,7 +171,7 @@ pub struct DuneParams {
     #[param(range = 0.0..=200.0, unit = "m")]
     pub height: f64,
     /// wind heading, degrees from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub wind_deg: f64,
 }
 

@@ -20,7 +20,7 @@ use crate::simplex;
 #[params(no_default)]
 pub struct RiverParams {
     /// heading from the origin to the river, degrees from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub heading_deg: f64,
     /// distance from the origin to the centre line, m
     #[param(range = 0.0..=5000.0, unit = "m")]

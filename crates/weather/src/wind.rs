@@ -12,7 +12,7 @@ pub struct Wind {
     #[param(range = 0.0..=40.0, default = 5.0)]
     pub speed: f64,
     /// direction the wind blows toward, degrees counter-clockwise from +X
-    #[param(range = 0.0..=360.0, default = 0.0)]
+    #[param(range = 0.0..=360.0, default = 0.0, unit = "deg")]
     pub direction_deg: f64,
 }
 

@@ -47,9 +47,10 @@ pub struct Preset {
     pub camera: CameraParams,
     #[param(section)]
     pub terrain: TerrainParams,
-    #[param(section, unclamped)]
+    #[param(section)]
     pub scatter: ScatterParams,
-    /// Creatures by group; optional in a preset file (none: no animals).
+    /// Creatures by group; optional in a preset file (none: no animals). Listed by hand (the
+    /// groups are named by the preset), so not clamped here.
     #[serde(default)]
     #[param(section, unclamped)]
     pub creatures: CreaturesParams,

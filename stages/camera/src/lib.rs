@@ -48,13 +48,13 @@ pub struct CameraParams {
     #[param(range = 0.1..=1000.0, unit = "m")]
     pub height_above_ground: f64,
     /// degrees above the horizon (negative looks down)
-    #[param(range = -89.0..=89.0)]
+    #[param(range = -89.0..=89.0, unit = "deg")]
     pub pitch_deg: f64,
     /// heading, degrees counter-clockwise from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub yaw_deg: f64,
     /// random heading change per seed, up to +-degrees
-    #[param(range = 0.0..=180.0)]
+    #[param(range = 0.0..=180.0, unit = "deg")]
     pub yaw_jitter_deg: f64,
     /// headings tried; the most open view is kept
     #[serde(default = "default_view_candidates")]
@@ -64,13 +64,13 @@ pub struct CameraParams {
     #[param(range = 1.0..=170.0, unit = "deg")]
     pub horizontal_fov_deg: f64,
     /// sensor (horizontal aperture) width, mm
-    #[param(range = 1.0..=100.0)]
+    #[param(range = 1.0..=100.0, unit = "mm")]
     pub sensor_width_mm: f64,
     /// image width, pixels
-    #[param(range = 16..=16384)]
+    #[param(range = 16..=16384, unit = "px")]
     pub width: i64,
     /// image height, pixels
-    #[param(range = 16..=16384)]
+    #[param(range = 16..=16384, unit = "px")]
     pub height: i64,
     /// near clipping distance, m
     #[param(range = 0.001..=100.0, unit = "m")]

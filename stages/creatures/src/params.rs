@@ -72,7 +72,7 @@ pub struct CreatureGroup {
     #[param(range = 0.0..=50.0, unit = "m")]
     pub spacing: f64,
     /// steepest ground walked on
-    #[param(range = 0.0..=60.0)]
+    #[param(range = 0.0..=60.0, unit = "deg")]
     pub max_slope_deg: f64,
     /// flying: lowest height above the ground, m
     #[param(range = 0.5..=500.0, unit = "m")]

@@ -47,7 +47,7 @@ pub struct FluidsParams {
     #[param(range = 0.0..=5000.0, default = 0.0)]
     pub distance: f64,
     /// flow amount: the inflow's discharge, m^3/s
-    #[param(range = 0.0..=10_000.0, default = 40.0)]
+    #[param(range = 0.0..=10_000.0, default = 40.0, unit = "m^3/s")]
     pub flow_amount: f64,
     /// velocity coord: the inflow's speed, m/s
     #[param(range = 0.0..=20.0, default = 1.0, unit = "m/s")]
@@ -68,10 +68,10 @@ pub struct FluidsParams {
     #[param(range = 0.0..=2.0, default = 0.3)]
     pub vorticity: f64,
     /// shortest settle from rest before the first frame, s
-    #[param(range = 0.0..=3600.0, default = 5.0)]
+    #[param(range = 0.0..=3600.0, default = 5.0, unit = "s")]
     pub settle_min: f64,
     /// longest settle from rest before the first frame, s
-    #[param(range = 0.0..=3600.0, default = 90.0)]
+    #[param(range = 0.0..=3600.0, default = 90.0, unit = "s")]
     pub settle_max: f64,
     /// settled when the flow changes less, m/s per s
     #[param(range = 1e-5..=1.0, default = 0.01)]
@@ -184,13 +184,13 @@ pub struct PlumeChoice<K: PlumeKind> {
     #[param(range = 0.0..=600.0)]
     pub age: f64,
     /// max temp: blackbody temperature of the hottest gas, K
-    #[param(range = 300.0..=4000.0)]
+    #[param(range = 300.0..=4000.0, unit = "K")]
     pub max_temp: f64,
     /// gas heat: temperature a unit of burnt fuel gives
     #[param(range = 0.0..=10.0)]
     pub gas_heat: f64,
     /// buoyancy: upward acceleration per unit temperature, m/s^2
-    #[param(range = 0.0..=100.0)]
+    #[param(range = 0.0..=100.0, unit = "m/s^2")]
     pub buoyancy: f64,
     /// burn rate: share of the fuel burnt per second
     #[param(range = 0.0..=100.0)]
@@ -208,13 +208,13 @@ pub struct PlumeChoice<K: PlumeKind> {
     #[param(range = 0.05..=100.0, unit = "m")]
     pub noise_scale: f64,
     /// noise strength: turbulence acceleration, m/s^2
-    #[param(range = 0.0..=100.0)]
+    #[param(range = 0.0..=100.0, unit = "m/s^2")]
     pub noise_strength: f64,
     /// laminar wind the plume leans into, m/s
     #[param(range = 0.0..=40.0, unit = "m/s")]
     pub wind_speed: f64,
     /// wind direction, degrees from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub wind_direction_deg: f64,
     /// fuel emitted per second per voxel (0: smoke only)
     #[param(range = 0.0..=100.0)]

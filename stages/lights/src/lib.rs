@@ -27,13 +27,13 @@ pub struct LightsParams {
     #[param(range = 0.5..=90.0, unit = "deg")]
     pub sun_elevation_deg: f64,
     /// random change of elevation per seed, +-degrees
-    #[param(range = 0.0..=45.0)]
+    #[param(range = 0.0..=45.0, unit = "deg")]
     pub sun_elevation_jitter_deg: f64,
     /// direction the sun shines from, degrees counter-clockwise from +x
-    #[param(range = -360.0..=360.0)]
+    #[param(range = -360.0..=360.0, unit = "deg")]
     pub sun_azimuth_deg: f64,
     /// random change of azimuth per seed, +-degrees
-    #[param(range = 0.0..=180.0)]
+    #[param(range = 0.0..=180.0, unit = "deg")]
     pub sun_azimuth_jitter_deg: f64,
     /// DistantLight intensity (irradiance, W/m2 in Blender's terms)
     #[param(range = 0.0..=1000.0)]

@@ -36,10 +36,10 @@ pub struct WindParams {
     #[param(range = 0.0..=40.0, default = 2.0)]
     pub speed_jitter: f64,
     /// direction it blows toward, degrees from +x
-    #[param(range = -360.0..=360.0, default = 0.0)]
+    #[param(range = -360.0..=360.0, default = 0.0, unit = "deg")]
     pub direction_deg: f64,
     /// random change per seed, +-degrees
-    #[param(range = 0.0..=180.0, default = 180.0)]
+    #[param(range = 0.0..=180.0, default = 180.0, unit = "deg")]
     pub direction_jitter_deg: f64,
 }
 

@@ -31,7 +31,7 @@ pub struct SlimeMoldParams {
     #[param(range = 0.0005..=0.01, unit = "m")]
     pub radius: f64,
     /// angle between a fork's two veins
-    #[param(range = 5.0..=80.0)]
+    #[param(range = 5.0..=80.0, unit = "deg")]
     pub fork_angle_deg: f64,
     /// how much veins meander
     #[param(range = 0.0..=1.0)]

@@ -38,7 +38,7 @@ pub struct DeadWoodParams {
     #[param(range = 0.0..=0.8)]
     pub taper: f64,
     /// tilt of the broken ends' planes (cut_normal)
-    #[param(range = 0.0..=60.0)]
+    #[param(range = 0.0..=60.0, unit = "deg")]
     pub cut_tilt_deg: f64,
     /// jaggedness of the broken ends, radii
     #[param(range = 0.0..=1.5)]
@@ -63,7 +63,7 @@ pub struct DeadWoodParams {
     #[param(range = 0.0..=1.5, when = self.roots > 0)]
     pub root_flare: f64,
     /// lean from upright (90: lying on the ground)
-    #[param(range = 0.0..=90.0)]
+    #[param(range = 0.0..=90.0, unit = "deg")]
     pub lean_deg: f64,
     /// depth of the bark's furrows, share of the radius
     #[param(range = 0.0..=0.2)]

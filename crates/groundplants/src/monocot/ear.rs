@@ -30,7 +30,7 @@ pub struct EarParams {
     #[param(range = 0..=16, when = self.length > 0.0)]
     pub branches: i64,
     /// side branches' angle from the ear
-    #[param(range = 5.0..=80.0, when = self.length > 0.0 && self.branches > 0)]
+    #[param(range = 5.0..=80.0, when = self.length > 0.0 && self.branches > 0, unit = "deg")]
     pub branch_angle_deg: f64,
 }
 

@@ -33,7 +33,7 @@ pub struct MonocotParams {
     #[param(range = 3..=1024)]
     pub count: i64,
     /// turn about the stem from one leaf to the next
-    #[param(range = 0.0..=180.0)]
+    #[param(range = 0.0..=180.0, unit = "deg")]
     pub angle_deg: f64,
     /// stem the leaves grow along (stem_offset), m
     #[param(range = 0.03..=3.0, unit = "m")]
@@ -42,10 +42,10 @@ pub struct MonocotParams {
     #[param(range = 0.002..=0.1, unit = "m")]
     pub stem_radius: f64,
     /// lowest leaf's angle above level
-    #[param(range = -60.0..=90.0)]
+    #[param(range = -60.0..=90.0, unit = "deg")]
     pub min_elevation_deg: f64,
     /// highest leaf's angle above level
-    #[param(range = -60.0..=90.0)]
+    #[param(range = -60.0..=90.0, unit = "deg")]
     pub max_elevation_deg: f64,
     /// where along the stem leaves begin (leaf_range)
     #[param(range = 0.0..=1.0)]
@@ -72,10 +72,10 @@ pub struct MonocotParams {
     #[param(range = 0.0..=1.5, unit = "m")]
     pub petiole_length: f64,
     /// bend of a leaf from base to tip (bend_angle)
-    #[param(range = 0.0..=180.0)]
+    #[param(range = 0.0..=180.0, unit = "deg")]
     pub bend_deg: f64,
     /// twist of a leaf about its midrib (twist_angle)
-    #[param(range = 0.0..=180.0)]
+    #[param(range = 0.0..=180.0, unit = "deg")]
     pub twist_deg: f64,
     /// tip pulled down by this share of its length
     #[param(range = 0.0..=0.6)]

@@ -71,7 +71,7 @@ pub struct TrajectoryParams {
     #[param(range = 0.0..=100.0, default = 2.0, unit = "m/s")]
     pub speed: f64,
     /// top turn rate of the view, degrees/s
-    #[param(range = 0.0..=360.0, default = 30.0)]
+    #[param(range = 0.0..=360.0, default = 30.0, unit = "deg")]
     pub turn_rate_deg: f64,
     /// least distance from the eye to the terrain, m
     #[param(range = 0.0..=100.0, default = 0.5, unit = "m")]
@@ -86,7 +86,7 @@ pub struct TrajectoryParams {
     #[param(range = 0.1..=1000.0, default = 4.0, unit = "m")]
     pub step: f64,
     /// heading change per keyframe (forward_walk), +-degrees
-    #[param(range = 0.0..=180.0, default = 30.0)]
+    #[param(range = 0.0..=180.0, default = 30.0, unit = "deg")]
     pub step_turn_deg: f64,
     /// how far the view turns (pan), degrees
     #[param(range = 0.0..=360.0, default = 45.0, unit = "deg")]
