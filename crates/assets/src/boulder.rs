@@ -40,6 +40,8 @@ pub struct BoulderParams {
     #[param(range = 0.1..=16.0, default = 2.0)]
     pub noise_frequency: f64,
     /// largest stretch of one horizontal axis (1 keeps it round)
+    ///
+    /// Largest stretch of one horizontal axis; each seed draws its own in `1..=elongation`.
     #[param(range = 1.0..=3.0, default = 1.6)]
     pub elongation: f64,
     /// fraction of the height cut flat at the base

@@ -30,6 +30,9 @@ pub struct CrystalParams {
     #[param(range = 0.02..=3.0, default = 0.45, unit = "m")]
     pub length: f64,
     /// largest centre-to-corner radius of a prism, m
+    ///
+    /// Largest centre-to-corner radius of a prism, m (the longer prisms are the wider); at
+    /// most a quarter of `length`.
     #[param(range = 0.002..=0.5, default = 0.045, unit = "m")]
     pub radius: f64,
     /// largest share by which a prism is shorter

@@ -27,7 +27,8 @@
 //! The `rules` hook runs after the fields: cross-field rules (`v.rule(...)`), and the rare
 //! section only known at run time (a generator's own parameters, found by its name).
 //!
-//! The doc comment is the parameter's description (`doc = CONST` for one that several blocks
+//! The doc comment's first paragraph is the parameter's description, the line `strata params`
+//! shows (later paragraphs are for readers of the code; `doc = CONST` for one that several blocks
 //! share); `when = <condition on self>` lists a parameter only while it means something. The
 //! derive generates `Params::visit` (fields in declaration order, then the hook), `Default`
 //! (from `default = ...`, else the field type's `Default`; `#[params(no_default)]` for a type
@@ -319,21 +320,17 @@ fn option_inner(ty: &Type) -> Option<String> {
     }
 }
 
-/// The doc comment's lines joined by spaces.
+/// The doc comment's first paragraph, its lines joined by spaces: the listing's one line.
+/// Later paragraphs are for readers of the code.
 fn doc_comment(f: &syn::Field) -> String {
-    let lines: Vec<String> = f
-        .attrs
-        .iter()
-        .filter(|a| a.path().is_ident("doc"))
-        .filter_map(|a| match &a.meta {
-            syn::Meta::NameValue(nv) => match &nv.value {
-                Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(s), .. }) => Some(s.value().trim().to_owned()),
-                _ => None,
-            },
+    let lines = f.attrs.iter().filter(|a| a.path().is_ident("doc")).filter_map(|a| match &a.meta {
+        syn::Meta::NameValue(nv) => match &nv.value {
+            Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(s), .. }) => Some(s.value().trim().to_owned()),
             _ => None,
-        })
-        .collect();
-    lines.join(" ")
+        },
+        _ => None,
+    });
+    lines.take_while(|line| !line.is_empty()).collect::<Vec<_>>().join(" ")
 }
 
 fn choice(input: &DeriveInput) -> syn::Result<TokenStream2> {

@@ -15,9 +15,13 @@ use crate::kernels::tunnel;
 #[params(rules = Self::rules, no_default)]
 pub struct CaveParams {
     /// typical tunnel radius, m
+    ///
+    /// Typical tunnel radius, m; caverns reach 1.5 to 2.5 times it.
     #[param(range = 0.5..=50.0, unit = "m")]
     pub cavern_size: f64,
     /// cave systems per km^2
+    ///
+    /// Cave systems per square kilometre of the cave extent.
     #[param(range = 0.0..=1000.0)]
     pub tunnel_frequency: f64,
     /// chance per step that a passage forks
@@ -45,6 +49,8 @@ pub struct CaveParams {
     #[param(range = 1.0..=20_000.0, unit = "m")]
     pub extent: f64,
     /// 1: the camera stands in a cavern under the origin
+    ///
+    /// 1: the first system starts in a cavern under the origin, where the camera stands.
     #[param(range = 0..=1)]
     pub camera_inside: i64,
 }

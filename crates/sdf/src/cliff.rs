@@ -32,6 +32,8 @@ pub struct CliffParams {
     #[param(range = 0.0..=500.0, unit = "m")]
     pub ledge_width: f64,
     /// inward lean of the walls, m per m of height
+    ///
+    /// Inward lean of the walls, metres per metre of height (0: vertical).
     #[param(range = 0.0..=1.0)]
     pub lean: f64,
     /// depth the noise cuts into faces and tops, m

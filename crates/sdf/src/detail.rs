@@ -22,13 +22,19 @@ use crate::simplex;
 #[params(rules = Self::rules, no_default)]
 pub struct DetailParams {
     /// relief of the 1 m wavelength, m
+    ///
+    /// Relief of the 1 m wavelength, m; each octave's is this times its wavelength^hurst.
     #[param(range = 0.0..=2.0, unit = "m")]
     pub amplitude: f64,
     /// growth of relief with wavelength (1: self-similar)
+    ///
+    /// How relief grows with wavelength (1: self-similar; less: rougher at small scales).
     #[serde(default = "default_hurst")]
     #[param(range = 0.3..=1.2)]
     pub hurst: f64,
     /// longest wavelength of the detail, m
+    ///
+    /// Longest wavelength, m (longer shapes belong in the field).
     #[serde(default = "default_largest")]
     #[param(range = 0.05..=64.0, unit = "m")]
     pub largest: f64,
@@ -41,6 +47,8 @@ pub struct DetailParams {
     #[param(range = 0.0..=1.0)]
     pub ridged: f64,
     /// extra relief on steep faces
+    ///
+    /// Extra relief on steep faces: times (1 + steep_gain * steepness), steepness 0 flat, 1 vertical.
     #[serde(default)]
     #[param(range = 0.0..=16.0)]
     pub steep_gain: f64,

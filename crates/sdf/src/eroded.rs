@@ -18,6 +18,8 @@ use crate::{fractal, simplex};
 #[params(no_default)]
 pub struct ErodedRockParams {
     /// rock masses per metre
+    ///
+    /// Rock masses per metre (frequency of the footprint noise).
     #[param(range = 1e-4..=1.0)]
     pub frequency: f64,
     /// share of the land the masses stand on
@@ -27,27 +29,38 @@ pub struct ErodedRockParams {
     #[param(range = 0.5..=1000.0, unit = "m")]
     pub height: f64,
     /// inward lean of the walls, m per m of height
+    ///
+    /// How much the walls lean inwards: metres of inset per metre of height (hoodoos: large).
     #[param(range = 0.0..=2.0)]
     pub taper: f64,
     /// depth the erosion noise cuts, m
+    ///
+    /// How deep the erosion noise cuts into walls and tops, m.
     #[param(range = 0.0..=100.0, unit = "m")]
     pub erosion: f64,
     /// erosion noise frequency, per m
     #[param(range = 1e-3..=10.0)]
     pub erosion_frequency: f64,
     /// vertical over horizontal erosion frequency
+    ///
+    /// Vertical over horizontal frequency of the erosion noise (> 1: horizontal ledges).
     #[param(range = 1.0..=10.0)]
     pub layering: f64,
     /// warp noise frequency, per m
     #[param(range = 1e-4..=10.0)]
     pub warping_frequency: f64,
     /// how far the warp moves, m
+    ///
+    /// How far the warp moves the erosion noise's input, m.
     #[param(range = 0.0..=100.0, unit = "m")]
     pub warping_strength: f64,
     /// fillet where the masses meet the ground, m
     #[param(range = 0.0..=50.0, unit = "m")]
     pub blend: f64,
     /// radius kept free of rock around the origin, m
+    ///
+    /// Radius around the origin (where the camera stands) kept free of rock, m; the masses
+    /// thin out over as much again beyond it. 0: no clearing.
     #[param(range = 0.0..=5000.0, unit = "m")]
     pub clearing: f64,
 }

@@ -18,18 +18,28 @@ use crate::{fractal, simplex};
 #[params(no_default)]
 pub struct IslandParams {
     /// number of floating islands
+    ///
+    /// How many islands float over the scene.
     #[param(range = 1..=64)]
     pub count: i64,
     /// half-size of the square the islands float over, m
+    ///
+    /// Half-size of the square the island centres are drawn in, m.
     #[param(range = 0.0..=20_000.0, unit = "m")]
     pub extent: f64,
     /// altitude of the islands' rims, m
+    ///
+    /// Altitude of the rim where the two mountains meet, m.
     #[param(range = -1000.0..=5000.0, unit = "m")]
     pub altitude: f64,
     /// altitude variation either way, m
+    ///
+    /// Each island's altitude varies by up to this much either way, m.
     #[param(range = 0.0..=2000.0, unit = "m")]
     pub altitude_spread: f64,
     /// typical island radius, m
+    ///
+    /// Typical island radius, m (each one 60 to 140 % of it).
     #[param(range = 1.0..=2000.0, unit = "m")]
     pub radius: f64,
     /// peak height above the rim, m

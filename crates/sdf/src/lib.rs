@@ -162,6 +162,8 @@ pub struct DuneParams {
     #[param(range = 1e-3..=1.0)]
     pub frequency: f64,
     /// warping frequency of the crests, per m
+    ///
+    /// Frequency of the noise that bends the dune crests, per metre.
     #[param(range = 1e-4..=1.0)]
     pub warping_frequency: f64,
     /// how far the crests bend, m
@@ -181,6 +183,8 @@ pub struct DuneParams {
 #[params(no_default)]
 pub struct WaterParams {
     /// water level, m
+    ///
+    /// Height of the water surface, m.
     #[param(range = -5000.0..=5000.0, unit = "m")]
     pub level: f64,
     /// how high above the water the beach reaches, m
@@ -203,6 +207,8 @@ pub struct SnowParams {
     #[param(range = -5000.0..=10_000.0, unit = "m")]
     pub line: f64,
     /// height over which the cover fades in, m
+    ///
+    /// Height over which the cover goes from none to full, m.
     #[param(range = 0.1..=2000.0, unit = "m")]
     pub fade: f64,
     /// steepest slope holding snow, rise per m

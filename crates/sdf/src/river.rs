@@ -20,6 +20,9 @@ use crate::simplex;
 #[params(no_default)]
 pub struct RiverParams {
     /// heading from the origin to the river, degrees from +x
+    ///
+    /// Heading from the origin to the river, degrees counter-clockwise from +x; the river
+    /// runs across it.
     #[param(range = -360.0..=360.0, unit = "deg")]
     pub heading_deg: f64,
     /// distance from the origin to the centre line, m

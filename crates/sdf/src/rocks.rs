@@ -19,24 +19,36 @@ pub struct VoronoiRockParams {
     #[param(range = 1e-3..=10.0)]
     pub frequency: f64,
     /// warping frequency of the cells, per m
+    ///
+    /// Frequency of the noise that bends the cell shapes, per metre.
     #[param(range = 1e-4..=10.0)]
     pub warping_frequency: f64,
     /// how far the cells bend, m
+    ///
+    /// How far the cell shapes are bent, m.
     #[param(range = 0.0..=100.0, unit = "m")]
     pub warping_strength: f64,
     /// height of the tallest rocks, m
+    ///
+    /// Height of the tallest rocks above the surface they lie on, m.
     #[param(range = 0.0..=50.0, unit = "m")]
     pub height: f64,
     /// share of the cells that hold a rock
     #[param(range = 0.0..=1.0)]
     pub coverage: f64,
     /// gap between rocks, in cells
+    ///
+    /// Width of the gaps between neighbouring rocks, in cells.
     #[param(range = 0.0..=0.5)]
     pub gap: f64,
     /// width of a rock's rounded rim, in cells
+    ///
+    /// Width of a rock's rounded rim, in cells (larger: rounder, lower rocks).
     #[param(range = 0.05..=1.0)]
     pub roundness: f64,
     /// grain cells per metre
+    ///
+    /// Grain cells per metre (the second, finer scale).
     #[param(range = 0.01..=100.0)]
     pub grain_frequency: f64,
     /// height of the grains, m

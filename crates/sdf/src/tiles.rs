@@ -31,6 +31,8 @@ pub struct TileParams {
     #[param(range = 0.0..=3000.0, unit = "m")]
     pub height: f64,
     /// tile frequency: features per metre
+    ///
+    /// Tile frequency: features per metre of the tile's noise, largest scale.
     #[param(range = 1e-5..=1.0)]
     pub frequency: f64,
     /// noise octaves of the tile
@@ -46,21 +48,29 @@ pub struct TileParams {
     #[param(range = 0..=2_000_000)]
     pub droplets: i64,
     /// how fast droplets pick up ground
+    ///
+    /// Share of a droplet's spare carrying capacity it takes from the ground per step.
     #[param(range = 0.0..=1.0)]
     pub erosion_rate: f64,
     /// how fast droplets drop sediment
+    ///
+    /// Share of a droplet's excess sediment it drops per step.
     #[param(range = 0.0..=1.0)]
     pub deposition_rate: f64,
     /// share of water lost per droplet step
     #[param(range = 0.001..=0.5)]
     pub evaporation: f64,
     /// snow laid down before settling, m
+    ///
+    /// Snow laid down before it settles, m (0: no snow).
     #[param(range = 0.0..=50.0, unit = "m")]
     pub snowfall: f64,
     /// steepest slope snow rests on, rise per m
     #[param(range = 0.05..=5.0)]
     pub snow_slope: f64,
     /// snow settling steps
+    ///
+    /// Settling steps of the snow (slides and diffusion).
     #[param(range = 0..=2000)]
     pub snow_iterations: i64,
 }

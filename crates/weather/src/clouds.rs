@@ -31,6 +31,8 @@ pub struct CloudParams {
     #[param(range = 0.0..=10.0, default = 1.0)]
     pub density: f64,
     /// share of the sky the clouds cover
+    ///
+    /// Share of the sky the clouds cover (heaps: how many; layers: how much of each cell).
     #[param(range = 0.0..=1.0, default = 0.5)]
     pub coverage: f64,
     /// factor on the fractal noise frequency
@@ -46,6 +48,8 @@ pub struct CloudParams {
     #[param(range = 0.0..=1.0, default = 0.5)]
     pub mix_factor: f64,
     /// Henyey-Greenstein asymmetry for the render
+    ///
+    /// Henyey-Greenstein asymmetry of the scattering, for the render (clouds scatter forward).
     #[param(range = -1.0..=1.0, default = 0.6)]
     pub anisotropy: f64,
 }

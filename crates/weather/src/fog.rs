@@ -34,9 +34,13 @@ impl Rgb {
 #[serde(deny_unknown_fields, default)]
 pub struct FogParams {
     /// extinction at and below the base altitude (1/m)
+    ///
+    /// Extinction at and below the base altitude, 1/m (0.004: about 1 km visibility).
     #[param(range = 0.0..=0.1, default = 0.002)]
     pub density: f64,
     /// height of an e-fold drop above the base (m)
+    ///
+    /// Height over which the extinction falls by a factor e above the base, m.
     #[param(range = 1.0..=10_000.0, default = 200.0, unit = "m")]
     pub falloff_height: f64,
     /// altitude up to which the fog is full (m)

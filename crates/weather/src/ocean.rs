@@ -25,27 +25,41 @@ pub use jonswap::{G, Jonswap};
 #[params(rules = Self::rules)]
 pub struct OceanParams {
     /// side of the repeating square tile (m)
+    ///
+    /// Side of the square tile, m; the surface repeats with this period.
     #[param(range = 10.0..=5000.0, default = 256.0, unit = "m")]
     pub tile_size: f64,
     /// grid points along a tile side (a power of two)
+    ///
+    /// Grid points along each side (a power of two; others are rounded up to one).
     #[param(range = 16..=1024, default = 256)]
     pub resolution: i64,
     /// factor on every wave's height
+    ///
+    /// Factor on every wave's height (1: the spectrum's own sea state).
     #[param(range = 0.0..=4.0, default = 1.0)]
     pub amplitude: f64,
     /// factor on the horizontal displacement (0: none)
     #[param(range = 0.0..=2.0, default = 1.0)]
     pub choppiness: f64,
     /// waves shorter than this fade (m)
+    ///
+    /// Waves much shorter than this are damped by exp(-k² l²), m.
     #[param(range = 0.0..=10.0, default = 0.2, unit = "m")]
     pub small_wave_cutoff: f64,
     /// distance the wind has blown over the water (km)
+    ///
+    /// Distance over which the wind has blown on the water, km (longer: larger waves).
     #[param(range = 1.0..=2000.0, default = 100.0)]
     pub fetch_km: f64,
     /// JONSWAP peak enhancement gamma
+    ///
+    /// JONSWAP peak enhancement γ (1: Pierson-Moskowitz, 3.3: the JONSWAP mean).
     #[param(range = 1.0..=7.0, default = 3.3)]
     pub peak_enhancement: f64,
     /// Jacobian below which the surface foams
+    ///
+    /// Jacobian below which the surface foams (1: foam wherever it is compressed at all).
     #[param(range = 0.05..=1.0, default = 0.7)]
     pub foam_threshold: f64,
 }

@@ -42,24 +42,37 @@ pub struct PrecipitationParams {
     #[param(range = 0.0..=1e6)]
     pub density: f64,
     /// particle diameter or leaf length (m)
+    ///
+    /// Particle diameter (a leaf's length), m; each particle varies by ±25 %.
     #[param(range = 1e-5..=0.3, unit = "m")]
     pub size: f64,
     /// particle mass (kg)
     #[param(range = 1e-12..=0.05)]
     pub mass: f64,
     /// linear air drag (kg/s): with the mass, fall speed and wind following
+    ///
+    /// Linear air drag, kg/s: with the mass, how fast a particle falls and follows the wind.
     #[param(range = 1e-12..=1.0)]
     pub drag: f64,
     /// loss of speed relative to the ground (1/s)
+    ///
+    /// Loss of speed relative to the ground, 1/s (Blender's damping): heavier particles lag
+    /// the wind more.
     #[param(range = 0.0..=10.0)]
     pub damping: f64,
     /// seconds before a particle is reborn elsewhere
+    ///
+    /// Seconds a particle lives before it is reborn elsewhere with a new id.
     #[param(range = 0.1..=1e4)]
     pub lifetime: f64,
     /// radius of the horizontal sway (m)
+    ///
+    /// Radius of the horizontal sway (snow's flutter, a leaf's swing), m.
     #[param(range = 0.0..=2.0, unit = "m")]
     pub flutter: f64,
     /// most particles in one frame
+    ///
+    /// Most particles a frame returns; beyond it particles are thinned by id hash.
     #[param(range = 0..=20_000_000)]
     pub max_particles: i64,
 }

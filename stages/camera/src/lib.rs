@@ -54,9 +54,13 @@ pub struct CameraParams {
     #[param(range = -360.0..=360.0, unit = "deg")]
     pub yaw_deg: f64,
     /// random heading change per seed, up to +-degrees
+    ///
+    /// Per-seed random change of heading, up to this many degrees either way.
     #[param(range = 0.0..=180.0, unit = "deg")]
     pub yaw_jitter_deg: f64,
     /// headings tried; the most open view is kept
+    ///
+    /// Headings tried (drawn within the jitter); the one with the most open view is kept.
     #[serde(default = "default_view_candidates")]
     #[param(range = 1..=64)]
     pub view_candidates: i64,
@@ -79,14 +83,20 @@ pub struct CameraParams {
     #[param(range = 1.0..=1_000_000.0, unit = "m")]
     pub far: f64,
     /// stand below the water surface, above the floor
+    ///
+    /// Stand below the water surface, between it and the floor (under-water scenes).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     #[param]
     pub under_water: bool,
     /// keep the heading that sees the most water
+    ///
+    /// Keep the heading that sees the most water (a river, a lake) rather than the most open.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     #[param]
     pub aim_at_water: bool,
     /// also a stereo partner camera (camera_1), rendered too
+    ///
+    /// Also a stereo partner camera (camera_1), rendered and ground-truthed beside the main one.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     #[param]
     pub stereo: bool,

@@ -19,18 +19,28 @@ use crate::{CameraParams, UNDER_WATER_MARGIN, view_frame};
 #[serde(deny_unknown_fields, default)]
 pub struct ViewParams {
     /// camera positions proposed (the anchor first)
+    ///
+    /// Positions proposed: the anchor and the rest within `position_radius` of it.
     #[param(range = 1..=64, default = 6)]
     pub positions: i64,
     /// how far from the anchor positions are proposed, m
     #[param(range = 0.0..=10_000.0, default = 25.0, unit = "m")]
     pub position_radius: f64,
     /// share of the frame the sky may take
+    ///
+    /// Share of the frame the sky may take (Infinigen keeps it at most half); each point of
+    /// share beyond it costs `sky_penalty` points of score.
     #[param(range = 0.0..=1.0, default = 0.5)]
     pub max_sky: f64,
     /// score lost per share of sky beyond max_sky
     #[param(range = 0.0..=1000.0, default = 100.0)]
     pub sky_penalty: f64,
     /// the view axis runs this far before the ground, m
+    ///
+    /// The view axis must run at least this far before it meets the ground, m, and at most
+    /// `max_wall` of the frame may be ground nearer than `wall_distance` that rises into the
+    /// view (above the horizon, or below it at less than half the way to a level floor): no
+    /// view into a wall or a slope.
     #[param(range = 0.0..=1000.0, default = 6.0, unit = "m")]
     pub min_focus_distance: f64,
     /// ground nearer than this rising into the view is a wall, m
@@ -40,12 +50,19 @@ pub struct ViewParams {
     #[param(range = 0.0..=1.0, default = 0.1)]
     pub max_wall: f64,
     /// closest a position may be to an obstacle, m
+    ///
+    /// No position this close to a tree, rock or other obstacle, m.
     #[param(range = 0.0..=100.0, default = 1.0, unit = "m")]
     pub min_obstacle_distance: f64,
     /// score weight of depth variance
+    ///
+    /// Weight of the depth variance (of log distance) in the score: views with depth.
     #[param(range = 0.0..=100.0, default = 0.2)]
     pub depth_variance_weight: f64,
     /// score weight of the tagged content in view
+    ///
+    /// Weight of the tagged content's coverage (trees, rocks, corals: the scatter stage's
+    /// obstacles) in the score.
     #[param(range = 0.0..=1000.0, default = 8.0)]
     pub content_weight: f64,
     /// content further than this is not counted, m

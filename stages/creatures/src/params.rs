@@ -55,6 +55,8 @@ pub struct CreatureGroup {
     #[param(skip)]
     pub template: Template,
     /// creatures in the group
+    ///
+    /// How many to place (fewer when the habitat has no room for them).
     #[param(range = 0..=64)]
     pub count: i64,
     #[param(skip)]
@@ -66,12 +68,18 @@ pub struct CreatureGroup {
     #[param(range = 0.2..=1000.0, unit = "m")]
     pub max_distance: f64,
     /// room from trees, boulders and other obstacles, m
+    ///
+    /// Room kept from trees, boulders and other obstacles, m (beyond the creature's own size).
     #[param(range = 0.0..=50.0, unit = "m")]
     pub clearance: f64,
     /// room between creatures, m
+    ///
+    /// Room kept between creatures, m (beyond their sizes).
     #[param(range = 0.0..=50.0, unit = "m")]
     pub spacing: f64,
     /// steepest ground walked on
+    ///
+    /// Steepest ground a walker stands or walks on.
     #[param(range = 0.0..=60.0, unit = "deg")]
     pub max_slope_deg: f64,
     /// flying: lowest height above the ground, m
@@ -84,6 +92,9 @@ pub struct CreatureGroup {
     #[param(range = 0.0..=20.0, unit = "m")]
     pub depth_margin: f64,
     /// m/s (default: the gait's for the creature's length)
+    ///
+    /// Speed along the ground or through water or air, m/s; by default the gait's for the
+    /// creature's length.
     #[param(range = 0.0..=40.0, unit = "m/s")]
     pub speed: Option<f64>,
     /// hair curves on mammals

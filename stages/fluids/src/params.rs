@@ -32,9 +32,13 @@ pub struct FluidsParams {
     #[param(range = 0.0..=1.0, default = 1.0)]
     pub chance: f64,
     /// frames with time samples in a still (0 or 1: none)
+    ///
+    /// Frames with time samples in a still (motion blur and flow look one frame on).
     #[param(range = 0..=10_000, default = 2)]
     pub frames: i64,
     /// side of a simulation cell, m (the resolution knob)
+    ///
+    /// Side of a simulation cell, m: the resolution knob (cost grows as its inverse cube).
     #[param(range = 0.05..=10.0, default = 0.5)]
     pub cell: f64,
     /// the simulated region along the flow, m
@@ -62,12 +66,18 @@ pub struct FluidsParams {
     #[param(range = -6.0..=10.0, default = 6.0)]
     pub viscosity_exponent: f64,
     /// Bingham yield stress over density, m^2/s^2
+    ///
+    /// Bingham yield stress over density, m^2/s^2 (lava's crust holds it back).
     #[param(range = 0.0..=1000.0, default = 0.0)]
     pub yield_stress: f64,
     /// vorticity confinement: keeps eddies spinning
     #[param(range = 0.0..=2.0, default = 0.3)]
     pub vorticity: f64,
     /// shortest settle from rest before the first frame, s
+    ///
+    /// The settle: simulated from rest for at least `settle_min` seconds and until the flow
+    /// changes by less than `settle_tolerance` m/s per second, at most `settle_max` seconds
+    /// (a lava flow that never settles is as old as `settle_min` says).
     #[param(range = 0.0..=3600.0, default = 5.0, unit = "s")]
     pub settle_min: f64,
     /// longest settle from rest before the first frame, s
@@ -77,6 +87,9 @@ pub struct FluidsParams {
     #[param(range = 1e-5..=1.0, default = 0.01)]
     pub settle_tolerance: f64,
     /// steps per simulated second past which the run has blown up
+    ///
+    /// Steps per simulated second past which the run counts as blown up (the CFL condition
+    /// asking for ever shorter steps).
     #[param(range = 1.0..=1e6, default = 20_000.0)]
     pub max_steps_per_second: f64,
     #[param(section)]

@@ -57,6 +57,8 @@ pub struct LightsParams {
     #[param(range = 0.0..=10.0)]
     pub ozone_density: f64,
     /// lamp carried above the camera, W (0: none)
+    ///
+    /// Power of a small lamp carried above the camera, W (0: none); lights a cave.
     #[serde(default)]
     #[param(range = 0.0..=100_000.0)]
     pub lamp_power: f64,
@@ -71,6 +73,8 @@ pub struct LightsParams {
 #[serde(deny_unknown_fields, default)]
 pub struct Flashlight {
     /// flashlight beside the camera, W over the sphere (0: none)
+    ///
+    /// W, as if it shone in every direction (UsdLux's cone only masks; 0: none).
     #[param(range = 0.0..=100_000.0, default = 0.0)]
     pub power: f64,
     /// half-angle of its beam, degrees

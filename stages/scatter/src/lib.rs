@@ -44,6 +44,9 @@ const DEFAULT_WIDTH: u32 = 1920;
 #[params(no_default, rules = Self::entries)]
 pub struct ScatterParams {
     /// leave out instances the terrain hides from every camera
+    ///
+    /// Leave out instances that the terrain hides from every camera (and whose shadow it
+    /// hides too). Off gives the same image and ground truth with more instances.
     #[serde(default = "yes")]
     #[param]
     pub cull_occluded: bool,

@@ -60,6 +60,9 @@ pub struct Placement {
     #[param(range = 0.0..=0.9, unit = "m")]
     pub sink: f64,
     /// floating: lowest height above the ground, m
+    ///
+    /// Height above the ground floating instances (jellyfish, fish) are lifted to, drawn
+    /// between these, m; under water, never above the surface.
     #[param(range = 0.0..=1000.0, unit = "m")]
     pub float_min: f64,
     /// floating: highest height above the ground, m
@@ -87,6 +90,9 @@ pub struct Placement {
     #[param(range = 0.0..=1.0)]
     pub patch_cover: f64,
     /// feature size of the noise that picks the variant (0: random), m
+    ///
+    /// Feature size of the noise that picks the variant (0: each instance's own draw), m:
+    /// neighbours share a variant, so a grass's dry and green tufts come in clumps.
     #[param(range = 0.0..=10_000.0, unit = "m")]
     pub variant_patch_size: f64,
     /// none on flatter ground, degrees

@@ -50,24 +50,39 @@ pub struct TerrainParams {
 #[params(rules = Self::rules, no_default)]
 pub struct MeshParams {
     /// terrain farther from the camera is left out, m
+    ///
+    /// Terrain farther than this from every camera is left out (d_max).
     #[param(range = 10.0..=100_000.0, unit = "m")]
     pub view_distance: f64,
     /// finest cell size in pixels in view
+    ///
+    /// Finest cell size in pixels in view (spherical marching cubes); the budget per pixel
+    /// picks the size actually used.
     #[param(range = 0.25..=256.0)]
     pub pixels_per_cell: f64,
     /// radial over lateral cell size in view
+    ///
+    /// Radial over lateral cell size in view: fewer triangles on grazing ground.
     #[param(range = 1.0..=16.0)]
     pub radial_stretch: f64,
     /// triangle budget per image pixel in view
+    ///
+    /// Triangle budget of the view's mesh per image pixel: cells are coarsened from
+    /// `pixels_per_cell` until the mesh fits it.
     #[param(range = 0.05..=64.0)]
     pub faces_per_pixel: f64,
     /// half-size of the coarse surround, m
+    ///
+    /// Half-size of the coarse surround kept for shadows and reflections, m.
     #[param(range = 0.0..=100_000.0, unit = "m")]
     pub shadow_distance: f64,
     /// cell size of the coarse surround, m
     #[param(range = 0.1..=1000.0, unit = "m")]
     pub coarse_cell: f64,
     /// continue the ground past the view distance to the horizon
+    ///
+    /// Continue the open-sky surface past the view distance towards the horizon, in a
+    /// coarse ring around the first camera, so no sky shows below the horizon.
     #[serde(default = "default_true")]
     #[param]
     pub horizon: bool,
@@ -76,6 +91,9 @@ pub struct MeshParams {
     #[param]
     pub thin_features: bool,
     /// longest visible edge on screen after refinement, px (0: none)
+    ///
+    /// Longest edge on screen the visible surface is refined to, pixels (hidden faces are
+    /// culled first, so the budget buys these); 0 leaves the marching-cubes faces as they are.
     #[serde(default = "default_edge_pixels")]
     #[param(range = 0.0..=64.0)]
     pub edge_pixels: f64,

@@ -13,6 +13,8 @@ use strata_usd::Value;
 #[params(no_default)]
 pub struct WaterMedium {
     /// red absorption, 1/m
+    ///
+    /// Absorption coefficient per channel, 1/m: sea water takes red first.
     #[param(range = 0.0..=10.0, unit = "1/m")]
     pub absorption_red: f64,
     /// green absorption, 1/m
@@ -22,6 +24,8 @@ pub struct WaterMedium {
     #[param(range = 0.0..=10.0, unit = "1/m")]
     pub absorption_blue: f64,
     /// red scattering, 1/m
+    ///
+    /// Scattering coefficient per channel, 1/m: suspended particles and plankton.
     #[param(range = 0.0..=10.0, unit = "1/m")]
     pub scattering_red: f64,
     /// green scattering, 1/m
@@ -31,9 +35,13 @@ pub struct WaterMedium {
     #[param(range = 0.0..=10.0, unit = "1/m")]
     pub scattering_blue: f64,
     /// forward (>0) or backward (<0) scattering
+    ///
+    /// Henyey-Greenstein anisotropy of the scattering (sea water scatters forward).
     #[param(range = -0.95..=0.95)]
     pub anisotropy: f64,
     /// contrast of the caustic pattern below the water
+    ///
+    /// Contrast of the caustic pattern on lit surfaces below the water, 0 (none) to 1.
     #[param(range = 0.0..=1.0)]
     pub caustics: f64,
     /// size of the caustic cells, m

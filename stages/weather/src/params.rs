@@ -11,6 +11,8 @@ use strata_weather::{CloudParams, CloudType, FogParams, OceanParams, Precipitati
 #[params(no_default)]
 pub struct WeatherParams {
     /// frames with time samples (0 or 1: a still image)
+    ///
+    /// Frames with time samples (1: a still image); particles and waves move across them.
     #[param(range = 0..=10_000)]
     pub frames: i64,
     #[param(section)]
@@ -63,6 +65,8 @@ pub struct CloudsParams {
     #[param(skip, default = CloudType::Cumulus)]
     pub kind: CloudType,
     /// side of the square of sky they cover, m
+    ///
+    /// Side of the square of sky the clouds cover, centred on the camera, m.
     #[param(range = 500.0..=100_000.0, default = 30_000.0, unit = "m")]
     pub extent: f64,
     /// voxels along the grid's longest side
@@ -92,12 +96,18 @@ pub struct PrecipitationChoice {
     #[param(section)]
     pub params: PrecipitationParams,
     /// how wet surfaces are in rain (0 dry, 1 soaked)
+    ///
+    /// How wet every surface is while it rains, 0 (dry) to 1 (soaked).
     #[param(range = 0.0..=1.0, default = 0.8)]
     pub wetness: f64,
     /// share of upward faces snow covers while it snows
+    ///
+    /// How much of the upward faces snow covers while it snows, 0 to 1.
     #[param(range = 0.0..=1.0, default = 0.7)]
     pub snow_cover: f64,
     /// dust: distance at which its haze halves contrast, m (0: none)
+    ///
+    /// Dust's haze: the distance at which it halves a far surface's contrast, m (0: none).
     #[param(range = 0.0..=100_000.0, default = 800.0)]
     pub haze_distance: f64,
 }
@@ -109,9 +119,13 @@ pub struct OceanChoice {
     #[param(range = CloudsParams::CHANCE, default = 0.0)]
     pub chance: f64,
     /// waves reach this far from the camera, m
+    ///
+    /// Waves reach this far from the camera; the water beyond stays flat, m.
     #[param(range = 10.0..=100_000.0, default = 2000.0, unit = "m")]
     pub view_distance: f64,
     /// cells around the camera (their angular size)
+    ///
+    /// Segments around the camera: the cells' angular size, so their size grows with distance.
     #[param(range = 16..=4096, default = 256)]
     pub segments: i64,
     #[param(section)]

@@ -74,9 +74,13 @@ pub struct TrajectoryParams {
     #[param(range = 0.0..=360.0, default = 30.0, unit = "deg")]
     pub turn_rate_deg: f64,
     /// least distance from the eye to the terrain, m
+    ///
+    /// Least distance from the eye to the terrain, m (never less than the near distance).
     #[param(range = 0.0..=100.0, default = 0.5, unit = "m")]
     pub clearance: f64,
     /// least distance to a tree or rock, m
+    ///
+    /// Least distance from the eye to an obstacle's bounding cylinder, m.
     #[param(range = 0.0..=1000.0, default = 1.0, unit = "m")]
     pub min_obstacle_distance: f64,
     /// paths tried before giving up
@@ -86,6 +90,8 @@ pub struct TrajectoryParams {
     #[param(range = 0.1..=1000.0, default = 4.0, unit = "m")]
     pub step: f64,
     /// heading change per keyframe (forward_walk), +-degrees
+    ///
+    /// Heading change drawn at each keyframe (`forward_walk`), up to +- degrees.
     #[param(range = 0.0..=180.0, default = 30.0, unit = "deg")]
     pub step_turn_deg: f64,
     /// how far the view turns (pan), degrees
