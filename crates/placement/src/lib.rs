@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 use strata_core::Seed;
-use strata_core::preset::{Params, Visitor};
+use strata_core::preset::{Params, Visitor, name_rule};
 
 /// The stage whose seed the placements draw from.
 pub const STAGE: &str = "scatter";
@@ -36,14 +36,19 @@ pub fn variant_seed(stage_seed: Seed, entry: &str, variant: u32) -> Seed {
     stage_seed.child(entry).child("variant").index(u64::from(variant))
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::entries)]
 pub struct ScatterParams {
+    /// leave out instances the terrain hides from every camera
+    ///
     /// Leave out instances that the terrain hides from every camera (and whose shadow it
     /// hides too). Off gives the same image and ground truth with more instances.
     #[serde(default = "yes")]
+    #[param]
     pub cull_occluded: bool,
     /// One entry per instancer, by name (conventionally the generator's).
+    #[param(skip)]
     pub generators: BTreeMap<String, Placement>,
 }
 
@@ -51,9 +56,9 @@ fn yes() -> bool {
     true
 }
 
-impl Params for ScatterParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.flag("cull_occluded", self.cull_occluded, "leave out instances the terrain hides from every camera");
+impl ScatterParams {
+    /// The entries, keyed by a name of their own (the listing's dynamic part).
+    fn entries(&self, v: &mut dyn Visitor) {
         v.section("generators", &Entries(&self.generators));
     }
 }
@@ -63,12 +68,7 @@ struct Entries<'a>(&'a BTreeMap<String, Placement>);
 impl Params for Entries<'_> {
     fn visit(&self, v: &mut dyn Visitor) {
         for (name, p) in self.0 {
-            v.rule(
-                name,
-                name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && name.starts_with(|c: char| c.is_ascii_alphabetic()),
-                "a name of letters, digits and underscores, starting with a letter",
-            );
+            name_rule(v, name);
             if let Some(other) = &p.near {
                 let ok = self.0.get(other).is_some_and(|o| o.near.is_none());
                 v.rule(&format!("{name}.near"), ok, "names another entry, one without a `near` of its own");

@@ -11,6 +11,7 @@ mod write;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
+use strata_core::preset::Choice;
 use strata_pipeline::paths::WATER_PATH;
 use strata_pipeline::{Frames, Stage, StageContext, StageError, StageReport, TerrainWater, provenance};
 use strata_placement::ScatterParams;

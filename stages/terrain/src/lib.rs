@@ -27,46 +27,75 @@ pub use strata_pipeline::paths::WATER_PATH;
 const LOOKS_PATH: &str = "/World/Looks/Terrain";
 const WATER_LOOK_PATH: &str = "/World/Looks/TerrainWater";
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(no_default, rules = Self::rules)]
 pub struct TerrainParams {
+    #[param(section)]
     pub shape: TerrainShape,
+    #[param(section)]
     pub mesh: MeshParams,
     /// Which family each region shows, and its parameters (`[terrain.materials.<region>]`).
     #[serde(default)]
+    #[param(skip)]
     pub materials: TerrainMaterials,
     /// The water as a medium; clear (no volume) when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[param(section)]
     pub medium: Option<WaterMedium>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
 #[serde(deny_unknown_fields)]
+#[params(rules = Self::rules, no_default)]
 pub struct MeshParams {
+    /// terrain farther from the camera is left out, m
+    ///
     /// Terrain farther than this from every camera is left out (d_max).
+    #[param(range = 10.0..=100_000.0, unit = "m")]
     pub view_distance: f64,
+    /// finest cell size in pixels in view
+    ///
     /// Finest cell size in pixels in view (spherical marching cubes); the budget per pixel
     /// picks the size actually used.
+    #[param(range = 0.25..=256.0)]
     pub pixels_per_cell: f64,
+    /// radial over lateral cell size in view
+    ///
     /// Radial over lateral cell size in view: fewer triangles on grazing ground.
+    #[param(range = 1.0..=16.0)]
     pub radial_stretch: f64,
+    /// triangle budget per image pixel in view
+    ///
     /// Triangle budget of the view's mesh per image pixel: cells are coarsened from
     /// `pixels_per_cell` until the mesh fits it.
+    #[param(range = 0.05..=64.0)]
     pub faces_per_pixel: f64,
+    /// half-size of the coarse surround, m
+    ///
     /// Half-size of the coarse surround kept for shadows and reflections, m.
+    #[param(range = 0.0..=100_000.0, unit = "m")]
     pub shadow_distance: f64,
-    /// Cell size of the coarse surround, m.
+    /// cell size of the coarse surround, m
+    #[param(range = 0.1..=1000.0, unit = "m")]
     pub coarse_cell: f64,
+    /// continue the ground past the view distance to the horizon
+    ///
     /// Continue the open-sky surface past the view distance towards the horizon, in a
     /// coarse ring around the first camera, so no sky shows below the horizon.
     #[serde(default = "default_true")]
+    #[param]
     pub horizon: bool,
-    /// Keep sheets and spikes thinner than a view cell (slower meshing).
+    /// keep sheets and spikes thinner than a view cell (slower)
     #[serde(default)]
+    #[param]
     pub thin_features: bool,
+    /// longest visible edge on screen after refinement, px (0: none)
+    ///
     /// Longest edge on screen the visible surface is refined to, pixels (hidden faces are
     /// culled first, so the budget buys these); 0 leaves the marching-cubes faces as they are.
     #[serde(default = "default_edge_pixels")]
+    #[param(range = 0.0..=64.0)]
     pub edge_pixels: f64,
 }
 
@@ -78,38 +107,16 @@ fn default_true() -> bool {
     true
 }
 
-impl Params for TerrainParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.section("shape", &self.shape);
-        v.section("mesh", &self.mesh);
-        if let Some(m) = &self.medium {
-            v.section("medium", m);
+impl TerrainParams {
+    fn rules(&self, v: &mut dyn Visitor) {
+        if self.medium.is_some() {
             v.rule("medium", self.shape.water.is_some(), "a water medium needs [terrain.shape.water]");
         }
     }
 }
 
-impl Params for MeshParams {
-    fn visit(&self, v: &mut dyn Visitor) {
-        v.number(
-            "view_distance",
-            self.view_distance,
-            10.0..=100_000.0,
-            "terrain farther from the camera is left out, m",
-        );
-        v.number("pixels_per_cell", self.pixels_per_cell, 0.25..=256.0, "finest cell size in pixels in view");
-        v.number("radial_stretch", self.radial_stretch, 1.0..=16.0, "radial over lateral cell size in view");
-        v.number("faces_per_pixel", self.faces_per_pixel, 0.05..=64.0, "triangle budget per image pixel in view");
-        v.number("shadow_distance", self.shadow_distance, 0.0..=100_000.0, "half-size of the coarse surround, m");
-        v.number("coarse_cell", self.coarse_cell, 0.1..=1000.0, "cell size of the coarse surround, m");
-        v.flag("horizon", self.horizon, "continue the ground past the view distance to the horizon");
-        v.flag("thin_features", self.thin_features, "keep sheets and spikes thinner than a view cell (slower)");
-        v.number(
-            "edge_pixels",
-            self.edge_pixels,
-            0.0..=64.0,
-            "longest visible edge on screen after refinement, px (0: none)",
-        );
+impl MeshParams {
+    fn rules(&self, v: &mut dyn Visitor) {
         v.rule(
             "coarse_cell",
             self.shadow_distance <= 0.0 || self.shadow_distance / self.coarse_cell <= 512.0,

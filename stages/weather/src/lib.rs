@@ -143,7 +143,7 @@ impl Stage for WeatherStage {
                     (tokens::fog::DENSITY.to_owned(), Value::Float(f.density as f32)),
                     (tokens::fog::FALLOFF_HEIGHT.to_owned(), Value::Float(f.falloff_height as f32)),
                     (tokens::fog::BASE_ALTITUDE.to_owned(), Value::Float(f.base_altitude as f32)),
-                    (tokens::fog::ALBEDO.to_owned(), Value::Color3(Vec3::from(f.color.clamped()))),
+                    (tokens::fog::ALBEDO.to_owned(), Value::Color3(Vec3::from(f.color.channels()))),
                     (tokens::fog::ANISOTROPY.to_owned(), Value::Float(f.anisotropy as f32)),
                 ],
                 &[],
