@@ -4,6 +4,7 @@
 //! rendered with Cycles into a contact sheet.
 
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
@@ -11,9 +12,73 @@ use strata_core::Seed;
 use strata_plants::Detail;
 use strata_usd::{CameraSpec, LayerWriter, PreviewMaterial, Value, Xform};
 
+use crate::render::studio_render;
+use crate::{Failure, creature_studio, parse_frames, parse_resolution};
+
 pub const STUDIO: &str = "layers/studio.usda";
 const CAMERA: &str = "/World/Camera";
 pub const SETTINGS: &str = "/Render/Settings";
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    generator: String,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// How many seeds (seed, seed + 1, ...).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    count: u32,
+    /// Output folder [default: out/asset-GENERATOR].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    samples: u32,
+    #[arg(long, value_parser = parse_resolution, default_value = "960x540")]
+    resolution: (u32, u32),
+    /// Write the layers only.
+    #[arg(long)]
+    no_render: bool,
+    /// Denoise the sheet with OpenImageDenoise.
+    #[arg(long)]
+    denoise: bool,
+    /// Creatures only: frames START:END of their gait (rendered as preview.gif).
+    #[arg(long, value_parser = parse_frames)]
+    frames: Option<(i64, i64)>,
+}
+
+pub(crate) fn run(args: Args) -> Result<ExitCode, Failure> {
+    let Args { generator, seed, count, out, samples, resolution, no_render, denoise, frames } = args;
+    let templates = creature_studio::templates(&generator);
+    if templates.is_none() {
+        strata_stage_scatter::find(&generator)
+            .map_err(|e| Failure(format!("{e}; or a creature template ({}), or `creatures`", creature_names()), 2))?;
+        if frames.is_some() {
+            return Err(Failure(format!("--frames: `{generator}` is not a creature"), 2));
+        }
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("out/asset-{generator}")));
+    let request = AssetRequest { generator: &generator, seed, count, out: out.clone(), resolution };
+    let made = match &templates {
+        Some(t) => creature_studio::write_studio(&request, t, frames.unwrap_or((1, 1))),
+        None => write_studio(&request),
+    }
+    .map_err(|e| Failure(e, 1))?;
+    for m in &made {
+        println!("asset     {}  {} triangles, {:.2} m tall, {:.3} s", m.layer, m.triangles, m.height, m.seconds);
+    }
+    if !no_render {
+        let report = strata_render::render(&out, &studio_render(samples, resolution, denoise))?;
+        // A walk is its frames as preview.gif; a still, preview.png.
+        let image = report.get("preview_gif").and_then(|v| v.as_str()).unwrap_or("preview.png");
+        let sheet = sheet_path(&out, &generator).with_extension(Path::new(image).extension().unwrap_or_default());
+        std::fs::copy(out.join("render").join(image), &sheet)?;
+        println!("sheet     {}", sheet.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn creature_names() -> String {
+    strata_creatures::Template::ALL.iter().map(|t| t.name()).collect::<Vec<_>>().join(", ")
+}
 
 pub struct AssetRequest<'a> {
     pub generator: &'a str,

@@ -4,11 +4,60 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use serde::Serialize;
 use strata_core::digest::Digest;
 use strata_pipeline::{Manifest, contract};
 use strata_usd::{Change, FieldChange, LayerDiff};
+
+use crate::{Failure, check_stack, emit};
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    a: PathBuf,
+    b: PathBuf,
+    /// The unified diff of every layer's text instead (large for big layers).
+    #[arg(long, conflicts_with_all = ["json", "tolerance"])]
+    text: bool,
+    /// The diff as JSON, for tools.
+    #[arg(long)]
+    json: bool,
+    /// Floats closer than this count as equal.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_tolerance)]
+    tolerance: f64,
+}
+
+pub(crate) fn run(args: Args) -> Result<ExitCode, Failure> {
+    let Args { a, b, text, json, tolerance } = args;
+    // Errors exit 2, as diff's do: 1 means "different".
+    let fail = |e: String| Failure(e, 2);
+    for dir in [&a, &b] {
+        if !dir.join(&contract().root).is_file() {
+            return Err(fail(format!("{}: not a scene folder (no {})", dir.display(), contract().root)));
+        }
+        check_stack(&dir.join(&contract().root)).map_err(|Failure(e, _)| fail(e))?;
+    }
+    let different = if text {
+        let out = text_diff(&a, &b).map_err(|e| fail(e.to_string()))?;
+        emit(&out)?;
+        !out.is_empty()
+    } else {
+        let d = diff_scenes(&a, &b, tolerance).map_err(fail)?;
+        let out =
+            if json { serde_json::to_string_pretty(&d).map_err(|e| fail(e.to_string()))? + "\n" } else { to_text(&d) };
+        emit(&out)?;
+        !d.is_empty()
+    };
+    Ok(if different { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn parse_tolerance(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
+        _ => Err(format!("`{text}` is not a tolerance (a number >= 0)")),
+    }
+}
 
 /// How much the text shows before it counts the rest: layers in full (the stack's own layers
 /// come first, then assets), changed prims per layer, changed fields per prim, changed

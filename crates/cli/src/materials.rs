@@ -6,7 +6,8 @@
 //! where it has one, like the terrain.
 
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use glam::{DVec3, Vec3};
 use strata_core::Seed;
@@ -15,6 +16,38 @@ use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
 use strata_usd::{LayerWriter, Xform};
 
 use crate::asset::{SETTINGS, STUDIO, studio_ground, studio_view};
+use crate::render::studio_render;
+use crate::{Failure, parse_resolution};
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    family: Option<String>,
+    #[arg(long)]
+    sheet: Option<PathBuf>,
+    /// Contact sheet size WxH.
+    #[arg(long, value_parser = parse_resolution, default_value = "1600x900")]
+    resolution: (u32, u32),
+    /// Cycles samples per pixel for the sheet.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    samples: u32,
+    /// Denoise the sheet with OpenImageDenoise.
+    #[arg(long)]
+    denoise: bool,
+}
+
+pub(crate) fn run(args: Args) -> Result<ExitCode, Failure> {
+    let Some(out) = args.sheet else {
+        print!("{}", list(args.family.as_deref()).map_err(|e| Failure(e, 2))?);
+        return Ok(ExitCode::SUCCESS);
+    };
+    let stats = write_sheet(&out, args.resolution).map_err(|e| Failure(e, 1))?;
+    println!("baked     {} materials in {:.2} s ({} reused)", stats.baked, stats.seconds, stats.reused);
+    strata_render::render(&out, &studio_render(args.samples, args.resolution, args.denoise))?;
+    let png = out.join("materials.png");
+    std::fs::copy(out.join("render/preview.png"), &png)?;
+    println!("sheet     {}", png.display());
+    Ok(ExitCode::SUCCESS)
+}
 
 /// The listing: every family (or the one named) with its group, whether it displaces geometry
 /// or only bumps, its tile, and each parameter's default, range, variation per seed and

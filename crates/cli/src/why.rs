@@ -2,9 +2,40 @@
 //! generator with which parameters, seed and preset fields made it.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use strata_usd::{GeneratorInfo, PropertyOpinions, Why};
+
+use crate::{Failure, check_stack, emit, stage_of};
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    /// A prim path, or a property as /World/Lights/Sun.inputs:intensity.
+    target: String,
+    /// A scene folder or a stage file.
+    #[arg(default_value = ".")]
+    dir: PathBuf,
+    /// The instance with this id of the PointInstancer at TARGET.
+    #[arg(long)]
+    instance: Option<i64>,
+    /// As JSON, for tools.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn run(args: Args) -> Result<ExitCode, Failure> {
+    let (prim, property) = split_target(&args.target).map_err(|e| Failure(e, 2))?;
+    let stage = stage_of(&args.dir);
+    if !stage.is_file() {
+        return Err(Failure(format!("{}: no such scene or stage", args.dir.display()), 2));
+    }
+    check_stack(&stage)?;
+    let answer = strata_usd::why(&stage, prim, property, args.instance)?;
+    let scene_dir = stage.parent().unwrap_or(Path::new("."));
+    emit(&if args.json { serde_json::to_string_pretty(&answer)? + "\n" } else { to_text(&answer, scene_dir) })?;
+    Ok(ExitCode::SUCCESS)
+}
 
 /// The preset a scene was generated from, copied into its folder by `strata generate`.
 pub const PRESET_FILE: &str = "preset.toml";

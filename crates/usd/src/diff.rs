@@ -6,6 +6,7 @@ use std::path::Path;
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -96,8 +97,7 @@ pub struct SamplesChange {
 /// not exist. Floats within `tolerance` of each other count as equal.
 pub fn diff_layers(a: Option<&Path>, b: Option<&Path>, tolerance: f64) -> Result<LayerDiff, UsdError> {
     let arg = |p: Option<&Path>| p.map(|p| p.display().to_string());
-    let json: String =
-        with_module(|_, m| Ok(m.getattr("diff_layers")?.call1((arg(a), arg(b), tolerance))?.extract()?))?;
+    let json: String = with_module(|_, m| Ok(bridge::DIFF_LAYERS.call(m, (arg(a), arg(b), tolerance))?.extract()?))?;
     serde_json::from_str(&json).map_err(|e| UsdError::Python(format!("diff_layers returned unreadable JSON: {e}")))
 }
 
@@ -106,7 +106,7 @@ pub fn diff_layers(a: Option<&Path>, b: Option<&Path>, tolerance: f64) -> Result
 pub fn diff_composed(a: &Path, b: &Path, properties: &[String], tolerance: f64) -> Result<Vec<FieldChange>, UsdError> {
     let json: String = with_module(|_, m| {
         let args = (a.display().to_string(), b.display().to_string(), properties.to_vec(), tolerance);
-        Ok(m.getattr("diff_composed")?.call1(args)?.extract()?)
+        Ok(bridge::DIFF_COMPOSED.call(m, args)?.extract()?)
     })?;
     serde_json::from_str(&json).map_err(|e| UsdError::Python(format!("diff_composed returned unreadable JSON: {e}")))
 }

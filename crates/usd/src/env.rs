@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use pyo3::prelude::*;
 use pyo3::types::PyModule;
 
-const MODULE_SOURCE: &str = include_str!("../python/strata_usd.py");
+use crate::bridge;
 
 #[derive(Debug, thiserror::Error)]
 pub enum UsdError {
@@ -69,7 +69,7 @@ static MODULE: OnceLock<Result<Py<PyModule>, String>> = OnceLock::new();
 /// alone is not enough. Never nest `with_module` calls.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-/// Runs `f` with the GIL and the `strata_usd` module, starting Python on first use.
+/// Runs `f` with the GIL and the `strata_usd` package, starting Python on first use.
 pub(crate) fn with_module<R>(
     f: impl FnOnce(Python<'_>, &Bound<'_, PyModule>) -> Result<R, UsdError>,
 ) -> Result<R, UsdError> {
@@ -108,11 +108,25 @@ fn start(env: &Environment) -> Result<Py<PyModule>, String> {
         // Rust side's own pool; the arrays handed over here need no BLAS threads.
         environ.call_method1("setdefault", ("OPENBLAS_NUM_THREADS", "1"))?;
         py.import("site")?.call_method1("addsitedir", (site.display().to_string(),))?;
-        let code = CString::new(MODULE_SOURCE).expect("module source has no NUL");
-        let module = PyModule::from_code(py, &code, c"strata_usd.py", c"strata_usd")?;
-        Ok(module.unbind())
+        Ok(load_package(py)?.unbind())
     })
     .map_err(|e| UsdError::from(e).to_string())
+}
+
+/// Builds the `strata_usd` package from its embedded modules, in `bridge::MODULES` order: each
+/// is registered in `sys.modules` as it loads, so the later ones import the earlier ones by
+/// their full names, as they do from the source folder.
+fn load_package(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+    let code = |source: &str| CString::new(source).expect("Python source has no NUL");
+    let package = PyModule::from_code(py, &code(bridge::PACKAGE_INIT), c"strata_usd/__init__.py", c"strata_usd")?;
+    package.setattr("__path__", pyo3::types::PyList::empty(py))?;
+    for (name, source) in bridge::MODULES {
+        let file = CString::new(format!("strata_usd/{name}.py")).expect("no NUL");
+        let full = CString::new(format!("strata_usd.{name}")).expect("no NUL");
+        let module = PyModule::from_code(py, &code(source), &file, &full)?;
+        package.setattr(*name, module)?;
+    }
+    Ok(package)
 }
 
 /// Whether this process has started Python (commands that never touch USD do not).

@@ -6,6 +6,7 @@ use std::path::Path;
 use numpy::PyReadonlyArray3;
 use pyo3::prelude::*;
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 /// One part of an image file (an EXR part or the single image of other formats).
@@ -34,15 +35,24 @@ impl ImagePart {
 pub fn read_image(path: &Path) -> Result<Vec<ImagePart>, UsdError> {
     std::fs::File::open(path).map_err(|e| UsdError::io(path, e))?;
     with_module(|_, m| {
-        let parts = m.getattr("read_image")?.call1((path.display().to_string(),))?;
-        let mut out = Vec::new();
-        for part in parts.try_iter()? {
-            let (name, channels, pixels, full_scale): (String, Vec<String>, PyReadonlyArray3<'_, f64>, f64) =
-                part?.extract()?;
-            let view = pixels.as_array();
-            let (height, width, _) = view.dim();
-            out.push(ImagePart { name, channels, width, height, pixels: view.iter().copied().collect(), full_scale });
-        }
-        Ok(out)
+        let records: Vec<ImagePartRecord<'_>> = bridge::READ_IMAGE.call(m, (path.display().to_string(),))?.extract()?;
+        Ok(records
+            .into_iter()
+            .map(|r| {
+                let view = r.pixels.as_array();
+                let (height, width, _) = view.dim();
+                let pixels = view.iter().copied().collect();
+                ImagePart { name: r.name, channels: r.channels, width, height, pixels, full_scale: r.full_scale }
+            })
+            .collect())
     })
+}
+
+/// What `strata_usd.image.read_image` returns per part, read by field name.
+#[derive(FromPyObject)]
+struct ImagePartRecord<'py> {
+    name: String,
+    channels: Vec<String>,
+    pixels: PyReadonlyArray3<'py, f64>,
+    full_scale: f64,
 }

@@ -4,10 +4,11 @@ use std::path::Path;
 
 use pyo3::prelude::*;
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 /// One UsdValidation result.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, FromPyObject)]
 pub struct Finding {
     /// `Error`, `Warn` or `Info`.
     pub severity: String,
@@ -23,10 +24,7 @@ impl Finding {
 /// Runs every registered UsdValidation validator over the composed stage at `path`.
 pub fn validate(path: &Path) -> Result<Vec<Finding>, UsdError> {
     readable(path)?;
-    with_module(|_, m| {
-        let rows: Vec<(String, String)> = m.getattr("validate")?.call1((path.display().to_string(),))?.extract()?;
-        Ok(rows.into_iter().map(|(severity, message)| Finding { severity, message }).collect())
-    })
+    with_module(|_, m| Ok(bridge::VALIDATE.call(m, (path.display().to_string(),))?.extract()?))
 }
 
 /// A StrataMaterialAPI prim as the composed stage has it: its path, family and parameter
@@ -42,16 +40,23 @@ pub struct MaterialSpec {
 pub fn material_specs(path: &Path) -> Result<Vec<MaterialSpec>, UsdError> {
     readable(path)?;
     with_module(|_, m| {
-        type Row = (String, String, Vec<(String, Vec<f64>)>);
-        let rows: Vec<Row> = m.getattr("material_specs")?.call1((path.display().to_string(),))?.extract()?;
-        Ok(rows.into_iter().map(|(path, family, params)| MaterialSpec { path, family, params }).collect())
+        let records: Vec<MaterialSpecRecord> =
+            bridge::MATERIAL_SPECS.call(m, (path.display().to_string(),))?.extract()?;
+        Ok(records
+            .into_iter()
+            .map(|r| MaterialSpec {
+                path: r.path,
+                family: r.family,
+                params: r.params.into_iter().map(|p| (p.name, p.values)).collect(),
+            })
+            .collect())
     })
 }
 
 /// The text form of any layer, `.usda` or `.usdc`, as `usdcat` prints it.
 pub fn cat(path: &Path) -> Result<String, UsdError> {
     readable(path)?;
-    with_module(|_, m| Ok(m.getattr("cat")?.call1((path.display().to_string(),))?.extract()?))
+    with_module(|_, m| Ok(bridge::CAT.call(m, (path.display().to_string(),))?.extract()?))
 }
 
 /// A unified diff of two texts (empty when they are equal).
@@ -59,7 +64,7 @@ pub fn diff_text(label_a: &str, a: &str, label_b: &str, b: &str) -> Result<Strin
     if a == b {
         return Ok(String::new());
     }
-    with_module(|_, m| Ok(m.getattr("diff")?.call1((label_a, a, label_b, b))?.extract()?))
+    with_module(|_, m| Ok(bridge::DIFF_TEXT.call(m, (label_a, a, label_b, b))?.extract()?))
 }
 
 fn readable(path: &Path) -> Result<(), UsdError> {
@@ -72,9 +77,8 @@ fn readable(path: &Path) -> Result<(), UsdError> {
 /// property no other layer and no schema has), one line each.
 pub fn check_stack(root: &Path) -> Result<Vec<String>, UsdError> {
     with_module(|_, m| {
-        let (_stage, warnings): (Bound<'_, PyAny>, Vec<String>) =
-            m.getattr("check_stack")?.call1((root.display().to_string(),))?.extract()?;
-        Ok(warnings)
+        let checked = bridge::CHECK_STACK.call(m, (root.display().to_string(), None::<Vec<String>>))?;
+        Ok(checked.getattr("warnings")?.extract()?)
     })
 }
 
@@ -82,8 +86,8 @@ pub fn check_stack(root: &Path) -> Result<Vec<String>, UsdError> {
 /// is still to be written (the user's overrides before the stages run).
 pub fn check_layers(layers: &[std::path::PathBuf]) -> Result<(), UsdError> {
     let paths: Vec<String> = layers.iter().map(|p| p.display().to_string()).collect();
-    with_module(|py, m| {
-        m.getattr("check_stack")?.call1((py.None(), paths))?;
+    with_module(|_, m| {
+        bridge::CHECK_STACK.call(m, (None::<String>, paths))?;
         Ok(())
     })
 }
@@ -95,5 +99,30 @@ pub fn take_diagnostics(last: bool) -> Vec<(String, String)> {
     if !crate::env::started() {
         return Vec::new();
     }
-    with_module(|_, m| Ok(m.getattr("take_diagnostics")?.call1((last,))?.extract()?)).unwrap_or_default()
+    with_module(|_, m| {
+        let records: Vec<DiagnosticRecord> = bridge::TAKE_DIAGNOSTICS.call(m, (last,))?.extract()?;
+        Ok(records.into_iter().map(|d| (d.kind, d.text)).collect())
+    })
+    .unwrap_or_default()
+}
+
+// The records `strata_usd.inspect` returns, read by field name.
+
+#[derive(FromPyObject)]
+struct MaterialSpecRecord {
+    path: String,
+    family: String,
+    params: Vec<MaterialParamRecord>,
+}
+
+#[derive(FromPyObject)]
+struct MaterialParamRecord {
+    name: String,
+    values: Vec<f64>,
+}
+
+#[derive(FromPyObject)]
+struct DiagnosticRecord {
+    kind: String,
+    text: String,
 }

@@ -2,6 +2,7 @@
 //! uses Pixar's usd-core to write layers, read the composed stage, validate, cat and diff.
 //! Geometry crosses into Python as numpy buffers, never element by element.
 
+mod bridge;
 mod diff;
 mod env;
 mod image;

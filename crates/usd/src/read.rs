@@ -8,6 +8,7 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use strata_mesh::TriMesh;
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 /// A camera as the composed stage says, lengths back in millimetres.
@@ -46,7 +47,7 @@ impl StageCamera {
     }
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, FromPyObject)]
 pub struct RenderResolution {
     pub camera: String,
     pub width: u32,
@@ -156,7 +157,7 @@ pub struct InstancerGeometry {
 }
 
 /// Water as a medium below its surface (the terrain's `strata:water:*`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, FromPyObject)]
 pub struct WaterMedium {
     pub path: String,
     /// Height of the surface, m: the medium fills everything below it.
@@ -187,7 +188,7 @@ pub struct VolumeGeometry {
     pub params: std::collections::BTreeMap<String, f64>,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, FromPyObject)]
 pub struct VolumeField {
     /// The field's name on the Volume (`density`).
     pub name: String,
@@ -211,7 +212,7 @@ impl ComposedStage {
             return Err(UsdError::io(path, "no such layer"));
         }
         with_module(|_, m| {
-            let obj = m.getattr("open_stage")?.call1((path.display().to_string(),))?;
+            let obj = bridge::OPEN_STAGE.call(m, (path.display().to_string(),))?;
             Ok(ComposedStage { obj: obj.unbind(), label: path.to_owned() })
         })
     }
@@ -221,7 +222,7 @@ impl ComposedStage {
     pub fn open_stack(layers: &[PathBuf]) -> Result<ComposedStage, UsdError> {
         let paths: Vec<String> = layers.iter().map(|p| p.display().to_string()).collect();
         with_module(|_, m| {
-            let obj = m.getattr("open_stack")?.call1((paths,))?;
+            let obj = bridge::OPEN_STACK.call(m, (paths,))?;
             Ok(ComposedStage { obj: obj.unbind(), label: PathBuf::from("<stack>") })
         })
     }
@@ -237,19 +238,18 @@ impl ComposedStage {
     /// Cameras at a time code (`None`: the default, un-animated values).
     pub fn cameras_at(&self, time: Option<f64>) -> Result<Vec<StageCamera>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("cameras")?.call1((self.obj.bind(py), time))?;
-            let rows: Vec<CameraRow> = found.extract()?;
-            Ok(rows
+            let records: Vec<CameraRecord> = bridge::CAMERAS.call(m, (self.obj.bind(py), time))?.extract()?;
+            Ok(records
                 .into_iter()
-                .map(|(path, m, focal, h, v, near, far)| StageCamera {
-                    path,
+                .map(|c| StageCamera {
+                    path: c.path,
                     // USD's row-major, row-vector matrix read as columns is the column-vector matrix.
-                    to_world: DMat4::from_cols_slice(&m),
-                    focal_length_mm: focal,
-                    horizontal_aperture_mm: h,
-                    vertical_aperture_mm: v,
-                    near,
-                    far,
+                    to_world: DMat4::from_cols_slice(&c.to_world),
+                    focal_length_mm: c.focal_length_mm,
+                    horizontal_aperture_mm: c.horizontal_aperture_mm,
+                    vertical_aperture_mm: c.vertical_aperture_mm,
+                    near: c.near,
+                    far: c.far,
                 })
                 .collect())
         })
@@ -258,38 +258,31 @@ impl ComposedStage {
     /// The world-space origin of the xformable prim at `path` at `time`, `None` without one.
     pub fn world_position_at(&self, path: &str, time: Option<f64>) -> Result<Option<glam::DVec3>, UsdError> {
         with_module(|py, m| {
-            let found: Option<(f64, f64, f64)> =
-                m.getattr("world_position")?.call1((self.obj.bind(py), path, time))?.extract()?;
-            Ok(found.map(|(x, y, z)| glam::DVec3::new(x, y, z)))
+            let found: Option<[f64; 3]> = bridge::WORLD_POSITION.call(m, (self.obj.bind(py), path, time))?.extract()?;
+            Ok(found.map(glam::DVec3::from_array))
         })
     }
 
     pub fn render_resolution(&self) -> Result<Option<RenderResolution>, UsdError> {
-        with_module(|py, m| {
-            let found: Option<(String, u32, u32, Vec<String>)> =
-                m.getattr("render_resolution")?.call1((self.obj.bind(py),))?.extract()?;
-            Ok(found.map(|(camera, width, height, product_cameras)| RenderResolution {
-                camera,
-                width,
-                height,
-                product_cameras,
-            }))
-        })
+        with_module(|py, m| Ok(bridge::RENDER_RESOLUTION.call(m, (self.obj.bind(py),))?.extract()?))
     }
 
     /// Whether any attribute on the stage has time samples (may vary over time).
     /// The material bound to the prim at `path` (full purpose), if any.
     pub fn bound_material(&self, path: &str) -> Result<Option<String>, UsdError> {
-        with_module(|py, m| Ok(m.getattr("bound_material")?.call1((self.obj.bind(py), path))?.extract()?))
+        with_module(|py, m| Ok(bridge::BOUND_MATERIAL.call(m, (self.obj.bind(py), path))?.extract()?))
     }
 
     pub fn is_animated(&self) -> Result<bool, UsdError> {
-        with_module(|py, m| Ok(m.getattr("is_animated")?.call1((self.obj.bind(py),))?.extract()?))
+        with_module(|py, m| Ok(bridge::IS_ANIMATED.call(m, (self.obj.bind(py),))?.extract()?))
     }
 
     /// The start and end time codes the stage declares (`(1, 1)` when it declares none).
     pub fn time_range(&self) -> Result<(f64, f64), UsdError> {
-        with_module(|py, m| Ok(m.getattr("time_range")?.call1((self.obj.bind(py),))?.extract()?))
+        with_module(|py, m| {
+            let range: TimeRangeRecord = bridge::TIME_RANGE.call(m, (self.obj.bind(py),))?.extract()?;
+            Ok((range.start, range.end))
+        })
     }
 
     /// Meshes under `root` at render purpose, in world space (instancer prototypes excluded).
@@ -300,19 +293,15 @@ impl ComposedStage {
     /// Meshes and tessellated implicit shapes (not spheres) at a time code.
     pub fn meshes_at(&self, root: &str, time: Option<f64>) -> Result<Vec<WorldMesh>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("meshes")?.call1((self.obj.bind(py), root, time))?;
-            let mut out = Vec::new();
-            for item in found.try_iter()? {
-                let (path, points, tris, class, generator): (
-                    String,
-                    Bound<'_, PyAny>,
-                    Bound<'_, PyAny>,
-                    String,
-                    String,
-                ) = item?.extract()?;
-                out.push(WorldMesh { path, mesh: mesh_from_arrays(&points, &tris)?, class, generator });
-            }
-            Ok(out)
+            let records: Vec<WorldMeshRecord<'_>> =
+                bridge::MESHES.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            records
+                .into_iter()
+                .map(|r| {
+                    let mesh = mesh_from_arrays(&r.points, &r.triangles)?;
+                    Ok(WorldMesh { path: r.path, mesh, class: r.semantic_class, generator: r.generator })
+                })
+                .collect()
         })
     }
 
@@ -321,15 +310,9 @@ impl ComposedStage {
     /// moves): (path, velocities).
     pub fn mesh_velocities_at(&self, root: &str, time: Option<f64>) -> Result<Vec<(String, Vec<Vec3>)>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("mesh_velocities")?.call1((self.obj.bind(py), root, time))?;
-            let mut out = Vec::new();
-            for item in found.try_iter()? {
-                let (path, v): (String, PyReadonlyArray2<'_, f32>) = item?.extract()?;
-                let flat = v.as_array();
-                let velocities = flat.outer_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
-                out.push((path, velocities));
-            }
-            Ok(out)
+            let records: Vec<MeshVelocitiesRecord<'_>> =
+                bridge::MESH_VELOCITIES.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            Ok(records.into_iter().map(|r| (r.path, vec3_rows(&r.velocities))).collect())
         })
     }
 
@@ -338,30 +321,24 @@ impl ComposedStage {
     /// channels do not match its joints is an error naming the prim.
     pub fn skinned_meshes_at(&self, root: &str, time: Option<f64>) -> Result<Vec<SkinnedMesh>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("skinned_meshes")?.call1((self.obj.bind(py), root, time))?;
-            let mut out = Vec::new();
-            for item in found.try_iter()? {
-                let item = item?;
-                let row: SkinnedRow<'_> = item.extract()?;
-                out.push(skinned_from_row(row)?);
-            }
-            Ok(out)
+            let records: Vec<SkinnedMeshRecord<'_>> =
+                bridge::SKINNED_MESHES.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            records.into_iter().map(skinned_from_record).collect()
         })
     }
 
     /// Implicit spheres at a time code.
     pub fn spheres_at(&self, root: &str, time: Option<f64>) -> Result<Vec<SphereGeometry>, UsdError> {
         with_module(|py, m| {
-            let rows: Vec<(String, Vec<f64>, f64, String, String)> =
-                m.getattr("spheres")?.call1((self.obj.bind(py), root, time))?.extract()?;
-            Ok(rows
+            let records: Vec<SphereRecord> = bridge::SPHERES.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            Ok(records
                 .into_iter()
-                .map(|(path, m, radius, class, generator)| SphereGeometry {
-                    path,
-                    to_world: DMat4::from_cols_slice(&m),
-                    radius,
-                    class,
-                    generator,
+                .map(|s| SphereGeometry {
+                    path: s.path,
+                    to_world: DMat4::from_cols_slice(&s.to_world),
+                    radius: s.radius,
+                    class: s.semantic_class,
+                    generator: s.generator,
                 })
                 .collect())
         })
@@ -371,22 +348,18 @@ impl ComposedStage {
     /// precipitation instancers (windy leaves) as their centres and sizes.
     pub fn points_at(&self, root: &str, time: Option<f64>) -> Result<Vec<PointsGeometry>, UsdError> {
         with_module(|py, m| {
-            let rows = m.getattr("points")?.call1((self.obj.bind(py), root, time))?;
-            let mut out = Vec::new();
-            for row in rows.try_iter()? {
-                let (path, points, widths, ids, class): (
-                    String,
-                    PyReadonlyArray2<f32>,
-                    PyReadonlyArray1<f32>,
-                    PyReadonlyArray1<i64>,
-                    String,
-                ) = row?.extract()?;
-                let positions = points.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
-                let widths = widths.as_array().to_vec();
-                let ids = ids.as_array().to_vec();
-                out.push(PointsGeometry { path, positions, widths, ids, class });
-            }
-            Ok(out)
+            let records: Vec<PointsRecord<'_>> =
+                bridge::READ_POINTS.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            Ok(records
+                .into_iter()
+                .map(|p| PointsGeometry {
+                    path: p.path,
+                    positions: vec3_rows(&p.positions),
+                    widths: p.widths.as_array().to_vec(),
+                    ids: p.ids.as_array().to_vec(),
+                    class: p.semantic_class,
+                })
+                .collect())
         })
     }
 
@@ -394,20 +367,15 @@ impl ComposedStage {
     /// parameters.
     pub fn volumes_at(&self, root: &str, time: Option<f64>) -> Result<Vec<VolumeGeometry>, UsdError> {
         with_module(|py, m| {
-            type Row =
-                (String, Vec<f64>, Vec<(String, String, String)>, String, std::collections::BTreeMap<String, f64>);
-            let rows: Vec<Row> = m.getattr("volumes")?.call1((self.obj.bind(py), root, time))?.extract()?;
-            Ok(rows
+            let records: Vec<VolumeRecord> = bridge::VOLUMES.call(m, (self.obj.bind(py), root, time))?.extract()?;
+            Ok(records
                 .into_iter()
-                .map(|(path, m, fields, class, params)| VolumeGeometry {
-                    path,
-                    to_world: DMat4::from_cols_slice(&m),
-                    fields: fields
-                        .into_iter()
-                        .map(|(name, file, grid)| VolumeField { name, file: PathBuf::from(file), grid })
-                        .collect(),
-                    class,
-                    params,
+                .map(|v| VolumeGeometry {
+                    path: v.path,
+                    to_world: DMat4::from_cols_slice(&v.to_world),
+                    fields: v.fields,
+                    class: v.semantic_class,
+                    params: v.params,
                 })
                 .collect())
         })
@@ -416,20 +384,16 @@ impl ComposedStage {
     /// Height fog (`strata:fog:*` on any prim): (path, density at the base 1/m, falloff
     /// height m, base altitude m).
     pub fn fogs(&self, root: &str) -> Result<Vec<(String, f64, f64, f64)>, UsdError> {
-        with_module(|py, m| Ok(m.getattr("fogs")?.call1((self.obj.bind(py), root))?.extract()?))
+        with_module(|py, m| {
+            let records: Vec<FogRecord> = bridge::FOGS.call(m, (self.obj.bind(py), root))?.extract()?;
+            Ok(records.into_iter().map(|f| (f.path, f.density, f.falloff_height, f.base_altitude)).collect())
+        })
     }
 
     /// Water media (`strata:water:*` on any prim, shown or not): (path, surface level m,
     /// absorption and scattering per channel 1/m).
     pub fn waters(&self, root: &str) -> Result<Vec<WaterMedium>, UsdError> {
-        with_module(|py, m| {
-            let rows: Vec<(String, f64, [f64; 3], [f64; 3])> =
-                m.getattr("waters")?.call1((self.obj.bind(py), root))?.extract()?;
-            Ok(rows
-                .into_iter()
-                .map(|(path, level, absorption, scattering)| WaterMedium { path, level, absorption, scattering })
-                .collect())
-        })
+        with_module(|py, m| Ok(bridge::WATERS.call(m, (self.obj.bind(py), root))?.extract()?))
     }
 
     pub fn instancers(&self, root: &str) -> Result<Vec<InstancerGeometry>, UsdError> {
@@ -458,32 +422,37 @@ impl ComposedStage {
         precipitation: bool,
     ) -> Result<Vec<InstancerGeometry>, UsdError> {
         with_module(|py, m| {
-            let found = m.getattr("instancers")?.call1((self.obj.bind(py), root, time, precipitation))?;
+            let records: Vec<InstancerRecord<'_>> =
+                bridge::INSTANCERS.call(m, (self.obj.bind(py), root, time, precipitation))?.extract()?;
             let mut out = Vec::new();
-            for item in found.try_iter()? {
-                let (path, protos, indices, mats, ids, class, generator): InstancerRow<'_> = item?.extract()?;
-                let prototypes = protos
+            for r in records {
+                let prototypes = r
+                    .prototypes
                     .into_iter()
-                    .map(|(p, parts)| {
-                        let meshes =
-                            parts.iter().map(|(pts, tris)| mesh_from_arrays(pts, tris)).collect::<PyResult<_>>()?;
-                        Ok((p, meshes))
+                    .map(|p| {
+                        let meshes = p
+                            .parts
+                            .iter()
+                            .map(|part| mesh_from_arrays(&part.points, &part.triangles))
+                            .collect::<PyResult<_>>()?;
+                        Ok((p.path, meshes))
                     })
                     .collect::<PyResult<Vec<_>>>()?;
-                let mats = mats.as_array();
-                let transforms = mats
+                let transforms = r
+                    .transforms
+                    .as_array()
                     .rows()
                     .into_iter()
-                    .map(|r| DMat4::from_cols_slice(r.as_slice().expect("contiguous")).as_mat4())
+                    .map(|row| DMat4::from_cols_slice(row.as_slice().expect("contiguous")).as_mat4())
                     .collect();
                 out.push(InstancerGeometry {
-                    path,
+                    path: r.path,
                     prototypes,
-                    proto_indices: indices.as_array().to_vec(),
+                    proto_indices: r.proto_indices.as_array().to_vec(),
                     transforms,
-                    ids: ids.as_array().to_vec(),
-                    class,
-                    generator,
+                    ids: r.ids.as_array().to_vec(),
+                    class: r.semantic_class,
+                    generator: r.generator,
                 });
             }
             Ok(out)
@@ -491,77 +460,171 @@ impl ComposedStage {
     }
 }
 
-/// What `strata_usd.cameras` returns per camera: path, world matrix, focal length, apertures, clipping.
-type CameraRow = (String, Vec<f64>, f64, f64, f64, f64, f64);
+// The records `strata_usd.read` returns (python/strata_usd/read.py), read by field name.
 
-/// A mesh part as numpy arrays: points (n, 3) and triangles (m, 3).
-type MeshArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>);
+#[derive(FromPyObject)]
+struct CameraRecord {
+    path: String,
+    to_world: Vec<f64>,
+    focal_length_mm: f64,
+    horizontal_aperture_mm: f64,
+    vertical_aperture_mm: f64,
+    near: f64,
+    far: f64,
+}
 
-/// What `strata_usd.instancers` returns per instancer.
-type InstancerRow<'py> = (
-    String,
-    Vec<(String, Vec<MeshArrays<'py>>)>,
-    PyReadonlyArray1<'py, i32>,
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray1<'py, i64>,
-    String,
-    String,
-);
+#[derive(FromPyObject)]
+struct TimeRangeRecord {
+    start: f64,
+    end: f64,
+}
 
-/// What `strata_usd.skinned_meshes` returns per mesh (see its docstring for the order).
-type SkinnedRow<'py> = (
-    (String, Bound<'py, PyAny>, Bound<'py, PyAny>, Option<PyReadonlyArray2<'py, f32>>),
-    (PyReadonlyArray1<'py, i32>, PyReadonlyArray1<'py, f32>, usize, Vec<f64>),
-    (String, Vec<String>, Vec<i32>, PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>),
-    (PyReadonlyArray1<'py, bool>, PyReadonlyArray2<'py, f32>, PyReadonlyArray2<'py, f32>, PyReadonlyArray2<'py, f32>),
-    (Vec<f64>, String, String),
-);
+#[derive(FromPyObject)]
+struct WorldMeshRecord<'py> {
+    path: String,
+    points: Bound<'py, PyAny>,
+    triangles: Bound<'py, PyAny>,
+    semantic_class: String,
+    generator: String,
+}
 
-fn skinned_from_row(row: SkinnedRow<'_>) -> Result<SkinnedMesh, UsdError> {
-    let ((path, points, tris, normals), (indices, weights, k, geom_bind), skel, pose, (to_world, class, generator)) =
-        row;
-    let (skel_path, joints, parents, bind, rest) = skel;
-    let mut rest_mesh = mesh_from_arrays(&points, &tris)?;
-    if let Some(n) = normals {
-        rest_mesh.normals = n.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect();
+#[derive(FromPyObject)]
+struct MeshVelocitiesRecord<'py> {
+    path: String,
+    velocities: PyReadonlyArray2<'py, f32>,
+}
+
+#[derive(FromPyObject)]
+struct SkinnedMeshRecord<'py> {
+    path: String,
+    points: Bound<'py, PyAny>,
+    triangles: Bound<'py, PyAny>,
+    normals: Option<PyReadonlyArray2<'py, f32>>,
+    joint_indices: PyReadonlyArray1<'py, i32>,
+    joint_weights: PyReadonlyArray1<'py, f32>,
+    influences_per_point: usize,
+    geom_bind: Vec<f64>,
+    skeleton: String,
+    joints: Vec<String>,
+    parents: Vec<i32>,
+    bind: PyReadonlyArray2<'py, f64>,
+    rest: PyReadonlyArray2<'py, f64>,
+    animated: PyReadonlyArray1<'py, bool>,
+    translations: PyReadonlyArray2<'py, f32>,
+    rotations: PyReadonlyArray2<'py, f32>,
+    scales: PyReadonlyArray2<'py, f32>,
+    skel_to_world: Vec<f64>,
+    semantic_class: String,
+    generator: String,
+}
+
+#[derive(FromPyObject)]
+struct SphereRecord {
+    path: String,
+    to_world: Vec<f64>,
+    radius: f64,
+    semantic_class: String,
+    generator: String,
+}
+
+#[derive(FromPyObject)]
+struct PointsRecord<'py> {
+    path: String,
+    positions: PyReadonlyArray2<'py, f32>,
+    widths: PyReadonlyArray1<'py, f32>,
+    ids: PyReadonlyArray1<'py, i64>,
+    semantic_class: String,
+}
+
+#[derive(FromPyObject)]
+struct VolumeRecord {
+    path: String,
+    to_world: Vec<f64>,
+    fields: Vec<VolumeField>,
+    semantic_class: String,
+    params: std::collections::BTreeMap<String, f64>,
+}
+
+#[derive(FromPyObject)]
+struct FogRecord {
+    path: String,
+    density: f64,
+    falloff_height: f64,
+    base_altitude: f64,
+}
+
+#[derive(FromPyObject)]
+struct MeshPartRecord<'py> {
+    points: Bound<'py, PyAny>,
+    triangles: Bound<'py, PyAny>,
+}
+
+#[derive(FromPyObject)]
+struct PrototypeRecord<'py> {
+    path: String,
+    parts: Vec<MeshPartRecord<'py>>,
+}
+
+#[derive(FromPyObject)]
+struct InstancerRecord<'py> {
+    path: String,
+    prototypes: Vec<PrototypeRecord<'py>>,
+    proto_indices: PyReadonlyArray1<'py, i32>,
+    transforms: PyReadonlyArray2<'py, f64>,
+    ids: PyReadonlyArray1<'py, i64>,
+    semantic_class: String,
+    generator: String,
+}
+
+/// The rows of an (n, 3) array as vectors.
+fn vec3_rows(a: &PyReadonlyArray2<'_, f32>) -> Vec<Vec3> {
+    a.as_array().rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect()
+}
+
+fn skinned_from_record(r: SkinnedMeshRecord<'_>) -> Result<SkinnedMesh, UsdError> {
+    let path = r.path;
+    let mut rest_mesh = mesh_from_arrays(&r.points, &r.triangles)?;
+    if let Some(n) = &r.normals {
+        rest_mesh.normals = vec3_rows(n);
     }
     let matrices = |a: &PyReadonlyArray2<'_, f64>| -> Vec<DMat4> {
         a.as_array().rows().into_iter().map(|r| DMat4::from_cols_slice(&r.to_vec())).collect()
     };
     let influences = strata_mesh::skin::Influences {
-        per_point: k,
-        joints: indices.as_array().iter().map(|&j| j as u32).collect(),
-        weights: weights.as_array().to_vec(),
+        per_point: r.influences_per_point,
+        joints: r.joint_indices.as_array().iter().map(|&j| j as u32).collect(),
+        weights: r.joint_weights.as_array().to_vec(),
     };
-    let parents: Vec<Option<usize>> = parents.iter().map(|&p| usize::try_from(p).ok()).collect();
+    let (skel_path, joints) = (r.skeleton, r.joints);
+    let parents: Vec<Option<usize>> = r.parents.iter().map(|&p| usize::try_from(p).ok()).collect();
     let invalid = |e: String| UsdError::Invalid(format!("mesh {path}: {e}"));
     influences.check(rest_mesh.positions.len(), joints.len()).map_err(invalid)?;
     strata_mesh::skin::check_parents(&parents).map_err(|e| UsdError::Invalid(format!("skeleton {skel_path}: {e}")))?;
-    let (animated, translations, rotations, scales) = pose;
-    let (t, r, s) = (translations.as_array(), rotations.as_array(), scales.as_array());
-    let pose = animated
+    let (t, q, s) = (r.translations.as_array(), r.rotations.as_array(), r.scales.as_array());
+    let pose = r
+        .animated
         .as_array()
         .iter()
         .enumerate()
         .map(|(j, &a)| {
             a.then(|| strata_mesh::skin::JointTrs {
                 translation: Vec3::new(t[[j, 0]], t[[j, 1]], t[[j, 2]]),
-                rotation: glam::Quat::from_xyzw(r[[j, 0]], r[[j, 1]], r[[j, 2]], r[[j, 3]]),
+                rotation: glam::Quat::from_xyzw(q[[j, 0]], q[[j, 1]], q[[j, 2]], q[[j, 3]]),
                 scale: Vec3::new(s[[j, 0]], s[[j, 1]], s[[j, 2]]),
             })
         })
         .collect();
-    let skeleton = SkelBinding { path: skel_path, joints, parents, bind: matrices(&bind), rest: matrices(&rest) };
+    let skeleton = SkelBinding { path: skel_path, joints, parents, bind: matrices(&r.bind), rest: matrices(&r.rest) };
     Ok(SkinnedMesh {
         path,
         rest: rest_mesh,
         influences,
-        geom_bind: DMat4::from_cols_slice(&geom_bind),
+        geom_bind: DMat4::from_cols_slice(&r.geom_bind),
         skeleton,
         pose,
-        skel_to_world: DMat4::from_cols_slice(&to_world),
-        class,
-        generator,
+        skel_to_world: DMat4::from_cols_slice(&r.skel_to_world),
+        class: r.semantic_class,
+        generator: r.generator,
     })
 }
 

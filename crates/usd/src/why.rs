@@ -6,6 +6,7 @@ use std::path::Path;
 use pyo3::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -87,7 +88,7 @@ pub struct GeneratorInfo {
 /// stage at `root`.
 pub fn why(root: &Path, prim: &str, property: Option<&str>, instance: Option<i64>) -> Result<Why, UsdError> {
     let json: String = with_module(|_, m| {
-        Ok(m.getattr("why")?.call1((root.display().to_string(), prim, property, instance))?.extract()?)
+        Ok(bridge::WHY.call(m, (root.display().to_string(), prim, property, instance))?.extract()?)
     })?;
     serde_json::from_str(&json).map_err(|e| UsdError::Python(format!("why returned unreadable JSON: {e}")))
 }

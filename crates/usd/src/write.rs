@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 use strata_mesh::TriMesh;
 
+use crate::bridge;
 use crate::env::{UsdError, with_module};
 
 /// A prim's local transform as `translate`, then `rotateXYZ` (degrees), then `scale` ops:
@@ -257,7 +258,7 @@ impl LayerWriter {
     /// metadata (Z up, metres, default prim `World`) and `fps` time codes per second.
     pub fn new(path: &Path, fps: f64) -> Result<LayerWriter, UsdError> {
         with_module(|_, m| {
-            let obj = m.getattr("LayerWriter")?.call1((path.display().to_string(), fps))?;
+            let obj = bridge::LAYER_WRITER.call(m, (path.display().to_string(), fps))?;
             Ok(LayerWriter { obj: obj.unbind(), path: path.to_owned() })
         })
     }
@@ -266,38 +267,38 @@ impl LayerWriter {
         &self.path
     }
 
+    /// Calls one of the Python writer's methods (an entry of the bridge table).
     fn call(
         &self,
-        method: &str,
+        method: &bridge::Function,
         args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>,
     ) -> Result<(), UsdError> {
         with_module(|py, _| {
-            let args = args(py)?;
-            self.obj.bind(py).call_method1(method, args)?;
+            method.call_method(self.obj.bind(py), args(py)?)?;
             Ok(())
         })
     }
 
     /// Defines a typed prim (`Xform`, `Scope`, ...) with an optional model kind.
     pub fn define(&self, path: &str, type_name: &str, kind: Option<&str>) -> Result<(), UsdError> {
-        self.call("define", |py| (path, type_name, kind).into_pyobject(py))
+        self.call(&bridge::DEFINE, |py| (path, type_name, kind).into_pyobject(py))
     }
 
     /// The prim a reference to this layer lands on (asset layers name their own root).
     pub fn set_default_prim(&self, name: &str) -> Result<(), UsdError> {
-        self.call("set_default_prim", |py| (name,).into_pyobject(py))
+        self.call(&bridge::SET_DEFAULT_PRIM, |py| (name,).into_pyobject(py))
     }
 
     /// An `over`: opinions on a prim defined in a weaker layer.
     pub fn over(&self, path: &str) -> Result<(), UsdError> {
-        self.call("over", |py| (path,).into_pyobject(py))
+        self.call(&bridge::OVER, |py| (path,).into_pyobject(py))
     }
 
     pub fn xform(&self, path: &str, xform: &Xform) -> Result<(), UsdError> {
         let t = xform.translate.to_array();
         let r = xform.rotate_xyz_deg.to_array();
         let s = xform.scale.map(|s| s.to_array());
-        self.call("xform_ops", |py| (path, t, r, s).into_pyobject(py))
+        self.call(&bridge::XFORM_OPS, |py| (path, t, r, s).into_pyobject(py))
     }
 
     /// An animated transform: the same ops as [`LayerWriter::xform`], sampled at each time code.
@@ -306,17 +307,17 @@ impl LayerWriter {
             .iter()
             .map(|(t, x)| (*t, x.translate.to_array(), x.rotate_xyz_deg.to_array(), x.scale.map(|s| s.to_array())))
             .collect();
-        self.call("xform_samples", |py| (path, rows).into_pyobject(py))
+        self.call(&bridge::XFORM_SAMPLES, |py| (path, rows).into_pyobject(py))
     }
 
     /// References another layer's default prim (relative paths stay relative).
     pub fn reference(&self, path: &str, asset_path: &str, instanceable: bool) -> Result<(), UsdError> {
-        self.call("reference", |py| (path, asset_path, instanceable).into_pyobject(py))
+        self.call(&bridge::REFERENCE, |py| (path, asset_path, instanceable).into_pyobject(py))
     }
 
     pub fn mesh(&self, path: &str, mesh: &TriMesh) -> Result<(), UsdError> {
         mesh.check().map_err(|e| UsdError::Python(format!("mesh {path}: {e}")))?;
-        self.call("mesh", |py| {
+        self.call(&bridge::MESH, |py| {
             let points = vec3_array(py, &mesh.positions)?;
             let tris: Vec<i32> = mesh.triangles.iter().flatten().map(|&i| i as i32).collect();
             let tris = PyArray1::from_vec(py, tris).reshape([mesh.triangles.len(), 3])?;
@@ -337,12 +338,12 @@ impl LayerWriter {
     /// Makes a prim of a weaker layer invisible (an `over` with `visibility = invisible`): this
     /// layer replaces it, and muting this layer brings it back.
     pub fn hide(&self, path: &str) -> Result<(), UsdError> {
-        self.call("hide", |py| (path,).into_pyobject(py))
+        self.call(&bridge::HIDE, |py| (path,).into_pyobject(py))
     }
 
     /// Marks a mesh as seen from both sides (leaves, blades, petals: open, thin surfaces).
     pub fn double_sided(&self, path: &str) -> Result<(), UsdError> {
-        self.call("double_sided", |py| (path,).into_pyobject(py))
+        self.call(&bridge::DOUBLE_SIDED, |py| (path,).into_pyobject(py))
     }
 
     pub fn point_instancer(&self, path: &str, instances: &Instances) -> Result<(), UsdError> {
@@ -352,7 +353,7 @@ impl LayerWriter {
         if lengths.iter().any(|&l| l != n) {
             return Err(UsdError::Python(format!("instancer {path}: per-instance arrays differ in length")));
         }
-        self.call("point_instancer", |py| {
+        self.call(&bridge::POINT_INSTANCER, |py| {
             let quats: Vec<f32> = instances.orientations.iter().flat_map(|q| q.to_array()).collect();
             (
                 path,
@@ -378,7 +379,7 @@ impl LayerWriter {
                 return Err(UsdError::Python(format!("points {path} at {}: arrays differ in length", s.time)));
             }
         }
-        self.call("points", |py| {
+        self.call(&bridge::POINTS, |py| {
             let rows = samples
                 .iter()
                 .map(|s| {
@@ -411,7 +412,7 @@ impl LayerWriter {
                 return Err(UsdError::Python(format!("instancer {path} at {}: arrays differ in length", s.time)));
             }
         }
-        self.call("point_instancer_samples", |py| {
+        self.call(&bridge::POINT_INSTANCER_SAMPLES, |py| {
             let rows = samples
                 .iter()
                 .map(|s| {
@@ -434,7 +435,7 @@ impl LayerWriter {
     /// Time samples of a mesh's points, normals and float primvars (an animated surface whose
     /// topology stays, written before by `mesh`); the first sample is also the default value.
     pub fn mesh_point_samples(&self, path: &str, samples: &[(f64, &TriMesh)]) -> Result<(), UsdError> {
-        self.call("mesh_point_samples", |py| {
+        self.call(&bridge::MESH_POINT_SAMPLES, |py| {
             let rows = samples
                 .iter()
                 .map(|(t, m)| {
@@ -460,7 +461,7 @@ impl LayerWriter {
                 )));
             }
         }
-        self.call("mesh_samples", |py| {
+        self.call(&bridge::MESH_SAMPLES, |py| {
             let rows = samples
                 .iter()
                 .map(|s| {
@@ -488,12 +489,12 @@ impl LayerWriter {
     /// to this layer) becomes an `OpenVDBAsset` child named after the field, related through
     /// `field:<name>`.
     pub fn volume(&self, path: &str, fields: &[(&str, &str)]) -> Result<(), UsdError> {
-        self.call("volume", |py| (path, fields.to_vec()).into_pyobject(py))
+        self.call(&bridge::VOLUME, |py| (path, fields.to_vec()).into_pyobject(py))
     }
 
     pub fn camera(&self, path: &str, camera: &CameraSpec) -> Result<(), UsdError> {
         let c = camera.clone();
-        self.call("camera", |py| {
+        self.call(&bridge::CAMERA, |py| {
             (path, c.focal_length_mm, c.horizontal_aperture_mm, c.vertical_aperture_mm, c.near, c.far, c.focus_distance)
                 .into_pyobject(py)
         })
@@ -502,7 +503,7 @@ impl LayerWriter {
     /// A `UsdRender.Settings` prim naming the camera and resolution, and the layer metadata
     /// that points renderers at it.
     pub fn render_settings(&self, path: &str, camera_path: &str, width: u32, height: u32) -> Result<(), UsdError> {
-        self.call("render_settings", |py| (path, camera_path, width, height).into_pyobject(py))
+        self.call(&bridge::RENDER_SETTINGS, |py| (path, camera_path, width, height).into_pyobject(py))
     }
 
     /// A `UsdRender.Product` per `(product path, camera path, product name)`, listed in that
@@ -510,20 +511,20 @@ impl LayerWriter {
     pub fn render_products(&self, settings_path: &str, products: &[(&str, &str, &str)]) -> Result<(), UsdError> {
         let products: Vec<(String, String, String)> =
             products.iter().map(|(p, c, n)| (p.to_string(), c.to_string(), n.to_string())).collect();
-        self.call("render_products", |py| (settings_path, products).into_pyobject(py))
+        self.call(&bridge::RENDER_PRODUCTS, |py| (settings_path, products).into_pyobject(py))
     }
 
     pub fn distant_light(&self, path: &str, intensity: f32, angle_deg: f32, color: Vec3) -> Result<(), UsdError> {
-        self.call("distant_light", |py| (path, intensity, angle_deg, color.to_array()).into_pyobject(py))
+        self.call(&bridge::DISTANT_LIGHT, |py| (path, intensity, angle_deg, color.to_array()).into_pyobject(py))
     }
 
     /// A SphereLight of `radius` m; `intensity` is its radiance (UsdLux, normalize off).
     pub fn sphere_light(&self, path: &str, intensity: f32, radius: f32, color: Vec3) -> Result<(), UsdError> {
-        self.call("sphere_light", |py| (path, intensity, radius, color.to_array()).into_pyobject(py))
+        self.call(&bridge::SPHERE_LIGHT, |py| (path, intensity, radius, color.to_array()).into_pyobject(py))
     }
 
     pub fn dome_light(&self, path: &str, intensity: f32, color: Vec3) -> Result<(), UsdError> {
-        self.call("dome_light", |py| (path, intensity, color.to_array()).into_pyobject(py))
+        self.call(&bridge::DOME_LIGHT, |py| (path, intensity, color.to_array()).into_pyobject(py))
     }
 
     /// Applies an API schema by name and sets attributes (`name`, value) and relationships
@@ -535,7 +536,7 @@ impl LayerWriter {
         attrs: &[(String, Value)],
         rels: &[(&str, &str)],
     ) -> Result<(), UsdError> {
-        self.call("apply_api", |py| {
+        self.call(&bridge::APPLY_API, |py| {
             let attrs = attribute_list(py, attrs)?;
             (path, schema, attrs, rels.to_vec()).into_pyobject(py)
         })
@@ -543,18 +544,18 @@ impl LayerWriter {
 
     /// Sets attributes that are not part of any schema (declared as uniform custom data).
     pub fn set_attrs(&self, path: &str, attrs: &[(String, Value)]) -> Result<(), UsdError> {
-        self.call("set_attrs", |py| (path, attribute_list(py, attrs)?).into_pyobject(py))
+        self.call(&bridge::SET_ATTRS, |py| (path, attribute_list(py, attrs)?).into_pyobject(py))
     }
 
     /// `UsdSemantics.LabelsAPI` with the `class` taxonomy.
     pub fn semantic_label(&self, path: &str, label: &str) -> Result<(), UsdError> {
-        self.call("semantic_label", |py| (path, label).into_pyobject(py))
+        self.call(&bridge::SEMANTIC_LABEL, |py| (path, label).into_pyobject(py))
     }
 
     pub fn preview_material(&self, path: &str, material: &PreviewMaterial) -> Result<(), UsdError> {
         let m = material.clone();
         let textures = m.textures.map(|t| (t.diffuse, t.roughness, t.normal, t.tile));
-        self.call("preview_material", |py| {
+        self.call(&bridge::PREVIEW_MATERIAL, |py| {
             (path, m.diffuse.to_array(), m.roughness, m.metallic, m.emissive.to_array(), m.color_primvar, textures)
                 .into_pyobject(py)
         })
@@ -562,18 +563,18 @@ impl LayerWriter {
 
     /// A `UsdGeom.Subset` of the mesh's faces (family `materialBind`), bound to a material.
     pub fn material_subset(&self, mesh: &str, name: &str, faces: &[i32], material_path: &str) -> Result<(), UsdError> {
-        self.call("material_subset", |py| {
+        self.call(&bridge::MATERIAL_SUBSET, |py| {
             (mesh, name, PyArray1::from_slice(py, faces), material_path).into_pyobject(py)
         })
     }
 
     pub fn bind_material(&self, path: &str, material_path: &str) -> Result<(), UsdError> {
-        self.call("bind_material", |py| (path, material_path).into_pyobject(py))
+        self.call(&bridge::BIND_MATERIAL, |py| (path, material_path).into_pyobject(py))
     }
 
     /// A `UsdSkel.Root`: the prim under which skeletons pose their meshes.
     pub fn skel_root(&self, path: &str) -> Result<(), UsdError> {
-        self.call("skel_root", |py| (path,).into_pyobject(py))
+        self.call(&bridge::SKEL_ROOT, |py| (path,).into_pyobject(py))
     }
 
     /// A `UsdSkel.Skeleton`: joint paths ("root", "root/spine_0", ..., parents first), each
@@ -587,7 +588,7 @@ impl LayerWriter {
                 rest.len()
             )));
         }
-        self.call("skeleton", |py| {
+        self.call(&bridge::SKELETON, |py| {
             (path, joints.to_vec(), matrix_array(py, bind)?, matrix_array(py, rest)?).into_pyobject(py)
         })
     }
@@ -600,7 +601,7 @@ impl LayerWriter {
         if let Some(s) = samples.iter().find(|s| [s.translations.len(), s.rotations.len(), s.scales.len()] != [n; 3]) {
             return Err(UsdError::Invalid(format!("animation {path} at {}: channels differ from {n} joints", s.time)));
         }
-        self.call("skel_animation", |py| {
+        self.call(&bridge::SKEL_ANIMATION, |py| {
             let rows = samples
                 .iter()
                 .map(|s| {
@@ -615,7 +616,7 @@ impl LayerWriter {
 
     /// Binds an animation to a skeleton (`skel:animationSource`).
     pub fn animation_source(&self, skeleton: &str, animation: &str) -> Result<(), UsdError> {
-        self.call("animation_source", |py| (skeleton, animation).into_pyobject(py))
+        self.call(&bridge::ANIMATION_SOURCE, |py| (skeleton, animation).into_pyobject(py))
     }
 
     /// A skinned polygon mesh (SkelBindingAPI: joint influences, geomBindTransform,
@@ -623,7 +624,7 @@ impl LayerWriter {
     /// `joints` is the skeleton's joint count when known, to check the joint indices.
     pub fn skinned_mesh(&self, path: &str, mesh: &SkinnedMeshSpec, joints: Option<usize>) -> Result<(), UsdError> {
         mesh.check(joints).map_err(|e| UsdError::Invalid(format!("skinned mesh {path}: {e}")))?;
-        self.call("skinned_mesh", |py| {
+        self.call(&bridge::SKINNED_MESH, |py| {
             let ints = |v: &[u32]| PyArray1::from_vec(py, v.iter().map(|&i| i as i32).collect::<Vec<_>>());
             let uvs = if mesh.uvs.is_empty() {
                 None
@@ -679,7 +680,7 @@ impl LayerWriter {
             )));
         }
         curves.influences.check(curves.points.len(), joints.unwrap_or(usize::MAX)).map_err(invalid)?;
-        self.call("skinned_curves", |py| {
+        self.call(&bridge::SKINNED_CURVES, |py| {
             let ints = |v: &[u32]| PyArray1::from_vec(py, v.iter().map(|&i| i as i32).collect::<Vec<_>>());
             (
                 path,
@@ -699,7 +700,7 @@ impl LayerWriter {
     /// Writes the layer: to a temporary file beside the destination, then renamed over it.
     pub fn save(self) -> Result<PathBuf, UsdError> {
         let tmp = temporary_path(&self.path);
-        let result = self.call("save", |py| (tmp.display().to_string(),).into_pyobject(py));
+        let result = self.call(&bridge::SAVE, |py| (tmp.display().to_string(),).into_pyobject(py));
         finish_atomic(&tmp, &self.path, result)?;
         Ok(self.path)
     }
@@ -716,15 +717,18 @@ pub fn write_root(
 ) -> Result<(), UsdError> {
     let tmp = temporary_path(path);
     let result = with_module(|_, m| {
-        m.getattr("write_root")?.call1((
-            path.display().to_string(),
-            tmp.display().to_string(),
-            sublayers.to_vec(),
-            fps,
-            frames.0,
-            frames.1,
-            render_settings,
-        ))?;
+        bridge::WRITE_ROOT.call(
+            m,
+            (
+                path.display().to_string(),
+                tmp.display().to_string(),
+                sublayers.to_vec(),
+                fps,
+                frames.0,
+                frames.1,
+                render_settings,
+            ),
+        )?;
         Ok(())
     });
     finish_atomic(&tmp, path, result)
@@ -735,7 +739,7 @@ pub fn write_root(
 pub fn write_empty_layer(path: &Path, documentation: &str) -> Result<(), UsdError> {
     let tmp = temporary_path(path);
     let result = with_module(|_, m| {
-        m.getattr("write_empty_layer")?.call1((tmp.display().to_string(), documentation))?;
+        bridge::WRITE_EMPTY_LAYER.call(m, (tmp.display().to_string(), documentation))?;
         Ok(())
     });
     finish_atomic(&tmp, path, result)
