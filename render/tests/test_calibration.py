@@ -13,6 +13,7 @@ import unittest
 from _util import sp
 
 import bpy
+import strata_sky
 from mathutils import Euler, Matrix
 
 TOL = 1e-4
@@ -391,12 +392,13 @@ class SkyTest(unittest.TestCase):
                    airDensity=1.0, dustDensity=1.0, ozoneDensity=1.0)
         bpy.ops.wm.read_factory_settings(use_empty=True)
         self.assertGreater(sp.sky_disc_irradiance(sky, 16), 1.0)
-        orig = sp.sky_rotation_from_azimuth
+        # The sky node looks the convention up where it lives, in strata_sky.
+        orig = strata_sky.sky_rotation_from_azimuth
         try:
-            sp.sky_rotation_from_azimuth = lambda a: math.radians(a - 90.0)
+            strata_sky.sky_rotation_from_azimuth = lambda a: math.radians(a - 90.0)
             self.assertEqual(sp.sky_disc_irradiance(sky, 16), 0.0)
         finally:
-            sp.sky_rotation_from_azimuth = orig
+            strata_sky.sky_rotation_from_azimuth = orig
 
 
 class IdTest(unittest.TestCase):
