@@ -73,17 +73,8 @@ class LayerWriter:
             prim.SetInstanceable(True)
 
     def mesh(self, path, points, triangles, normals, colors, uvs, attr_names, attr_values):
-        mesh = UsdGeom.Mesh.Define(self.stage, path)
-        pts = Vt.Vec3fArray.FromNumpy(points)
-        mesh.CreatePointsAttr(pts)
-        mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(triangles), 3, dtype=np.int32)))
-        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(triangles.reshape(-1)))
-        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
-        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-        mesh.CreateExtentAttr(UsdGeom.PointBased.ComputeExtent(pts))
-        if normals is not None:
-            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(normals))
-            mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        mesh = self._polygon_mesh(path, points, np.full(len(triangles), 3, dtype=np.int32),
+                                  triangles.reshape(-1), normals)
         primvars = UsdGeom.PrimvarsAPI(mesh)
         if colors is not None:
             pv = primvars.CreatePrimvar("displayColor", Sdf.ValueTypeNames.Color3fArray, UsdGeom.Tokens.vertex)
@@ -94,6 +85,22 @@ class LayerWriter:
         for name, values in zip(attr_names, attr_values):
             pv = primvars.CreatePrimvar(name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex)
             pv.Set(Vt.FloatArray.FromNumpy(values))
+
+    def _polygon_mesh(self, path, points, counts, indices, normals):
+        """A polygon mesh, not subdivided, right-handed, with its extent and optional vertex
+        normals: what `mesh` and `skinned_mesh` share."""
+        mesh = UsdGeom.Mesh.Define(self.stage, path)
+        pts = Vt.Vec3fArray.FromNumpy(points)
+        mesh.CreatePointsAttr(pts)
+        mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(counts))
+        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(indices))
+        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+        mesh.CreateExtentAttr(UsdGeom.PointBased.ComputeExtent(pts))
+        if normals is not None:
+            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(normals))
+            mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        return mesh
 
     def hide(self, path):
         UsdGeom.Imageable(self.stage.OverridePrim(path)).CreateVisibilityAttr(UsdGeom.Tokens.invisible)
@@ -375,17 +382,7 @@ class LayerWriter:
         (name, faces, material or None), more float3 vertex primvars as (name, values), and
         GeomSubsets of family `part` partitioning the faces by part, as (name, faces))."""
         subsets, vertex_primvars, parts = extras
-        mesh = UsdGeom.Mesh.Define(self.stage, path)
-        pts = Vt.Vec3fArray.FromNumpy(points)
-        mesh.CreatePointsAttr(pts)
-        mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(counts))
-        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(indices))
-        mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
-        mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-        mesh.CreateExtentAttr(UsdGeom.PointBased.ComputeExtent(pts))
-        if normals is not None:
-            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(normals))
-            mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+        mesh = self._polygon_mesh(path, points, counts, indices, normals)
         if uvs is not None:
             pv = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray,
                                                          UsdGeom.Tokens.faceVarying)
