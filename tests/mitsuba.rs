@@ -95,6 +95,49 @@ fn hand_made_stage(dir: &Path) -> PathBuf {
     stage
 }
 
+/// The translator's own numerics, in Mitsuba's environment: the specular layer's mean albedo
+/// (a smooth dielectric of index 1.5 reflects 9.2 % of diffuse light, a rough one less), a
+/// white dielectric within 10 % of energy balance at any view angle (its base is weighted by
+/// the mean albedo, so it gains at grazing views: 1.09 at a cosine of 0.15), and a NaN pixel
+/// repaired from its neighbours.
+const NUMERICS: &str = r#"
+import sys
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+import mitsuba as mi
+mi.set_variant("scalar_rgb")
+from strata_mitsuba.materials import specular_albedo, _constant
+from strata_mitsuba.output import repair_non_finite
+smooth, rough = specular_albedo(1e-3, 1.5), specular_albedo(0.81, 1.5)
+assert abs(smooth - 0.092) < 0.004, smooth
+assert 0.005 < rough < smooth, (rough, smooth)
+w = 2.0 * (1.0 - specular_albedo(0.25, 1.5))
+bsdf = mi.load_dict({"type": "blendbsdf", "weight": 0.5,
+    "bsdf_0": {"type": "diffuse", "reflectance": _constant((w, w, w))},
+    "bsdf_1": {"type": "roughconductor", "distribution": "ggx", "alpha": 0.25, "eta": 1.5,
+               "k": 0.0, "specular_reflectance": _constant((2.0, 2.0, 2.0))}})
+rng = np.random.default_rng(1)
+for mu in (1.0, 0.7, 0.4, 0.15):
+    si = mi.SurfaceInteraction3f()
+    si.wi, si.sh_frame = mi.Vector3f(np.sqrt(1 - mu * mu), 0, mu), mi.Frame3f([0, 0, 1])
+    albedo = np.mean([bsdf.sample(mi.BSDFContext(), si, float(rng.random()),
+                                  mi.Point2f(*rng.random(2)))[1][0] for _ in range(4000)])
+    assert 0.9 < albedo < 1.1, (mu, albedo)
+rgb = np.full((3, 3, 3), 0.5)
+rgb[1, 1] = np.nan
+fixed, count = repair_non_finite(rgb)
+assert count == 1 and np.allclose(fixed, 0.5), (count, fixed)
+"#;
+
+#[test]
+fn the_translators_numerics_hold() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let python = root.join(".venv-mitsuba/bin/python");
+    let render = root.join("render");
+    let out = Command::new(python).args(["-c", NUMERICS, render.to_str().unwrap()]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 #[test]
 fn a_hand_written_stage_renders_with_exact_depth_and_its_gaps_named() {
     let tmp = tempfile::tempdir().unwrap();
@@ -206,22 +249,15 @@ fn classes_off_by(cmp: &strata_bench::mitsuba::Comparison, limit: f64) -> Vec<St
         .collect()
 }
 
-/// What CI holds the translator to today: depth within 1e-3 of the ground truth's (median
-/// over pixels away from edges) and no class's colour off by 30 % or more: a lost texture, a
-/// light or a material translated wrong fails it. The 15 % target is the ignored test below.
+/// The second renderer's target: depth within 1e-3 of the ground truth's (median over pixels
+/// away from edges) and each class's mean radiance within 15 % of Cycles' fallback render of
+/// the same stage. A lost texture, a light or a BSDF translated wrong fails it (Mitsuba's own
+/// principled BSDF put the plain's trees 15.3 % and its ground 13.2 % over Cycles').
 #[test]
-fn a_generated_scene_has_ground_truth_depth_and_cycles_colours_within_30_percent() {
+fn a_generated_scene_has_ground_truth_depth_and_cycles_colours_within_15_percent() {
     let cmp = plain_against_cycles();
     assert!(cmp.depth_pixels > 1000, "{} interior pixels", cmp.depth_pixels);
     assert!(cmp.depth_median < 1e-3, "median relative depth difference {}", cmp.depth_median);
-    let off = classes_off_by(&cmp, 0.30);
-    assert!(off.is_empty(), "{}", off.join("; "));
-}
-
-/// The second renderer's target: each class's mean radiance within 15 % of Cycles' fallback.
-#[test]
-#[ignore = "the 15 % target is not met yet: Mitsuba's principled BSDF renders rough ground ~21 % brighter than Blender's (docs/bench/mitsuba_classes.csv); run with --ignored"]
-fn a_generated_scene_agrees_with_cycles_per_class_within_15_percent() {
-    let off = classes_off_by(&plain_against_cycles(), 0.15);
+    let off = classes_off_by(&cmp, 0.15);
     assert!(off.is_empty(), "{}", off.join("; "));
 }

@@ -107,6 +107,7 @@ def main(argv):
         t_load = time.time()
         strata_cli.progress(0.45, "rendering %dx%d at %d spp (%s)" % (size[0], size[1], args.samples, variant))
         rgb = np.array(mi.render(scene, spp=args.samples, seed=args.seed), dtype=np.float64)[:, :, :3]
+        rgb, repaired = output.repair_non_finite(rgb)
         t_render = time.time()
         # Depth by rays through the pixel centres, as Strata's ground truth samples them (the
         # `aov` integrator around `path` rendered 900 times slower in scalar_rgb, and a
@@ -167,6 +168,7 @@ def main(argv):
                       textures=builder.materials.stats["textures"],
                       texture_bytes=builder.materials.stats["texture_bytes"]),
         "untranslated": gaps.report(),
+        "non_finite_pixels_repaired": repaired,
         "notes": builder.notes,
         "outputs": {"preview": "preview.png", "image": "image.exr", "depth": "depth.exr"},
         "outputs_note": "image.exr: scene-linear Rec.709 radiance x film_exposure (divide by it "

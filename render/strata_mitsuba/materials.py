@@ -5,9 +5,15 @@ emissiveColor, each a constant or a UsdUVTexture (file, st through UsdTransform2
 UsdPrimvarReader_float2, wrap modes, scale, bias, fallback, sourceColorSpace, the output
 channel). Textures are decoded here (sRGB to linear, scale and bias, the channel) into
 in-memory bitmaps, shared between materials that read the same file the same way.
-The BSDF is mask(twosided(normalmap(principled))): two-sided as Blender renders every face.
+The BSDF is mask(twosided(normalmap(surface))): two-sided as Blender renders every face.
+The surface is the UsdPreviewSurface model itself where the material is a dielectric: a
+Lambertian base under a GGX reflection with the dielectric Fresnel of `ior`, the base weighted
+by what the reflection leaves (as Cycles' principled layers them). Mitsuba's `principled`
+(Disney's diffuse, with its retro-reflection) renders rough ground 20 % brighter than that, so
+it is kept for metals and clearcoats only.
 """
 
+import functools
 import os
 
 import numpy as np
@@ -22,8 +28,57 @@ _DEFAULTS = {"diffuseColor": (0.18, 0.18, 0.18), "roughness": 0.5, "metallic": 0
              "clearcoatRoughness": 0.01, "opacityThreshold": 0.0, "useSpecularWorkflow": 0}
 
 
+# The smallest GGX alpha rendered: a mirror-smooth input still gets a lobe Mitsuba can sample.
+_MIN_ALPHA = 1e-4
+
+
 def _srgb_to_linear(x):
     return np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
+
+
+def _fresnel_dielectric(cos_i, eta):
+    """Unpolarised Fresnel reflectance from outside a dielectric of relative index `eta`."""
+    sin_t2 = (1.0 - cos_i ** 2) / eta ** 2
+    cos_t = np.sqrt(np.maximum(0.0, 1.0 - sin_t2))
+    rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
+    rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
+    return np.where(sin_t2 >= 1.0, 1.0, 0.5 * (rs ** 2 + rp ** 2))
+
+
+@functools.lru_cache(maxsize=None)
+def specular_albedo(alpha, eta, n=24):
+    """The cosine-weighted mean directional albedo of a GGX reflection (roughness `alpha`,
+    Smith shadowing) with a dielectric's Fresnel: the share of light the specular layer takes
+    before the base sees it. Quadrature over view angles and visible-normal samples (Heitz
+    2018), deterministic."""
+    alpha = max(float(alpha), 1e-3)
+    u = (np.arange(n) + 0.5) / n
+    mu = np.sqrt(u)                                     # view cosines, cosine-weighted
+    u1, u2 = np.meshgrid(u, u, indexing="ij")
+    u1, u2 = u1.ravel(), u2.ravel()
+    total = 0.0
+    for m in mu:
+        wo = np.array([np.sqrt(1.0 - m * m), 0.0, m])
+        vh = np.array([alpha * wo[0], 0.0, wo[2]])
+        vh /= np.linalg.norm(vh)
+        t1 = np.array([0.0, 1.0, 0.0])                  # vh lies in the xz plane
+        t2 = np.cross(vh, t1)
+        r = np.sqrt(u1)
+        phi = 2.0 * np.pi * u2
+        p1, p2 = r * np.cos(phi), r * np.sin(phi)
+        s = 0.5 * (1.0 + vh[2])
+        p2 = (1.0 - s) * np.sqrt(np.maximum(0.0, 1.0 - p1 * p1)) + s * p2
+        p3 = np.sqrt(np.maximum(0.0, 1.0 - p1 * p1 - p2 * p2))
+        nh = p1[:, None] * t1 + p2[:, None] * t2 + p3[:, None] * vh
+        h = np.stack([alpha * nh[:, 0], alpha * nh[:, 1], np.maximum(1e-6, nh[:, 2])], axis=1)
+        h /= np.linalg.norm(h, axis=1, keepdims=True)
+        cos_oh = h @ wo
+        wi = 2.0 * cos_oh[:, None] * h - wo
+        ok = wi[:, 2] > 0
+        lam = lambda c: 0.5 * (np.sqrt(1.0 + alpha ** 2 * (1.0 - c * c) / np.maximum(c * c, 1e-12)) - 1.0)
+        g1_i = 1.0 / (1.0 + lam(np.clip(wi[:, 2], 1e-6, 1.0)))
+        total += np.mean(np.where(ok, _fresnel_dielectric(np.clip(cos_oh, 0.0, 1.0), eta) * g1_i, 0.0))
+    return total / n
 
 
 class Materials:
@@ -90,6 +145,10 @@ class Materials:
             if post == "normal":
                 # Tangent-space normals (-1..1) in the 0..1 encoding Mitsuba's normalmap decodes.
                 data = data * 0.5 + 0.5
+            elif post == "alpha":
+                data = np.maximum(data * data, _MIN_ALPHA)     # roughness to GGX's alpha
+            elif isinstance(post, tuple):
+                data = data * post[1]                          # ("scale", k)
             elif post is not None:
                 data = (data >= post).astype(np.float32)   # opacityThreshold: a cut-out
             data = np.ascontiguousarray(data, dtype=np.float32)
@@ -183,17 +242,13 @@ class Materials:
                 self.gaps.add("UsdPreviewSurface %s" % name, where)
         if int(_input_value(surface, "useSpecularWorkflow") or 0):
             self.gaps.add("specular workflow (rendered as metallic)", where)
-        p = {"type": "principled",
-             "base_color": _spectrum(self._input(surface, "diffuseColor", 3, where)),
-             "roughness": _scalar(self._input(surface, "roughness", 1, where)),
-             "metallic": _scalar(self._input(surface, "metallic", 1, where))}
+        metallic = self._input(surface, "metallic", 1, where)
         ior = float(_input_value(surface, "ior") or 1.5)
-        p["specular"] = min(1.0, ((ior - 1.0) / (ior + 1.0)) ** 2 / 0.08)
         cc = float(_input_value(surface, "clearcoat") or 0.0)
-        if cc > 0:
-            p["clearcoat"] = cc
-            p["clearcoat_gloss"] = 1.0 - float(_input_value(surface, "clearcoatRoughness") or 0.01)
-        bsdf = p
+        if isinstance(metallic, dict) or metallic > 0 or cc > 0:
+            bsdf = self._principled(surface, metallic, ior, cc, where)
+        else:
+            bsdf = self._dielectric(surface, ior, where)
         normal_src = _source(surface, "normal")
         if normal_src is not None:
             n = self._input(surface, "normal", 3, where, post="normal")
@@ -212,6 +267,39 @@ class Materials:
         if isinstance(emissive, dict) or max(emissive) > 0:
             self._emission[material_path] = {"type": "area", "radiance": _spectrum(emissive)}
         return bsdf
+
+    def _dielectric(self, surface, ior, where):
+        """Lambertian base under a GGX dielectric reflection, the base weighted by the share
+        the reflection leaves (its mean albedo; Cycles weighs by the albedo at the view's
+        angle). Mitsuba blends BSDFs convexly, so both halves are doubled under an even blend;
+        the doubled reflectances are bitmaps, which (unlike constants) may exceed 1."""
+        roughness = self._input(surface, "roughness", 1, where)
+        alpha = self._input(surface, "roughness", 1, where, post="alpha") \
+            if isinstance(roughness, dict) else max(roughness * roughness, _MIN_ALPHA)
+        if isinstance(roughness, dict):
+            mean_alpha = max(float(np.mean(np.asarray(roughness["bitmap"]))) ** 2, _MIN_ALPHA)
+        else:
+            mean_alpha = alpha
+        base_weight = 2.0 * (1.0 - specular_albedo(round(mean_alpha, 3), round(ior, 3)))
+        base = self._input(surface, "diffuseColor", 3, where, post=("scale", base_weight))
+        if not isinstance(base, dict):
+            base = _constant(tuple(base_weight * x for x in base))
+        return {"type": "blendbsdf", "weight": 0.5,
+                "bsdf_0": {"type": "diffuse", "reflectance": base},
+                "bsdf_1": {"type": "roughconductor", "distribution": "ggx", "alpha": _scalar(alpha),
+                           "eta": ior, "k": 0.0, "specular_reflectance": _constant((2.0, 2.0, 2.0))}}
+
+    def _principled(self, surface, metallic, ior, clearcoat, where):
+        """Mitsuba's principled BSDF, for metals and clearcoats."""
+        p = {"type": "principled",
+             "base_color": _spectrum(self._input(surface, "diffuseColor", 3, where)),
+             "roughness": _scalar(self._input(surface, "roughness", 1, where)),
+             "metallic": _scalar(metallic),
+             "specular": min(1.0, ((ior - 1.0) / (ior + 1.0)) ** 2 / 0.08)}
+        if clearcoat > 0:
+            p["clearcoat"] = clearcoat
+            p["clearcoat_gloss"] = 1.0 - float(_input_value(surface, "clearcoatRoughness") or 0.01)
+        return p
 
     def emitter(self, material_path):
         """An area emitter for a material with emissiveColor, or None (after bsdf())."""
@@ -260,6 +348,13 @@ def _pick(rgba, output, channels):
         return (v, v, v) if channels == 3 else v
     rgb = tuple(float(x) for x in rgba[:3])
     return rgb if channels == 3 else rgb[0]
+
+
+def _constant(rgb):
+    """A constant colour as a 1x1 bitmap: unlike an `rgb` reflectance it may exceed 1."""
+    import mitsuba as mi
+    return {"type": "bitmap", "bitmap": mi.Bitmap(np.full((1, 1, 3), rgb, np.float32)),
+            "raw": True, "filter_type": "nearest"}
 
 
 def _spectrum(v):

@@ -14,6 +14,24 @@ def partial_dir(out):
     return os.path.join(parent, ".%s.partial-%d" % (name, os.getpid()))
 
 
+def repair_non_finite(rgb):
+    """`rgb` with each pixel that holds a NaN or infinity (Mitsuba accumulates a rare invalid
+    path sample into its pixel; Cycles drops such samples) replaced by the mean of its finite
+    3x3 neighbours, and how many pixels that was."""
+    bad = ~np.isfinite(rgb).all(axis=2)
+    count = int(bad.sum())
+    if count == 0:
+        return rgb, 0
+    clean = np.where(bad[:, :, None], 0.0, rgb)
+    weight = (~bad).astype(np.float64)
+    padded, wpad = np.pad(clean, ((1, 1), (1, 1), (0, 0))), np.pad(weight, 1)
+    h, w = bad.shape
+    total = sum(padded[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3))
+    n = sum(wpad[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3))
+    mean = total / np.maximum(n, 1.0)[:, :, None]
+    return np.where(bad[:, :, None], mean, rgb), count
+
+
 def write_exr(path, array, channels):
     import mitsuba as mi
     arr = np.ascontiguousarray(array, dtype=np.float32)
