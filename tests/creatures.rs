@@ -172,6 +172,59 @@ fn walking_feet_stay_on_the_terrain() {
     assert!(checked >= 6, "only {checked} herbivore frames checked");
 }
 
+/// The reef's school swims as one: at least 8 fish, their motion between two frames aligned
+/// (the mean of their unit directions at least 0.9 long), each body's long axis along its
+/// motion, every fish under the water's surface and over the floor at every frame.
+#[test]
+fn a_reef_school_swims_as_one_under_the_water() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("reef");
+    let d = dir.to_str().unwrap();
+    let args = ["generate", "--seed", "1", "--biome", "coral_reef", "--out", d, "--resolution", "160x90"];
+    strata(&[&args[..], &["--frames", "1:12", "--no-render", "--no-gt"]].concat());
+    let preset = strata_biomes::load("coral_reef").unwrap();
+    let field = strata_sdf::TerrainSdf::for_scene(&preset.terrain.shape, strata_core::Seed(1));
+    let level = f64::from(field.water_level().expect("the reef is under water"));
+    let stage = ComposedStage::open(&dir.join("scene.usda")).unwrap();
+    let members: Vec<String> = (0..30)
+        .map(|k| format!("/World/Creatures/school_{k}"))
+        .filter(|p| stage.world_position_at(p, Some(1.0)).unwrap().is_some())
+        .collect();
+    assert!(members.len() >= 8, "only {} fish in the school", members.len());
+    let at = |p: &str, f: f64| stage.world_position_at(p, Some(f)).unwrap().unwrap();
+    let motion: Vec<glam::Vec3> = members.iter().map(|p| (at(p, 7.0) - at(p, 6.0)).as_vec3()).collect();
+    let alignment = strata_stage_creatures::alignment(&motion);
+    assert!(alignment >= 0.9, "the school's headings align to {alignment}");
+    let school: Vec<SkinnedMesh> = bodies(&stage, 6).into_iter().filter(|b| b.path.contains("/school_")).collect();
+    assert_eq!(school.len(), members.len());
+    for body in &school {
+        let k = members.iter().position(|m| body.path.starts_with(&format!("{m}/"))).expect("a member's body");
+        let step = motion[k];
+        let axis = long_axis(&body.posed());
+        let along = axis.dot(step.as_dvec3().normalize()).abs();
+        assert!(along > 0.8, "{} swims at {along} along its body", body.path);
+    }
+    for frame in 1..=12 {
+        for body in bodies(&stage, frame).iter().filter(|b| b.path.contains("/school_")) {
+            for p in body.posed() {
+                assert!(p.z < level, "{} breaks the surface at frame {frame}", body.path);
+                assert!(p.z > f64::from(field.height(p.x as f32, p.y as f32)) - 0.05, "{} in the floor", body.path);
+            }
+        }
+    }
+}
+
+/// The direction of most spread of `points` (a body's nose-to-tail line), by power iteration.
+fn long_axis(points: &[DVec3]) -> DVec3 {
+    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let mut cov = glam::DMat3::ZERO;
+    for p in points {
+        let d = *p - mean;
+        cov += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    (0..50).fold(DVec3::new(1.0, 0.7, 0.3), |v, _| (cov * v).normalize())
+}
+
 /// An unknown template or an out-of-range count is one line naming the field, exit status 2,
 /// and no scene.
 #[test]
@@ -185,6 +238,16 @@ fn bad_creature_presets_are_one_line_and_write_nothing() {
         (
             "[creatures.groups.x]\ntemplate = \"fish\"\ncount = 1\nshape = { body_length = 50.0 }\n",
             "creatures.groups.x.shape.body_length",
+        ),
+        ("[creatures.groups.x]\ntemplate = \"herbivore\"\ncount = 1\nhybrid = \"fish\"\n", "crosses with: carnivore"),
+        ("[creatures.groups.x]\ntemplate = \"crab\"\ncount = 1\nhybrid = \"dragon\"\n", "unknown creature template"),
+        (
+            "[creatures.groups.x]\ntemplate = \"herbivore\"\ncount = 1\nhybrid = \"carnivore\"\nhybrid_blend = 2.0\n",
+            "creatures.groups.x.hybrid_blend",
+        ),
+        (
+            "[creatures.groups.x]\ntemplate = \"bird\"\ncount = 1\n[creatures.groups.x.boids]\nenabled = true\nreach = 0.0\n",
+            "boids.reach",
         ),
     ] {
         let preset = tmp.path().join("bad.toml");

@@ -128,7 +128,7 @@ pub fn write_studio(req: &AssetRequest, templates: &[Template], frames: (i64, i6
         let xform = Xform { translate, rotate_xyz_deg: Vec3::ZERO, scale: Some(Vec3::splat(*scale)) };
         w.xform(&cell_path, &xform).map_err(fail)?;
         let path = format!("{cell_path}/{}", b.template.name());
-        strata_stage_creatures::placement(&w, &path, layer, spot, &b.creature, animation)?;
+        strata_stage_creatures::placement(&w, &path, layer, (spot, None), &b.creature, animation)?;
     }
     studio_ground(&w, (columns.max(rows) as f32 + 2.0) * cell * 40.0)?;
     // From higher than for plants: the rows behind stay as large as the front one.

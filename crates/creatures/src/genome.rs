@@ -103,11 +103,17 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
 impl Genome {
     /// Part-wise linear interpolation (t = 0: self, t = 1: other). Parts are matched by name;
     /// a part only one genome has shrinks to nothing toward the other and is left out at the
-    /// end where it is absent. Genomes of different templates, or parts of one name but
-    /// different kinds, are an error.
+    /// end where it is absent. The other genome may be of a template this one crosses with
+    /// ([`Template::crosses_with`]): the result is a hybrid of this genome's template. Other
+    /// templates, or parts of one name but different kinds, are an error.
     pub fn interpolate(&self, other: &Genome, t: f64) -> Result<Genome, String> {
-        if self.template != other.template {
-            return Err(format!("cannot interpolate a {} genome with a {} genome", self.template, other.template));
+        if self.template != other.template && !self.template.crosses_with().contains(&other.template) {
+            let with: Vec<&str> = self.template.crosses_with().iter().map(|t| t.name()).collect();
+            let with = if with.is_empty() { "none".to_owned() } else { with.join(", ") };
+            return Err(format!(
+                "cannot interpolate a {} genome with a {} genome (a {} crosses with: {with})",
+                self.template, other.template, self.template
+            ));
         }
         if !(0.0..=1.0).contains(&t) {
             return Err(format!("interpolation parameter {t} is outside 0..=1"));

@@ -74,6 +74,23 @@ impl Template {
     }
 }
 
+impl Template {
+    /// The templates a genome of this one may be crossed with (a hybrid, as the paper's
+    /// Figure 8 blends a carnivore into a herbivore): those built on the same body plan, whose
+    /// parts of one name are of one kind.
+    pub fn crosses_with(self) -> &'static [Template] {
+        use Template::*;
+        match self {
+            Carnivore => &[Herbivore],
+            Herbivore => &[Carnivore],
+            Crab => &[Lobster],
+            Lobster => &[Crab],
+            // A snake's serpent body is another part kind than a lizard's.
+            Bird | Fish | Beetle | Lizard | Snake | Frog | Dragonfly => &[],
+        }
+    }
+}
+
 impl fmt::Display for Template {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

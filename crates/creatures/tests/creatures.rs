@@ -204,6 +204,33 @@ fn beetles_with_different_leg_counts_interpolate_continuously() {
     assert_eq!(at(1.0).cage.positions, b.build().cage.positions);
 }
 
+/// Hybrids: every compatible pair blends into a creature of the first's template whose parts
+/// lie between the parents' (its body length between theirs), continuous in the blend; an
+/// incompatible pair is refused naming the compatible ones.
+#[test]
+fn compatible_templates_cross_into_hybrids() {
+    let length = |g: &Genome| {
+        let c = g.build();
+        let xs = c.cage.positions.iter().map(|p| p.x);
+        xs.clone().fold(f32::MIN, f32::max) - xs.fold(f32::MAX, f32::min)
+    };
+    for template in Template::ALL {
+        for &other in template.crosses_with() {
+            let (a, b) = (genome(template, 1), genome(other, 1));
+            let mid = a.interpolate(&b, 0.5).unwrap_or_else(|e| panic!("{template} x {other}: {e}"));
+            assert_eq!(mid.template, template);
+            let (la, lb, lm) = (length(&a), length(&b), length(&mid));
+            assert!((la.min(lb) - 0.02..=la.max(lb) + 0.02).contains(&lm), "{template} x {other}: {la} {lm} {lb}");
+            let step = |t: f64| a.interpolate(&b, t).unwrap().build().cage.positions;
+            let (p, q) = (step(0.5), step(0.5005));
+            let moved = p.iter().zip(&q).map(|(x, y)| x.distance(*y)).fold(0.0f32, f32::max);
+            assert!(p.len() == q.len() && moved < 0.01, "{template} x {other}: dt 5e-4 moved a point {moved} m");
+        }
+    }
+    let err = genome(Template::Herbivore, 1).interpolate(&genome(Template::Fish, 1), 0.5).unwrap_err();
+    assert!(err.contains("crosses with: carnivore"), "{err}");
+}
+
 #[test]
 fn interpolation_refuses_other_templates_and_out_of_range_t() {
     let err = genome(Template::Carnivore, 1).interpolate(&genome(Template::Fish, 1), 0.5).unwrap_err();

@@ -46,6 +46,16 @@ pub struct Surroundings<'a> {
     pub eyes: &'a [Vec3],
 }
 
+/// Where a spot is drawn.
+#[derive(Clone, Copy, Debug)]
+pub enum Draw {
+    /// Anywhere in the first frame's view between the group's distances.
+    InView,
+    /// Within `spread` metres of a group's leader, on its heading (a herd walks one way) or
+    /// near its height (a school, a flock).
+    NearLeader { leader: Spot, spread: f32 },
+}
+
 /// A spot for one creature of `radius` (m, around its root) and `height` (m) that travels
 /// `travel` metres over the frames, drawn from `seed`; `None` when the habitat has no room.
 pub fn place(
@@ -55,6 +65,17 @@ pub fn place(
     radius: f32,
     height: f32,
     travel: f32,
+) -> Option<Spot> {
+    place_drawn(group, seed, around, (radius, height, travel), Draw::InView)
+}
+
+/// As [`place`], drawing where `draw` says.
+pub fn place_drawn(
+    group: &CreatureGroup,
+    seed: Seed,
+    around: &Surroundings,
+    (radius, height, travel): (f32, f32, f32),
+    draw: Draw,
 ) -> Option<Spot> {
     let habitat = group.habitat();
     let water_level = around.field.water_level();
@@ -72,23 +93,37 @@ pub fn place(
     let forward = around.camera.forward().as_vec3().truncate().normalize_or(Vec2::X);
     (0..TRIES).find_map(|k| {
         let mut rng = seed.index(k).rng();
-        // Uniform over the ring's area, within the view's horizontal angle.
-        let d = (near * near + rng.random::<f32>() * (far * far - near * near)).sqrt();
-        let angle = (rng.random::<f32>() * 2.0 - 1.0) * half_fov * 0.9;
-        let xy = eye.truncate() + Vec2::from_angle(angle).rotate(forward) * d;
-        let heading = rng.random::<f32>() * std::f32::consts::TAU;
+        let (xy, heading) = match draw {
+            Draw::InView => {
+                // Uniform over the ring's area, within the view's horizontal angle.
+                let d = (near * near + rng.random::<f32>() * (far * far - near * near)).sqrt();
+                let angle = (rng.random::<f32>() * 2.0 - 1.0) * half_fov * 0.9;
+                let xy = eye.truncate() + Vec2::from_angle(angle).rotate(forward) * d;
+                (xy, rng.random::<f32>() * std::f32::consts::TAU)
+            }
+            Draw::NearLeader { leader, spread } => {
+                let (a, r) = (rng.random::<f32>() * std::f32::consts::TAU, spread * rng.random::<f32>().sqrt());
+                let heading = leader.heading + (rng.random::<f32>() * 2.0 - 1.0) * 0.08;
+                (leader.position.truncate() + Vec2::from_angle(a) * r, heading)
+            }
+        };
         let ground = around.field.height(xy.x, xy.y);
         let level = water_level.unwrap_or(f32::NEG_INFINITY);
         let margin = group.depth_margin as f32;
+        // Swimmers and fliers near a leader hold near its height.
+        let pick = |lo: f32, hi: f32, u: f32| match draw {
+            Draw::InView => lerp(lo, hi, u),
+            Draw::NearLeader { leader, spread } => (leader.position.z + (2.0 * u - 1.0) * 0.3 * spread).clamp(lo, hi),
+        };
         let z = match habitat {
             Habitat::Ground | Habitat::NearCamera => ground,
-            Habitat::Sky => ground + lerp(group.altitude_min as f32, group.altitude_max as f32, rng.random()),
+            Habitat::Sky => pick(ground + group.altitude_min as f32, ground + group.altitude_max as f32, rng.random()),
             Habitat::Water => {
                 let (lo, hi) = (ground + margin, level - margin - height);
                 if hi <= lo {
                     return None;
                 }
-                lerp(lo, hi, rng.random())
+                pick(lo, hi, rng.random())
             }
             Habitat::Shore if ground > level + 0.05 && ground < level + SHORE_RISE => ground,
             Habitat::Seabed if ground < level - margin - height => ground,

@@ -6,6 +6,7 @@
 //! creature's geometry as `assets/creatures/<group>_<k>.usdc` (Skeleton, skinned surface with
 //! its feathers, fur, the control cage at proxy purpose).
 
+mod boids;
 mod fur;
 mod habitat;
 mod looks;
@@ -13,11 +14,14 @@ mod params;
 mod surface;
 mod write;
 
+pub use boids::{BoidsParams, PathPoint, alignment};
 pub use fur::{Coat, Fur, coat_for, grow};
-pub use habitat::{Spot, Surroundings, place};
+pub use habitat::{Draw, Spot, Surroundings, place, place_drawn};
 pub use params::{CreatureGroup, CreaturesParams, Habitat, default_gait};
 pub use surface::Surface;
 pub use write::{Origin, asset, placement};
+
+use std::collections::BTreeMap;
 
 use glam::{DMat4, DVec3, Quat, Vec2, Vec3};
 use rayon::prelude::*;
@@ -76,6 +80,8 @@ struct Kept<'a> {
     speed: f32,
     level: u32,
     hairs: usize,
+    /// A school's or flock's member: its path, frame by frame (its prim's transform over time).
+    path: Option<Vec<PathPoint>>,
 }
 
 impl Stage for CreaturesStage {
@@ -86,7 +92,7 @@ impl Stage for CreaturesStage {
     }
 
     fn version(&self) -> u32 {
-        2
+        3
     }
 
     fn gather(&self, ctx: &StageContext) -> Result<CreaturesInputs, StageError> {
@@ -137,15 +143,15 @@ impl Stage for CreaturesStage {
         // kept clear of those placed before it.
         let jobs: Vec<(&str, &CreatureGroup, usize)> =
             groups.iter().flat_map(|(n, g)| (0..g.count.max(0) as usize).map(move |k| (n.as_str(), g, k))).collect();
-        let built: Vec<Result<Creature, String>> = jobs
-            .par_iter()
-            .map(|&(name, g, k)| Ok(Genome::sample(g.template, &g.shape, creature_seed(seed, name, k))?.build()))
-            .collect();
+        let built: Vec<Result<Creature, String>> =
+            jobs.par_iter().map(|&(name, g, k)| Ok(genome(g, creature_seed(seed, name, k))?.build())).collect();
         let eyes: Vec<Vec3> = inputs.views.iter().map(|c| c.position().as_vec3()).collect();
         let mut taken: Vec<(Vec3, f32)> = Vec::new();
         let mut kept: Vec<Kept> = Vec::new();
         let mut left_out = 0usize;
         let mut subject_free = !inputs.subject.is_empty();
+        // The spot of each moving-together group's first member, which the others gather round.
+        let mut leaders: BTreeMap<&str, Option<Spot>> = BTreeMap::new();
         for (&(group, g, k), built) in jobs.iter().zip(built) {
             let creature = built.map_err(|e| ctx.error(format!("creatures.groups.{group}: {e}")))?;
             let (lo, hi) = creature.bounds();
@@ -155,14 +161,24 @@ impl Stage for CreaturesStage {
                 Surroundings { field: &field, camera: first, obstacles: &blocking, taken: &taken, eyes: &eyes };
             let spot_seed = creature_seed(seed, group, k).child("spot");
             // The first walker walks where a following camera's subject does, at its pace.
-            let follows = subject_free && g.habitat() == Habitat::Ground;
-            let (spot, speed) = if follows {
-                subject_free = false;
-                let spot = subject_spot(&inputs.subject);
-                (Some(spot), spot.travel / duration.max(f32::EPSILON))
-            } else {
-                (place(g, spot_seed, &around, radius, hi.z - lo.z, speed * duration), speed)
+            let follows = subject_free && g.habitat() == Habitat::Ground && !g.boids.enabled;
+            let size = (radius, hi.z - lo.z, speed * duration);
+            let (spot, speed) = match leaders.get(group) {
+                _ if follows => {
+                    subject_free = false;
+                    let spot = subject_spot(&inputs.subject);
+                    (Some(spot), spot.travel / duration.max(f32::EPSILON))
+                }
+                Some(&Some(leader)) => {
+                    let spread = g.boids.spread as f32 * (hi.x - lo.x);
+                    (place_drawn(g, spot_seed, &around, size, Draw::NearLeader { leader, spread }), speed)
+                }
+                Some(None) => (None, speed),
+                None => (place(g, spot_seed, &around, size.0, size.1, size.2), speed),
             };
+            if g.boids.enabled && k == 0 {
+                leaders.insert(group, spot);
+            }
             let Some(spot) = spot else {
                 left_out += 1;
                 continue;
@@ -178,8 +194,11 @@ impl Stage for CreaturesStage {
                 speed,
                 level: 0,
                 hairs: 0,
+                path: None,
             });
         }
+        let bounds = boids::Bounds { field: &field, obstacles: &blocking, eyes: &eyes };
+        let schools = steer_groups(groups, &mut kept, &bounds, (inputs.frames, inputs.fps));
 
         // Culling and level of detail as scatter does them, over the walk's key views.
         let keys = key_views(&inputs.views);
@@ -190,11 +209,7 @@ impl Stage for CreaturesStage {
         let before = kept.len();
         kept.retain_mut(|c| {
             let (lo, hi) = c.creature.bounds();
-            // The sphere around the whole walk, so that every frame's pose is inside it.
-            let sphere = Sphere {
-                centre: c.spot.position + spot_rotation(&c.spot) * (0.5 * (lo + hi) + Vec3::X * 0.5 * c.spot.travel),
-                radius: 0.5 * (hi - lo).length() + 0.5 * c.spot.travel,
-            };
+            let sphere = motion_sphere(c);
             let shadow = 2.0 * (hi.z - lo.z);
             if !views.iter().any(|v| v.may_see(sphere, 0.5, shadow)) {
                 return false;
@@ -240,7 +255,7 @@ impl Stage for CreaturesStage {
                 let p = to_world.transform_point3(DVec3::new(f64::from(q.x), f64::from(q.y), 0.0));
                 field.height(p.x as f32, p.y as f32) - c.spot.position.z
             };
-            let animation = strata_creatures::animate(
+            let mut animation = strata_creatures::animate(
                 &c.creature,
                 group.gait,
                 inputs.frames,
@@ -249,13 +264,16 @@ impl Stage for CreaturesStage {
                 &ground,
                 &surface.soles,
             );
+            if c.path.is_some() {
+                animation = animation.without_travel(&c.creature.skeleton, c.speed, inputs.fps);
+            }
             report = report.with(
                 &c.name,
                 serde_json::json!({
                     "template": c.creature.template.name(), "gait": animation.gait.name(), "level": c.level,
                     "joints": c.creature.skeleton.joints.len(), "triangles": surface.triangle_count(),
                     "hairs": fur.as_ref().map_or(0, |f| f.curve_vertex_counts.len()),
-                    "position": c.spot.position.to_array(), "speed": c.speed,
+                    "position": c.spot.position.to_array(), "speed": c.speed, "boids": c.path.is_some(),
                 }),
             );
             placements.push(Placement { kept: c, file, animation });
@@ -263,6 +281,7 @@ impl Stage for CreaturesStage {
         write_layer(ctx, &placements)?;
         Ok(bakes
             .report(report)
+            .with("schools", serde_json::json!(schools))
             .with("creatures", kept.len())
             .with("left_out", left_out)
             .with("culled", culled)
@@ -295,11 +314,78 @@ fn write_layer(ctx: &mut StageContext, placements: &[Placement]) -> Result<(), S
     w.define(CREATURES_PATH, "Xform", None).map_err(usd)?;
     for p in placements {
         let c = p.kept;
-        placement(&w, &format!("{CREATURES_PATH}/{}", c.name), &p.file, &c.spot, &c.creature, &p.animation)
-            .map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
+        placement(
+            &w,
+            &format!("{CREATURES_PATH}/{}", c.name),
+            &p.file,
+            (&c.spot, c.path.as_deref()),
+            &c.creature,
+            &p.animation,
+        )
+        .map_err(|e| ctx.error(format!("{}: {e}", c.name)))?;
     }
     w.save().map_err(usd)?;
     Ok(())
+}
+
+/// Steers every school and flock: each group's kept members, from their spots, at the
+/// leader's speed, get their paths. Returns each group's alignment (the mean heading's length
+/// over members, at the middle frame).
+fn steer_groups(
+    groups: &BTreeMap<String, CreatureGroup>,
+    kept: &mut [Kept],
+    bounds: &boids::Bounds,
+    timing: ((i64, i64), f64),
+) -> BTreeMap<String, f32> {
+    let mut schools = BTreeMap::new();
+    for (name, g) in groups.iter().filter(|(_, g)| boids::steers(g)) {
+        let members: Vec<usize> = (0..kept.len()).filter(|&i| kept[i].group == name.as_str()).collect();
+        let Some(&first) = members.first() else { continue };
+        let (lo, hi) = kept[first].creature.bounds();
+        let spots: Vec<Spot> = members.iter().map(|&i| kept[i].spot).collect();
+        let paths = boids::simulate(g, bounds, &spots, (hi.x - lo.x, hi.z - lo.z), kept[first].speed, timing);
+        let middle = paths[0].len() / 2;
+        let headings: Vec<Vec3> =
+            paths.iter().map(|p| Vec2::from_angle(p[middle].yaw).extend(p[middle].pitch.sin())).collect();
+        schools.insert(name.clone(), alignment(&headings));
+        for (&i, path) in members.iter().zip(paths) {
+            kept[i].speed = kept[first].speed;
+            kept[i].path = Some(path);
+        }
+    }
+    schools
+}
+
+/// A sphere holding the creature at every frame: around its straight walk, or around its
+/// whole path.
+fn motion_sphere(c: &Kept) -> Sphere {
+    let (lo, hi) = c.creature.bounds();
+    let body = 0.5 * (hi - lo).length();
+    match &c.path {
+        Some(path) => {
+            let (a, b) = path.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| {
+                (a.min(p.position), b.max(p.position))
+            });
+            Sphere { centre: 0.5 * (a + b), radius: 0.5 * (b - a).length() + body }
+        }
+        None => Sphere {
+            centre: c.spot.position + spot_rotation(&c.spot) * (0.5 * (lo + hi) + Vec3::X * 0.5 * c.spot.travel),
+            radius: body + 0.5 * c.spot.travel,
+        },
+    }
+}
+
+/// A group member's genome: drawn from the group's template, crossed with its hybrid's
+/// (drawn from the same seed, at that template's defaults) where it has one.
+fn genome(g: &CreatureGroup, seed: Seed) -> Result<Genome, String> {
+    let own = Genome::sample(g.template, &g.shape, seed)?;
+    match g.hybrid {
+        Some(other) => {
+            let theirs = Genome::sample(other, &strata_creatures::TemplateParams::defaults(other), seed)?;
+            own.interpolate(&theirs, g.hybrid_blend)
+        }
+        None => Ok(own),
+    }
 }
 
 fn creature_seed(stage_seed: Seed, group: &str, k: usize) -> Seed {

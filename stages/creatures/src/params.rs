@@ -6,6 +6,8 @@ use serde::{Deserialize, Serialize};
 use strata_core::preset::{Params, Visitor, name_rule};
 use strata_creatures::{Gait, Template, TemplateParams};
 
+use crate::boids::BoidsParams;
+
 /// Where a template's creatures live, and so how they are placed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Habitat {
@@ -106,6 +108,15 @@ pub struct CreatureGroup {
     /// The template's genome parameters: its defaults with the preset's `shape` over them.
     #[param(section, unclamped)]
     pub shape: TemplateParams,
+    /// A template to cross each genome with (one that `template` crosses with), at its defaults.
+    #[param(skip)]
+    pub hybrid: Option<Template>,
+    /// hybrid: the share of the other template (0: none, 1: all but the template's name)
+    #[param(range = 0.0..=1.0, when = self.hybrid.is_some())]
+    pub hybrid_blend: f64,
+    /// Whether and how the group moves as one.
+    #[param(section)]
+    pub boids: BoidsParams,
 }
 
 /// A group as written: defaults filled in, the template and gait by name, `shape` as the
@@ -141,6 +152,12 @@ struct RawGroup {
     fur_hairs: i64,
     #[serde(default)]
     shape: toml::Table,
+    #[serde(default)]
+    hybrid: Option<String>,
+    #[serde(default = "half")]
+    hybrid_blend: f64,
+    #[serde(default)]
+    boids: BoidsParams,
 }
 
 impl TryFrom<RawGroup> for CreatureGroup {
@@ -152,6 +169,7 @@ impl TryFrom<RawGroup> for CreatureGroup {
             None => default_gait(template),
         };
         let shape = TemplateParams::with_overrides(template, &r.shape).map_err(|e| format!("shape.{e}"))?;
+        let hybrid = r.hybrid.as_deref().map(|name| hybrid_of(template, name)).transpose()?;
         Ok(CreatureGroup {
             template,
             count: r.count,
@@ -168,8 +186,24 @@ impl TryFrom<RawGroup> for CreatureGroup {
             fur: r.fur,
             fur_hairs: r.fur_hairs,
             shape,
+            hybrid,
+            hybrid_blend: r.hybrid_blend,
+            boids: r.boids,
         })
     }
+}
+
+/// The template named `name`, which `template` must cross with.
+fn hybrid_of(template: Template, name: &str) -> Result<Template, String> {
+    let other: Template = name.parse().map_err(|e| format!("hybrid: {e}"))?;
+    if !template.crosses_with().contains(&other) {
+        let with: Vec<&str> = template.crosses_with().iter().map(|t| t.name()).collect();
+        let with = if with.is_empty() { "none".to_owned() } else { with.join(", ") };
+        return Err(format!(
+            "hybrid: a {template} cannot be crossed with a {other} (a {template} crosses with: {with})"
+        ));
+    }
+    Ok(other)
 }
 
 /// How a template moves unless the preset says otherwise.
@@ -188,6 +222,9 @@ pub fn default_gait(template: Template) -> Gait {
 
 fn one() -> f64 {
     1.0
+}
+fn half() -> f64 {
+    0.5
 }
 fn yes() -> bool {
     true

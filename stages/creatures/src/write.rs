@@ -12,6 +12,7 @@ use strata_pipeline::looks::{BakeStats, LookOptions, write_look};
 use strata_pipeline::provenance;
 use strata_usd::{JointSample, LayerWriter, PartSubset, SkinnedCurvesSpec, SkinnedMeshSpec, Value, Xform};
 
+use crate::boids::PathPoint;
 use crate::fur::Fur;
 use crate::habitat::Spot;
 use crate::looks::part_material;
@@ -154,7 +155,7 @@ pub fn placement(
     w: &LayerWriter,
     path: &str,
     asset_file: &str,
-    spot: &Spot,
+    (spot, route): (&Spot, Option<&[PathPoint]>),
     creature: &Creature,
     animation: &Animation,
 ) -> Result<(), String> {
@@ -162,12 +163,27 @@ pub fn placement(
     w.define(path, "SkelRoot", None).map_err(usd)?;
     // Relative to layers/creatures.usdc.
     w.reference(path, &format!("../{asset_file}"), false).map_err(usd)?;
-    let xform = Xform {
-        translate: spot.position.as_dvec3(),
-        rotate_xyz_deg: Vec3::new(0.0, 0.0, spot.heading.to_degrees()),
-        scale: None,
-    };
-    w.xform(path, &xform).map_err(usd)?;
+    match route {
+        // A school's or flock's member moves by its prim: nose-up pitch is a turn about -Y.
+        Some(route) => {
+            let samples: Vec<(f64, Xform)> = route
+                .iter()
+                .map(|p| {
+                    let rotate = Vec3::new(0.0, -p.pitch.to_degrees(), p.yaw.to_degrees());
+                    (p.frame as f64, Xform { translate: p.position.as_dvec3(), rotate_xyz_deg: rotate, scale: None })
+                })
+                .collect();
+            w.xform_samples(path, &samples).map_err(usd)?;
+        }
+        None => {
+            let xform = Xform {
+                translate: spot.position.as_dvec3(),
+                rotate_xyz_deg: Vec3::new(0.0, 0.0, spot.heading.to_degrees()),
+                scale: None,
+            };
+            w.xform(path, &xform).map_err(usd)?;
+        }
+    }
     let anim = format!("{path}/Animation");
     let joints: Vec<String> = creature.skeleton.joints.iter().map(|j| j.name.clone()).collect();
     let samples: Vec<JointSample> = animation

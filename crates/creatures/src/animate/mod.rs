@@ -12,7 +12,7 @@ use glam::{DMat3, DQuat, DVec2, DVec3, Vec2, Vec3};
 
 use crate::build::{Creature, Side};
 use crate::parts::PartKind;
-use crate::skeleton::Pose;
+use crate::skeleton::{Pose, Skeleton};
 
 mod face;
 mod hop;
@@ -86,6 +86,22 @@ pub struct Animation {
     /// The gait played: a creature without legs swims for Walk, Run and Idle; one without
     /// wings walks for Fly.
     pub gait: Gait,
+}
+
+impl Animation {
+    /// The same motion with the root's travel along +X at `speed` m/s taken out, for a
+    /// creature whose path is its prim's own transform over time (a school's fish, a flock's
+    /// bird): the body still beats and flaps, and stays at its prim's origin.
+    pub fn without_travel(mut self, skeleton: &Skeleton, speed: f32, fps: f64) -> Animation {
+        let roots: Vec<usize> = (0..skeleton.joints.len()).filter(|&i| skeleton.joints[i].parent.is_none()).collect();
+        for pose in &mut self.samples {
+            let travel = (f64::from(speed) * pose.time / fps.max(1e-6)) as f32;
+            for &r in &roots {
+                pose.translations[r].x -= travel;
+            }
+        }
+        self
+    }
 }
 
 /// Animates `frames` (first..=last) at `fps`, moving at `speed` m/s along +X. `ground` gives

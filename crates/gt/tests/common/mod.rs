@@ -54,7 +54,7 @@ pub fn creature_stage(
     side_camera(&w, eye, size);
     for (k, c) in cast.iter().enumerate() {
         let (creature, animation) = written(dir, &format!("assets/creature_{k}.usdc"), c, level, frames);
-        placement(&w, &c.prim, &format!("assets/creature_{k}.usdc"), &c.spot, &creature, &animation).unwrap();
+        placement(&w, &c.prim, &format!("assets/creature_{k}.usdc"), (&c.spot, None), &creature, &animation).unwrap();
     }
     w.save().unwrap();
     path
