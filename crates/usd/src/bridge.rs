@@ -93,7 +93,7 @@ table! {
         skeleton_path, extras
     );
     SKINNED_CURVES = write.LayerWriter.skinned_curves(
-        path, points, counts, widths, joint_indices, joint_weights, element_size, skeleton_path, color
+        path, points, counts, widths, joint_indices, joint_weights, element_size, skeleton_path, colors
     );
     SAVE = write.LayerWriter.save(tmp_path);
     // read.rs

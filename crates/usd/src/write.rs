@@ -167,7 +167,8 @@ pub struct SkinnedCurvesSpec {
     pub widths: Vec<f32>,
     pub influences: strata_mesh::skin::Influences,
     pub skeleton: String,
-    pub color: Vec3,
+    /// displayColor: one for every curve (constant), or one per curve (uniform).
+    pub colors: Vec<Vec3>,
 }
 
 impl SkinnedMeshSpec {
@@ -665,7 +666,7 @@ impl LayerWriter {
     }
 
     /// Linear hair curves skinned by UsdSkel (SkelBindingAPI with per-point influences),
-    /// `widths` per point, and `color` as their constant displayColor.
+    /// `widths` per point, and `colors` as their displayColor (constant or per curve).
     pub fn skinned_curves(
         &self,
         path: &str,
@@ -682,6 +683,10 @@ impl LayerWriter {
             )));
         }
         curves.influences.check(curves.points.len(), joints.unwrap_or(usize::MAX)).map_err(invalid)?;
+        if curves.colors.len() != 1 && curves.colors.len() != curves.curve_vertex_counts.len() {
+            let (n, c) = (curves.colors.len(), curves.curve_vertex_counts.len());
+            return Err(invalid(format!("{n} colours for {c} curves (one, or one per curve)")));
+        }
         self.call(&bridge::SKINNED_CURVES, |py| {
             let ints = |v: &[u32]| PyArray1::from_vec(py, v.iter().map(|&i| i as i32).collect::<Vec<_>>());
             (
@@ -693,7 +698,7 @@ impl LayerWriter {
                 PyArray1::from_slice(py, &curves.influences.weights),
                 curves.influences.per_point,
                 curves.skeleton.as_str(),
-                curves.color.to_array(),
+                vec3_array(py, &curves.colors)?,
             )
                 .into_pyobject(py)
         })

@@ -103,7 +103,7 @@ pub fn asset(
             widths: fur.widths.clone(),
             influences: fur.influences.clone(),
             skeleton: SKELETON.to_owned(),
-            color: fur_color,
+            colors: fur.shades.iter().map(|&shade| (fur_color * shade).min(Vec3::ONE)).collect(),
         };
         let path = format!("{ROOT}/Fur");
         w.skinned_curves(&path, &hair, Some(joints.len())).map_err(usd)?;

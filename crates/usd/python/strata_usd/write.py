@@ -405,9 +405,10 @@ class LayerWriter:
             pv.Set(Vt.Vec3fArray.FromNumpy(values))
 
     def skinned_curves(self, path, points, counts, widths, joint_indices, joint_weights, element_size, skeleton_path,
-                       color):
+                       colors):
         """Linear BasisCurves (hair) skinned by UsdSkel like a mesh: `element_size` influences per
-        point, vertex `widths`, and a constant displayColor for renderers' hair shaders."""
+        point, vertex `widths`, and a displayColor for renderers' hair shaders, constant (one
+        colour) or uniform (one per curve)."""
         curves = UsdGeom.BasisCurves.Define(self.stage, path)
         pts = Vt.Vec3fArray.FromNumpy(points)
         curves.CreatePointsAttr(pts)
@@ -416,7 +417,9 @@ class LayerWriter:
         curves.CreateWidthsAttr(Vt.FloatArray.FromNumpy(widths))
         curves.SetWidthsInterpolation(UsdGeom.Tokens.vertex)
         curves.CreateExtentAttr(UsdGeom.Curves.ComputeExtent(pts, Vt.FloatArray.FromNumpy(widths)))
-        curves.CreateDisplayColorPrimvar(UsdGeom.Tokens.constant).Set(Vt.Vec3fArray([Gf.Vec3f(*color)]))
+        per_curve = len(colors) > 1
+        curves.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform if per_curve else UsdGeom.Tokens.constant).Set(
+            Vt.Vec3fArray.FromNumpy(colors))
         binding = UsdSkel.BindingAPI.Apply(curves.GetPrim())
         binding.CreateSkeletonRel().SetTargets([Sdf.Path(skeleton_path)])
         binding.CreateJointIndicesPrimvar(False, element_size).Set(Vt.IntArray.FromNumpy(joint_indices))

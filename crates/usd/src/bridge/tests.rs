@@ -191,7 +191,7 @@ fn write_layers(dir: &Path) -> Result<(), UsdError> {
         widths: vec![0.01; 2],
         influences: Influences { per_point: 1, joints: vec![0, 0], weights: vec![1.0; 2] },
         skeleton: "/World/Critter/Skeleton".into(),
-        color: Vec3::ONE,
+        colors: vec![Vec3::ONE],
     };
     w.skinned_curves("/World/Critter/Fur", &fur, Some(2))?;
     w.save()?;
