@@ -384,7 +384,8 @@ fn malformed_presets_and_out_of_range_arguments_are_one_line() {
     ] {
         assert_rejected(&["generate", "--seed", "1", "--out", o, "--biome", biome], &[], &out, expect);
     }
-    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", &missing], &[], &out, "--biomes: unknown biome");
+    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", &missing], &[], &out, "--biomes: cannot read");
+    assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", &syntax], &[], &out, "is a preset file");
     assert_rejected(&["batch", "--seeds", "1", "--out", o, "--biomes", "plain,tundra"], &[], &out, "tundra");
     for args in [
         &["gt", o, "--resolution", "0x0"][..],

@@ -143,7 +143,8 @@ def main(argv):
         gaps.add("AgX look %s (the base AgX curve used in the preview)" % expo["look"],
                  str(settings.GetPath()) if settings else "/")
     weather = stage.GetPrimAtPath("/World/Weather")
-    surfaces = read_api(weather, "StrataWeatherAPI", t) if weather else {}
+    # An override that deactivates the weather takes its wet and snowy surfaces with it.
+    surfaces = read_api(weather, "StrataWeatherAPI", t) if weather and weather.IsActive() else {}
     for name in ("wetness", "snowCover"):
         if surfaces.get(name):
             gaps.add("strata:weather:%s (wet and snowy surfaces are Cycles only)" % name, "/World/Weather")

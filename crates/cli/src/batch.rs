@@ -114,7 +114,17 @@ pub(crate) fn check_biomes(biomes: &[String], resolution: Option<(u32, u32)>) ->
     let known: Vec<&str> = strata_biomes::builtin().into_iter().map(|(n, _)| n).collect();
     for biome in biomes {
         if !known.contains(&biome.as_str()) {
-            return Err(Failure(format!("--biomes: unknown biome `{biome}` (one of {})", known.join(", ")), 2));
+            let known = known.join(", ");
+            // A path is not a biome: say so, and whether the file is even there.
+            let message = if biome.ends_with(".toml") || biome.contains('/') {
+                match std::fs::metadata(biome) {
+                    Err(e) => format!("--biomes: cannot read {biome}: {e} (a batch takes built-in biomes: {known})"),
+                    Ok(_) => format!("--biomes: {biome} is a preset file; a batch takes built-in biomes: {known}"),
+                }
+            } else {
+                format!("--biomes: unknown biome `{biome}` (one of {known})")
+            };
+            return Err(Failure(message, 2));
         }
         crate::generate::preset_for(biome, resolution)?;
     }
