@@ -20,6 +20,8 @@ use crate::params::{CreatureGroup, Habitat};
 const SUBSTEPS: usize = 4;
 /// Steepest climb or dive a member's body takes, degrees.
 const MAX_PITCH_DEG: f64 = 30.0;
+/// How fast a unit of steering turns a heading, radians per second (before `max_turn`).
+const STEER_GAIN: f64 = 4.0;
 
 /// How a group holds together.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Params)]
@@ -157,7 +159,7 @@ pub fn simulate(
                 .collect();
             for i in 0..pos.len() {
                 let own = vel[i].normalize_or(migrate);
-                let wanted = (own + steer[i] * dt * 4.0).normalize_or(own);
+                let wanted = (own + steer[i] * dt * STEER_GAIN).normalize_or(own);
                 let dir = turn_toward(own, wanted, max_turn);
                 let pace = (vel[i].length() + (steer[i].dot(own)) * speed * dt).clamp(0.7 * speed, 1.3 * speed);
                 vel[i] = dir * pace;
