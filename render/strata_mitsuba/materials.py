@@ -273,13 +273,12 @@ class Materials:
         the reflection leaves (its mean albedo; Cycles weighs by the albedo at the view's
         angle). Mitsuba blends BSDFs convexly, so both halves are doubled under an even blend;
         the doubled reflectances are bitmaps, which (unlike constants) may exceed 1."""
-        roughness = self._input(surface, "roughness", 1, where)
-        alpha = self._input(surface, "roughness", 1, where, post="alpha") \
-            if isinstance(roughness, dict) else max(roughness * roughness, _MIN_ALPHA)
-        if isinstance(roughness, dict):
-            mean_alpha = max(float(np.mean(np.asarray(roughness["bitmap"]))) ** 2, _MIN_ALPHA)
+        # A texture comes back squared into alpha; a constant (or a fallback) as roughness.
+        alpha = self._input(surface, "roughness", 1, where, post="alpha")
+        if isinstance(alpha, dict):
+            mean_alpha = float(np.mean(np.asarray(alpha["bitmap"])))
         else:
-            mean_alpha = alpha
+            alpha = mean_alpha = max(alpha * alpha, _MIN_ALPHA)
         base_weight = 2.0 * (1.0 - specular_albedo(round(mean_alpha, 3), round(ior, 3)))
         base = self._input(surface, "diffuseColor", 3, where, post=("scale", base_weight))
         if not isinstance(base, dict):

@@ -163,18 +163,21 @@ impl Stage for CreaturesStage {
             // The first walker walks where a following camera's subject does, at its pace.
             let follows = subject_free && g.habitat() == Habitat::Ground && !g.boids.enabled;
             let size = (radius, hi.z - lo.z, speed * duration);
-            let (spot, speed) = match leaders.get(group) {
-                _ if follows => {
-                    subject_free = false;
-                    let spot = subject_spot(&inputs.subject);
-                    (Some(spot), spot.travel / duration.max(f32::EPSILON))
-                }
-                Some(&Some(leader)) => {
-                    let spread = g.boids.spread as f32 * (hi.x - lo.x);
-                    (place_drawn(g, spot_seed, &around, size, Draw::NearLeader { leader, spread }), speed)
-                }
-                Some(None) => (None, speed),
-                None => (place(g, spot_seed, &around, size.0, size.1, size.2), speed),
+            let (spot, speed) = if follows {
+                subject_free = false;
+                let spot = subject_spot(&inputs.subject);
+                (Some(spot), spot.travel / duration.max(f32::EPSILON))
+            } else {
+                let spot = match leaders.get(group) {
+                    Some(&Some(leader)) => {
+                        let spread = g.boids.spread as f32 * (hi.x - lo.x);
+                        place_drawn(g, spot_seed, &around, size, Draw::NearLeader { leader, spread })
+                    }
+                    // The group's first member found no room: neither do the others.
+                    Some(None) => None,
+                    None => place(g, spot_seed, &around, size.0, size.1, size.2),
+                };
+                (spot, speed)
             };
             if g.boids.enabled && k == 0 {
                 leaders.insert(group, spot);
